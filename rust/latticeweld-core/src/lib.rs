@@ -1,0 +1,21 @@
+//! latticeweld-core: a pure-Rust model of the two-wheeled lattice-welding mobile robot of
+//! Jeon, Kim & Park, "Modeling and Motion Control of Mobile Robot for Lattice Type
+//! Welding", KSME Int. J. 16(1):83–93, 2002.
+//!
+//! - [`params`]: Table 1 parameters, validated, overridable by name.
+//! - [`plant`]: the constrained Lagrange dynamics and torch slider, integrated by RK4.
+//! - [`geometry`], [`sensors`]: the lattice cell, torch tip, seam error, weld speed, sensors.
+//! - [`control`]: the paper's controllers and a tuned analytic baseline.
+//! - [`paper`]: the §4 simulations.
+
+pub mod control;
+pub mod error;
+pub mod geometry;
+pub mod paper;
+pub mod params;
+pub mod plant;
+pub mod sensors;
+
+pub use error::{Error, Result};
+pub use params::RobotParams;
+pub use plant::{Plant, State, STATE_DIM};

@@ -1,0 +1,235 @@
+//! Model parameters, modelled on rapier's `IntegrationParameters`: one `Default`
+//! holding the paper's Table 1 values (SI units), every field documented with its
+//! unit, default and source, and overridable by name.
+
+use crate::error::{Error, Result};
+
+/// Physical parameters of the robot (Jeon, Kim & Park 2002, Table 1) plus the
+/// sensor and torch geometry that the paper leaves implicit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotParams {
+    /// Half track: distance from each driving wheel to the symmetry axis. m, default 0.1045, Table 1.
+    pub b: f64,
+    /// Longitudinal offset of the rear compensating sensor behind P0 and of the front
+    /// proximity sensor ahead of P0. m, default 0.105, Table 1 (`a`, undefined in the text: our reading).
+    pub a: f64,
+    /// Distance from P0 (wheel-axle centre) to the mass centre Pc, ahead of P0. m, default 0.01, Table 1.
+    pub d: f64,
+    /// Driving-wheel radius. m, default 0.025, Table 1.
+    pub r_w: f64,
+    /// Slider pinion radius. m, default 0.02, Table 1.
+    pub r_p: f64,
+    /// Slider stroke: x_ts must stay in [0, l_ts]. m, default 0.3, Table 1.
+    pub l_ts: f64,
+    /// Seam-tracking sensor range; the reading saturates at l_s. m, default 0.1, Table 1.
+    pub l_s: f64,
+    /// Mass of the body without wheels and rotors. kg, default 16.9, Table 1.
+    pub m_c: f64,
+    /// Mass of one driving wheel with its motor rotor. kg, default 0.3, Table 1.
+    pub m_w: f64,
+    /// Body yaw inertia about the vertical axis through P0. kg m^2, default 0.2801, Table 1.
+    pub i_c: f64,
+    /// Wheel-and-rotor inertia about a wheel diameter. kg m^2, default 3.75e-4, Table 1.
+    pub i_m: f64,
+    /// Wheel-and-rotor inertia about the wheel axle. kg m^2, default 4.96e-4, Table 1.
+    pub i_w: f64,
+    /// Slider rotor inertia J of eq (21). kg m^2 (printed "Nm/s^2"), default 100, Table 1.
+    pub j_slider: f64,
+    /// Slider viscous friction D of eq (21). N m s/rad (unit not printed), default 0.01, Table 1.
+    pub d_slider: f64,
+    /// Horizontal reach of the inclined torch beyond the seam sensor's zero point: the tip is
+    /// on the seam when x_s = l_torch. m, default 0.08 (= Table 2's x_s^d), our assumption.
+    pub l_torch: f64,
+    /// Range of the rear compensating distance sensor. m, default 0.4, our assumption.
+    pub l_rear: f64,
+    /// Range of the front proximity sensor. m, default 0.5, our assumption.
+    pub l_prox: f64,
+    /// Radius of the body's footprint circle about P0, for wall contact. m, default 0.15, our assumption.
+    pub r_body: f64,
+    /// Viscous friction at each wheel axle (disturbance option). N m s/rad, default 0, our addition.
+    pub wheel_friction: f64,
+    /// Viscous friction on the slider rack (disturbance option), added to D. N s/m, default 0, our addition.
+    pub slider_friction: f64,
+}
+
+impl Default for RobotParams {
+    fn default() -> Self {
+        Self {
+            b: 0.1045,
+            a: 0.105,
+            d: 0.01,
+            r_w: 0.025,
+            r_p: 0.02,
+            l_ts: 0.3,
+            l_s: 0.1,
+            m_c: 16.9,
+            m_w: 0.3,
+            i_c: 0.2801,
+            i_m: 3.75e-4,
+            i_w: 4.96e-4,
+            j_slider: 100.0,
+            d_slider: 0.01,
+            l_torch: 0.08,
+            l_rear: 0.4,
+            l_prox: 0.5,
+            r_body: 0.15,
+            wheel_friction: 0.0,
+            slider_friction: 0.0,
+        }
+    }
+}
+
+/// Whether a field must be strictly positive or may be zero.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Bound {
+    Positive,
+    NonNegative,
+}
+
+/// Name, unit, bound and source of every field, in declaration order.
+pub const FIELDS: &[(&str, &str, Bound, &str)] = &[
+    ("b", "m", Bound::Positive, "Table 1"),
+    ("a", "m", Bound::Positive, "Table 1 (meaning assumed)"),
+    ("d", "m", Bound::Positive, "Table 1"),
+    ("r_w", "m", Bound::Positive, "Table 1"),
+    ("r_p", "m", Bound::Positive, "Table 1"),
+    ("l_ts", "m", Bound::Positive, "Table 1"),
+    ("l_s", "m", Bound::Positive, "Table 1"),
+    ("m_c", "kg", Bound::Positive, "Table 1"),
+    ("m_w", "kg", Bound::Positive, "Table 1"),
+    ("i_c", "kg m^2", Bound::Positive, "Table 1"),
+    ("i_m", "kg m^2", Bound::Positive, "Table 1"),
+    ("i_w", "kg m^2", Bound::Positive, "Table 1"),
+    ("j_slider", "kg m^2", Bound::Positive, "Table 1 (J)"),
+    ("d_slider", "N m s/rad", Bound::NonNegative, "Table 1 (D)"),
+    ("l_torch", "m", Bound::Positive, "assumption (Table 2 x_s^d)"),
+    ("l_rear", "m", Bound::Positive, "assumption"),
+    ("l_prox", "m", Bound::Positive, "assumption"),
+    ("r_body", "m", Bound::Positive, "assumption"),
+    ("wheel_friction", "N m s/rad", Bound::NonNegative, "disturbance option"),
+    ("slider_friction", "N s/m", Bound::NonNegative, "disturbance option"),
+];
+
+impl RobotParams {
+    fn slot(&mut self, name: &str) -> Option<&mut f64> {
+        Some(match name {
+            "b" => &mut self.b,
+            "a" => &mut self.a,
+            "d" => &mut self.d,
+            "r_w" => &mut self.r_w,
+            "r_p" => &mut self.r_p,
+            "l_ts" => &mut self.l_ts,
+            "l_s" => &mut self.l_s,
+            "m_c" => &mut self.m_c,
+            "m_w" => &mut self.m_w,
+            "i_c" => &mut self.i_c,
+            "i_m" => &mut self.i_m,
+            "i_w" => &mut self.i_w,
+            "j_slider" => &mut self.j_slider,
+            "d_slider" => &mut self.d_slider,
+            "l_torch" => &mut self.l_torch,
+            "l_rear" => &mut self.l_rear,
+            "l_prox" => &mut self.l_prox,
+            "r_body" => &mut self.r_body,
+            "wheel_friction" => &mut self.wheel_friction,
+            "slider_friction" => &mut self.slider_friction,
+            _ => return None,
+        })
+    }
+
+    /// Value of a field by name.
+    pub fn get(&self, name: &str) -> Result<f64> {
+        let mut copy = self.clone();
+        copy.slot(name).map(|v| *v).ok_or_else(|| Error::unknown_field(name))
+    }
+
+    /// Sets a field by name after validating the value; on error `self` is unchanged.
+    pub fn set(&mut self, name: &str, value: f64) -> Result<()> {
+        let bound = FIELDS
+            .iter()
+            .find(|f| f.0 == name)
+            .map(|f| f.2)
+            .ok_or_else(|| Error::unknown_field(name))?;
+        check_value(name, value, bound)?;
+        *self.slot(name).expect("FIELDS and slot agree") = value;
+        Ok(())
+    }
+
+    /// Checks every field: finite, and positive (or non-negative where zero is meaningful).
+    pub fn validate(&self) -> Result<()> {
+        let mut copy = self.clone();
+        for (name, _, bound, _) in FIELDS {
+            let value = *copy.slot(name).expect("FIELDS and slot agree");
+            check_value(name, value, *bound)?;
+        }
+        if self.l_torch >= self.l_s {
+            return Err(Error::invalid(
+                "l_torch",
+                self.l_torch,
+                "(0, l_s): the tip must be reachable inside the seam sensor's range",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Derived total mass m = m_c + 2 m_w (eq 6).
+    pub fn total_mass(&self) -> f64 {
+        self.m_c + 2.0 * self.m_w
+    }
+
+    /// Derived yaw inertia I = I_c + 2 m_w (b^2 + d^2) + 2 I_m (eq 6).
+    pub fn total_inertia(&self) -> f64 {
+        self.i_c + 2.0 * self.m_w * (self.b * self.b + self.d * self.d) + 2.0 * self.i_m
+    }
+}
+
+fn check_value(name: &str, value: f64, bound: Bound) -> Result<()> {
+    match bound {
+        Bound::Positive if !(value.is_finite() && value > 0.0) => {
+            Err(Error::invalid(name, value, "(0, inf), finite"))
+        }
+        Bound::NonNegative if !(value.is_finite() && value >= 0.0) => {
+            Err(Error::invalid(name, value, "[0, inf), finite"))
+        }
+        _ => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_table_1_and_valid() {
+        let p = RobotParams::default();
+        p.validate().unwrap();
+        assert_eq!(p.m_c, 16.9);
+        assert_eq!(p.i_w, 4.96e-4);
+        assert!((p.total_mass() - 17.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn every_field_is_reachable_by_name() {
+        let mut p = RobotParams::default();
+        for (name, ..) in FIELDS {
+            let v = p.get(name).unwrap();
+            p.set(name, v * 1.5 + 0.001).unwrap();
+            assert_ne!(p.get(name).unwrap(), v, "{name}");
+        }
+    }
+
+    #[test]
+    fn invalid_values_name_the_field_and_leave_params_unchanged() {
+        let mut p = RobotParams::default();
+        let err = p.set("m_c", -1.0).unwrap_err().to_string();
+        assert!(err.contains("m_c") && err.contains("(0, inf)"), "{err}");
+        let err = p.set("i_w", f64::NAN).unwrap_err().to_string();
+        assert!(err.contains("i_w"), "{err}");
+        assert!(p.set("nope", 1.0).unwrap_err().to_string().contains("nope"));
+        assert_eq!(p, RobotParams::default());
+        p.d_slider = 0.0;
+        p.validate().unwrap();
+        p.b = 0.0;
+        assert!(p.validate().unwrap_err().to_string().contains("b"));
+    }
+}
