@@ -26,9 +26,25 @@ fn main() {
                 }
             }
             let max = |v: &[f64]| v.iter().fold(0f64, |a, b| a.max(b.abs()));
-            println!("max|tau_r|={:.4} max|tau_s|={:.3} max|seam|={:.4}mm", max(&tau_r), max(&tau_s), max(&se) * 1e3);
+            println!(
+                "max|tau_r|={:.4} max|tau_s|={:.3} max|seam|={:.4}mm",
+                max(&tau_r),
+                max(&tau_s),
+                max(&se) * 1e3
+            );
         }
     }
-    let run = simulate(Scenario::Turning, Variant::Paper, TurnDerivative::BackwardDifference, 5.0, 0.01).unwrap();
-    println!("backward-difference turning: {} rows, last phi_dot {:?}", run.rows.len(), run.column("phi_dot").last());
+    let run = simulate(
+        Scenario::Turning,
+        Variant::Paper,
+        TurnDerivative::BackwardDifference,
+        5.0,
+        0.01,
+    )
+    .unwrap();
+    println!(
+        "backward-difference turning: {} rows, last phi_dot {:?}",
+        run.rows.len(),
+        run.column("phi_dot").last()
+    );
 }

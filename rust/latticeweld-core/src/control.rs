@@ -137,13 +137,25 @@ impl AnalyticController {
     }
 
     pub fn paper(dt: f64, initial_phase: Phase) -> Self {
-        Self::new(Variant::Paper, Gains::default(), RobotParams::default(), dt, initial_phase)
-            .expect("defaults are valid")
+        Self::new(
+            Variant::Paper,
+            Gains::default(),
+            RobotParams::default(),
+            dt,
+            initial_phase,
+        )
+        .expect("defaults are valid")
     }
 
     pub fn tuned(dt: f64, initial_phase: Phase) -> Self {
-        Self::new(Variant::Tuned, Gains::default(), RobotParams::default(), dt, initial_phase)
-            .expect("defaults are valid")
+        Self::new(
+            Variant::Tuned,
+            Gains::default(),
+            RobotParams::default(),
+            dt,
+            initial_phase,
+        )
+        .expect("defaults are valid")
     }
 
     pub fn reset(&mut self) {
@@ -183,7 +195,11 @@ impl AnalyticController {
         }
         // Heading relative to the seam the slider ray meets: the current seam, or in the
         // second half of a turn (φ_p < 45°) the next one.
-        let psi = if phi_p >= std::f64::consts::FRAC_PI_4 { phi_p - FRAC_PI_2 } else { phi_p };
+        let psi = if phi_p >= std::f64::consts::FRAC_PI_4 {
+            phi_p - FRAC_PI_2
+        } else {
+            phi_p
+        };
         // Slider-axis distance to that wall and P0's distance from it, from the seam sensor.
         let ray = m.x_ts + m.x_s;
         let wall_distance = ray * psi.cos();
@@ -215,7 +231,9 @@ impl AnalyticController {
         self.prev_slider_error = Some(e);
         self.slider_integral += e * self.dt;
         match self.variant {
-            Variant::Paper => g.slider_kp * e + g.slider_ki * self.slider_integral + g.slider_kd * de,
+            Variant::Paper => {
+                g.slider_kp * e + g.slider_ki * self.slider_integral + g.slider_kd * de
+            }
             Variant::Tuned => {
                 // Geometric feed-forward: the slider-axis wall distance R = D / cos ψ changes
                 // at Ṙ = tan ψ (R φ̇ − v); track it with a critically damped loop on the
@@ -285,7 +303,11 @@ impl AnalyticController {
         let first_half = s * s >= co * co;
         let shape = if first_half { s * s } else { co * co };
         // d(shape)/dt: ±2 sin φ cos φ φ̇.
-        let shape_rate = if first_half { 2.0 * s * co * phi_dot } else { -2.0 * s * co * phi_dot };
+        let shape_rate = if first_half {
+            2.0 * s * co * phi_dot
+        } else {
+            -2.0 * s * co * phi_dot
+        };
         let x0 = match self.variant {
             Variant::Paper => self.gains.x0,
             Variant::Tuned if m.x_s < self.model.params.l_s => wall_distance.max(0.05),

@@ -50,7 +50,12 @@ pub struct Cell {
 
 impl Cell {
     pub fn new(x_min: f64, x_max: f64, y_min: f64, y_max: f64) -> Result<Self> {
-        for (name, v) in [("x_min", x_min), ("x_max", x_max), ("y_min", y_min), ("y_max", y_max)] {
+        for (name, v) in [
+            ("x_min", x_min),
+            ("x_max", x_max),
+            ("y_min", y_min),
+            ("y_max", y_max),
+        ] {
             if !v.is_finite() {
                 return Err(Error::invalid(name, v, "finite numbers"));
             }

@@ -8,12 +8,15 @@
 //! - [`control`]: the paper's controllers and a tuned analytic baseline.
 //! - [`paper`]: the §4 simulations.
 
+pub mod batch;
 pub mod control;
+pub mod env;
 pub mod error;
 pub mod geometry;
 pub mod paper;
 pub mod params;
 pub mod plant;
+pub mod rng;
 pub mod sensors;
 
 pub use error::{Error, Result};

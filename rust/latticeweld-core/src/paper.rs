@@ -16,8 +16,23 @@ pub const V_REF: f64 = 0.0075;
 
 /// Columns of a run, SI units. The first twelve are the ones the issue asks for.
 pub const COLUMNS: [&str; 17] = [
-    "t", "x_c", "y_c", "phi", "phi_dot", "v_c", "v_weld", "x_s", "x_ts", "tau_r", "tau_l",
-    "tau_s", "phi_dot_ref", "u_p_r", "u_p_l", "seam_error", "phase",
+    "t",
+    "x_c",
+    "y_c",
+    "phi",
+    "phi_dot",
+    "v_c",
+    "v_weld",
+    "x_s",
+    "x_ts",
+    "tau_r",
+    "tau_l",
+    "tau_s",
+    "phi_dot_ref",
+    "u_p_r",
+    "u_p_l",
+    "seam_error",
+    "phase",
 ];
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -45,7 +60,11 @@ pub fn scenario_setup(p: &RobotParams, scenario: Scenario) -> (State, Cell, Phas
             x[idx::PHI] = FRAC_PI_2;
             x[idx::X_TS] = 0.175;
             let p0_y = -p.d * heading_dir(FRAC_PI_2)[1];
-            (x, Cell::new(0.0, 2.0, -1.0, p0_y + 0.255).unwrap(), Phase::Turning)
+            (
+                x,
+                Cell::new(0.0, 2.0, -1.0, p0_y + 0.255).unwrap(),
+                Phase::Turning,
+            )
         }
     }
 }
@@ -58,7 +77,10 @@ pub struct Run {
 
 impl Run {
     pub fn column(&self, name: &str) -> Vec<f64> {
-        let j = COLUMNS.iter().position(|c| *c == name).expect("known column");
+        let j = COLUMNS
+            .iter()
+            .position(|c| *c == name)
+            .expect("known column");
         self.rows.iter().map(|r| r[j]).collect()
     }
 }
@@ -80,7 +102,7 @@ pub fn simulate(
         ..Gains::default()
     };
     let mut ctrl = AnalyticController::new(variant, gains, params.clone(), dt, phase)?;
-    let mut rng = rand::rngs::StdRng::seed_from_u64(0);
+    let mut rng = crate::rng::Rng::seed_from_u64(0);
     let noise = SensorNoise::default();
     let steps = (duration / dt).round() as usize;
     let mut rows = Vec::with_capacity(steps + 1);

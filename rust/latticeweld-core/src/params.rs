@@ -102,12 +102,27 @@ pub const FIELDS: &[(&str, &str, Bound, &str)] = &[
     ("i_w", "kg m^2", Bound::Positive, "Table 1"),
     ("j_slider", "kg m^2", Bound::Positive, "Table 1 (J)"),
     ("d_slider", "N m s/rad", Bound::NonNegative, "Table 1 (D)"),
-    ("l_torch", "m", Bound::Positive, "assumption (Table 2 x_s^d)"),
+    (
+        "l_torch",
+        "m",
+        Bound::Positive,
+        "assumption (Table 2 x_s^d)",
+    ),
     ("l_rear", "m", Bound::Positive, "assumption"),
     ("l_prox", "m", Bound::Positive, "assumption"),
     ("r_body", "m", Bound::Positive, "assumption"),
-    ("wheel_friction", "N m s/rad", Bound::NonNegative, "disturbance option"),
-    ("slider_friction", "N s/m", Bound::NonNegative, "disturbance option"),
+    (
+        "wheel_friction",
+        "N m s/rad",
+        Bound::NonNegative,
+        "disturbance option",
+    ),
+    (
+        "slider_friction",
+        "N s/m",
+        Bound::NonNegative,
+        "disturbance option",
+    ),
 ];
 
 impl RobotParams {
@@ -140,7 +155,9 @@ impl RobotParams {
     /// Value of a field by name.
     pub fn get(&self, name: &str) -> Result<f64> {
         let mut copy = self.clone();
-        copy.slot(name).map(|v| *v).ok_or_else(|| Error::unknown_field(name))
+        copy.slot(name)
+            .map(|v| *v)
+            .ok_or_else(|| Error::unknown_field(name))
     }
 
     /// Sets a field by name after validating the value; on error `self` is unchanged.

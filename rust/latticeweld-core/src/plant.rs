@@ -81,15 +81,17 @@ impl Plant {
         Vector5::new(k * co, k * s, 0.0, 0.0, 0.0)
     }
 
-    /// A(q) of eq (5): rows are constraints (2), (3), (4) written as A q̇ = 0.
+    /// A(q) of eq (5): rows are constraints (2), (3), (4) written as A q̇ = 0, rows 2–3
+    /// with the paper's sign (its printed last row is [−cos φ, −sin φ, −b, r_w]), which is
+    /// the sign that gives the multiplier terms of eqs (8)–(12).
     pub fn constraint_matrix(&self, phi: f64) -> Matrix3x5 {
         let (s, co) = phi.sin_cos();
         let RobotParams { b, d, r_w, .. } = self.params;
         #[rustfmt::skip]
         let a = Matrix3x5::new(
-            -s,  co, -d,  0.0,  0.0,
-             co, s,   b, -r_w,  0.0,
-             co, s,  -b,  0.0, -r_w,
+            -s,   co, -d,  0.0, 0.0,
+            -co, -s,  -b,  r_w, 0.0,
+            -co, -s,   b,  0.0, r_w,
         );
         a
     }
@@ -219,7 +221,8 @@ impl Plant {
     /// The computed-torque law (25): τ_p = S^T M Ṡ η + S^T V + (S^T M S) u_p, which makes
     /// η̇ = u_p on this plant (S^T E = I).
     pub fn computed_torque(&self, phi: f64, eta: [f64; 2], u_p: [f64; 2]) -> [f64; 2] {
-        let t = self.reduced_bias(phi, eta) + self.reduced_inertia(phi) * Vector2::new(u_p[0], u_p[1]);
+        let t =
+            self.reduced_bias(phi, eta) + self.reduced_inertia(phi) * Vector2::new(u_p[0], u_p[1]);
         [t[0], t[1]]
     }
 

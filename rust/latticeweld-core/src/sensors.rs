@@ -2,8 +2,8 @@
 //! sensor, the front proximity sensor, wheel and slider encoders and the heading, each
 //! with optional Gaussian noise from a seeded RNG.
 
-use rand::rngs::StdRng;
-use rand::Rng;
+use crate::rng::Rng as StdRng;
+use rand::Rng as _;
 
 use crate::error::{Error, Result};
 use crate::geometry::{ray_readings, Cell};
@@ -56,7 +56,11 @@ impl SensorNoise {
 
     pub fn set(&mut self, name: &str, value: f64) -> Result<()> {
         if !(value.is_finite() && value >= 0.0) {
-            return Err(Error::invalid(&format!("noise.{name}"), value, "[0, inf), finite"));
+            return Err(Error::invalid(
+                &format!("noise.{name}"),
+                value,
+                "[0, inf), finite",
+            ));
         }
         let slot = match name {
             "x_s" => &mut self.x_s,
@@ -112,7 +116,13 @@ pub fn read_sensors(
     rng: &mut StdRng,
 ) -> SensorReadings {
     let rays = ray_readings(p, cell, x);
-    let mut draw = |std: f64| if std > 0.0 { std * standard_normal(rng) } else { 0.0 };
+    let mut draw = |std: f64| {
+        if std > 0.0 {
+            std * standard_normal(rng)
+        } else {
+            0.0
+        }
+    };
     SensorReadings {
         x_s: (rays.x_s_raw + draw(noise.x_s)).clamp(0.0, p.l_s),
         rear: (rays.rear_raw + draw(noise.rear)).clamp(0.0, p.l_rear),
@@ -149,7 +159,9 @@ pub struct Measured {
 /// Index of the seam whose welding direction is nearest the heading, counting clockwise
 /// quarter turns from the first seam: k = round(−ψ / (π/2)), clamped to ≥ 0.
 pub fn seam_index(heading_rel: f64) -> i32 {
-    (-heading_rel / std::f64::consts::FRAC_PI_2).round().max(0.0) as i32
+    (-heading_rel / std::f64::consts::FRAC_PI_2)
+        .round()
+        .max(0.0) as i32
 }
 
 /// Heading relative to seam k: ψ_k = ψ + k π/2.

@@ -1,0 +1,107 @@
+"""The analytic controllers as policies with stable-baselines3's ``predict`` signature.
+
+They act on the env's observation only (the robot's measurements), through the same action
+space as a learned policy; the control law runs in Rust, batched across threads.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from . import _core
+
+__all__ = ["AnalyticPolicy", "PaperPolicy", "TunedPolicy", "task_of"]
+
+_TASKS = {
+    "LatticeWeld/CornerTurn-v0": "corner_turn",
+    "LatticeWeld/StraightSeam-v0": "straight_seam",
+    "corner_turn": "corner_turn",
+    "straight_seam": "straight_seam",
+}
+
+
+def task_of(env_or_id: Any) -> tuple[str, dict[str, Any]]:
+    """(task, config) of an env id, a task name, a (wrapped) single env or a vector env."""
+    if isinstance(env_or_id, str):
+        if env_or_id not in _TASKS:
+            raise ValueError(f"invalid env id or task = {env_or_id!r}: valid values are {sorted(_TASKS)}")
+        return _TASKS[env_or_id], {}
+    env = getattr(env_or_id, "unwrapped", env_or_id)
+    task = getattr(env, "_task", None)
+    if task is None:
+        raise ValueError(f"invalid env: {env_or_id!r} is not a latticeweld env")
+    return task, dict(getattr(env, "_config", {}))
+
+
+class AnalyticPolicy:
+    """An analytic controller (``variant="paper"`` or ``"tuned"``) as an SB3-style policy.
+
+    Args:
+        variant: ``"paper"`` (the paper's laws and Table 2 gains, with documented sign fixes)
+            or ``"tuned"`` (geometric slider feed-forward, measured turning radius, faster loops).
+        env: an env id, task name, or env instance; its keyword arguments (action mode,
+            limits, control period, nominal parameters) configure the policy so that its
+            actions mean what the env expects.
+        **config: extra env keyword arguments (when ``env`` is an id).
+
+    ``predict(obs)`` accepts one observation (10,) or a batch (N, 10). The controller has
+    internal state (integrator, previous errors, phase); pass ``episode_start`` (as SB3's
+    ``evaluate_policy`` does) or call :meth:`reset` at each new episode.
+    """
+
+    def __init__(self, variant: str = "paper", env: Any = "LatticeWeld/CornerTurn-v0", **config: Any):
+        if variant not in ("paper", "tuned"):
+            raise ValueError(f"invalid variant = {variant!r}: valid values are 'paper', 'tuned'")
+        task, env_config = task_of(env)
+        env_config.update(config)
+        env_config.pop("max_episode_steps", None)
+        self.variant = variant
+        self.task = task
+        self.config = env_config
+        self._batch: _core.BatchPolicy | None = None
+        self._n = 0
+
+    def reset(self) -> None:
+        """Forget the controllers' internal state (start of new episodes)."""
+        self._batch = None
+        self._n = 0
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, None]:
+        obs = np.asarray(observation, dtype=np.float32)
+        single = obs.ndim == 1
+        batch = np.ascontiguousarray(obs.reshape(-1, 10) if obs.size % 10 == 0 else obs)
+        if batch.ndim != 2 or batch.shape[1] != 10:
+            raise ValueError(f"invalid observation: expected shape (10,) or (N, 10), got {obs.shape}")
+        n = batch.shape[0]
+        starts = None if episode_start is None else np.asarray(episode_start, dtype=bool).reshape(-1).tolist()
+        if self._batch is None or self._n != n:
+            self._batch = _core.BatchPolicy(self.variant, self.task, n, 1 if n < 64 else None, **self.config)
+            self._n = n
+            starts = None
+        actions = self._batch.predict(batch, starts)
+        return (actions[0] if single else actions), None
+
+    def __call__(self, observation: np.ndarray) -> np.ndarray:
+        return self.predict(observation)[0]
+
+
+class PaperPolicy(AnalyticPolicy):
+    """The paper's controllers: ``AnalyticPolicy("paper", env)``."""
+
+    def __init__(self, env: Any = "LatticeWeld/CornerTurn-v0", **config: Any):
+        super().__init__("paper", env, **config)
+
+
+class TunedPolicy(AnalyticPolicy):
+    """The tuned analytic baseline: ``AnalyticPolicy("tuned", env)``."""
+
+    def __init__(self, env: Any = "LatticeWeld/CornerTurn-v0", **config: Any):
+        super().__init__("tuned", env, **config)

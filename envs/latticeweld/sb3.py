@@ -1,0 +1,195 @@
+"""A stable-baselines3 ``VecEnv`` over the native batched env: ``PPO("MlpPolicy", venv)`` works directly."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+from . import _core
+from .policies import task_of
+from .vector import TERMINATION_REASONS, check_actions
+
+try:
+    from stable_baselines3.common.vec_env.base_vec_env import VecEnv
+except ImportError as exc:  # pragma: no cover - depends on the install
+    raise ImportError("latticeweld.sb3 needs stable-baselines3: pip install latticeweld[agents]") from exc
+
+__all__ = ["LatticeWeldVecEnv"]
+
+_METRIC_KEYS = (
+    "completed",
+    "seam_rms_mm",
+    "seam_max_mm",
+    "speed_rmse_mm_s",
+    "speed_max_err_mm_s",
+    "duration_s",
+    "energy_j",
+    "constraint_violation_m_s",
+    "episode_return",
+)
+
+
+class LatticeWeldVecEnv(VecEnv):
+    """SB3 ``VecEnv`` stepping N envs in Rust (same-step autoreset, as SB3 expects).
+
+    On done, ``infos[i]`` holds ``terminal_observation``, ``TimeLimit.truncated`` (True when
+    the time limit, not a termination, ended the episode, so PPO bootstraps),
+    ``episode_metrics`` and ``termination_reason``.
+
+    Args:
+        env: env id (``"LatticeWeld/CornerTurn-v0"``) or task name.
+        num_envs: number of envs; num_threads: worker threads (default: all cores).
+        render_mode: ``"rgb_array"`` renders env 0.
+        **config: the single env's keyword arguments (``max_episode_steps`` included).
+    """
+
+    def __init__(
+        self,
+        env: str = "LatticeWeld/CornerTurn-v0",
+        num_envs: int = 8,
+        num_threads: int | None = None,
+        render_mode: str | None = None,
+        **config: Any,
+    ):
+        task, base = task_of(env)
+        base.update(config)
+        if "max_episode_steps" not in base and isinstance(env, str) and "/" in env:
+            import gymnasium
+
+            steps = gymnasium.spec(env).max_episode_steps
+            if steps is not None:
+                base["max_episode_steps"] = steps
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"invalid render_mode = {render_mode!r}: valid values are None, 'rgb_array'")
+        self._task = task
+        self._config = base
+        self._core = _core.BatchEnv(task, int(num_envs), num_threads, "same_step", **base)
+        probe = _core.CoreEnv(task, **base)
+        self.render_mode = render_mode
+        self._attrs: list[dict[str, Any]] = [{} for _ in range(int(num_envs))]
+        self._actions: np.ndarray | None = None
+        self._closed = False
+        self._rng = np.random.default_rng()
+        self._renderer = None
+        if render_mode is not None:
+            self._core.set_keep_bead(0, True)
+        super().__init__(
+            int(num_envs),
+            spaces.Box(probe.obs_low, probe.obs_high, (10,), np.float32),
+            spaces.Box(-1.0, 1.0, (3,), np.float32),
+        )
+
+    # -- core VecEnv API ---------------------------------------------------------------
+    def reset(self):
+        self._check_open()
+        seeds = list(self._seeds)
+        if all(s is None for s in seeds):
+            base = int(self._rng.integers(0, 2**63 - 1))
+            seeds = [base + i for i in range(self.num_envs)]
+        else:
+            seeds = [int(s) if s is not None else int(self._rng.integers(0, 2**63 - 1)) for s in seeds]
+        obs, _info = self._core.reset([s % 2**64 for s in seeds], None)
+        self._reset_seeds()
+        self._reset_options()
+        self.reset_infos = [{} for _ in range(self.num_envs)]
+        return obs
+
+    def seed(self, seed: int | None = None) -> Sequence[int | None]:
+        if seed is None:
+            seed = int(np.random.randint(0, 2**31 - 1))
+        self._rng = np.random.default_rng(seed)
+        return super().seed(seed)
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._check_open()
+        self._actions = check_actions(actions, self.num_envs)
+
+    def step_wait(self):
+        self._check_open()
+        if self._actions is None:
+            raise RuntimeError("step_wait() called without step_async()")
+        obs, rewards, terminated, truncated, raw, final_obs, _ = self._core.step(self._actions)
+        self._actions = None
+        dones = terminated | truncated
+        infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
+        for i in np.flatnonzero(dones):
+            infos[i] = {
+                "terminal_observation": final_obs[i].copy(),
+                "TimeLimit.truncated": bool(truncated[i] and not terminated[i]),
+                "episode_metrics": {k: raw[k][i].item() for k in _METRIC_KEYS},
+                "termination_reason": TERMINATION_REASONS[int(raw["termination_code"][i])],
+            }
+        return obs, rewards.astype(np.float32), dones, infos
+
+    def close(self) -> None:
+        self._closed = True
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise RuntimeError("this VecEnv is closed; create a new one")
+
+    # -- attributes and methods --------------------------------------------------------
+    def _view(self, i: int):
+        from .envs import CornerTurnEnv, StraightSeamEnv
+
+        cls = CornerTurnEnv if self._task == "corner_turn" else StraightSeamEnv
+        view = cls(**self._config)
+        view._core = self._core.env_copy(i)
+        return view
+
+    def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
+        out = []
+        for i in self._get_indices(indices):
+            if attr_name in self._attrs[i]:
+                out.append(self._attrs[i][attr_name])
+            elif attr_name == "render_mode":
+                out.append(getattr(self, "render_mode", None))
+            else:
+                out.append(getattr(self._view(i), attr_name))
+        return out
+
+    def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:
+        for i in self._get_indices(indices):
+            self._attrs[i][attr_name] = value
+
+    def env_method(self, method_name: str, *method_args, indices: Any = None, **method_kwargs) -> list[Any]:
+        """Calls a method on env views. ``reset`` resets the real env i (optionally seeded);
+        other methods run on a copy of env i, so they can read but not change it."""
+        idx = list(self._get_indices(indices))
+        if method_name == "reset":
+            seed = method_kwargs.get("seed")
+            mask = [i in idx for i in range(self.num_envs)]
+            seeds = None
+            if seed is not None:
+                seeds = [(int(seed) + i) % 2**64 for i in range(self.num_envs)]
+            obs, _ = self._core.reset(seeds, mask)
+            return [obs[i] for i in idx]
+        return [getattr(self._view(i), method_name)(*method_args, **method_kwargs) for i in idx]
+
+    def env_is_wrapped(self, wrapper_class: type, indices: Any = None) -> list[bool]:
+        return [False for _ in self._get_indices(indices)]
+
+    def get_images(self) -> Sequence[np.ndarray | None]:
+        if self.render_mode != "rgb_array":
+            return [None for _ in range(self.num_envs)]
+        from .render import TopViewRenderer
+
+        if self._renderer is None:
+            self._renderer = TopViewRenderer("rgb_array")
+        images: list[np.ndarray | None] = [self._renderer.draw(self._core.env_copy(0))]
+        return images + [None for _ in range(self.num_envs - 1)]
+
+    def render(self, mode: str | None = None) -> np.ndarray | None:
+        if self.render_mode is None:
+            return None
+        return self.get_images()[0]
+
+    def _get_indices(self, indices: Any) -> Iterable[int]:
+        if indices is None:
+            return range(self.num_envs)
+        if isinstance(indices, int):
+            return [indices]
+        return indices

@@ -1,0 +1,228 @@
+"""Native batched Gymnasium ``VectorEnv``: all envs stepped in Rust in one call, GIL released."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from . import _core
+
+__all__ = ["LatticeWeldVectorEnv", "CornerTurnVectorEnv", "StraightSeamVectorEnv", "TERMINATION_REASONS"]
+
+#: Termination codes of ``info["episode_metrics"]["termination_code"]``.
+TERMINATION_REASONS = (
+    "running",
+    "success",
+    "seam_lost",
+    "sensor_saturated",
+    "slider_limit",
+    "wall_contact",
+    "left_cell",
+    "numerical_blowup",
+    "time_limit",
+)
+_METRIC_KEYS = (
+    "completed",
+    "seam_rms_mm",
+    "seam_max_mm",
+    "speed_rmse_mm_s",
+    "speed_max_err_mm_s",
+    "duration_s",
+    "energy_j",
+    "constraint_violation_m_s",
+    "episode_return",
+)
+_STEP_KEYS = ("seam_error_mm", "weld_speed_mm_s", "tip_position", "phase", "progress_m")
+_MODES = {
+    AutoresetMode.NEXT_STEP: "next_step",
+    AutoresetMode.SAME_STEP: "same_step",
+    AutoresetMode.DISABLED: "disabled",
+}
+
+
+def check_actions(actions: Any, num_envs: int) -> np.ndarray:
+    """Converts batched actions to C-contiguous float32 (num_envs, 3) or raises ValueError."""
+    a = np.asarray(actions)
+    if a.dtype.kind not in "fiu":
+        raise ValueError(f"invalid actions: expected a numeric array of shape ({num_envs}, 3), got dtype {a.dtype}")
+    if a.shape != (num_envs, 3):
+        raise ValueError(f"invalid actions: expected shape ({num_envs}, 3), got {a.shape}")
+    return np.ascontiguousarray(a, dtype=np.float32)
+
+
+def seeds_for(seed: int | list[int] | None, num_envs: int) -> list[int] | None:
+    """Gymnasium's convention: an int seed means seed + i, a list gives one seed per env."""
+    if seed is None:
+        return None
+    if isinstance(seed, (int, np.integer)):
+        return [(int(seed) + i) % 2**64 for i in range(num_envs)]
+    seeds = list(seed)
+    if len(seeds) != num_envs:
+        raise ValueError(f"invalid seed: expected {num_envs} seeds, got {len(seeds)}")
+    if any(s is None for s in seeds):
+        raise ValueError("invalid seed: a list of seeds must not contain None")
+    return [int(s) % 2**64 for s in seeds]
+
+
+class LatticeWeldVectorEnv(VectorEnv):
+    """N lattice-welding envs stepped together in Rust across threads.
+
+    Same dynamics, spaces, reward and episode end as the single env (see
+    :class:`latticeweld.envs.CornerTurnEnv`), bit-identical to N single envs given the same
+    seeds and actions, whatever ``num_threads``.
+
+    Args:
+        num_envs: number of envs.
+        num_threads: worker threads (default: the available cores).
+        autoreset_mode: ``AutoresetMode.NEXT_STEP`` (default), ``SAME_STEP`` (terminal
+            observation in ``info["final_obs"]`` and metrics in ``info["final_info"]``) or
+            ``DISABLED`` (reset finished envs with ``reset(options={"reset_mask": mask})``).
+        render_mode: ``"rgb_array"`` renders env 0.
+        **config: the single env's keyword arguments.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10, "autoreset_mode": AutoresetMode.NEXT_STEP}
+    _task = "corner_turn"
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        num_threads: int | None = None,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        render_mode: str | None = None,
+        **config: Any,
+    ):
+        mode = AutoresetMode(autoreset_mode) if isinstance(autoreset_mode, str) else autoreset_mode
+        if mode not in _MODES:
+            raise ValueError(f"invalid autoreset_mode = {autoreset_mode!r}: valid values are {list(_MODES)}")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"invalid render_mode = {render_mode!r}: valid values are None, 'rgb_array'")
+        self._core = _core.BatchEnv(self._task, int(num_envs), num_threads, _MODES[mode], **config)
+        self._probe = _core.CoreEnv(self._task, **config)
+        self.num_envs = int(num_envs)
+        self.autoreset_mode = mode
+        self.render_mode = render_mode
+        self.metadata = {
+            **type(self).metadata,
+            "autoreset_mode": mode,
+            "render_fps": round(1.0 / self._probe.control_dt),
+        }
+        self.single_observation_space = spaces.Box(self._probe.obs_low, self._probe.obs_high, (10,), np.float32)
+        self.single_action_space = spaces.Box(-1.0, 1.0, (3,), np.float32)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self._config = dict(config)
+        self._seeded = False
+        self._renderer = None
+        if render_mode is not None:
+            self._core.set_keep_bead(0, True)
+
+    @property
+    def num_threads(self) -> int:
+        return self._core.num_threads
+
+    @num_threads.setter
+    def num_threads(self, n: int) -> None:
+        self._core.num_threads = n
+
+    def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
+        self._check_open()
+        super().reset(seed=seed if isinstance(seed, (int, np.integer)) else None)
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        if options:
+            raise ValueError(f"invalid options: unknown keys {sorted(options)}; only 'reset_mask' is accepted")
+        seeds = seeds_for(seed, self.num_envs)
+        if seeds is None and not self._seeded:
+            base = int(self.np_random.integers(0, 2**63 - 1))
+            seeds = seeds_for(base, self.num_envs)
+        self._seeded = True
+        if mask is not None:
+            mask = np.asarray(mask, dtype=bool)
+            if mask.shape != (self.num_envs,):
+                raise ValueError(f"invalid reset_mask: expected shape ({self.num_envs},), got {mask.shape}")
+            mask = mask.tolist()
+        obs, info = self._core.reset(seeds, mask)
+        return obs, self._with_masks(info)
+
+    def step(self, actions: Any):
+        self._check_open()
+        a = check_actions(actions, self.num_envs)
+        obs, rewards, terminated, truncated, raw, final_obs, _was_reset = self._core.step(a)
+        info = self._with_masks({k: raw[k] for k in _STEP_KEYS})
+        done_mask = raw["_metrics"]
+        if done_mask.any():
+            end = self._episode_end_info(raw, done_mask)
+            if self.autoreset_mode == AutoresetMode.SAME_STEP:
+                fo = np.full(self.num_envs, None, dtype=object)
+                for i in np.flatnonzero(done_mask):
+                    fo[i] = final_obs[i]
+                info["final_obs"] = fo
+                info["_final_obs"] = done_mask.copy()
+                info["final_info"] = end
+                info["_final_info"] = done_mask.copy()
+            else:
+                info.update(end)
+        return obs, rewards, terminated, truncated, info
+
+    def _episode_end_info(self, raw: dict[str, np.ndarray], mask: np.ndarray) -> dict[str, Any]:
+        metrics: dict[str, Any] = {}
+        for k in _METRIC_KEYS:
+            metrics[k] = raw[k]
+            metrics["_" + k] = mask.copy()
+        reasons = np.array([TERMINATION_REASONS[c] for c in raw["termination_code"]], dtype=object)
+        reasons[~mask] = None
+        return {
+            "episode_metrics": metrics,
+            "_episode_metrics": mask.copy(),
+            "termination_reason": reasons,
+            "_termination_reason": mask.copy(),
+            "numerical_blowup": raw["numerical_blowup"],
+            "_numerical_blowup": mask.copy(),
+        }
+
+    def _with_masks(self, info: dict[str, np.ndarray]) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        full = np.ones(self.num_envs, dtype=bool)
+        for k, v in info.items():
+            out[k] = v
+            out["_" + k] = full
+        return out
+
+    def _check_open(self) -> None:
+        if getattr(self, "closed", False):
+            raise RuntimeError("this vector env is closed; create a new one")
+
+    def render(self):
+        if self.render_mode is None:
+            return None
+        from .render import TopViewRenderer
+
+        if self._renderer is None:
+            self._renderer = TopViewRenderer("rgb_array")
+        return self._renderer.draw(self._core.env_copy(0))
+
+    def close_extras(self, **kwargs: Any) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def env_state(self, i: int) -> np.ndarray:
+        """True plant state of env ``i`` (for tests and analysis; not observed)."""
+        return self._core.env_state(i)
+
+
+class CornerTurnVectorEnv(LatticeWeldVectorEnv):
+    """Batched ``LatticeWeld/CornerTurn-v0``; see :class:`LatticeWeldVectorEnv`."""
+
+    _task = "corner_turn"
+
+
+class StraightSeamVectorEnv(LatticeWeldVectorEnv):
+    """Batched ``LatticeWeld/StraightSeam-v0``; see :class:`LatticeWeldVectorEnv`."""
+
+    _task = "straight_seam"
