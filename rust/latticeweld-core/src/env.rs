@@ -241,6 +241,12 @@ impl SeamPath {
         self.points.windows(2).map(|w| dist(w[0], w[1])).sum()
     }
 
+    /// Whether `p` is within `radius` of an interior vertex (a corner) of the path.
+    pub fn near_vertex(&self, p: Vec2, radius: f64) -> bool {
+        let n = self.points.len();
+        n > 2 && self.points[1..n - 1].iter().any(|v| dist(p, *v) < radius)
+    }
+
     /// Arc length of the point of the path nearest `p` (clamped to the path).
     pub fn progress(&self, p: Vec2) -> f64 {
         let mut best = (f64::INFINITY, 0.0);
@@ -333,6 +339,8 @@ pub const W_SPEED: f64 = 0.5;
 pub const W_SEAM: f64 = 0.5;
 pub const W_EFFORT: f64 = 0.05;
 pub const FAILURE_PENALTY: f64 = 50.0;
+/// Radius around an inside corner where weld-speed errors are not scored, m (2 mm).
+pub const CORNER_EXCLUSION: f64 = 0.002;
 /// Seam-error scale of the reward, m (1 mm).
 pub const SEAM_SCALE: f64 = 0.001;
 
@@ -575,7 +583,9 @@ impl Env {
             let welding = s >= self.weld_start && s < len;
             if welding {
                 let e = geo.seam_error;
-                let ev = geo.weld_speed - self.config.v_ref;
+                // The seam turns by 90° at an inside corner, where the tangential speed is not
+                // defined: weld-speed errors are not scored within CORNER_EXCLUSION of it.
+                let ev = if self.path.near_vertex(geo.tip, CORNER_EXCLUSION) { 0.0 } else { geo.weld_speed - self.config.v_ref };
                 self.acc.seam_sq += e * e;
                 self.acc.seam_max = self.acc.seam_max.max(e.abs());
                 self.acc.speed_sq += ev * ev;

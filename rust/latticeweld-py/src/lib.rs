@@ -382,7 +382,7 @@ fn paper_simulation<'py>(
     };
     let duration = duration.unwrap_or(match scenario {
         Scenario::Straight => 40.0,
-        Scenario::Turning => 75.0,
+        Scenario::Turning => 90.0,
     });
     if !(duration.is_finite() && duration > 0.0 && duration <= 3600.0) {
         return Err(PyValueError::new_err(format!(
@@ -397,6 +397,16 @@ fn paper_simulation<'py>(
         d.set_item(*name, PyArray1::from_vec(py, col))?;
     }
     Ok(d)
+}
+
+/// The §4 claims table: [(key, claim, paper value, unit, ours with paper controller, ours tuned)].
+#[pyfunction]
+fn paper_claims(py: Python<'_>) -> PyResult<Vec<(String, String, String, String, f64, f64)>> {
+    let rows = py.detach(|| guarded(core::paper::claims))?;
+    Ok(rows
+        .into_iter()
+        .map(|r| (r.key.into(), r.claim.into(), r.paper_value.into(), r.unit.into(), r.ours_paper, r.ours_tuned))
+        .collect())
 }
 
 fn info_dict<'py>(py: Python<'py>, info: &StepInfo) -> PyResult<Bound<'py, PyDict>> {
@@ -933,6 +943,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyAnalyticPolicy>()?;
     m.add_class::<PyBatchPolicy>()?;
     m.add_function(wrap_pyfunction!(paper_simulation, m)?)?;
+    m.add_function(wrap_pyfunction!(paper_claims, m)?)?;
     m.add_function(wrap_pyfunction!(_params_from_dict, m)?)?;
     m.add("OBS_NAMES", core::env::OBS_NAMES.to_vec())?;
     m.add("PAPER_COLUMNS", COLUMNS.to_vec())?;

@@ -1,0 +1,220 @@
+//! Env logic: determinism, batch equivalence at any thread count and split, invalid input
+//! leaving the state unchanged, snapshots, and the analytic policies completing the tasks.
+
+use latticeweld_core::batch::{AutoresetMode, BatchEnv, BatchOut, BatchPolicy};
+use latticeweld_core::control::Variant;
+use latticeweld_core::env::{AnalyticPolicy, ConfigValue, Env, EnvConfig, EpisodeMetrics, Outcome, StepInfo, Task, ACT_DIM, OBS_DIM};
+use rand::{Rng, SeedableRng};
+
+fn random_actions(seed: u64, n: usize) -> Vec<f32> {
+    let mut rng = latticeweld_core::rng::Rng::seed_from_u64(seed);
+    (0..n * ACT_DIM).map(|_| rng.random_range(-0.05f32..0.05)).collect()
+}
+
+fn noisy_config(task: Task) -> EnvConfig {
+    EnvConfig::from_pairs(
+        task,
+        &[
+            ("noise".into(), ConfigValue::Num(1.0)),
+            ("mismatch".into(), ConfigValue::Num(0.2)),
+            ("init_spread".into(), ConfigValue::Num(1.0)),
+            ("max_episode_steps".into(), ConfigValue::Num(40.0)),
+        ],
+    )
+    .unwrap()
+}
+
+struct Buffers {
+    obs: Vec<f32>,
+    rew: Vec<f64>,
+    term: Vec<bool>,
+    trunc: Vec<bool>,
+    infos: Vec<StepInfo>,
+    metrics: Vec<Option<EpisodeMetrics>>,
+    final_obs: Vec<f32>,
+    reset: Vec<bool>,
+}
+
+impl Buffers {
+    fn new(n: usize) -> Self {
+        Self {
+            obs: vec![0.0; n * OBS_DIM],
+            rew: vec![0.0; n],
+            term: vec![false; n],
+            trunc: vec![false; n],
+            infos: vec![StepInfo::default(); n],
+            metrics: vec![None; n],
+            final_obs: vec![0.0; n * OBS_DIM],
+            reset: vec![false; n],
+        }
+    }
+    fn out(&mut self) -> BatchOut<'_> {
+        BatchOut {
+            obs: &mut self.obs,
+            rewards: &mut self.rew,
+            terminated: &mut self.term,
+            truncated: &mut self.trunc,
+            infos: &mut self.infos,
+            metrics: &mut self.metrics,
+            final_obs: &mut self.final_obs,
+            was_reset: &mut self.reset,
+        }
+    }
+}
+
+#[test]
+fn same_seed_and_actions_give_bit_identical_rollouts() {
+    for task in [Task::CornerTurn, Task::StraightSeam] {
+        let cfg = noisy_config(task);
+        let run = || {
+            let mut env = Env::new(cfg.clone()).unwrap();
+            let (o, _) = env.reset(Some(42));
+            let mut trace: Vec<u32> = o.iter().map(|v| v.to_bits()).collect();
+            for a in random_actions(1, 30).chunks(3) {
+                let r = env.step(a).unwrap();
+                trace.extend(r.obs.iter().map(|v| v.to_bits()));
+                trace.push(r.reward.to_bits() as u32);
+            }
+            trace
+        };
+        assert_eq!(run(), run());
+    }
+}
+
+#[test]
+fn batch_matches_single_envs_at_any_thread_count() {
+    let n = 7;
+    let cfg = noisy_config(Task::CornerTurn);
+    let seeds: Vec<u64> = (0..n as u64).map(|i| 100 + i).collect();
+    let steps = 60; // crosses the 40-step time limit, so autoreset is exercised
+    let actions: Vec<Vec<f32>> = (0..steps).map(|k| random_actions(k as u64, n)).collect();
+
+    // Reference: n single envs with NEXT_STEP autoreset done by hand.
+    let mut reference: Vec<Vec<f32>> = Vec::new();
+    let mut envs: Vec<Env> = (0..n).map(|_| Env::new(cfg.clone()).unwrap()).collect();
+    for (i, e) in envs.iter_mut().enumerate() {
+        e.reset(Some(seeds[i]));
+    }
+    for a in &actions {
+        let mut obs = Vec::new();
+        for (i, e) in envs.iter_mut().enumerate() {
+            if e.is_done() {
+                obs.extend(e.reset(None).0);
+            } else {
+                obs.extend(e.step(&a[i * 3..i * 3 + 3]).unwrap().obs);
+            }
+        }
+        reference.push(obs);
+    }
+
+    for threads in [1, 2, 3, 8] {
+        let mut batch = BatchEnv::new(cfg.clone(), n, threads, AutoresetMode::NextStep).unwrap();
+        let mut buf = Buffers::new(n);
+        let mut infos = vec![StepInfo::default(); n];
+        batch.reset(Some(&seeds), None, &mut buf.obs, &mut infos).unwrap();
+        for (k, a) in actions.iter().enumerate() {
+            batch.step(a, buf.out()).unwrap();
+            assert_eq!(buf.obs.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), reference[k].iter().map(|v| v.to_bits()).collect::<Vec<_>>(), "threads {threads}, step {k}");
+        }
+    }
+}
+
+#[test]
+fn invalid_actions_leave_the_env_unchanged() {
+    let mut env = Env::new(EnvConfig::new(Task::CornerTurn)).unwrap();
+    env.reset(Some(3));
+    let before = env.snapshot();
+    assert!(env.step(&[f32::NAN, 0.0, 0.0]).unwrap_err().to_string().contains("action[0]"));
+    assert!(env.step(&[0.0, 0.0]).unwrap_err().to_string().contains("action"));
+    assert!(env.step(&[0.0, f32::INFINITY, 0.0]).is_err());
+    assert_eq!(before, env.snapshot());
+    env.step(&[0.0, 0.0, 0.0]).unwrap();
+}
+
+#[test]
+fn batch_rejects_bad_actions_naming_the_env_and_steps_nothing() {
+    let n = 4;
+    let mut batch = BatchEnv::new(EnvConfig::new(Task::CornerTurn), n, 2, AutoresetMode::NextStep).unwrap();
+    let mut buf = Buffers::new(n);
+    let mut infos = vec![StepInfo::default(); n];
+    batch.reset(Some(&[1, 2, 3, 4]), None, &mut buf.obs, &mut infos).unwrap();
+    let snaps: Vec<Vec<f64>> = batch.envs.iter().map(|e| e.snapshot()).collect();
+    let mut a = vec![0.0f32; n * 3];
+    a[2 * 3 + 1] = f32::NAN;
+    let err = batch.step(&a, buf.out()).unwrap_err().to_string();
+    assert!(err.contains("env 2"), "{err}");
+    assert_eq!(snaps, batch.envs.iter().map(|e| e.snapshot()).collect::<Vec<_>>());
+}
+
+#[test]
+fn snapshot_round_trip_continues_identically() {
+    let cfg = noisy_config(Task::StraightSeam);
+    let mut env = Env::new(cfg.clone()).unwrap();
+    env.reset(Some(9));
+    for a in random_actions(2, 5).chunks(3) {
+        env.step(a).unwrap();
+    }
+    let mut copy = Env::new(cfg).unwrap();
+    copy.restore(&env.snapshot()).unwrap();
+    for a in random_actions(3, 10).chunks(3) {
+        let (r1, r2) = (env.step(a).unwrap(), copy.step(a).unwrap());
+        assert_eq!(r1.obs, r2.obs);
+        assert_eq!(r1.reward.to_bits(), r2.reward.to_bits());
+    }
+}
+
+fn rollout(variant: Variant, cfg: &EnvConfig, seed: u64) -> EpisodeMetrics {
+    let mut env = Env::new(cfg.clone()).unwrap();
+    let mut pol = AnalyticPolicy::new(variant, cfg).unwrap();
+    let (mut obs, _) = env.reset(Some(seed));
+    loop {
+        let r = env.step(&pol.act(&obs)).unwrap();
+        obs = r.obs;
+        if let Some(m) = r.metrics {
+            return m;
+        }
+    }
+}
+
+#[test]
+fn analytic_policies_complete_both_tasks_at_nominal() {
+    for task in [Task::CornerTurn, Task::StraightSeam] {
+        for variant in [Variant::Paper, Variant::Tuned] {
+            for seed in 0..3 {
+                let m = rollout(variant, &EnvConfig::new(task), seed);
+                assert_eq!(m.outcome, Outcome::Success, "{task:?} {variant:?} seed {seed}: {m:?}");
+                assert!(m.constraint_violation < 1e-9);
+            }
+        }
+    }
+}
+
+#[test]
+fn batch_policy_equals_single_policies() {
+    let n = 5;
+    let cfg = EnvConfig::new(Task::CornerTurn);
+    let mut batch = BatchPolicy::new(Variant::Tuned, &cfg, n, 2).unwrap();
+    let mut singles: Vec<AnalyticPolicy> = (0..n).map(|_| AnalyticPolicy::new(Variant::Tuned, &cfg).unwrap()).collect();
+    let mut envs: Vec<Env> = (0..n).map(|_| Env::new(cfg.clone()).unwrap()).collect();
+    let mut obs: Vec<f32> = envs.iter_mut().enumerate().flat_map(|(i, e)| e.reset(Some(i as u64)).0).collect();
+    let mut actions = vec![0.0f32; n * 3];
+    for _ in 0..50 {
+        batch.predict(&obs, None, &mut actions).unwrap();
+        for i in 0..n {
+            assert_eq!(&actions[i * 3..i * 3 + 3], &singles[i].act(&obs[i * OBS_DIM..(i + 1) * OBS_DIM]));
+        }
+        obs = envs.iter_mut().enumerate().flat_map(|(i, e)| e.step(&actions[i * 3..i * 3 + 3]).unwrap().obs).collect();
+    }
+}
+
+#[test]
+fn config_errors_name_the_option_and_range() {
+    let bad = |k: &str, v: ConfigValue| EnvConfig::from_pairs(Task::CornerTurn, &[(k.into(), v)]).unwrap_err().to_string();
+    assert!(bad("control_dt", ConfigValue::Num(0.015)).contains("whole multiple"));
+    assert!(bad("mismatch", ConfigValue::Num(0.9)).contains("[0, 0.5]"));
+    assert!(bad("noise", ConfigValue::Num(-1.0)).contains("noise"));
+    assert!(bad("noise.x_s", ConfigValue::Num(f64::NAN)).contains("noise.x_s"));
+    assert!(bad("params.m_c", ConfigValue::Num(0.0)).contains("m_c"));
+    assert!(bad("action_mode", ConfigValue::Str("fast".into())).contains("computed_torque"));
+    assert!(bad("bogus", ConfigValue::Num(1.0)).contains("control_dt"));
+}

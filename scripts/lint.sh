@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Formatting and lints: cargo fmt, clippy with warnings as errors (both crates), ruff.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo fmt --all -- --check
+PYO3_PYTHON="$PWD/.venv/bin/python" cargo clippy --workspace --all-targets --release -- -D warnings
+.venv/bin/ruff check envs tests agents scripts
+.venv/bin/ruff format --check envs tests agents scripts
