@@ -9,7 +9,7 @@ import numpy as np
 
 from . import _core
 
-__all__ = ["run", "write_csv", "plot", "reproduce", "CSV_COLUMNS"]
+__all__ = ["run", "write_csv", "plot", "reproduce", "claims_markdown", "CSV_COLUMNS"]
 
 #: The CSV columns the issue asks for, SI units, in this order; extra columns follow.
 CSV_COLUMNS = ["t", "x_c", "y_c", "phi", "phi_dot", "v_c", "v_weld", "x_s", "x_ts", "tau_r", "tau_l", "tau_s"]
@@ -71,8 +71,21 @@ def plot(data: dict[str, np.ndarray], scenario: str, path: Path, title: str) -> 
     plt.close(fig)
 
 
+def claims_markdown() -> str:
+    """The §4 claims measured on our model, as a Markdown table."""
+    lines = [
+        "| claim | paper | ours, paper controller | ours, tuned controller | unit |",
+        "|---|---|---|---|---|",
+    ]
+    for _key, claim, paper_value, unit, ours_paper, ours_tuned in _core.paper_claims():
+        tuned = "n/a" if np.isnan(ours_tuned) else f"{ours_tuned:.4g}"
+        lines.append(f"| {claim} | {paper_value} | {ours_paper:.4g} | {tuned} | {unit} |")
+    return "\n".join(lines) + "\n"
+
+
 def reproduce(out: Path, variant: str = "paper") -> dict[str, Path]:
-    """Writes straight.csv, turning.csv, straight.png (Fig. 5) and turning.png (Fig. 6) to ``out``."""
+    """Writes straight.csv, turning.csv, straight.png (Fig. 5), turning.png (Fig. 6) and
+    claims.md (the §4 claims measured on our model) to ``out``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     written = {}
@@ -84,4 +97,7 @@ def reproduce(out: Path, variant: str = "paper") -> dict[str, Path]:
         plot(data, scenario, png_path, f"{fig}-style {scenario} locomotion, {variant} controller (latticeweld)")
         written[f"{scenario}.csv"] = csv_path
         written[f"{scenario}.png"] = png_path
+    claims_path = out / "claims.md"
+    claims_path.write_text(claims_markdown())
+    written["claims.md"] = claims_path
     return written
