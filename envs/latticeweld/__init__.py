@@ -62,4 +62,6 @@ for _id, (_env, _vec, _steps) in _ENVS.items():
             entry_point=f"latticeweld.envs:{_env}",
             vector_entry_point=f"latticeweld.vector:{_vec}",
             max_episode_steps=_steps,
+            # The env truncates itself at the same step, so its info carries the metrics.
+            kwargs={"max_episode_steps": _steps},
         )

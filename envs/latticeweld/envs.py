@@ -106,6 +106,11 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
         """True plant state [x_c, y_c, phi, th_r, th_l, dth_r, dth_l, x_ts, dx_ts] (SI); not observed."""
         return self._core.state
 
+    def episode_metrics(self) -> dict[str, Any]:
+        """Metrics of the current (or just finished) episode, e.g. after Gymnasium's
+        ``TimeLimit`` truncated it (which the env itself does not see)."""
+        return self._core.episode_metrics()
+
     @property
     def plant_params(self) -> _core.RobotParams:
         """The plant's parameters this episode (differ from nominal under ``mismatch``)."""

@@ -66,6 +66,21 @@ pub enum Outcome {
 }
 
 impl Outcome {
+    pub fn from_code(code: u8) -> Result<Self> {
+        const ALL: [Outcome; 9] = [
+            Outcome::Running,
+            Outcome::Success,
+            Outcome::SeamLost,
+            Outcome::SensorSaturated,
+            Outcome::SliderLimit,
+            Outcome::WallContact,
+            Outcome::LeftCell,
+            Outcome::NumericalBlowup,
+            Outcome::TimeLimit,
+        ];
+        ALL.get(code as usize).copied().ok_or_else(|| Error::invalid("outcome code", code, "[0, 8]"))
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Outcome::Running => "running",
@@ -362,6 +377,7 @@ pub struct Env {
     last_obs: [f32; OBS_DIM],
     done: bool,
     needs_reset: bool,
+    outcome: Outcome,
     /// Bead laid so far (tip positions while welding), for rendering.
     pub bead: Vec<Vec2>,
     pub keep_bead: bool,
@@ -387,6 +403,7 @@ impl Env {
             last_obs: [0.0; OBS_DIM],
             done: false,
             needs_reset: true,
+            outcome: Outcome::Running,
             bead: Vec::new(),
             keep_bead: false,
             config,
@@ -441,6 +458,7 @@ impl Env {
         self.acc = Accumulator::default();
         self.done = false;
         self.needs_reset = false;
+        self.outcome = Outcome::Running;
         self.bead.clear();
         let geo = tip_geometry(&self.plant.params, &self.cell, &self.state);
         self.progress = self.path.progress(geo.tip);
@@ -644,6 +662,7 @@ impl Env {
         let metrics = if terminated || truncated {
             self.done = true;
             self.needs_reset = true;
+            self.outcome = outcome;
             Some(self.metrics(outcome))
         } else {
             None
@@ -680,6 +699,11 @@ impl Env {
             return Outcome::SeamLost;
         }
         Outcome::Running
+    }
+
+    /// Metrics of the current (or just finished) episode, available at any step.
+    pub fn episode_metrics(&self) -> EpisodeMetrics {
+        self.metrics(self.outcome)
     }
 
     fn metrics(&self, outcome: Outcome) -> EpisodeMetrics {
@@ -1023,6 +1047,7 @@ impl Env {
         out.push(self.done as u8 as f64);
         out.push(self.needs_reset as u8 as f64);
         out.push(self.keep_bead as u8 as f64);
+        out.push(self.outcome as u8 as f64);
         for b in &self.bead {
             out.extend_from_slice(b);
         }
@@ -1030,7 +1055,7 @@ impl Env {
     }
 
     pub fn restore(&mut self, s: &[f64]) -> Result<()> {
-        const FIXED: usize = 9 + 4 + 9 + 2 + 8 + OBS_DIM + 3;
+        const FIXED: usize = 9 + 4 + 9 + 2 + 8 + OBS_DIM + 4;
         if s.len() < FIXED || (s.len() - FIXED) % 2 != 0 {
             return Err(Error::shape(
                 "snapshot",
@@ -1078,6 +1103,7 @@ impl Env {
         let mut last_obs = [0f32; OBS_DIM];
         last_obs.iter_mut().for_each(|v| *v = next() as f32);
         let (done, needs_reset, keep_bead) = (next() != 0.0, next() != 0.0, next() != 0.0);
+        let outcome = Outcome::from_code(next() as u8)?;
         let rest = &s[FIXED..];
         self.bead = rest.chunks(2).map(|c| [c[0], c[1]]).collect();
         self.state = state;
@@ -1090,6 +1116,7 @@ impl Env {
         self.done = done;
         self.needs_reset = needs_reset;
         self.keep_bead = keep_bead;
+        self.outcome = outcome;
         Ok(())
     }
 }

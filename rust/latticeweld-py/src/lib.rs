@@ -154,9 +154,9 @@ macro_rules! params_getters {
                 self.inner == other.inner
             }
 
-            fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
+            fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
                 let cls = py.import("latticeweld._core")?.getattr("_params_from_dict")?;
-                Ok((cls, PyTuple::new(py, [self.to_dict(py)?])?, PyDict::new(py)))
+                Ok((cls, PyTuple::new(py, [self.to_dict(py)?])?))
             }
 
             $(
@@ -509,6 +509,11 @@ impl PyCoreEnv {
     #[getter]
     fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, &self.env.state)
+    }
+
+    /// Metrics of the current (or just finished) episode.
+    fn episode_metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        metrics_dict(py, &self.env.episode_metrics())
     }
 
     #[getter]

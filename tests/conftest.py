@@ -1,0 +1,25 @@
+import warnings
+
+import pytest
+
+import latticeweld  # noqa: F401  (registers the envs)
+
+ENV_IDS = ["LatticeWeld/CornerTurn-v0", "LatticeWeld/StraightSeam-v0"]
+
+#: Option sets every env id must pass the checkers with.
+OPTION_SETS = {
+    "default": {},
+    "noise": {"noise": 1.0},
+    "mismatch": {"mismatch": 0.2},
+    "friction": {"wheel_friction": 0.002, "slider_friction": 5.0},
+    "spread": {"init_spread": 1.0},
+    "computed_torque": {"action_mode": "computed_torque"},
+    "paper_period": {"control_dt": 0.01},
+}
+
+
+@pytest.fixture(autouse=True)
+def _warnings_are_errors():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        yield
