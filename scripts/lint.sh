@@ -4,5 +4,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo fmt --all -- --check
 PYO3_PYTHON="$PWD/.venv/bin/python" cargo clippy --workspace --all-targets --release -- -D warnings
-.venv/bin/ruff check envs tests agents scripts
-.venv/bin/ruff format --check envs tests agents scripts
+.venv/bin/ruff check .
+.venv/bin/ruff format --check .

@@ -1,8 +1,7 @@
 import warnings
 
-import pytest
-
 import latticeweld  # noqa: F401  (registers the envs)
+import pytest
 
 ENV_IDS = ["LatticeWeld/CornerTurn-v0", "LatticeWeld/StraightSeam-v0"]
 

@@ -4,12 +4,11 @@ import copy
 import pickle
 
 import gymnasium as gym
+import latticeweld as lw
 import numpy as np
 import pytest
 from conftest import ENV_IDS, OPTION_SETS
 from gymnasium.utils.env_checker import check_env as gym_check_env
-
-import latticeweld as lw
 
 ALL = [(i, o) for i in ENV_IDS for o in OPTION_SETS]
 

@@ -4,9 +4,8 @@ import csv
 import subprocess
 import sys
 
-import numpy as np
-
 import latticeweld as lw
+import numpy as np
 from latticeweld.paper import CSV_COLUMNS
 
 

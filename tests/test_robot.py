@@ -2,10 +2,9 @@
 
 import pickle
 
+import latticeweld as lw
 import numpy as np
 import pytest
-
-import latticeweld as lw
 
 
 def nominal_state():

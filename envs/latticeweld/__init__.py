@@ -12,7 +12,6 @@ from ._core import (
     ACT_DIM,
     OBS_DIM,
     OBS_NAMES,
-    AnalyticPolicy as _CoreAnalyticPolicy,
     BatchEnv,
     BatchPolicy,
     Cell,
@@ -22,6 +21,7 @@ from ._core import (
     __version__,
     paper_simulation,
 )
+from ._core import AnalyticPolicy as _CoreAnalyticPolicy
 from .envs import CornerTurnEnv, LatticeWeldEnv, StraightSeamEnv
 from .policies import AnalyticPolicy, PaperPolicy, TunedPolicy
 from .vector import CornerTurnVectorEnv, LatticeWeldVectorEnv, StraightSeamVectorEnv

@@ -87,7 +87,9 @@ def _params_from_dict(d: dict[str, float]) -> RobotParams: ...
 class Cell:
     """A rectangular lattice cell [x_min, x_max] x [y_min, y_max], m."""
 
-    def __new__(cls, x_min: float = 0.0, x_max: float = 1.0, y_min: float = ..., y_max: float = 0.5) -> Cell: ...
+    def __new__(
+        cls, x_min: float = 0.0, x_max: float = 1.0, y_min: float = ..., y_max: float = 0.5
+    ) -> Cell: ...
     @property
     def bounds(self) -> tuple[float, float, float, float]: ...
 
@@ -96,7 +98,10 @@ class Robot:
     """The bare plant; state [x_c, y_c, phi, th_r, th_l, dth_r, dth_l, x_ts, dx_ts] (SI)."""
 
     def __new__(
-        cls, params: RobotParams | None = None, state: list[float] | npt.ArrayLike | None = None, cell: Cell | None = None
+        cls,
+        params: RobotParams | None = None,
+        state: list[float] | npt.ArrayLike | None = None,
+        cell: Cell | None = None,
     ) -> Robot: ...
     def step(self, tau: list[float] | npt.ArrayLike, dt: float = 0.01) -> None: ...
     @property
@@ -163,7 +168,12 @@ class BatchEnv:
     """N envs stepped in one call across threads."""
 
     def __new__(
-        cls, task: str, num_envs: int, num_threads: int | None = None, autoreset_mode: str = "next_step", **kwargs: Any
+        cls,
+        task: str,
+        num_envs: int,
+        num_threads: int | None = None,
+        autoreset_mode: str = "next_step",
+        **kwargs: Any,
     ) -> BatchEnv: ...
     @property
     def num_envs(self) -> int: ...
@@ -174,7 +184,9 @@ class BatchEnv:
     def reset(
         self, seeds: list[int] | None = None, mask: list[bool] | None = None
     ) -> tuple[npt.NDArray[np.float32], dict[str, npt.NDArray[Any]]]: ...
-    def step(self, actions: npt.NDArray[np.float32]) -> tuple[
+    def step(
+        self, actions: npt.NDArray[np.float32]
+    ) -> tuple[
         npt.NDArray[np.float32],
         npt.NDArray[np.float64],
         npt.NDArray[np.bool_],

@@ -12,7 +12,9 @@ def main(argv: list[str] | None = None) -> int:
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("paper", help="reproduce the paper's §4 simulations (CSV + Fig. 5/6-style plots)")
     p.add_argument("--out", type=Path, required=True, help="output directory")
-    p.add_argument("--variant", choices=["paper", "tuned"], default="paper", help="controller (default: paper)")
+    p.add_argument(
+        "--variant", choices=["paper", "tuned"], default="paper", help="controller (default: paper)"
+    )
     args = parser.parse_args(argv)
     if args.command == "paper":
         from .paper import reproduce

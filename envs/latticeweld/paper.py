@@ -15,7 +15,9 @@ __all__ = ["run", "write_csv", "plot", "reproduce", "claims_markdown", "CSV_COLU
 CSV_COLUMNS = ["t", "x_c", "y_c", "phi", "phi_dot", "v_c", "v_weld", "x_s", "x_ts", "tau_r", "tau_l", "tau_s"]
 
 
-def run(scenario: str, variant: str = "paper", duration: float | None = None, dt: float = 0.01) -> dict[str, np.ndarray]:
+def run(
+    scenario: str, variant: str = "paper", duration: float | None = None, dt: float = 0.01
+) -> dict[str, np.ndarray]:
     """Runs ``"straight"`` (Fig. 5) or ``"turning"`` (Fig. 6); returns {column: array} (SI)."""
     return _core.paper_simulation(scenario, variant, duration, dt)
 
@@ -94,7 +96,9 @@ def reproduce(out: Path, variant: str = "paper") -> dict[str, Path]:
         csv_path = out / f"{scenario}.csv"
         png_path = out / f"{scenario}.png"
         write_csv(data, csv_path)
-        plot(data, scenario, png_path, f"{fig}-style {scenario} locomotion, {variant} controller (latticeweld)")
+        plot(
+            data, scenario, png_path, f"{fig}-style {scenario} locomotion, {variant} controller (latticeweld)"
+        )
         written[f"{scenario}.csv"] = csv_path
         written[f"{scenario}.png"] = png_path
     claims_path = out / "claims.md"

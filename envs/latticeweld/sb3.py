@@ -99,7 +99,7 @@ class LatticeWeldVecEnv(VecEnv):
 
     def seed(self, seed: int | None = None) -> Sequence[int | None]:
         if seed is None:
-            seed = int(np.random.randint(0, 2**31 - 1))
+            seed = int(np.random.default_rng().integers(0, 2**31 - 1))
         self._rng = np.random.default_rng(seed)
         return super().seed(seed)
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -48,7 +49,9 @@ def check_actions(actions: Any, num_envs: int) -> np.ndarray:
     """Converts batched actions to C-contiguous float32 (num_envs, 3) or raises ValueError."""
     a = np.asarray(actions)
     if a.dtype.kind not in "fiu":
-        raise ValueError(f"invalid actions: expected a numeric array of shape ({num_envs}, 3), got dtype {a.dtype}")
+        raise ValueError(
+            f"invalid actions: expected a numeric array of shape ({num_envs}, 3), got dtype {a.dtype}"
+        )
     if a.shape != (num_envs, 3):
         raise ValueError(f"invalid actions: expected shape ({num_envs}, 3), got {a.shape}")
     return np.ascontiguousarray(a, dtype=np.float32)
@@ -111,7 +114,9 @@ class LatticeWeldVectorEnv(VectorEnv):
             "autoreset_mode": mode,
             "render_fps": round(1.0 / self._probe.control_dt),
         }
-        self.single_observation_space = spaces.Box(self._probe.obs_low, self._probe.obs_high, (10,), np.float32)
+        self.single_observation_space = spaces.Box(
+            self._probe.obs_low, self._probe.obs_high, (10,), np.float32
+        )
         self.single_action_space = spaces.Box(-1.0, 1.0, (3,), np.float32)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
@@ -135,7 +140,9 @@ class LatticeWeldVectorEnv(VectorEnv):
         options = dict(options or {})
         mask = options.pop("reset_mask", None)
         if options:
-            raise ValueError(f"invalid options: unknown keys {sorted(options)}; only 'reset_mask' is accepted")
+            raise ValueError(
+                f"invalid options: unknown keys {sorted(options)}; only 'reset_mask' is accepted"
+            )
         seeds = seeds_for(seed, self.num_envs)
         if seeds is None and not self._seeded:
             base = int(self.np_random.integers(0, 2**63 - 1))
@@ -197,14 +204,15 @@ class LatticeWeldVectorEnv(VectorEnv):
         if getattr(self, "closed", False):
             raise RuntimeError("this vector env is closed; create a new one")
 
-    def render(self):
+    def render(self) -> Sequence[np.ndarray] | None:
+        """One frame per env, drawn lazily when indexed (so recording env 0 draws env 0 only)."""
         if self.render_mode is None:
             return None
         from .render import TopViewRenderer
 
         if self._renderer is None:
             self._renderer = TopViewRenderer("rgb_array")
-        return self._renderer.draw(self._core.env_copy(0))
+        return _LazyFrames(self, self._renderer)
 
     def close_extras(self, **kwargs: Any) -> None:
         if self._renderer is not None:
@@ -214,6 +222,21 @@ class LatticeWeldVectorEnv(VectorEnv):
     def env_state(self, i: int) -> np.ndarray:
         """True plant state of env ``i`` (for tests and analysis; not observed)."""
         return self._core.env_state(i)
+
+
+class _LazyFrames(Sequence):
+    def __init__(self, venv: LatticeWeldVectorEnv, renderer: Any):
+        self._venv, self._renderer = venv, renderer
+
+    def __len__(self) -> int:
+        return self._venv.num_envs
+
+    def __getitem__(self, i):  # type: ignore[override]
+        if isinstance(i, slice):
+            return [self[j] for j in range(*i.indices(len(self)))]
+        if not -len(self) <= i < len(self):
+            raise IndexError(i)
+        return self._renderer.draw(self._venv._core.env_copy(i % len(self)))
 
 
 class CornerTurnVectorEnv(LatticeWeldVectorEnv):

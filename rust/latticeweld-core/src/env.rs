@@ -52,8 +52,9 @@ pub enum ActionMode {
 }
 
 /// Why an episode ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Outcome {
+    #[default]
     Running = 0,
     Success = 1,
     SeamLost = 2,
@@ -78,7 +79,9 @@ impl Outcome {
             Outcome::NumericalBlowup,
             Outcome::TimeLimit,
         ];
-        ALL.get(code as usize).copied().ok_or_else(|| Error::invalid("outcome code", code, "[0, 8]"))
+        ALL.get(code as usize)
+            .copied()
+            .ok_or_else(|| Error::invalid("outcome code", code, "[0, 8]"))
     }
 
     pub fn name(self) -> &'static str {
@@ -316,12 +319,6 @@ pub struct EpisodeMetrics {
     pub outcome: Outcome,
     pub episode_return: f64,
     pub steps: u32,
-}
-
-impl Default for Outcome {
-    fn default() -> Self {
-        Outcome::Running
-    }
 }
 
 #[derive(Clone, Debug, Default)]
@@ -603,7 +600,11 @@ impl Env {
                 let e = geo.seam_error;
                 // The seam turns by 90° at an inside corner, where the tangential speed is not
                 // defined: weld-speed errors are not scored within CORNER_EXCLUSION of it.
-                let ev = if self.path.near_vertex(geo.tip, CORNER_EXCLUSION) { 0.0 } else { geo.weld_speed - self.config.v_ref };
+                let ev = if self.path.near_vertex(geo.tip, CORNER_EXCLUSION) {
+                    0.0
+                } else {
+                    geo.weld_speed - self.config.v_ref
+                };
                 self.acc.seam_sq += e * e;
                 self.acc.seam_max = self.acc.seam_max.max(e.abs());
                 self.acc.speed_sq += ev * ev;
@@ -969,7 +970,7 @@ impl EnvConfig {
             }
             "max_episode_steps" => {
                 let v = num(value)?;
-                if !(v.is_finite() && v >= 1.0 && v < 4.0e9 && v.fract() == 0.0) {
+                if !((1.0..4.0e9).contains(&v) && v.fract() == 0.0) {
                     return Err(Error::invalid(
                         "max_episode_steps",
                         v,

@@ -167,8 +167,20 @@ fn max_abs(values: impl Iterator<Item = f64>) -> f64 {
 pub fn claims() -> Result<Vec<ClaimRow>> {
     let mut cols: Vec<[f64; 10]> = Vec::new();
     for variant in [Variant::Paper, Variant::Tuned] {
-        let s = simulate(Scenario::Straight, variant, TurnDerivative::Implicit, 40.0, 0.01)?;
-        let (t, xc, vc, vw, xs) = (s.column("t"), s.column("x_c"), s.column("v_c"), s.column("v_weld"), s.column("x_s"));
+        let s = simulate(
+            Scenario::Straight,
+            variant,
+            TurnDerivative::Implicit,
+            40.0,
+            0.01,
+        )?;
+        let (t, xc, vc, vw, xs) = (
+            s.column("t"),
+            s.column("x_c"),
+            s.column("v_c"),
+            s.column("v_weld"),
+            s.column("x_s"),
+        );
         let settle = t
             .iter()
             .zip(&xc)
@@ -177,11 +189,28 @@ pub fn claims() -> Result<Vec<ClaimRow>> {
             .map(|(t, _)| *t + 0.01)
             .unwrap_or(0.0);
         let after = |from: f64, v: &[f64], target: f64| {
-            max_abs(t.iter().zip(v).filter(|(tt, _)| **tt >= from).map(|(_, v)| (v - target) * 1e3))
+            max_abs(
+                t.iter()
+                    .zip(v)
+                    .filter(|(tt, _)| **tt >= from)
+                    .map(|(_, v)| (v - target) * 1e3),
+            )
         };
-        let straight = [settle, after(10.0, &vc, V_REF), after(10.0, &vw, V_REF), after(5.0, &vw, V_REF), after(10.0, &xs, 0.08)];
+        let straight = [
+            settle,
+            after(10.0, &vc, V_REF),
+            after(10.0, &vw, V_REF),
+            after(5.0, &vw, V_REF),
+            after(10.0, &xs, 0.08),
+        ];
 
-        let r = simulate(Scenario::Turning, variant, TurnDerivative::Implicit, 90.0, 0.01)?;
+        let r = simulate(
+            Scenario::Turning,
+            variant,
+            TurnDerivative::Implicit,
+            90.0,
+            0.01,
+        )?;
         let (t, ph, rate, rate_ref, vw, se, tx, ty) = (
             r.column("t"),
             r.column("phase"),
@@ -192,35 +221,117 @@ pub fn claims() -> Result<Vec<ClaimRow>> {
             r.column("tip_x"),
             r.column("tip_y"),
         );
-        let corner_y = scenario_setup(&RobotParams::default(), Scenario::Turning).1.y_max;
+        let corner_y = scenario_setup(&RobotParams::default(), Scenario::Turning)
+            .1
+            .y_max;
         let turning: Vec<usize> = (0..t.len()).filter(|&k| ph[k] == 1.0).collect();
         let rel = |from: f64, to: f64| {
             turning
                 .iter()
                 .filter(|&&k| t[k] >= from && t[k] < to)
-                .fold(0f64, |m, &k| m.max((rate[k] - rate_ref[k]).abs() / rate_ref[k].abs()))
+                .fold(0f64, |m, &k| {
+                    m.max((rate[k] - rate_ref[k]).abs() / rate_ref[k].abs())
+                })
         };
-        let away_from_corner = |k: usize| (tx[k].powi(2) + (ty[k] - corner_y).powi(2)).sqrt() >= 0.002;
+        let away_from_corner =
+            |k: usize| (tx[k].powi(2) + (ty[k] - corner_y).powi(2)).sqrt() >= 0.002;
         let weld_after = |from: f64| {
-            max_abs(turning.iter().filter(|&&k| t[k] >= from && away_from_corner(k)).map(|&k| (vw[k] - V_REF) * 1e3))
+            max_abs(
+                turning
+                    .iter()
+                    .filter(|&&k| t[k] >= from && away_from_corner(k))
+                    .map(|&k| (vw[k] - V_REF) * 1e3),
+            )
         };
         let seam_max = max_abs(turning.iter().map(|&k| se[k] * 1e3));
         let turn_time = turning.last().map(|&k| t[k] + 0.01).unwrap_or(0.0);
-        cols.push([straight[0], straight[1], straight[2], straight[3], straight[4], rel(10.0, 1e9), rel(0.0, 10.0), weld_after(10.0), seam_max, turn_time]);
+        cols.push([
+            straight[0],
+            straight[1],
+            straight[2],
+            straight[3],
+            straight[4],
+            rel(10.0, 1e9),
+            rel(0.0, 10.0),
+            weld_after(10.0),
+            seam_max,
+            turn_time,
+        ]);
     }
-    let diverge = simulate(Scenario::Turning, Variant::Paper, TurnDerivative::BackwardDifference, 5.0, 0.01)?;
-    let diverged_at = diverge.rows.iter().find(|r| !r[4].is_finite() || r[4].abs() > 1.0).map(|r| r[0]).unwrap_or(f64::INFINITY);
+    let diverge = simulate(
+        Scenario::Turning,
+        Variant::Paper,
+        TurnDerivative::BackwardDifference,
+        5.0,
+        0.01,
+    )?;
+    let diverged_at = diverge
+        .rows
+        .iter()
+        .find(|r| !r[4].is_finite() || r[4].abs() > 1.0)
+        .map(|r| r[0])
+        .unwrap_or(f64::INFINITY);
     let spec: [(&str, &str, &str, &str); 10] = [
-        ("straight_settle", "Straight: reaches the line x = 255 mm (within 0.5 mm, for good)", "about 5 s", "s"),
-        ("straight_speed", "Straight: forward speed error after 10 s, max", "holds 7.5 mm/s", "mm/s"),
-        ("straight_weld_speed", "Straight: weld speed error after 10 s, max", "holds 7.5 mm/s", "mm/s"),
-        ("straight_weld_speed_5s", "Straight: weld speed error after 5 s, max", "holds 7.5 mm/s after about 5 s", "mm/s"),
-        ("straight_seam_sensor", "Straight: seam sensor error abs(x_s - 80 mm) after 10 s, max", "\"well done\"", "mm"),
-        ("turn_rate_after_10s", "Turning: relative yaw-rate error vs eq 44 reference, t >= 10 s, max", "follows the reference", "-"),
-        ("turn_rate_first_10s", "Turning: relative yaw-rate error, first 10 s, max", "follows the reference", "-"),
-        ("turn_weld_speed", "Turning: weld speed error after 10 s (outside 2 mm of the corner), max", "kept at 7.5 mm/s", "mm/s"),
-        ("turn_seam_error", "Turning: seam error (tip-to-seam distance), max over the turn", "about 0.002 mm", "mm"),
-        ("turn_duration", "Turning: time to turn 90 deg (2 x 255 mm of seam at 7.5 mm/s = 68 s)", "(not stated)", "s"),
+        (
+            "straight_settle",
+            "Straight: reaches the line x = 255 mm (within 0.5 mm, for good)",
+            "about 5 s",
+            "s",
+        ),
+        (
+            "straight_speed",
+            "Straight: forward speed error after 10 s, max",
+            "holds 7.5 mm/s",
+            "mm/s",
+        ),
+        (
+            "straight_weld_speed",
+            "Straight: weld speed error after 10 s, max",
+            "holds 7.5 mm/s",
+            "mm/s",
+        ),
+        (
+            "straight_weld_speed_5s",
+            "Straight: weld speed error after 5 s, max",
+            "holds 7.5 mm/s after about 5 s",
+            "mm/s",
+        ),
+        (
+            "straight_seam_sensor",
+            "Straight: seam sensor error abs(x_s - 80 mm) after 10 s, max",
+            "\"well done\"",
+            "mm",
+        ),
+        (
+            "turn_rate_after_10s",
+            "Turning: relative yaw-rate error vs eq 44 reference, t >= 10 s, max",
+            "follows the reference",
+            "-",
+        ),
+        (
+            "turn_rate_first_10s",
+            "Turning: relative yaw-rate error, first 10 s, max",
+            "follows the reference",
+            "-",
+        ),
+        (
+            "turn_weld_speed",
+            "Turning: weld speed error after 10 s (outside 2 mm of the corner), max",
+            "kept at 7.5 mm/s",
+            "mm/s",
+        ),
+        (
+            "turn_seam_error",
+            "Turning: seam error (tip-to-seam distance), max over the turn",
+            "about 0.002 mm",
+            "mm",
+        ),
+        (
+            "turn_duration",
+            "Turning: time to turn 90 deg (2 x 255 mm of seam at 7.5 mm/s = 68 s)",
+            "(not stated)",
+            "s",
+        ),
     ];
     let mut rows: Vec<ClaimRow> = spec
         .iter()

@@ -3,12 +3,17 @@
 
 use latticeweld_core::batch::{AutoresetMode, BatchEnv, BatchOut, BatchPolicy};
 use latticeweld_core::control::Variant;
-use latticeweld_core::env::{AnalyticPolicy, ConfigValue, Env, EnvConfig, EpisodeMetrics, Outcome, StepInfo, Task, ACT_DIM, OBS_DIM};
+use latticeweld_core::env::{
+    AnalyticPolicy, ConfigValue, Env, EnvConfig, EpisodeMetrics, Outcome, StepInfo, Task, ACT_DIM,
+    OBS_DIM,
+};
 use rand::{Rng, SeedableRng};
 
 fn random_actions(seed: u64, n: usize) -> Vec<f32> {
     let mut rng = latticeweld_core::rng::Rng::seed_from_u64(seed);
-    (0..n * ACT_DIM).map(|_| rng.random_range(-0.05f32..0.05)).collect()
+    (0..n * ACT_DIM)
+        .map(|_| rng.random_range(-0.05f32..0.05))
+        .collect()
 }
 
 fn noisy_config(task: Task) -> EnvConfig {
@@ -111,10 +116,16 @@ fn batch_matches_single_envs_at_any_thread_count() {
         let mut batch = BatchEnv::new(cfg.clone(), n, threads, AutoresetMode::NextStep).unwrap();
         let mut buf = Buffers::new(n);
         let mut infos = vec![StepInfo::default(); n];
-        batch.reset(Some(&seeds), None, &mut buf.obs, &mut infos).unwrap();
+        batch
+            .reset(Some(&seeds), None, &mut buf.obs, &mut infos)
+            .unwrap();
         for (k, a) in actions.iter().enumerate() {
             batch.step(a, buf.out()).unwrap();
-            assert_eq!(buf.obs.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), reference[k].iter().map(|v| v.to_bits()).collect::<Vec<_>>(), "threads {threads}, step {k}");
+            assert_eq!(
+                buf.obs.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                reference[k].iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                "threads {threads}, step {k}"
+            );
         }
     }
 }
@@ -124,8 +135,16 @@ fn invalid_actions_leave_the_env_unchanged() {
     let mut env = Env::new(EnvConfig::new(Task::CornerTurn)).unwrap();
     env.reset(Some(3));
     let before = env.snapshot();
-    assert!(env.step(&[f32::NAN, 0.0, 0.0]).unwrap_err().to_string().contains("action[0]"));
-    assert!(env.step(&[0.0, 0.0]).unwrap_err().to_string().contains("action"));
+    assert!(env
+        .step(&[f32::NAN, 0.0, 0.0])
+        .unwrap_err()
+        .to_string()
+        .contains("action[0]"));
+    assert!(env
+        .step(&[0.0, 0.0])
+        .unwrap_err()
+        .to_string()
+        .contains("action"));
     assert!(env.step(&[0.0, f32::INFINITY, 0.0]).is_err());
     assert_eq!(before, env.snapshot());
     env.step(&[0.0, 0.0, 0.0]).unwrap();
@@ -134,16 +153,27 @@ fn invalid_actions_leave_the_env_unchanged() {
 #[test]
 fn batch_rejects_bad_actions_naming_the_env_and_steps_nothing() {
     let n = 4;
-    let mut batch = BatchEnv::new(EnvConfig::new(Task::CornerTurn), n, 2, AutoresetMode::NextStep).unwrap();
+    let mut batch = BatchEnv::new(
+        EnvConfig::new(Task::CornerTurn),
+        n,
+        2,
+        AutoresetMode::NextStep,
+    )
+    .unwrap();
     let mut buf = Buffers::new(n);
     let mut infos = vec![StepInfo::default(); n];
-    batch.reset(Some(&[1, 2, 3, 4]), None, &mut buf.obs, &mut infos).unwrap();
+    batch
+        .reset(Some(&[1, 2, 3, 4]), None, &mut buf.obs, &mut infos)
+        .unwrap();
     let snaps: Vec<Vec<f64>> = batch.envs.iter().map(|e| e.snapshot()).collect();
     let mut a = vec![0.0f32; n * 3];
     a[2 * 3 + 1] = f32::NAN;
     let err = batch.step(&a, buf.out()).unwrap_err().to_string();
     assert!(err.contains("env 2"), "{err}");
-    assert_eq!(snaps, batch.envs.iter().map(|e| e.snapshot()).collect::<Vec<_>>());
+    assert_eq!(
+        snaps,
+        batch.envs.iter().map(|e| e.snapshot()).collect::<Vec<_>>()
+    );
 }
 
 #[test]
@@ -182,7 +212,11 @@ fn analytic_policies_complete_both_tasks_at_nominal() {
         for variant in [Variant::Paper, Variant::Tuned] {
             for seed in 0..3 {
                 let m = rollout(variant, &EnvConfig::new(task), seed);
-                assert_eq!(m.outcome, Outcome::Success, "{task:?} {variant:?} seed {seed}: {m:?}");
+                assert_eq!(
+                    m.outcome,
+                    Outcome::Success,
+                    "{task:?} {variant:?} seed {seed}: {m:?}"
+                );
                 assert!(m.constraint_violation < 1e-9);
             }
         }
@@ -194,22 +228,39 @@ fn batch_policy_equals_single_policies() {
     let n = 5;
     let cfg = EnvConfig::new(Task::CornerTurn);
     let mut batch = BatchPolicy::new(Variant::Tuned, &cfg, n, 2).unwrap();
-    let mut singles: Vec<AnalyticPolicy> = (0..n).map(|_| AnalyticPolicy::new(Variant::Tuned, &cfg).unwrap()).collect();
+    let mut singles: Vec<AnalyticPolicy> = (0..n)
+        .map(|_| AnalyticPolicy::new(Variant::Tuned, &cfg).unwrap())
+        .collect();
     let mut envs: Vec<Env> = (0..n).map(|_| Env::new(cfg.clone()).unwrap()).collect();
-    let mut obs: Vec<f32> = envs.iter_mut().enumerate().flat_map(|(i, e)| e.reset(Some(i as u64)).0).collect();
+    let mut obs: Vec<f32> = envs
+        .iter_mut()
+        .enumerate()
+        .flat_map(|(i, e)| e.reset(Some(i as u64)).0)
+        .collect();
     let mut actions = vec![0.0f32; n * 3];
     for _ in 0..50 {
         batch.predict(&obs, None, &mut actions).unwrap();
         for i in 0..n {
-            assert_eq!(&actions[i * 3..i * 3 + 3], &singles[i].act(&obs[i * OBS_DIM..(i + 1) * OBS_DIM]));
+            assert_eq!(
+                &actions[i * 3..i * 3 + 3],
+                &singles[i].act(&obs[i * OBS_DIM..(i + 1) * OBS_DIM])
+            );
         }
-        obs = envs.iter_mut().enumerate().flat_map(|(i, e)| e.step(&actions[i * 3..i * 3 + 3]).unwrap().obs).collect();
+        obs = envs
+            .iter_mut()
+            .enumerate()
+            .flat_map(|(i, e)| e.step(&actions[i * 3..i * 3 + 3]).unwrap().obs)
+            .collect();
     }
 }
 
 #[test]
 fn config_errors_name_the_option_and_range() {
-    let bad = |k: &str, v: ConfigValue| EnvConfig::from_pairs(Task::CornerTurn, &[(k.into(), v)]).unwrap_err().to_string();
+    let bad = |k: &str, v: ConfigValue| {
+        EnvConfig::from_pairs(Task::CornerTurn, &[(k.into(), v)])
+            .unwrap_err()
+            .to_string()
+    };
     assert!(bad("control_dt", ConfigValue::Num(0.015)).contains("whole multiple"));
     assert!(bad("mismatch", ConfigValue::Num(0.9)).contains("[0, 0.5]"));
     assert!(bad("noise", ConfigValue::Num(-1.0)).contains("noise"));

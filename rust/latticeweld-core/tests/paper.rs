@@ -22,7 +22,10 @@ fn straight_holds_forward_and_weld_speed_at_7_5_mm_s() {
     let (p, t) = claim("straight_speed");
     assert!(p < 0.01 && t < 0.01);
     let (p, t) = claim("straight_weld_speed");
-    assert!(p < 0.1 && t < 0.1, "weld speed error after 10 s: {p} {t} mm/s");
+    assert!(
+        p < 0.1 && t < 0.1,
+        "weld speed error after 10 s: {p} {t} mm/s"
+    );
 }
 
 #[test]
@@ -57,7 +60,20 @@ fn tuned_turn_takes_the_ideal_68_s() {
 
 #[test]
 fn backward_difference_reading_of_eq_47_diverges() {
-    let run = simulate(Scenario::Turning, Variant::Paper, TurnDerivative::BackwardDifference, 2.0, 0.01).unwrap();
-    let blown = run.rows.iter().any(|r| !r[4].is_finite() || r[4].abs() > 1.0);
-    assert!(blown, "the literal sampled derivative with K_D = 100 should be unstable");
+    let run = simulate(
+        Scenario::Turning,
+        Variant::Paper,
+        TurnDerivative::BackwardDifference,
+        2.0,
+        0.01,
+    )
+    .unwrap();
+    let blown = run
+        .rows
+        .iter()
+        .any(|r| !r[4].is_finite() || r[4].abs() > 1.0);
+    assert!(
+        blown,
+        "the literal sampled derivative with K_D = 100 should be unstable"
+    );
 }

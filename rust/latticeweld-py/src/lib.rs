@@ -399,13 +399,24 @@ fn paper_simulation<'py>(
     Ok(d)
 }
 
+type ClaimTuple = (String, String, String, String, f64, f64);
+
 /// The §4 claims table: [(key, claim, paper value, unit, ours with paper controller, ours tuned)].
 #[pyfunction]
-fn paper_claims(py: Python<'_>) -> PyResult<Vec<(String, String, String, String, f64, f64)>> {
+fn paper_claims(py: Python<'_>) -> PyResult<Vec<ClaimTuple>> {
     let rows = py.detach(|| guarded(core::paper::claims))?;
     Ok(rows
         .into_iter()
-        .map(|r| (r.key.into(), r.claim.into(), r.paper_value.into(), r.unit.into(), r.ours_paper, r.ours_tuned))
+        .map(|r| {
+            (
+                r.key.into(),
+                r.claim.into(),
+                r.paper_value.into(),
+                r.unit.into(),
+                r.ours_paper,
+                r.ours_tuned,
+            )
+        })
         .collect())
 }
 

@@ -1,0 +1,44 @@
+"""Rendering: rgb_array frames and RecordVideo on the single env."""
+
+import gymnasium as gym
+import numpy as np
+
+
+def test_rgb_array_frame_shows_the_scene():
+    env = gym.make("LatticeWeld/CornerTurn-v0", render_mode="rgb_array")
+    env.reset(seed=0)
+    frame0 = env.render()
+    assert frame0.dtype == np.uint8 and frame0.shape == (600, 600, 3)
+    for _ in range(100):
+        env.step(np.array([-0.002, 0.002, 0.0], np.float32))
+    frame1 = env.render()
+    # The robot turned and a bead was laid: the picture changed, and bead red is present.
+    assert (frame0 != frame1).any()
+    red = (frame1[..., 0] > 200) & (frame1[..., 1] < 90) & (frame1[..., 2] < 60)
+    assert red.sum() > 20
+
+
+def test_record_video_wrapper(tmp_path):
+    from gymnasium.wrappers import RecordVideo
+
+    env = RecordVideo(
+        gym.make("LatticeWeld/StraightSeam-v0", render_mode="rgb_array", max_episode_steps=10),
+        str(tmp_path / "videos"),
+        episode_trigger=lambda e: True,
+    )
+    env.reset(seed=0)
+    done = False
+    while not done:
+        *_, te, tr, _ = env.step(np.zeros(3, np.float32))
+        done = te or tr
+    env.close()
+    assert list((tmp_path / "videos").glob("*.mp4"))
+
+
+def test_render_without_mode_warns_and_returns_none():
+    import pytest
+
+    env = gym.make("LatticeWeld/CornerTurn-v0").unwrapped
+    env.reset(seed=0)
+    with pytest.warns(UserWarning, match="render_mode"):
+        assert env.render() is None
