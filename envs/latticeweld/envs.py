@@ -29,6 +29,13 @@ OBS_TABLE = [
 
 def check_action(action: Any) -> np.ndarray:
     """Converts an action to a float32 array of shape (3,), or raises ValueError."""
+    if (
+        type(action) is np.ndarray
+        and action.dtype == np.float32
+        and action.shape == (3,)
+        and action.flags.c_contiguous
+    ):
+        return action
     try:
         a = np.asarray(action, dtype=np.float32)
     except (TypeError, ValueError) as exc:
@@ -186,7 +193,7 @@ _DOC_COMMON = """
     ## Info
 
     Every step: ``seam_error_mm``, ``weld_speed_mm_s`` (true, from geometry), ``tip_position``
-    (m), ``phase`` (0 approach, 1 first seam, 2 second seam, 3 done), ``progress_m``. At the
+    (tuple (x, y), m), ``phase`` (0 approach, 1 first seam, 2 second seam, 3 done), ``progress_m``. At the
     end: ``episode_metrics`` (completed, seam_rms_mm, seam_max_mm, speed_rmse_mm_s,
     speed_max_err_mm_s, duration_s, energy_j, constraint_violation_m_s, episode_return, steps,
     termination_reason) and ``termination_reason``.

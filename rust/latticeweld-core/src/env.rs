@@ -591,7 +591,6 @@ impl Env {
                 + (tau[1] * x[idx::DTH_L]).abs()
                 + (tau[2] * x[idx::DX_TS] / p.r_p).abs();
             self.acc.energy += power * dt;
-            self.acc.violation = self.acc.violation.max(self.plant.constraint_residual(x));
             let geo = tip_geometry(&p, &self.cell, x);
             let s = self.path.progress(geo.tip);
             self.progress = s;
@@ -626,6 +625,8 @@ impl Env {
                 break;
             }
         }
+        // Constraint residual |A(q) q̇| of (2)–(4), sampled once per control step.
+        self.acc.violation = self.acc.violation.max(self.plant.constraint_residual(&self.state));
         self.steps += 1;
         let obs = self.observe();
         self.last_obs = obs;

@@ -41,17 +41,24 @@ pub struct Plant {
     inertia: f64,
     /// c = r_w / (2b) (eq 14).
     c: f64,
+    /// (S^T M S)^-1, which does not depend on q (checked in tests).
+    reduced_inertia_inv: Matrix2<f64>,
 }
 
 impl Plant {
     pub fn new(params: RobotParams) -> Result<Self> {
         params.validate()?;
-        Ok(Self {
+        let mut plant = Self {
             mass: params.total_mass(),
             inertia: params.total_inertia(),
             c: params.r_w / (2.0 * params.b),
             params,
-        })
+            reduced_inertia_inv: Matrix2::identity(),
+        };
+        plant.reduced_inertia_inv = plant.reduced_inertia(0.0).try_inverse().ok_or_else(|| {
+            Error::invalid("params", "singular S^T M S", "parameters giving a positive-definite reduced inertia")
+        })?;
+        Ok(plant)
     }
 
     pub fn c(&self) -> f64 {
@@ -153,17 +160,27 @@ impl Plant {
         s.transpose() * (self.mass_matrix(phi) * sd * eta_v + self.velocity_terms(phi, phi_dot))
     }
 
+    /// S^T M Ṡ η + S^T V in closed form (derived in docs/model.md):
+    /// c b (m_w d − m d) φ̇² [1, 1] + c (m d − m_w d) φ̇ v [1, −1]. Equal to
+    /// [`Plant::reduced_bias`] (tested); this is the form the integrator uses.
+    pub fn reduced_bias_closed_form(&self, eta: [f64; 2]) -> [f64; 2] {
+        let p = &self.params;
+        let phi_dot = self.yaw_rate(eta);
+        let v = self.forward_speed(eta);
+        let k = p.m_w * p.d;
+        let md = self.mass * p.d;
+        let common = self.c * p.b * (k - md) * phi_dot * phi_dot;
+        let diff = self.c * (md - k) * phi_dot * v;
+        [common + diff, common - diff]
+    }
+
     /// η̇ from the reduced dynamics (19) for wheel torques τ_p, with the optional
     /// viscous axle friction of the disturbance option.
-    pub fn wheel_acceleration(&self, phi: f64, eta: [f64; 2], tau_p: [f64; 2]) -> [f64; 2] {
+    pub fn wheel_acceleration(&self, _phi: f64, eta: [f64; 2], tau_p: [f64; 2]) -> [f64; 2] {
         let f = self.params.wheel_friction;
-        let rhs = Vector2::new(tau_p[0] - f * eta[0], tau_p[1] - f * eta[1])
-            - self.reduced_bias(phi, eta);
-        let acc = self
-            .reduced_inertia(phi)
-            .lu()
-            .solve(&rhs)
-            .unwrap_or_else(|| Vector2::new(f64::NAN, f64::NAN));
+        let bias = self.reduced_bias_closed_form(eta);
+        let rhs = Vector2::new(tau_p[0] - f * eta[0] - bias[0], tau_p[1] - f * eta[1] - bias[1]);
+        let acc = self.reduced_inertia_inv * rhs;
         [acc[0], acc[1]]
     }
 
@@ -179,12 +196,16 @@ impl Plant {
     pub fn derivative(&self, x: &State, tau: &[f64; 3]) -> State {
         let phi = x[idx::PHI];
         let eta = [x[idx::DTH_R], x[idx::DTH_L]];
-        let q_dot = self.null_space(phi) * Vector2::new(eta[0], eta[1]);
+        // q̇ = S(q) η (eq 15), written out: Pc moves with v along h and d φ̇ across it.
+        let (s, co) = phi.sin_cos();
+        let v = self.forward_speed(eta);
+        let phi_dot = self.yaw_rate(eta);
+        let d = self.params.d;
         let eta_dot = self.wheel_acceleration(phi, eta, [tau[0], tau[1]]);
         [
-            q_dot[0],
-            q_dot[1],
-            q_dot[2],
+            v * co - d * phi_dot * s,
+            v * s + d * phi_dot * co,
+            phi_dot,
             eta[0],
             eta[1],
             eta_dot[0],

@@ -290,3 +290,21 @@ fn slider_matches_closed_form_under_constant_torque() {
         assert!((x[idx::X_TS] - pos).abs() < 1e-9, "position at t = {t}");
     }
 }
+
+#[test]
+fn closed_form_bias_and_velocities_match_the_matrix_form() {
+    let pl = plant();
+    let mut rng = StdRng::seed_from_u64(8);
+    for _ in 0..200 {
+        let x = random_state(&mut rng);
+        let eta = [x[idx::DTH_R], x[idx::DTH_L]];
+        let m = pl.reduced_bias(x[idx::PHI], eta);
+        let c = pl.reduced_bias_closed_form(eta);
+        assert!((m[0] - c[0]).abs() < 1e-12 && (m[1] - c[1]).abs() < 1e-12, "{m} vs {c:?}");
+        let qd = pl.q_dot(&x);
+        let dx = pl.derivative(&x, &[0.0; 3]);
+        for i in 0..3 {
+            assert!((qd[i] - dx[i]).abs() < 1e-14);
+        }
+    }
+}

@@ -424,7 +424,7 @@ fn info_dict<'py>(py: Python<'py>, info: &StepInfo) -> PyResult<Bound<'py, PyDic
     let d = PyDict::new(py);
     d.set_item("seam_error_mm", info.seam_error_mm)?;
     d.set_item("weld_speed_mm_s", info.weld_speed_mm_s)?;
-    d.set_item("tip_position", PyArray1::from_slice(py, &info.tip))?;
+    d.set_item("tip_position", (info.tip[0], info.tip[1]))?;
     d.set_item("phase", info.phase)?;
     d.set_item("progress_m", info.progress)?;
     Ok(d)
