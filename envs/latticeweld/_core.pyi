@@ -16,6 +16,9 @@ __all__ = [
     "paper_simulation",
     "paper_claims",
     "_params_from_dict",
+    "_bench_rust_rollout",
+    "_env_size_bytes",
+    "_bench_parallel_reference",
     "OBS_NAMES",
     "PAPER_COLUMNS",
     "OBS_DIM",
@@ -125,6 +128,11 @@ def paper_simulation(
     turn_derivative: str = "implicit",
 ) -> dict[str, npt.NDArray[np.float64]]: ...
 def paper_claims() -> list[tuple[str, str, str, str, float, float]]: ...
+def _bench_rust_rollout(
+    task: str, num_envs: int, num_threads: int, steps: int, actions: str = "random", seed: int = 0, **kwargs: Any
+) -> float: ...
+def _env_size_bytes(task: str) -> int: ...
+def _bench_parallel_reference(iterations: int, num_threads: int) -> tuple[float, float]: ...
 
 @final
 class CoreEnv:

@@ -1,6 +1,10 @@
 //! N env instances stepped in one call across worker threads. Each env keeps its own
 //! state and RNG, so results are bit-identical whatever the thread count or batch split.
 
+use std::sync::Arc;
+
+use rayon::prelude::*;
+
 use crate::control::Variant;
 use crate::env::{AnalyticPolicy, Env, EnvConfig, EpisodeMetrics, StepInfo, ACT_DIM, OBS_DIM};
 use crate::error::{Error, Result};
@@ -47,7 +51,7 @@ pub struct BatchOut<'a> {
 #[derive(Clone, Debug)]
 pub struct BatchEnv {
     pub envs: Vec<Env>,
-    pub threads: usize,
+    workers: Workers,
     pub mode: AutoresetMode,
 }
 
@@ -65,23 +69,54 @@ fn check_threads(threads: usize) -> Result<()> {
     Ok(())
 }
 
-/// Runs `f(i, item)` for every item, split into `threads` contiguous chunks.
-fn par_chunks<T: Send, F>(items: &mut [T], threads: usize, f: F)
-where
-    F: Fn(usize, &mut [T]) + Sync,
-{
-    let n = items.len();
-    if threads <= 1 || n < 2 {
-        f(0, items);
-        return;
+/// Below this many items one thread is faster than waking the pool.
+const MIN_PARALLEL: usize = 32;
+
+/// A persistent worker pool of a fixed size (rayon), shared by clones.
+#[derive(Clone, Debug)]
+pub struct Workers {
+    pool: Option<Arc<rayon::ThreadPool>>,
+    threads: usize,
+}
+
+impl Workers {
+    pub fn new(threads: usize) -> Result<Self> {
+        check_threads(threads)?;
+        let pool = if threads > 1 {
+            Some(Arc::new(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .thread_name(|i| format!("latticeweld-{i}"))
+                    .build()
+                    .map_err(|e| {
+                        Error::InvalidState(format!("cannot start {threads} worker threads: {e}"))
+                    })?,
+            ))
+        } else {
+            None
+        };
+        Ok(Self { pool, threads })
     }
-    let chunk = n.div_ceil(threads);
-    std::thread::scope(|s| {
-        for (k, part) in items.chunks_mut(chunk).enumerate() {
-            let f = &f;
-            s.spawn(move || f(k * chunk, part));
+
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
+    /// Runs `f` on contiguous chunks of `items`, one chunk per worker. Each item is processed
+    /// by exactly one call, so the split never changes results.
+    fn for_chunks<T: Send, F>(&self, items: &mut [T], f: F)
+    where
+        F: Fn(&mut [T]) + Sync,
+    {
+        let n = items.len();
+        match &self.pool {
+            Some(pool) if n >= MIN_PARALLEL => {
+                let chunk = n.div_ceil(self.threads);
+                pool.install(|| items.par_chunks_mut(chunk).for_each(|c| f(c)));
+            }
+            _ => f(items),
         }
-    });
+    }
 }
 
 impl BatchEnv {
@@ -94,13 +129,17 @@ impl BatchEnv {
         if num_envs == 0 || num_envs > 1 << 20 {
             return Err(Error::invalid("num_envs", num_envs, "[1, 1048576]"));
         }
-        check_threads(threads)?;
+        let workers = Workers::new(threads)?;
         let env = Env::new(config)?;
         Ok(Self {
             envs: vec![env; num_envs],
-            threads,
+            workers,
             mode,
         })
+    }
+
+    pub fn threads(&self) -> usize {
+        self.workers.threads()
     }
 
     pub fn len(&self) -> usize {
@@ -112,8 +151,7 @@ impl BatchEnv {
     }
 
     pub fn set_threads(&mut self, threads: usize) -> Result<()> {
-        check_threads(threads)?;
-        self.threads = threads;
+        self.workers = Workers::new(threads)?;
         Ok(())
     }
 
@@ -236,7 +274,7 @@ impl BatchEnv {
                 },
             )
             .collect();
-        par_chunks(&mut slots, self.threads, |_, part| {
+        self.workers.for_chunks(&mut slots, |part| {
             for s in part.iter_mut() {
                 *s.metrics = None;
                 *s.was_reset = false;
@@ -278,7 +316,7 @@ impl BatchEnv {
 #[derive(Clone, Debug)]
 pub struct BatchPolicy {
     pub policies: Vec<AnalyticPolicy>,
-    pub threads: usize,
+    workers: Workers,
 }
 
 impl BatchPolicy {
@@ -288,11 +326,11 @@ impl BatchPolicy {
         num_envs: usize,
         threads: usize,
     ) -> Result<Self> {
-        check_threads(threads)?;
+        let workers = Workers::new(threads)?;
         let p = AnalyticPolicy::new(variant, config)?;
         Ok(Self {
             policies: vec![p; num_envs],
-            threads,
+            workers,
         })
     }
 
@@ -328,7 +366,7 @@ impl BatchPolicy {
             .enumerate()
             .map(|(i, ((p, o), a))| (p, o, a, episode_start.is_some_and(|s| s[i])))
             .collect();
-        par_chunks(&mut slots, self.threads, |_, part| {
+        self.workers.for_chunks(&mut slots, |part| {
             for (p, o, a, start) in part.iter_mut() {
                 if *start {
                     p.reset();
@@ -338,4 +376,101 @@ impl BatchPolicy {
         });
         Ok(())
     }
+}
+
+/// Which actions a benchmark rollout uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BenchActions {
+    /// Uniform random actions in [-0.05, 0.05], generated before timing.
+    Random,
+    /// The paper's controllers, evaluated in the loop (batched, same threads).
+    Paper,
+}
+
+/// The pure-Rust batch loop, timed: `steps` batched steps of `num_envs` envs on `threads`
+/// threads (NEXT_STEP autoreset). Returns the wall time in seconds of the stepping loop.
+pub fn bench_rollout(
+    config: &EnvConfig,
+    num_envs: usize,
+    threads: usize,
+    steps: usize,
+    actions: BenchActions,
+    seed: u64,
+) -> Result<f64> {
+    use rand::{Rng as _, SeedableRng};
+    let mut batch = BatchEnv::new(config.clone(), num_envs, threads, AutoresetMode::NextStep)?;
+    let n = num_envs;
+    let mut obs = vec![0f32; n * OBS_DIM];
+    let mut infos = vec![StepInfo::default(); n];
+    let seeds: Vec<u64> = (0..n as u64).map(|i| seed + i).collect();
+    batch.reset(Some(&seeds), None, &mut obs, &mut infos)?;
+    let mut rng = crate::rng::Rng::seed_from_u64(seed);
+    let random: Vec<f32> = match actions {
+        BenchActions::Random => (0..steps * n * ACT_DIM)
+            .map(|_| rng.random_range(-0.05f32..0.05))
+            .collect(),
+        BenchActions::Paper => Vec::new(),
+    };
+    let mut policy = BatchPolicy::new(Variant::Paper, config, n, threads)?;
+    let mut act = vec![0f32; n * ACT_DIM];
+    let (mut rewards, mut term, mut trunc) = (vec![0.0; n], vec![false; n], vec![false; n]);
+    let mut metrics = vec![None; n];
+    let mut final_obs = vec![0f32; n * OBS_DIM];
+    let mut was_reset = vec![false; n];
+    let start = std::time::Instant::now();
+    for k in 0..steps {
+        let a: &[f32] = match actions {
+            BenchActions::Random => &random[k * n * ACT_DIM..(k + 1) * n * ACT_DIM],
+            BenchActions::Paper => {
+                policy.predict(&obs, Some(&was_reset), &mut act)?;
+                &act
+            }
+        };
+        batch.step(
+            a,
+            BatchOut {
+                obs: &mut obs,
+                rewards: &mut rewards,
+                terminated: &mut term,
+                truncated: &mut trunc,
+                infos: &mut infos,
+                metrics: &mut metrics,
+                final_obs: &mut final_obs,
+                was_reset: &mut was_reset,
+            },
+        )?;
+    }
+    Ok(start.elapsed().as_secs_f64())
+}
+
+/// The machine's own parallel ceiling: the same pure arithmetic loop on 1 and on `threads`
+/// threads; returns (1-thread seconds, `threads`-thread seconds) for equal total work.
+pub fn bench_parallel_reference(iterations: u64, threads: usize) -> (f64, f64) {
+    fn work(n: u64) -> f64 {
+        let mut x = 1.0f64;
+        for i in 0..n {
+            x = (x * 1.000_000_1 + (i as f64).sin()).fract() + 1.0;
+        }
+        x
+    }
+    let threads = threads.max(1) as u64;
+    let start = std::time::Instant::now();
+    let mut sink = 0.0;
+    for _ in 0..threads {
+        sink += work(iterations);
+    }
+    let serial = start.elapsed().as_secs_f64();
+    let start = std::time::Instant::now();
+    let par: f64 = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..threads)
+            .map(|_| s.spawn(move || work(iterations)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("reference thread"))
+            .sum()
+    });
+    let parallel = start.elapsed().as_secs_f64();
+    assert!((sink - par).abs() < 1e-6 * sink.abs().max(1.0));
+    (serial, parallel)
 }

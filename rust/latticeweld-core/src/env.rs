@@ -626,7 +626,10 @@ impl Env {
             }
         }
         // Constraint residual |A(q) q̇| of (2)–(4), sampled once per control step.
-        self.acc.violation = self.acc.violation.max(self.plant.constraint_residual(&self.state));
+        self.acc.violation = self
+            .acc
+            .violation
+            .max(self.plant.constraint_residual(&self.state));
         self.steps += 1;
         let obs = self.observe();
         self.last_obs = obs;

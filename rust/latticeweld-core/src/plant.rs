@@ -56,7 +56,11 @@ impl Plant {
             reduced_inertia_inv: Matrix2::identity(),
         };
         plant.reduced_inertia_inv = plant.reduced_inertia(0.0).try_inverse().ok_or_else(|| {
-            Error::invalid("params", "singular S^T M S", "parameters giving a positive-definite reduced inertia")
+            Error::invalid(
+                "params",
+                "singular S^T M S",
+                "parameters giving a positive-definite reduced inertia",
+            )
         })?;
         Ok(plant)
     }
@@ -179,7 +183,10 @@ impl Plant {
     pub fn wheel_acceleration(&self, _phi: f64, eta: [f64; 2], tau_p: [f64; 2]) -> [f64; 2] {
         let f = self.params.wheel_friction;
         let bias = self.reduced_bias_closed_form(eta);
-        let rhs = Vector2::new(tau_p[0] - f * eta[0] - bias[0], tau_p[1] - f * eta[1] - bias[1]);
+        let rhs = Vector2::new(
+            tau_p[0] - f * eta[0] - bias[0],
+            tau_p[1] - f * eta[1] - bias[1],
+        );
         let acc = self.reduced_inertia_inv * rhs;
         [acc[0], acc[1]]
     }

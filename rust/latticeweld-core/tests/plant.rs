@@ -300,7 +300,10 @@ fn closed_form_bias_and_velocities_match_the_matrix_form() {
         let eta = [x[idx::DTH_R], x[idx::DTH_L]];
         let m = pl.reduced_bias(x[idx::PHI], eta);
         let c = pl.reduced_bias_closed_form(eta);
-        assert!((m[0] - c[0]).abs() < 1e-12 && (m[1] - c[1]).abs() < 1e-12, "{m} vs {c:?}");
+        assert!(
+            (m[0] - c[0]).abs() < 1e-12 && (m[1] - c[1]).abs() < 1e-12,
+            "{m} vs {c:?}"
+        );
         let qd = pl.q_dot(&x);
         let dx = pl.derivative(&x, &[0.0; 3]);
         for i in 0..3 {

@@ -669,7 +669,7 @@ impl PyBatchEnv {
 
     #[getter]
     fn num_threads(&self) -> usize {
-        self.batch.threads
+        self.batch.threads()
     }
 
     #[setter]
@@ -949,6 +949,49 @@ impl PyBatchPolicy {
     }
 }
 
+/// Times the pure-Rust batch loop (no Python inside): `steps` batched steps, in seconds.
+/// For benchmarks/vector_throughput.py.
+#[pyfunction]
+#[pyo3(signature = (task, num_envs, num_threads, steps, actions="random", seed=0, **kwargs))]
+#[allow(clippy::too_many_arguments)]
+fn _bench_rust_rollout(
+    py: Python<'_>,
+    task: &str,
+    num_envs: usize,
+    num_threads: usize,
+    steps: usize,
+    actions: &str,
+    seed: u64,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<f64> {
+    let cfg = config_from(task, kwargs)?;
+    let actions = match actions {
+        "random" => core::batch::BenchActions::Random,
+        "paper" => core::batch::BenchActions::Paper,
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "invalid actions = '{actions}': valid values are 'random', 'paper'"
+            )))
+        }
+    };
+    py.detach(|| {
+        guarded(|| core::batch::bench_rollout(&cfg, num_envs, num_threads, steps, actions, seed))
+    })
+}
+
+/// The machine's parallel ceiling on a pure arithmetic loop: (1-thread s, n-thread s).
+#[pyfunction]
+fn _bench_parallel_reference(py: Python<'_>, iterations: u64, num_threads: usize) -> (f64, f64) {
+    py.detach(|| core::batch::bench_parallel_reference(iterations, num_threads))
+}
+
+/// Bytes of one env instance: its struct plus its heap (seam path), without the bead.
+#[pyfunction]
+fn _env_size_bytes(task: &str) -> PyResult<usize> {
+    let env = Env::new(config_from(task, None)?).map_err(to_py)?;
+    Ok(std::mem::size_of::<Env>() + env.path().points.capacity() * std::mem::size_of::<[f64; 2]>())
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRobotParams>()?;
@@ -960,6 +1003,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyBatchPolicy>()?;
     m.add_function(wrap_pyfunction!(paper_simulation, m)?)?;
     m.add_function(wrap_pyfunction!(paper_claims, m)?)?;
+    m.add_function(wrap_pyfunction!(_bench_rust_rollout, m)?)?;
+    m.add_function(wrap_pyfunction!(_env_size_bytes, m)?)?;
+    m.add_function(wrap_pyfunction!(_bench_parallel_reference, m)?)?;
     m.add_function(wrap_pyfunction!(_params_from_dict, m)?)?;
     m.add("OBS_NAMES", core::env::OBS_NAMES.to_vec())?;
     m.add("PAPER_COLUMNS", COLUMNS.to_vec())?;
