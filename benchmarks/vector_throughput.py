@@ -17,6 +17,7 @@ the machine's own 2-thread ceiling on a pure arithmetic loop, and memory per env
 from __future__ import annotations
 
 import argparse
+import warnings
 import gc
 import resource
 import statistics
@@ -114,6 +115,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="fewer N values and shorter measurements")
     ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args()
+    warnings.filterwarnings("ignore", message=".*precision lowered.*")  # EnvPool's Box dtypes
     sizes = [1, 16, 256, 1024, 4096] if args.quick else [1, 4, 16, 64, 256, 1024, 4096]
     seconds = 0.15 if args.quick else 0.4
     try:
