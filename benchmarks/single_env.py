@@ -40,13 +40,15 @@ def main() -> None:
     args = ap.parse_args()
     cases = {
         "Pendulum-v1": lambda: gym.make("Pendulum-v1").unwrapped,
-        "LatticeWeld/CornerTurn-v0 (control_dt 0.1 s, 10 RK4 substeps)": lambda: gym.make(
-            "LatticeWeld/CornerTurn-v0"
-        ).unwrapped,
-        "LatticeWeld/CornerTurn-v0 (control_dt 0.01 s, 1 substep)": lambda: gym.make(
-            "LatticeWeld/CornerTurn-v0", control_dt=0.01
-        ).unwrapped,
-        "LatticeWeld/StraightSeam-v0 (control_dt 0.1 s)": lambda: gym.make("LatticeWeld/StraightSeam-v0").unwrapped,
+        "LatticeWeld/CornerTurn-v0 (control_dt 0.1 s, 10 RK4 substeps)": lambda: (
+            gym.make("LatticeWeld/CornerTurn-v0").unwrapped
+        ),
+        "LatticeWeld/CornerTurn-v0 (control_dt 0.01 s, 1 substep)": lambda: (
+            gym.make("LatticeWeld/CornerTurn-v0", control_dt=0.01).unwrapped
+        ),
+        "LatticeWeld/StraightSeam-v0 (control_dt 0.1 s)": lambda: (
+            gym.make("LatticeWeld/StraightSeam-v0").unwrapped
+        ),
     }
     results: dict[str, list[float]] = {k: [] for k in cases}
     envs = {k: make() for k, make in cases.items()}

@@ -1,0 +1,222 @@
+"""The learned-vs-analytic benchmark: every policy on the same seeded episodes of every
+scenario, scored by the env's own metrics. The project's main job.
+
+    .venv/bin/python -m agents.benchmark [--episodes 100] [--out out/benchmark] [--train]
+
+Policies: the paper's controllers, the tuned analytic controller and each learned policy in
+agents/pretrained/ (``--train`` retrains them first from agents/configs/). Writes
+summary.md, summary.csv, episodes.csv, timeseries.png (one nominal episode per policy in the
+paper's Fig. 6 layout) and boxplots.png to the output directory.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from agents.common import ALGOS, DEFAULT_ENV, PRETRAINED, short_env_name
+from agents.evaluate import SCENARIOS, SEED_BASE, evaluate, load_policy, summarize
+
+COLUMNS = [
+    ("completion_rate", "completion", "{:.0%}"),
+    ("seam_rms_mm", "seam RMS (mm)", "{:.3f}"),
+    ("seam_max_mm", "seam max (mm)", "{:.3f}"),
+    ("seam_rms_cvar10_mm", "seam RMS CVaR10 (mm)", "{:.3f}"),
+    ("speed_rmse_mm_s", "speed RMSE (mm/s)", "{:.3f}"),
+    ("speed_max_err_mm_s", "speed max err (mm/s)", "{:.3f}"),
+    ("speed_rmse_cvar10_mm_s", "speed RMSE CVaR10 (mm/s)", "{:.3f}"),
+    ("episode_return", "return", "{:.1f}"),
+    ("energy_j", "energy (J)", "{:.2f}"),
+    ("constraint_violation_max_m_s", "constraint viol. (m/s)", "{:.1e}"),
+]
+
+
+def available_policies(env_id: str) -> list[str]:
+    learned = [a for a in ALGOS if (PRETRAINED / a / short_env_name(env_id) / "model.zip").exists()]
+    return ["paper", "tuned", *learned]
+
+
+def timeseries(policy_name: str, env_id: str, seed: int) -> dict[str, np.ndarray]:
+    """One nominal episode with the signals of the paper's Fig. 6."""
+    import gymnasium as gym
+
+    env = gym.make(env_id).unwrapped
+    policy = load_policy(policy_name, env_id, env)
+    if hasattr(policy, "reset"):
+        policy.reset()
+    obs, info = env.reset(seed=seed)
+    p = env.plant_params
+    c = p.r_w / (2 * p.b)
+    rows = []
+    start = True
+    done = False
+    t = 0.0
+    while not done:
+        action, _ = policy.predict(obs, episode_start=np.array([start]), deterministic=True)
+        start = False
+        x = env.state
+        phi_p = x[2]
+        phi_dot = c * (x[5] - x[6])
+        ref = -0.0075 * max(np.sin(phi_p) ** 2, np.cos(phi_p) ** 2) / 0.255
+        a = np.clip(np.asarray(action, float).reshape(3), -1, 1)
+        rows.append(
+            [
+                t,
+                info["weld_speed_mm_s"],
+                phi_dot,
+                ref,
+                a[0] * 0.1,
+                a[1] * 0.1,
+                obs[0] * 100,
+                x[7] * 1e3,
+                a[2] * 400,
+            ]
+        )
+        obs, _, te, tr, info = env.step(action)
+        done = te or tr
+        t += env._core.control_dt
+    names = ["t", "v_weld", "phi_dot", "phi_dot_ref", "tau_r", "tau_l", "x_s_mm", "x_ts_mm", "tau_s"]
+    arr = np.array(rows)
+    return {n: arr[:, i] for i, n in enumerate(names)}
+
+
+def plot_timeseries(series: dict[str, dict[str, np.ndarray]], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(3, 2, figsize=(12, 10), constrained_layout=True)
+    ax = ax.ravel()
+    for name, d in series.items():
+        t = d["t"]
+        ax[0].plot(t, d["v_weld"], label=name)
+        ax[1].plot(t, d["phi_dot"], label=name)
+        ax[2].plot(t, d["tau_r"], label=f"{name} right")
+        ax[3].plot(t, d["x_s_mm"], label=name)
+        ax[4].plot(t, d["x_ts_mm"], label=name)
+        ax[5].plot(t, d["tau_s"], label=name)
+    first = next(iter(series.values()))
+    ax[1].plot(first["t"], first["phi_dot_ref"], "k:", label="reference (eq 44 + second half)")
+    ax[0].axhline(7.5, color="k", ls=":", lw=1)
+    ax[3].axhline(80, color="k", ls=":", lw=1)
+    titles = [
+        ("(a) weld speed (true, from geometry)", "mm/s"),
+        ("(b) angular velocity", "rad/s"),
+        ("(c) right-wheel torque", "N m"),
+        ("(d) seam sensor x_s (measured)", "mm"),
+        ("(e) slider x_ts", "mm"),
+        ("(f) slider input tau_s", "N m (paper units)"),
+    ]
+    for a, (title, unit) in zip(ax, titles, strict=True):
+        a.set(title=title, ylabel=unit, xlabel="t (s)")
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7)
+    fig.suptitle(f"CornerTurn-v0, nominal, seed {SEED_BASE}: one episode per policy")
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def plot_boxes(per_episode: dict[tuple[str, str], list[dict[str, Any]]], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    scenarios = sorted({s for _, s in per_episode}, key=list(SCENARIOS).index)
+    policies = list(dict.fromkeys(p for p, _ in per_episode))
+    fig, ax = plt.subplots(
+        2, len(scenarios), figsize=(3.2 * len(scenarios), 7), constrained_layout=True, squeeze=False
+    )
+    for j, s in enumerate(scenarios):
+        for i, (key, label) in enumerate(
+            (("seam_rms_mm", "seam RMS (mm)"), ("speed_rmse_mm_s", "speed RMSE (mm/s)"))
+        ):
+            data = [[r[key] for r in per_episode[(p, s)]] for p in policies]
+            ax[i][j].boxplot(data, tick_labels=policies, showfliers=True)
+            ax[i][j].set_yscale("log")
+            ax[i][j].set_title(f"{s}: {label}", fontsize=9)
+            ax[i][j].tick_params(axis="x", labelrotation=45, labelsize=8)
+            ax[i][j].grid(alpha=0.3)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def run(
+    episodes: int, out: Path, env_id: str, policies: list[str] | None, scenarios: list[str] | None
+) -> Path:
+    out.mkdir(parents=True, exist_ok=True)
+    policies = policies or available_policies(env_id)
+    scenarios = scenarios or list(SCENARIOS)
+    per_episode: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    summary_rows = []
+    t0 = time.perf_counter()
+    for s in scenarios:
+        for p in policies:
+            rows = evaluate(p, s, episodes, env_id)
+            per_episode[(p, s)] = rows
+            summary_rows.append({"scenario": s, "policy": p, **summarize(rows)})
+            print(f"{s:>15} {p:>6}: completion {summary_rows[-1]['completion_rate']:.0%}", flush=True)
+    elapsed = time.perf_counter() - t0
+
+    with open(out / "episodes.csv", "w", newline="") as f:
+        keys = ["scenario", "policy", *per_episode[next(iter(per_episode))][0].keys()]
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        for (p, s), rows in per_episode.items():
+            for r in rows:
+                w.writerow({"scenario": s, "policy": p, **r})
+    with open(out / "summary.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(summary_rows[0].keys()))
+        w.writeheader()
+        w.writerows(summary_rows)
+    lines = [
+        f"# Benchmark: {env_id}, {episodes} seeded episodes per policy and scenario",
+        "",
+        f"Seeds {SEED_BASE}..{SEED_BASE + episodes - 1}, the same for every policy. CVaR10 = mean of the worst 10% of"
+        " episodes. Weld-speed errors include the start from rest. Evaluation took"
+        f" {elapsed:.0f} s.",
+        "",
+    ]
+    for s in scenarios:
+        lines += [f"## {s}: `{SCENARIOS[s]}`", ""]
+        lines.append("| policy | " + " | ".join(c[1] for c in COLUMNS) + " |")
+        lines.append("|---" * (len(COLUMNS) + 1) + "|")
+        for r in summary_rows:
+            if r["scenario"] == s:
+                lines.append(f"| {r['policy']} | " + " | ".join(c[2].format(r[c[0]]) for c in COLUMNS) + " |")
+        lines.append("")
+    (out / "summary.md").write_text("\n".join(lines))
+    series = {p: timeseries(p, env_id, SEED_BASE) for p in policies}
+    plot_timeseries(series, out / "timeseries.png")
+    plot_boxes(per_episode, out / "boxplots.png")
+    print(f"wrote {out / 'summary.md'}, summary.csv, episodes.csv, timeseries.png, boxplots.png")
+    return out
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--episodes", type=int, default=100)
+    ap.add_argument("--out", type=Path, default=Path("out/benchmark"))
+    ap.add_argument("--env", default=DEFAULT_ENV)
+    ap.add_argument(
+        "--policies", nargs="*", default=None, help="default: paper, tuned and every pretrained algo"
+    )
+    ap.add_argument("--scenarios", nargs="*", default=None, choices=list(SCENARIOS))
+    ap.add_argument("--train", action="store_true", help="retrain ppo, sac and td3 from the configs first")
+    args = ap.parse_args(argv)
+    if args.train:
+        from agents.train import train
+
+        for algo in ALGOS:
+            train(algo, args.env, seed=0, export=True, progress_bar=False)
+    run(args.episodes, args.out, args.env, args.policies, args.scenarios)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,17 @@
+# RL Zoo-style hyperparameters (version 1). Keys: env id -> settings.
+LatticeWeld/CornerTurn-v0:
+  n_envs: 16
+  n_timesteps: 2000000
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: true, gamma: 0.995}
+  env_kwargs: {}
+  hyperparams:
+    n_steps: 256
+    batch_size: 1024
+    n_epochs: 10
+    gamma: 0.995
+    gae_lambda: 0.95
+    learning_rate: 3.0e-4
+    clip_range: 0.2
+    ent_coef: 0.0
+    policy_kwargs: {log_std_init: -2.0, net_arch: [64, 64]}

@@ -1,0 +1,18 @@
+# RL Zoo-style hyperparameters (version 1).
+LatticeWeld/CornerTurn-v0:
+  n_envs: 4
+  n_timesteps: 150000
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: false}
+  env_kwargs: {}
+  hyperparams:
+    learning_rate: 3.0e-4
+    buffer_size: 300000
+    learning_starts: 5000
+    batch_size: 256
+    gamma: 0.995
+    tau: 0.005
+    train_freq: 1
+    gradient_steps: 1
+    ent_coef: auto
+    policy_kwargs: {log_std_init: -2.0, net_arch: [128, 128]}

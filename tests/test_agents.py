@@ -1,0 +1,52 @@
+"""agents/: configs, a short training run, learned-policy evaluation, the benchmark report."""
+
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+from agents import benchmark, common, evaluate, train  # noqa: E402
+
+
+@pytest.mark.parametrize("algo", common.ALGOS)
+def test_configs_load_and_name_their_budget(algo):
+    cfg = common.load_config(algo)
+    assert cfg["n_timesteps"] > 0 and cfg["n_envs"] >= 1 and "hyperparams" in cfg
+
+
+def test_unknown_algo_is_a_clear_error():
+    with pytest.raises(ValueError, match="algo"):
+        common.load_config("dqn")
+
+
+def test_short_training_run_saves_everything_and_evaluates(tmp_path):
+    out = train.train("ppo", timesteps=2048, out=tmp_path / "run", progress_bar=False)
+    for name in ("model.zip", "vecnormalize.pkl", "vecnormalize.json", "meta.json"):
+        assert (out / name).exists(), name
+    meta = json.loads((out / "meta.json").read_text())
+    assert meta["timesteps"] >= 2048 and 0 < meta["env_share_of_wall_time"] < 1
+    assert list((out / "checkpoints").glob("*.zip"))
+    assert list((out / "tb").rglob("events*"))
+    rows = evaluate.evaluate(str(out), "nominal", episodes=3)
+    assert len(rows) == 3 and all(np.isfinite(r["episode_return"]) for r in rows)
+
+
+def test_analytic_evaluation_uses_the_shared_seeds():
+    a = evaluate.evaluate("tuned", "nominal", episodes=4)
+    b = evaluate.evaluate("tuned", "nominal", episodes=4)
+    assert [r["seed"] for r in a] == [evaluate.SEED_BASE + i for i in range(4)]
+    assert a == b
+    s = evaluate.summarize(a)
+    assert s["completion_rate"] == 1.0 and s["seam_rms_mm"] < 0.5
+
+
+def test_benchmark_writes_the_report(tmp_path):
+    out = benchmark.run(
+        2, tmp_path / "bench", common.DEFAULT_ENV, ["paper", "tuned"], ["nominal", "sensor_noise"]
+    )
+    text = (out / "summary.md").read_text()
+    assert "| tuned |" in text and "## sensor_noise" in text
+    for name in ("summary.csv", "episodes.csv", "timeseries.png", "boxplots.png"):
+        assert (out / name).stat().st_size > 0
