@@ -70,13 +70,12 @@ def train(
     torch_threads: int = 1,
     progress_bar: bool = True,
 ) -> Path:
+    import latticeweld
     import torch
+    from latticeweld.sb3 import LatticeWeldVecEnv
     from stable_baselines3.common.callbacks import CheckpointCallback
     from stable_baselines3.common.noise import NormalActionNoise
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
-
-    import latticeweld
-    from latticeweld.sb3 import LatticeWeldVecEnv
 
     cfg = load_config(algo, env_id)
     timesteps = int(timesteps or cfg["n_timesteps"])

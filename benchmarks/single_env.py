@@ -13,9 +13,8 @@ import statistics
 import time
 
 import gymnasium as gym
-import numpy as np
-
 import latticeweld  # noqa: F401
+import numpy as np
 
 
 def steps_per_second(env, steps: int, seed: int = 0) -> float:
@@ -56,7 +55,7 @@ def main() -> None:
         for k, env in envs.items():
             results[k].append(steps_per_second(env, args.steps, seed=r))
     base = statistics.median(results["Pendulum-v1"])
-    print(f"| env (unwrapped step) | median steps/s | ratio to Pendulum-v1 | simulated s per wall s |")
+    print("| env (unwrapped step) | median steps/s | ratio to Pendulum-v1 | simulated s per wall s |")
     print("|---|---|---|---|")
     for k, v in results.items():
         med = statistics.median(v)

@@ -17,16 +17,15 @@ the machine's own 2-thread ceiling on a pure arithmetic loop, and memory per env
 from __future__ import annotations
 
 import argparse
-import warnings
 import gc
 import resource
 import statistics
 import time
+import warnings
 
 import gymnasium as gym
-import numpy as np
-
 import latticeweld as lw
+import numpy as np
 from latticeweld import _core
 
 TASK = "corner_turn"
@@ -87,8 +86,8 @@ def envpool_pendulum(n, threads, seconds):
     return rate
 
 
-def median_of(fn, repeats):
-    return statistics.median(fn() for _ in range(repeats))
+def median_of(repeats, fn, *args):
+    return statistics.median(fn(*args) for _ in range(repeats))
 
 
 def rss_kib() -> int:
@@ -132,12 +131,12 @@ def main() -> None:
         for threads in (1, 2):
             r = {}
             for actions in ("random", "paper"):
-                r[f"a_{actions}"] = median_of(lambda: rust_loop(n, threads, actions, seconds), args.repeats)
-                r[f"b_{actions}"] = median_of(lambda: vector_env(n, threads, actions, seconds), args.repeats)
+                r[f"a_{actions}"] = median_of(args.repeats, rust_loop, n, threads, actions, seconds)
+                r[f"b_{actions}"] = median_of(args.repeats, vector_env, n, threads, actions, seconds)
                 if threads == 1:
-                    r[f"c_{actions}"] = median_of(lambda: sync_vector_env(n, actions, seconds), args.repeats)
+                    r[f"c_{actions}"] = median_of(args.repeats, sync_vector_env, n, actions, seconds)
             if have_envpool:
-                r["d_random"] = median_of(lambda: envpool_pendulum(n, threads, seconds), args.repeats)
+                r["d_random"] = median_of(args.repeats, envpool_pendulum, n, threads, seconds)
             results[(n, threads)] = r
             rows.append((n, threads, r))
             print(f"measured N={n} threads={threads}", flush=True)
