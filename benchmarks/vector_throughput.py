@@ -165,7 +165,8 @@ def main() -> None:
         for kind in ("random", "paper"):
             print(f"- (b)/(a), {kind}: {r2[f'b_{kind}'] / r2[f'a_{kind}']:.2f} (target >= 0.8)")
             print(
-                f"- (b) 2 threads / 1 thread, {kind}: {r2[f'b_{kind}'] / r1[f'b_{kind}']:.2f}x (target >= 1.8x)"
+                f"- (b) 2 threads / 1 thread, {kind}: "
+                f"{r2[f'b_{kind}'] / r1[f'b_{kind}']:.2f}x (target >= 1.8x)"
             )
             print(f"- (a) 2 threads / 1 thread, {kind}: {r2[f'a_{kind}'] / r1[f'a_{kind}']:.2f}x")
         ceilings = [_core._bench_parallel_reference(20_000_000, 2) for _ in range(args.repeats)]
