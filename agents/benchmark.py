@@ -179,8 +179,8 @@ def run(
         f"# Benchmark: {env_id}, {episodes} seeded episodes per policy and scenario",
         "",
         f"Seeds {SEED_BASE}..{SEED_BASE + episodes - 1}, the same for every policy."
-        " CVaR10 = mean of the worst 10% of episodes. Weld-speed errors include the start from rest. Evaluation took"
-        f" {elapsed:.0f} s.",
+        " CVaR10 = mean of the worst 10% of episodes."
+        f" Weld-speed errors include the start from rest. Evaluation took {elapsed:.0f} s.",
         "",
     ]
     for s in scenarios:
