@@ -1,7 +1,7 @@
 # RL Zoo-style hyperparameters (version 1).
 LatticeWeld/CornerTurn-v0:
   n_envs: 4
-  n_timesteps: 150000
+  n_timesteps: 80000
   policy: MlpPolicy
   normalize: {norm_obs: true, norm_reward: false}
   env_kwargs: {}
@@ -14,5 +14,5 @@ LatticeWeld/CornerTurn-v0:
     gamma: 0.995
     tau: 0.005
     train_freq: 1
-    gradient_steps: 1
+    gradient_steps: 4
     policy_kwargs: {net_arch: [128, 128]}

@@ -10,7 +10,7 @@ from gymnasium import spaces
 
 from . import _core
 from .policies import task_of
-from .vector import TERMINATION_REASONS, check_actions
+from .vector import _METRIC_KEYS, TERMINATION_REASONS, check_actions
 
 try:
     from stable_baselines3.common.vec_env.base_vec_env import VecEnv
@@ -18,18 +18,6 @@ except ImportError as exc:  # pragma: no cover - depends on the install
     raise ImportError("latticeweld.sb3 needs stable-baselines3: pip install latticeweld[agents]") from exc
 
 __all__ = ["LatticeWeldVecEnv"]
-
-_METRIC_KEYS = (
-    "completed",
-    "seam_rms_mm",
-    "seam_max_mm",
-    "speed_rmse_mm_s",
-    "speed_max_err_mm_s",
-    "duration_s",
-    "energy_j",
-    "constraint_violation_m_s",
-    "episode_return",
-)
 
 
 class LatticeWeldVecEnv(VecEnv):

@@ -435,17 +435,7 @@ impl Env {
         p.slider_friction = c.slider_friction;
         if c.mismatch > 0.0 {
             let m = c.mismatch;
-            for v in [
-                &mut p.m_c,
-                &mut p.m_w,
-                &mut p.i_c,
-                &mut p.i_m,
-                &mut p.i_w,
-                &mut p.j_slider,
-                &mut p.d_slider,
-                &mut p.wheel_friction,
-                &mut p.slider_friction,
-            ] {
+            for v in p.mismatch_fields_mut() {
                 *v *= 1.0 + self.rng.random_range(-m..=m);
             }
         }
@@ -638,7 +628,7 @@ impl Env {
         // (over the welding part of the step) and effort are penalised; failure costs 50.
         let progress_term = ((self.progress - prev_progress)
             / (self.config.v_ref * self.config.control_dt))
-            .clamp(-2.0, 2.0);
+            .clamp(-1.0, 1.0); // clipped at 1: welding faster than the reference earns nothing
         let n = weld_samples.max(1) as f64;
         let speed_term = if weld_samples > 0 {
             (speed_sq_step / n / self.config.v_ref.powi(2)).min(4.0)
@@ -1024,17 +1014,7 @@ impl Env {
         out.extend_from_slice(&self.state);
         out.extend(self.rng.state().iter().map(|w| f64::from_bits(*w)));
         let p = &self.plant.params;
-        out.extend_from_slice(&[
-            p.m_c,
-            p.m_w,
-            p.i_c,
-            p.i_m,
-            p.i_w,
-            p.j_slider,
-            p.d_slider,
-            p.wheel_friction,
-            p.slider_friction,
-        ]);
+        out.extend_from_slice(&p.mismatch_fields());
         out.push(self.steps as f64);
         out.push(self.progress);
         let a = &self.acc;
@@ -1079,17 +1059,7 @@ impl Env {
             next().to_bits(),
         ];
         let mut p = self.config.nominal.clone();
-        for v in [
-            &mut p.m_c,
-            &mut p.m_w,
-            &mut p.i_c,
-            &mut p.i_m,
-            &mut p.i_w,
-            &mut p.j_slider,
-            &mut p.d_slider,
-            &mut p.wheel_friction,
-            &mut p.slider_friction,
-        ] {
+        for v in p.mismatch_fields_mut() {
             *v = next();
         }
         let plant = Plant::new(p)?;

@@ -189,6 +189,28 @@ impl RobotParams {
         Ok(())
     }
 
+    /// The fields the env's `mismatch` option perturbs per episode (masses, inertias,
+    /// slider J and D, frictions), in a fixed order (also the snapshot order).
+    pub fn mismatch_fields_mut(&mut self) -> [&mut f64; 9] {
+        [
+            &mut self.m_c,
+            &mut self.m_w,
+            &mut self.i_c,
+            &mut self.i_m,
+            &mut self.i_w,
+            &mut self.j_slider,
+            &mut self.d_slider,
+            &mut self.wheel_friction,
+            &mut self.slider_friction,
+        ]
+    }
+
+    /// Values of [`RobotParams::mismatch_fields_mut`], same order.
+    pub fn mismatch_fields(&self) -> [f64; 9] {
+        let mut copy = self.clone();
+        copy.mismatch_fields_mut().map(|v| *v)
+    }
+
     /// Derived total mass m = m_c + 2 m_w (eq 6).
     pub fn total_mass(&self) -> f64 {
         self.m_c + 2.0 * self.m_w
