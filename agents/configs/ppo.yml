@@ -1,7 +1,7 @@
-# RL Zoo-style hyperparameters (version 1). Keys: env id -> settings.
+# RL Zoo-style hyperparameters (version 3). Keys: env id -> settings.
 LatticeWeld/CornerTurn-v0:
   n_envs: 16
-  n_timesteps: 2000000
+  n_timesteps: 3000000
   policy: MlpPolicy
   normalize: {norm_obs: true, norm_reward: true, gamma: 0.995}
   env_kwargs: {}

@@ -172,7 +172,7 @@ impl AnalyticController {
 
     /// One control step from measurements.
     pub fn act(&mut self, m: &Measured) -> Command {
-        let p = self.model.params.clone();
+        let sensor_offset = self.model.params.a;
         let c = self.model.c();
         let eta = [m.dtheta_r, m.dtheta_l];
         let phi_dot = self.model.yaw_rate(eta);
@@ -182,7 +182,7 @@ impl AnalyticController {
         // when the heading has come round to the next seam.
         let mut phi_p = heading_to_seam(m.heading, self.seam) + FRAC_PI_2;
         match self.phase {
-            Phase::Straight if m.prox <= self.gains.x0 - p.a => {
+            Phase::Straight if m.prox <= self.gains.x0 - sensor_offset => {
                 self.phase = Phase::Turning;
                 self.prev_turn_error = None;
             }
