@@ -174,14 +174,12 @@ _DOC_COMMON = """
     ## Rewards
 
     Per control step, identical for every policy:
-    ``r = q · progress - 0.05 |a|²/3 - 50·[failure]`` (``q · progress`` becomes ``progress``
-    when progress is negative), where ``progress`` is the seam length welded this step
-    divided by ``v_ref · control_dt``, clipped to [-1, 1] (1 at the reference speed; welding
-    faster earns nothing more), and the weld quality
-    ``q = exp(-½ (e_rms / 1 mm)² - ½ (ev_rms / (0.2 v_ref))²)`` uses the RMS seam error and
-    RMS weld-speed error over the step's physics substeps while welding (``q = 1`` before the
-    arc starts; weld-speed errors within 2 mm of a corner point are not scored). A step earns
-    at most 1, so ending an episode early never pays.
+    ``r = progress - 0.5 min((v_weld - v_ref)² / v_ref², 4) - 0.5 min(e_seam² / (1 mm)², 4)
+    - 0.05 |a|²/3 - 50·[failure]``, where ``progress`` is the seam length welded this step
+    divided by ``v_ref · control_dt`` (1 at the reference speed, clipped to [-1, 1], so
+    welding faster earns nothing), and the speed and seam terms are mean squares over the
+    step's physics substeps while welding (weld-speed errors within 2 mm of a corner point
+    are not scored: the seam's tangent is undefined there).
 
     ## Episode End
 

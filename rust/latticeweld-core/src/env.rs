@@ -347,9 +347,9 @@ pub struct StepResult {
 
 /// Reward weights (documented in docs/envs.md and the env docstrings).
 pub const W_PROGRESS: f64 = 1.0;
+pub const W_SPEED: f64 = 0.5;
+pub const W_SEAM: f64 = 0.5;
 pub const W_EFFORT: f64 = 0.05;
-/// Weld-speed error scale of the reward, as a fraction of v_ref (20%).
-pub const SPEED_SCALE: f64 = 0.2;
 pub const FAILURE_PENALTY: f64 = 50.0;
 /// Radius around an inside corner where weld-speed errors are not scored, m (2 mm).
 pub const CORNER_EXCLUSION: f64 = 0.002;
@@ -624,31 +624,27 @@ impl Env {
         let obs = self.observe();
         self.last_obs = obs;
 
-        // Reward (docs/envs.md): progress along the seam, at most 1 per step at v_ref, scaled by
-        // the weld quality; minus effort; failure costs 50.
+        // Reward: progress at the reference speed scores 1 per step; speed and seam errors
+        // (over the welding part of the step) and effort are penalised; failure costs 50.
         let progress_term = ((self.progress - prev_progress)
             / (self.config.v_ref * self.config.control_dt))
             .clamp(-1.0, 1.0); // clipped at 1: welding faster than the reference earns nothing
-                               // Weld quality of the step in (0, 1]: Gaussian in the RMS seam error (scale 1 mm) and
-                               // the RMS weld-speed error (scale 20% of v_ref), over the welding substeps.
         let n = weld_samples.max(1) as f64;
-        let quality = if weld_samples > 0 {
-            let seam = seam_sq_step / n / SEAM_SCALE.powi(2);
-            let speed = speed_sq_step / n / (SPEED_SCALE * self.config.v_ref).powi(2);
-            (-0.5 * (seam + speed)).exp()
+        let speed_term = if weld_samples > 0 {
+            (speed_sq_step / n / self.config.v_ref.powi(2)).min(4.0)
         } else {
-            1.0
+            0.0
+        };
+        let seam_term = if weld_samples > 0 {
+            (seam_sq_step / n / SEAM_SCALE.powi(2)).min(4.0)
+        } else {
+            0.0
         };
         let effort = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) / 3.0;
         let failed = !matches!(outcome, Outcome::Running | Outcome::Success);
-        // Forward progress is paid only as good as the weld; going back costs in full. A step
-        // earns at most 1, so ending an episode early never pays.
-        let paid_progress = if progress_term > 0.0 {
-            progress_term * quality
-        } else {
-            progress_term
-        };
-        let reward = W_PROGRESS * paid_progress
+        let reward = W_PROGRESS * progress_term
+            - W_SPEED * speed_term
+            - W_SEAM * seam_term
             - W_EFFORT * effort
             - if failed { FAILURE_PENALTY } else { 0.0 };
         self.acc.ret += reward;
