@@ -175,11 +175,13 @@ _DOC_COMMON = """
 
     Per control step, identical for every policy:
     ``r = progress - 0.5 min((v_weld - v_ref)² / v_ref², 4) - 0.5 min(e_seam² / (1 mm)², 4)
-    - 0.05 |a|²/3 - 50·[failure]``, where ``progress`` is the seam length welded this step
-    divided by ``v_ref · control_dt`` (1 at the reference speed, clipped to [-1, 1], so
-    welding faster earns nothing), and the speed and seam terms are mean squares over the
-    step's physics substeps while welding (weld-speed errors within 2 mm of a corner point
-    are not scored: the seam's tangent is undefined there).
+    - 0.05 |a|²/3 - [failure] (50 + 0.5 × remaining steps)``, where ``progress`` is the seam
+    length welded this step divided by ``v_ref · control_dt`` (1 at the reference speed,
+    clipped to [-1, 1], so welding faster earns nothing), and the speed and seam terms are
+    mean squares over the step's physics substeps while welding (weld-speed errors within
+    2 mm of a corner point are not scored: the seam's tangent is undefined there). A failure
+    also pays the weld-speed penalty of standing still (0.5 per step) for the rest of
+    ``max_episode_steps``, so ending an episode early never beats standing still.
 
     ## Episode End
 

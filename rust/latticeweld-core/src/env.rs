@@ -642,11 +642,19 @@ impl Env {
         };
         let effort = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) / 3.0;
         let failed = !matches!(outcome, Outcome::Running | Outcome::Success);
+        // A failure costs FAILURE_PENALTY plus the weld-speed penalty of standing still for the
+        // rest of the time limit, so ending an episode early never beats standing still.
+        let failure_cost = if failed {
+            let remaining = self.config.max_episode_steps.saturating_sub(self.steps + 1) as f64;
+            FAILURE_PENALTY + W_SPEED * remaining
+        } else {
+            0.0
+        };
         let reward = W_PROGRESS * progress_term
             - W_SPEED * speed_term
             - W_SEAM * seam_term
             - W_EFFORT * effort
-            - if failed { FAILURE_PENALTY } else { 0.0 };
+            - failure_cost;
         self.acc.ret += reward;
 
         let terminated = outcome != Outcome::Running;
