@@ -112,7 +112,7 @@ impl Workers {
         match &self.pool {
             Some(pool) if n >= MIN_PARALLEL => {
                 let chunk = n.div_ceil(self.threads);
-                pool.install(|| items.par_chunks_mut(chunk).for_each(|c| f(c)));
+                pool.install(|| items.par_chunks_mut(chunk).for_each(&f));
             }
             _ => f(items),
         }
