@@ -8,7 +8,7 @@ use rand::{Rng as _, SeedableRng};
 
 use crate::control::{AnalyticController, Command, Phase, Variant};
 use crate::error::{Error, Result};
-use crate::geometry::{heading_dir, p0, ray_readings, tip_geometry, Cell, Vec2};
+use crate::geometry::{heading_dir, substep_geometry, tip_geometry, Cell, SubstepGeometry, Vec2};
 use crate::params::RobotParams;
 use crate::plant::{idx, Plant, State};
 use crate::sensors::{measure, read_sensors, Measured, SensorNoise};
@@ -581,7 +581,8 @@ impl Env {
                 + (tau[1] * x[idx::DTH_L]).abs()
                 + (tau[2] * x[idx::DX_TS] / p.r_p).abs();
             self.acc.energy += power * dt;
-            let geo = tip_geometry(&p, &self.cell, x);
+            let sub = substep_geometry(&p, &self.cell, x);
+            let geo = sub.tip;
             let s = self.path.progress(geo.tip);
             self.progress = s;
             let welding = s >= self.weld_start && s < len;
@@ -606,7 +607,7 @@ impl Env {
                     self.bead.push(geo.tip);
                 }
             }
-            outcome = self.check_failure(welding, geo.seam_error);
+            outcome = self.check_failure(&sub, welding);
             if outcome != Outcome::Running {
                 break;
             }
@@ -680,25 +681,23 @@ impl Env {
         })
     }
 
-    fn check_failure(&self, welding: bool, seam_error: f64) -> Outcome {
+    fn check_failure(&self, g: &SubstepGeometry, welding: bool) -> Outcome {
         let p = &self.plant.params;
         let x = &self.state;
-        let centre = p0(p, x);
-        let (wall_gap, _) = self.cell.nearest_wall(centre);
+        let (wall_gap, _) = self.cell.nearest_wall(g.p0);
         if wall_gap <= 0.0 {
             return Outcome::LeftCell;
         }
-        let rays = ray_readings(p, &self.cell, x);
-        if wall_gap < p.r_body || rays.x_s_raw <= 0.0 {
+        if wall_gap < p.r_body || g.x_s_raw <= 0.0 {
             return Outcome::WallContact;
         }
         if x[idx::X_TS] < 0.0 || x[idx::X_TS] > p.l_ts {
             return Outcome::SliderLimit;
         }
-        if rays.x_s_raw >= p.l_s {
+        if g.x_s_raw >= p.l_s {
             return Outcome::SensorSaturated;
         }
-        if welding && seam_error.abs() > self.config.seam_lost_bound {
+        if welding && g.tip.seam_error.abs() > self.config.seam_lost_bound {
             return Outcome::SeamLost;
         }
         Outcome::Running

@@ -174,6 +174,41 @@ pub fn tip_geometry(p: &RobotParams, cell: &Cell, x: &State) -> TipGeometry {
     }
 }
 
+/// What the env checks after every physics substep, with one sin/cos evaluation:
+/// the tip geometry, P0, and the seam sensor's raw reading.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SubstepGeometry {
+    pub tip: TipGeometry,
+    pub p0: Vec2,
+    pub x_s_raw: f64,
+}
+
+pub fn substep_geometry(p: &RobotParams, cell: &Cell, x: &State) -> SubstepGeometry {
+    let (s, c) = x[idx::PHI].sin_cos();
+    let (h, u) = ([c, s], [-s, c]);
+    let o = [x[idx::X_C] - p.d * c, x[idx::Y_C] - p.d * s];
+    let reach = x[idx::X_TS] + p.l_torch;
+    let tip = [o[0] + reach * u[0], o[1] + reach * u[1]];
+    let (seam_error, wall) = cell.nearest_wall(tip);
+    let k = p.r_w / (2.0 * p.b);
+    let v = 0.5 * p.r_w * (x[idx::DTH_R] + x[idx::DTH_L]);
+    let phi_dot = k * (x[idx::DTH_R] - x[idx::DTH_L]);
+    let along = v - reach * phi_dot;
+    let dx = x[idx::DX_TS];
+    let t = wall.tangent();
+    let weld_speed = (along * h[0] + dx * u[0]) * t[0] + (along * h[1] + dx * u[1]) * t[1];
+    SubstepGeometry {
+        tip: TipGeometry {
+            tip,
+            seam_error,
+            weld_speed,
+            wall,
+        },
+        p0: o,
+        x_s_raw: cell.ray_distance(o, u) - x[idx::X_TS],
+    }
+}
+
 /// Raw (noise-free, unsaturated) sensor geometry.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RayReadings {
@@ -234,6 +269,20 @@ mod tests {
         assert_eq!(g.wall, Wall::West);
         let r = ray_readings(&p, &cell, &x);
         assert!((r.x_s_raw - p.l_torch).abs() < 1e-12);
+    }
+
+    #[test]
+    fn substep_geometry_agrees_with_the_separate_functions() {
+        let p = RobotParams::default();
+        let cell = Cell::new(0.0, 1.0, -0.5, 0.5).unwrap();
+        let x = [0.3, 0.2, 1.2, 0.0, 0.0, 0.3, -0.1, 0.2, 0.004];
+        let g = substep_geometry(&p, &cell, &x);
+        let t = tip_geometry(&p, &cell, &x);
+        assert!((g.tip.seam_error - t.seam_error).abs() < 1e-15);
+        assert!((g.tip.weld_speed - t.weld_speed).abs() < 1e-15);
+        assert_eq!(g.tip.wall, t.wall);
+        assert!((g.x_s_raw - ray_readings(&p, &cell, &x).x_s_raw).abs() < 1e-15);
+        assert!((g.p0[0] - p0(&p, &x)[0]).abs() < 1e-15);
     }
 
     #[test]
