@@ -116,7 +116,7 @@ def main() -> None:
     args = ap.parse_args()
     warnings.filterwarnings("ignore", message=".*precision lowered.*")  # EnvPool's Box dtypes
     sizes = [1, 16, 256, 1024, 4096] if args.quick else [1, 4, 16, 64, 256, 1024, 4096]
-    seconds = 0.15 if args.quick else 0.4
+    seconds = 0.15 if args.quick else 1.0
     try:
         import envpool  # noqa: F401
 

@@ -214,3 +214,10 @@ def test_numerical_blowup_ends_the_episode_with_finite_observations():
     # The env stays usable.
     obs, _ = env.reset(seed=1)
     assert np.all(np.isfinite(obs))
+
+
+def test_policy_rejects_badly_shaped_observations():
+    policy = lw.PaperPolicy("LatticeWeld/CornerTurn-v0")
+    with pytest.raises(ValueError, match=r"\(10,\) or \(N, 10\)"):
+        policy.predict(np.zeros((5, 2), np.float32))
+    assert policy.predict(np.zeros((3, 10), np.float32))[0].shape == (3, 3)

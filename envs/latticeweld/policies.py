@@ -76,10 +76,10 @@ class AnalyticPolicy:
         deterministic: bool = True,
     ) -> tuple[np.ndarray, None]:
         obs = np.asarray(observation, dtype=np.float32)
-        single = obs.ndim == 1
-        batch = np.ascontiguousarray(obs.reshape(-1, 10) if obs.size % 10 == 0 else obs)
-        if batch.ndim != 2 or batch.shape[1] != 10:
+        if obs.shape != (10,) and not (obs.ndim == 2 and obs.shape[1] == 10):
             raise ValueError(f"invalid observation: expected shape (10,) or (N, 10), got {obs.shape}")
+        single = obs.ndim == 1
+        batch = np.ascontiguousarray(obs.reshape(-1, 10))
         n = batch.shape[0]
         starts = None if episode_start is None else np.asarray(episode_start, dtype=bool).reshape(-1).tolist()
         if self._batch is None or self._n != n:
