@@ -88,7 +88,6 @@ pub struct Command {
     pub tau: [f64; 3],
     /// u_p: commanded wheel accelerations [θ̈_r, θ̈_l], rad/s².
     pub u_p: [f64; 2],
-    pub u_s: f64,
     /// 0 straight, 1 turning.
     pub phase: u8,
     /// The yaw-rate reference in the turn (eq 44 and its second half), rad/s; 0 when straight.
@@ -213,7 +212,6 @@ impl AnalyticController {
         Command {
             tau: [tau_p[0], tau_p[1], u_s],
             u_p,
-            u_s,
             phase: self.phase as u8,
             phi_dot_ref,
         }

@@ -958,16 +958,7 @@ impl EnvConfig {
                         "[0, inf): a scale of the typical noise",
                     ));
                 }
-                let t = SensorNoise::typical();
-                self.noise = SensorNoise {
-                    x_s: k * t.x_s,
-                    rear: k * t.rear,
-                    prox: k * t.prox,
-                    heading: k * t.heading,
-                    wheel_speed: k * t.wheel_speed,
-                    slider_position: k * t.slider_position,
-                    slider_speed: k * t.slider_speed,
-                };
+                self.noise = SensorNoise::typical().scaled(k);
             }
             "max_episode_steps" => {
                 let v = num(value)?;

@@ -54,6 +54,19 @@ impl SensorNoise {
         }
     }
 
+    /// Every std dev multiplied by `k`.
+    pub fn scaled(&self, k: f64) -> Self {
+        Self {
+            x_s: k * self.x_s,
+            rear: k * self.rear,
+            prox: k * self.prox,
+            heading: k * self.heading,
+            wheel_speed: k * self.wheel_speed,
+            slider_position: k * self.slider_position,
+            slider_speed: k * self.slider_speed,
+        }
+    }
+
     pub fn set(&mut self, name: &str, value: f64) -> Result<()> {
         if !(value.is_finite() && value >= 0.0) {
             return Err(Error::invalid(
