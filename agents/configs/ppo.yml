@@ -1,16 +1,16 @@
-# RL Zoo-style hyperparameters (version 3). Keys: env id -> settings.
+# RL Zoo-style hyperparameters (version 4: gamma 0.999). Keys: env id -> settings.
 LatticeWeld/CornerTurn-v0:
   n_envs: 16
   n_timesteps: 3000000
   policy: MlpPolicy
-  normalize: {norm_obs: true, norm_reward: true, gamma: 0.995}
+  normalize: {norm_obs: true, norm_reward: true, gamma: 0.999}
   env_kwargs: {}
   hyperparams:
     n_steps: 256
     batch_size: 1024
     n_epochs: 10
-    gamma: 0.995
-    gae_lambda: 0.95
+    gamma: 0.999
+    gae_lambda: 0.98
     learning_rate: 3.0e-4
     clip_range: 0.2
     ent_coef: 0.0
