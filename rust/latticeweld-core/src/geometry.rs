@@ -128,26 +128,6 @@ pub fn p0(p: &RobotParams, x: &State) -> Vec2 {
     [x[idx::X_C] - p.d * h[0], x[idx::Y_C] - p.d * h[1]]
 }
 
-/// Torch tip: P0 + (x_ts + l_torch) u(φ). x_tss of eq (20) is x_ts + l_torch.
-pub fn tip_position(p: &RobotParams, x: &State) -> Vec2 {
-    let o = p0(p, x);
-    let u = slider_dir(x[idx::PHI]);
-    let reach = x[idx::X_TS] + p.l_torch;
-    [o[0] + reach * u[0], o[1] + reach * u[1]]
-}
-
-/// Tip velocity: (v − (x_ts + l_torch) φ̇) h + ẋ_ts u, from the state alone.
-pub fn tip_velocity(p: &RobotParams, x: &State) -> Vec2 {
-    let phi = x[idx::PHI];
-    let c = p.r_w / (2.0 * p.b);
-    let v = 0.5 * p.r_w * (x[idx::DTH_R] + x[idx::DTH_L]);
-    let phi_dot = c * (x[idx::DTH_R] - x[idx::DTH_L]);
-    let (h, u) = (heading_dir(phi), slider_dir(phi));
-    let along = v - (x[idx::X_TS] + p.l_torch) * phi_dot;
-    let dx = x[idx::DX_TS];
-    [along * h[0] + dx * u[0], along * h[1] + dx * u[1]]
-}
-
 /// True tip geometry relative to the seams.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TipGeometry {
@@ -162,16 +142,7 @@ pub struct TipGeometry {
 }
 
 pub fn tip_geometry(p: &RobotParams, cell: &Cell, x: &State) -> TipGeometry {
-    let tip = tip_position(p, x);
-    let (seam_error, wall) = cell.nearest_wall(tip);
-    let vel = tip_velocity(p, x);
-    let t = wall.tangent();
-    TipGeometry {
-        tip,
-        seam_error,
-        weld_speed: vel[0] * t[0] + vel[1] * t[1],
-        wall,
-    }
+    substep_geometry(p, cell, x).tip
 }
 
 /// What the env checks after every physics substep, with one sin/cos evaluation:
@@ -183,6 +154,9 @@ pub struct SubstepGeometry {
     pub x_s_raw: f64,
 }
 
+/// The torch tip is at P0 + (x_ts + l_torch) u(φ) (x_tss of eq (20) is x_ts + l_torch) and
+/// moves at (v − (x_ts + l_torch) φ̇) h + ẋ_ts u; the weld speed is that velocity along the
+/// nearest seam.
 pub fn substep_geometry(p: &RobotParams, cell: &Cell, x: &State) -> SubstepGeometry {
     let (s, c) = x[idx::PHI].sin_cos();
     let (h, u) = ([c, s], [-s, c]);
