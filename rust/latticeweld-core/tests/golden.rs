@@ -1,0 +1,208 @@
+//! Behaviour lock: SHA-256 digests of seeded rollouts recorded before the env refactor
+//! (both v0 tasks, several option sets, both action modes, single and batch, random and
+//! analytic actions). A digest changes only if a trajectory changes in any bit.
+
+use latticeweld_core::batch::{AutoresetMode, BatchEnv, BatchOut};
+use latticeweld_core::control::Variant;
+use latticeweld_core::env::{
+    AnalyticPolicy, ConfigValue, Env, EnvConfig, EpisodeMetrics, StepInfo, Task, ACT_DIM, OBS_DIM,
+};
+use rand::{Rng, SeedableRng};
+use sha2::{Digest, Sha256};
+
+fn config(task: Task, pairs: &[(&str, ConfigValue)]) -> EnvConfig {
+    let pairs: Vec<(String, ConfigValue)> = pairs
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.clone()))
+        .collect();
+    EnvConfig::from_pairs(task, &pairs).unwrap()
+}
+
+fn option_sets() -> Vec<(&'static str, EnvConfig)> {
+    use ConfigValue::{Num, Str};
+    let mut out = Vec::new();
+    for (tname, task) in [
+        ("corner", Task::CornerTurn),
+        ("straight", Task::StraightSeam),
+    ] {
+        out.push((tname, config(task, &[])));
+        out.push((
+            tname,
+            config(task, &[("action_mode", Str("computed_torque".into()))]),
+        ));
+        out.push((
+            tname,
+            config(
+                task,
+                &[
+                    ("noise", Num(1.0)),
+                    ("mismatch", Num(0.2)),
+                    ("init_spread", Num(1.0)),
+                    ("wheel_friction", Num(0.001)),
+                    ("slider_friction", Num(2.0)),
+                ],
+            ),
+        ));
+    }
+    out
+}
+
+fn hash_step(h: &mut Sha256, obs: &[f32], reward: f64, term: bool, trunc: bool, info: &StepInfo) {
+    for v in obs {
+        h.update(v.to_le_bytes());
+    }
+    h.update(reward.to_le_bytes());
+    h.update([term as u8, trunc as u8, info.phase as u8]);
+    for v in [
+        info.seam_error_mm,
+        info.weld_speed_mm_s,
+        info.tip[0],
+        info.tip[1],
+        info.progress,
+    ] {
+        h.update(v.to_le_bytes());
+    }
+}
+
+fn hash_metrics(h: &mut Sha256, m: &EpisodeMetrics) {
+    h.update([m.completed as u8, m.outcome as u8]);
+    h.update(m.steps.to_le_bytes());
+    for v in [
+        m.seam_rms_mm,
+        m.seam_max_mm,
+        m.speed_rmse_mm_s,
+        m.speed_max_err_mm_s,
+        m.duration_s,
+        m.energy_j,
+        m.constraint_violation,
+        m.episode_return,
+    ] {
+        h.update(v.to_le_bytes());
+    }
+}
+
+/// One single-env digest: `episodes` seeded episodes, each up to `max_steps` steps.
+fn single_digest(
+    cfg: &EnvConfig,
+    analytic: Option<Variant>,
+    seed: u64,
+    max_steps: usize,
+) -> String {
+    let mut h = Sha256::new();
+    let mut env = Env::new(cfg.clone()).unwrap();
+    let mut rng = latticeweld_core::rng::Rng::seed_from_u64(seed ^ 0x5eed);
+    for ep in 0..2u64 {
+        let (mut obs, info) = env.reset(Some(seed + ep));
+        hash_step(&mut h, &obs, 0.0, false, false, &info);
+        let mut policy = analytic.map(|v| AnalyticPolicy::new(v, cfg).unwrap());
+        for _ in 0..max_steps {
+            let a: [f32; ACT_DIM] = match policy.as_mut() {
+                Some(p) => p.act(&obs),
+                None => [(); ACT_DIM].map(|_| rng.random_range(-0.3f32..0.3)),
+            };
+            let r = env.step(&a).unwrap();
+            hash_step(&mut h, &r.obs, r.reward, r.terminated, r.truncated, &r.info);
+            obs = r.obs;
+            if let Some(m) = r.metrics {
+                hash_metrics(&mut h, &m);
+                break;
+            }
+        }
+    }
+    format!("{:x}", h.finalize())
+}
+
+fn batch_digest(cfg: &EnvConfig, n: usize, steps: usize, seed: u64) -> String {
+    let mut h = Sha256::new();
+    let mut b = BatchEnv::new(cfg.clone(), n, 2, AutoresetMode::NextStep).unwrap();
+    let mut obs = vec![0f32; n * OBS_DIM];
+    let mut infos = vec![StepInfo::default(); n];
+    let seeds: Vec<u64> = (0..n as u64).map(|i| seed + i).collect();
+    b.reset(Some(&seeds), None, &mut obs, &mut infos).unwrap();
+    let mut rng = latticeweld_core::rng::Rng::seed_from_u64(seed);
+    let (mut rew, mut term, mut trunc) = (vec![0.0; n], vec![false; n], vec![false; n]);
+    let mut metrics = vec![None; n];
+    let mut final_obs = vec![0f32; n * OBS_DIM];
+    let mut was_reset = vec![false; n];
+    for _ in 0..steps {
+        let a: Vec<f32> = (0..n * ACT_DIM)
+            .map(|_| rng.random_range(-1.0f32..1.0))
+            .collect();
+        b.step(
+            &a,
+            BatchOut {
+                obs: &mut obs,
+                rewards: &mut rew,
+                terminated: &mut term,
+                truncated: &mut trunc,
+                infos: &mut infos,
+                metrics: &mut metrics,
+                final_obs: &mut final_obs,
+                was_reset: &mut was_reset,
+            },
+        )
+        .unwrap();
+        for i in 0..n {
+            hash_step(
+                &mut h,
+                &obs[i * OBS_DIM..(i + 1) * OBS_DIM],
+                rew[i],
+                term[i],
+                trunc[i],
+                &infos[i],
+            );
+            if let Some(m) = &metrics[i] {
+                hash_metrics(&mut h, m);
+            }
+        }
+    }
+    format!("{:x}", h.finalize())
+}
+
+fn all_digests() -> Vec<String> {
+    let mut out = Vec::new();
+    for (k, (_, cfg)) in option_sets().iter().enumerate() {
+        let seed = 100 + k as u64;
+        out.push(single_digest(cfg, None, seed, 300));
+        out.push(single_digest(cfg, Some(Variant::Paper), seed, 1200));
+        out.push(single_digest(cfg, Some(Variant::Tuned), seed, 1200));
+        out.push(batch_digest(cfg, 8, 150, seed));
+    }
+    out
+}
+
+const GOLDEN: &[&str] = &[
+    "03952dbe199e3c95ea54e6bd1184beb9b187714c7a2a172f3bf105dea3569aa8",
+    "d02ab18b9bfc09fce485f89ff0e9d5fdefb6027909dcc201d14c25ee02dcaf95",
+    "974d8362eeb504941cdc9427cae02d53bb92981585a352718a0f835d4abb3822",
+    "d921fd8072ea037589d7c8f48ef9453943fe992be705d4b57f59692a08c3ee9c",
+    "32628178700e1a92d475bea8c6b3ce8214d40ab7d0598ee8bf4c012aa5a4c114",
+    "7eb3738f16397fb78697184951f21f4a59c51e3cc77a8423f0dae37b43d39ebe",
+    "65befd66dd27da36e230116774e865bcfeec71e44ebfa92bb6a77e89546a20b8",
+    "1db60cc41ad86b61de59178d78852e0eaec8677cf4607a2db03414684684178e",
+    "eba645ce85789c011706a0c14cd0e6ced4cf958d2631f60fec8e4f401e88b584",
+    "5fb10a1eef9dbdba6c93679fefaa0761d4e66e8b10ce9e0de5cbd27f749030fb",
+    "ad730b836e7ecc23e4dba6cfcd6e8bd7126a26dbf299001b5e4dbf7d97903b8f",
+    "f91426b6a4ff22e9a5c5624bd415b8cf1f0de3e8e04c8eae57616631dd045230",
+    "8b62c08521a3f50560f0674ed48fa0be4938234cb4676ec75abcff9b01628541",
+    "7232f5303aea1d20cd2062e3aa676aacf4a6b886716f8f47c6a3f5dbd02c8cef",
+    "754682bd102cf3a91137524bdd93c4be979f711462199139380947f18ecfbac1",
+    "edafd7b82797fc88a5ff14bb99c1689df5511ea1e47a67feea98fba7bceac50f",
+    "4922dd629a80640151168b667ac28b554f8d3f439e12cc2b6ca918098f574a7f",
+    "8e3debafb9df2f99d5c94d20c2d68feafc041cb324f4c36a3b53f295a32dbf75",
+    "d4822f4a5c0bf41488dcee59895bb07e39680db7e0793f41ad07b1025b012db7",
+    "6a12ab91b544eb9d3fb71d6b6eb7fa85d0d68c43618f8b7d3369d8f7d66aea08",
+    "25dc1dd841681c968288ae7b1f7f1811a7336dc507b4839c78fbcb694b09f5c4",
+    "4891643ed8a02bfba0f63215b89f50151482745b519e6e3c58b65300eedf1380",
+    "2269b2d7fe2a45787697741cdcabf9e4f4947bfc5266ddd28ff5a1dc286f0521",
+    "74e1e83eea028d1181d9550c2bc69f4230ee98f0cd256ea348f20ab98563a345",
+];
+
+#[test]
+fn seeded_rollouts_match_the_recorded_digests() {
+    let got = all_digests();
+    assert_eq!(got.len(), GOLDEN.len());
+    for (i, (g, want)) in got.iter().zip(GOLDEN).enumerate() {
+        assert_eq!(g, want, "rollout {i} changed");
+    }
+}
