@@ -1,9 +1,11 @@
 //! Rolls the analytic policies through both envs: `cargo run --release --example env_rollout`.
 use latticeweld_core::control::Variant;
-use latticeweld_core::env::{ActionMode, AnalyticPolicy, Env, EnvConfig, Task};
+use latticeweld_core::env::tasks::{CORNER_TURN_V0, STRAIGHT_SEAM_V0};
+use latticeweld_core::env::{ActionMode, Env, EnvConfig};
+use latticeweld_core::policy::AnalyticPolicy;
 
 fn main() {
-    for task in [Task::CornerTurn, Task::StraightSeam] {
+    for task in [&CORNER_TURN_V0, &STRAIGHT_SEAM_V0] {
         for mode in [ActionMode::Torque, ActionMode::ComputedTorque] {
             for control_dt in [0.1, 0.01] {
                 for variant in [Variant::Paper, Variant::Tuned] {
@@ -13,7 +15,7 @@ fn main() {
                     cfg.max_episode_steps = (120.0 / control_dt) as u32;
                     let mut env = Env::new(cfg.clone()).unwrap();
                     let mut pol = AnalyticPolicy::new(variant, &cfg).unwrap();
-                    let (mut obs, _) = env.reset(Some(1));
+                    let (mut obs, _) = env.reset(Some(1)).unwrap();
                     let mut amax = [0f32; 3];
                     loop {
                         let a = pol.act(&obs);

@@ -169,6 +169,40 @@ impl AnalyticController {
         self.phase
     }
 
+    /// The controller's internal state as f64 words (`None` as NaN), for snapshots.
+    pub fn state_words(&self) -> [f64; 6] {
+        [
+            self.phase as u8 as f64,
+            self.seam as f64,
+            self.slider_integral,
+            self.prev_slider_error.unwrap_or(f64::NAN),
+            self.prev_turn_error.unwrap_or(f64::NAN),
+            self.gains.x0,
+        ]
+    }
+
+    pub fn set_state_words(&mut self, w: &[f64]) -> Result<()> {
+        if w.len() != 6 || !(w[0] == 0.0 || w[0] == 1.0) {
+            return Err(Error::shape(
+                "controller state",
+                "6 words",
+                format!("{} words", w.len()),
+            ));
+        }
+        let some = |v: f64| (!v.is_nan()).then_some(v);
+        self.phase = if w[0] == 0.0 {
+            Phase::Straight
+        } else {
+            Phase::Turning
+        };
+        self.seam = w[1] as i32;
+        self.slider_integral = w[2];
+        self.prev_slider_error = some(w[3]);
+        self.prev_turn_error = some(w[4]);
+        self.gains.x0 = w[5];
+        Ok(())
+    }
+
     /// One control step from measurements.
     pub fn act(&mut self, m: &Measured) -> Command {
         let sensor_offset = self.model.params.a;

@@ -42,14 +42,6 @@ impl Error {
         }
     }
 
-    pub fn unknown_field(name: &str) -> Self {
-        let known: Vec<&str> = crate::params::FIELDS.iter().map(|f| f.0).collect();
-        Error::UnknownName {
-            name: name.to_string(),
-            known: known.join(", "),
-        }
-    }
-
     pub fn unknown(name: &str, known: &[&str]) -> Self {
         Error::UnknownName {
             name: name.to_string(),
@@ -88,5 +80,14 @@ pub fn check_finite(name: &str, values: &[f64]) -> Result<()> {
             "finite numbers",
         )),
         None => Ok(()),
+    }
+}
+
+/// Checks a flat input's length; the error names the input and the expected shape.
+pub fn check_len(name: &str, got: usize, want: usize, shape: &str) -> Result<()> {
+    if got == want {
+        Ok(())
+    } else {
+        Err(Error::shape(name, shape, format!("{got} values")))
     }
 }

@@ -104,7 +104,7 @@ pub fn simulate(
         ..Gains::default()
     };
     let mut ctrl = AnalyticController::new(variant, gains, params.clone(), dt, phase)?;
-    let mut rng = crate::rng::Rng::seed_from_u64(0);
+    let mut rng = crate::rng::Xoshiro256PlusPlus::seed_from_u64(0);
     let noise = SensorNoise::default();
     let steps = (duration / dt).round() as usize;
     let mut rows = Vec::with_capacity(steps + 1);

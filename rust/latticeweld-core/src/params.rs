@@ -157,7 +157,7 @@ impl RobotParams {
         let mut copy = self.clone();
         copy.slot(name)
             .map(|v| *v)
-            .ok_or_else(|| Error::unknown_field(name))
+            .ok_or_else(|| Error::unknown(name, &FIELDS.iter().map(|f| f.0).collect::<Vec<_>>()))
     }
 
     /// Sets a field by name after validating the value; on error `self` is unchanged.
@@ -166,7 +166,7 @@ impl RobotParams {
             .iter()
             .find(|f| f.0 == name)
             .map(|f| f.2)
-            .ok_or_else(|| Error::unknown_field(name))?;
+            .ok_or_else(|| Error::unknown(name, &FIELDS.iter().map(|f| f.0).collect::<Vec<_>>()))?;
         check_value(name, value, bound)?;
         *self.slot(name).expect("FIELDS and slot agree") = value;
         Ok(())

@@ -4,11 +4,11 @@
 use rand::{RngCore, SeedableRng};
 
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Rng {
+pub struct Xoshiro256PlusPlus {
     s: [u64; 4],
 }
 
-impl Rng {
+impl Xoshiro256PlusPlus {
     pub fn state(&self) -> [u64; 4] {
         self.s
     }
@@ -22,7 +22,7 @@ impl Rng {
     }
 }
 
-impl RngCore for Rng {
+impl RngCore for Xoshiro256PlusPlus {
     fn next_u32(&mut self) -> u32 {
         (self.next_u64() >> 32) as u32
     }
@@ -48,7 +48,7 @@ impl RngCore for Rng {
     }
 }
 
-impl SeedableRng for Rng {
+impl SeedableRng for Xoshiro256PlusPlus {
     type Seed = [u8; 32];
 
     fn from_seed(seed: [u8; 32]) -> Self {
@@ -80,12 +80,15 @@ mod tests {
 
     #[test]
     fn state_round_trips_and_streams_are_seeded() {
-        let mut a = Rng::seed_from_u64(7);
+        let mut a = Xoshiro256PlusPlus::seed_from_u64(7);
         let _: f64 = a.random();
-        let mut b = Rng::from_state(a.state());
+        let mut b = Xoshiro256PlusPlus::from_state(a.state());
         assert_eq!(a.random::<u64>(), b.random::<u64>());
-        let mut c = Rng::seed_from_u64(8);
-        assert_ne!(Rng::seed_from_u64(7).random::<u64>(), c.random::<u64>());
+        let mut c = Xoshiro256PlusPlus::seed_from_u64(8);
+        assert_ne!(
+            Xoshiro256PlusPlus::seed_from_u64(7).random::<u64>(),
+            c.random::<u64>()
+        );
         let u: f64 = c.random_range(-1.0..1.0);
         assert!((-1.0..1.0).contains(&u));
     }

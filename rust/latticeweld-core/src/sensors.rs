@@ -2,7 +2,7 @@
 //! sensor, the front proximity sensor, wheel and slider encoders and the heading, each
 //! with optional Gaussian noise from a seeded RNG.
 
-use crate::rng::Rng as StdRng;
+use crate::rng::Xoshiro256PlusPlus;
 use rand::Rng as _;
 
 use crate::error::{Error, Result};
@@ -95,7 +95,7 @@ impl SensorNoise {
 }
 
 /// One standard normal draw (Box–Muller; one of the pair is discarded for simplicity).
-pub fn standard_normal(rng: &mut StdRng) -> f64 {
+pub fn standard_normal(rng: &mut Xoshiro256PlusPlus) -> f64 {
     let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]
     let u2: f64 = rng.random::<f64>();
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
@@ -126,7 +126,7 @@ pub fn read_sensors(
     cell: &Cell,
     x: &State,
     noise: &SensorNoise,
-    rng: &mut StdRng,
+    rng: &mut Xoshiro256PlusPlus,
 ) -> SensorReadings {
     let rays = ray_readings(p, cell, x);
     let mut draw = |std: f64| {

@@ -1,22 +1,24 @@
 //! Env logic: determinism, batch equivalence at any thread count and split, invalid input
 //! leaving the state unchanged, snapshots, and the analytic policies completing the tasks.
 
-use latticeweld_core::batch::{AutoresetMode, BatchEnv, BatchOut, BatchPolicy};
+use latticeweld_core::batch::{AutoresetMode, BatchEnv, BatchOut};
 use latticeweld_core::control::Variant;
+use latticeweld_core::env::tasks::{CORNER_TURN_V0, STRAIGHT_SEAM_V0};
+use latticeweld_core::env::BASE_OBS_DIM as OBS_DIM;
 use latticeweld_core::env::{
-    AnalyticPolicy, ConfigValue, Env, EnvConfig, EpisodeMetrics, Outcome, StepInfo, Task, ACT_DIM,
-    OBS_DIM,
+    ConfigValue, Env, EnvConfig, EpisodeMetrics, Outcome, StepInfo, ACT_DIM,
 };
+use latticeweld_core::policy::{AnalyticPolicy, BatchPolicy};
 use rand::{Rng, SeedableRng};
 
 fn random_actions(seed: u64, n: usize) -> Vec<f32> {
-    let mut rng = latticeweld_core::rng::Rng::seed_from_u64(seed);
+    let mut rng = latticeweld_core::rng::Xoshiro256PlusPlus::seed_from_u64(seed);
     (0..n * ACT_DIM)
         .map(|_| rng.random_range(-0.05f32..0.05))
         .collect()
 }
 
-fn noisy_config(task: Task) -> EnvConfig {
+fn noisy_config(task: &'static latticeweld_core::env::TaskDef) -> EnvConfig {
     EnvConfig::from_pairs(
         task,
         &[
@@ -69,15 +71,15 @@ impl Buffers {
 
 #[test]
 fn same_seed_and_actions_give_bit_identical_rollouts() {
-    for task in [Task::CornerTurn, Task::StraightSeam] {
+    for task in [&CORNER_TURN_V0, &STRAIGHT_SEAM_V0] {
         let cfg = noisy_config(task);
         let run = || {
             let mut env = Env::new(cfg.clone()).unwrap();
-            let (o, _) = env.reset(Some(42));
+            let (o, _) = env.reset(Some(42)).unwrap();
             let mut trace: Vec<u32> = o.iter().map(|v| v.to_bits()).collect();
             for a in random_actions(1, 30).chunks(3) {
                 let r = env.step(a).unwrap();
-                trace.extend(r.obs.iter().map(|v| v.to_bits()));
+                trace.extend(r.obs[..OBS_DIM].iter().map(|v| v.to_bits()));
                 trace.push(r.reward.to_bits() as u32);
             }
             trace
@@ -89,7 +91,7 @@ fn same_seed_and_actions_give_bit_identical_rollouts() {
 #[test]
 fn batch_matches_single_envs_at_any_thread_count() {
     let n = 7;
-    let cfg = noisy_config(Task::CornerTurn);
+    let cfg = noisy_config(&CORNER_TURN_V0);
     let seeds: Vec<u64> = (0..n as u64).map(|i| 100 + i).collect();
     let steps = 60; // crosses the 40-step time limit, so autoreset is exercised
     let actions: Vec<Vec<f32>> = (0..steps).map(|k| random_actions(k as u64, n)).collect();
@@ -98,15 +100,15 @@ fn batch_matches_single_envs_at_any_thread_count() {
     let mut reference: Vec<Vec<f32>> = Vec::new();
     let mut envs: Vec<Env> = (0..n).map(|_| Env::new(cfg.clone()).unwrap()).collect();
     for (i, e) in envs.iter_mut().enumerate() {
-        e.reset(Some(seeds[i]));
+        e.reset(Some(seeds[i])).unwrap();
     }
     for a in &actions {
         let mut obs = Vec::new();
         for (i, e) in envs.iter_mut().enumerate() {
             if e.is_done() {
-                obs.extend(e.reset(None).0);
+                obs.extend(&e.reset(None).unwrap().0[..OBS_DIM]);
             } else {
-                obs.extend(e.step(&a[i * 3..i * 3 + 3]).unwrap().obs);
+                obs.extend(&e.step(&a[i * 3..i * 3 + 3]).unwrap().obs[..OBS_DIM]);
             }
         }
         reference.push(obs);
@@ -132,8 +134,8 @@ fn batch_matches_single_envs_at_any_thread_count() {
 
 #[test]
 fn invalid_actions_leave_the_env_unchanged() {
-    let mut env = Env::new(EnvConfig::new(Task::CornerTurn)).unwrap();
-    env.reset(Some(3));
+    let mut env = Env::new(EnvConfig::new(&CORNER_TURN_V0)).unwrap();
+    env.reset(Some(3)).unwrap();
     let before = env.snapshot();
     assert!(env
         .step(&[f32::NAN, 0.0, 0.0])
@@ -154,7 +156,7 @@ fn invalid_actions_leave_the_env_unchanged() {
 fn batch_rejects_bad_actions_naming_the_env_and_steps_nothing() {
     let n = 4;
     let mut batch = BatchEnv::new(
-        EnvConfig::new(Task::CornerTurn),
+        EnvConfig::new(&CORNER_TURN_V0),
         n,
         2,
         AutoresetMode::NextStep,
@@ -178,9 +180,9 @@ fn batch_rejects_bad_actions_naming_the_env_and_steps_nothing() {
 
 #[test]
 fn snapshot_round_trip_continues_identically() {
-    let cfg = noisy_config(Task::StraightSeam);
+    let cfg = noisy_config(&STRAIGHT_SEAM_V0);
     let mut env = Env::new(cfg.clone()).unwrap();
-    env.reset(Some(9));
+    env.reset(Some(9)).unwrap();
     for a in random_actions(2, 5).chunks(3) {
         env.step(a).unwrap();
     }
@@ -196,7 +198,7 @@ fn snapshot_round_trip_continues_identically() {
 fn rollout(variant: Variant, cfg: &EnvConfig, seed: u64) -> EpisodeMetrics {
     let mut env = Env::new(cfg.clone()).unwrap();
     let mut pol = AnalyticPolicy::new(variant, cfg).unwrap();
-    let (mut obs, _) = env.reset(Some(seed));
+    let (mut obs, _) = env.reset(Some(seed)).unwrap();
     loop {
         let r = env.step(&pol.act(&obs)).unwrap();
         obs = r.obs;
@@ -208,7 +210,7 @@ fn rollout(variant: Variant, cfg: &EnvConfig, seed: u64) -> EpisodeMetrics {
 
 #[test]
 fn analytic_policies_complete_both_tasks_at_nominal() {
-    for task in [Task::CornerTurn, Task::StraightSeam] {
+    for task in [&CORNER_TURN_V0, &STRAIGHT_SEAM_V0] {
         for variant in [Variant::Paper, Variant::Tuned] {
             for seed in 0..3 {
                 let m = rollout(variant, &EnvConfig::new(task), seed);
@@ -226,7 +228,7 @@ fn analytic_policies_complete_both_tasks_at_nominal() {
 #[test]
 fn batch_policy_equals_single_policies() {
     let n = 5;
-    let cfg = EnvConfig::new(Task::CornerTurn);
+    let cfg = EnvConfig::new(&CORNER_TURN_V0);
     let mut batch = BatchPolicy::new(Variant::Tuned, &cfg, n, 2).unwrap();
     let mut singles: Vec<AnalyticPolicy> = (0..n)
         .map(|_| AnalyticPolicy::new(Variant::Tuned, &cfg).unwrap())
@@ -235,7 +237,7 @@ fn batch_policy_equals_single_policies() {
     let mut obs: Vec<f32> = envs
         .iter_mut()
         .enumerate()
-        .flat_map(|(i, e)| e.reset(Some(i as u64)).0)
+        .flat_map(|(i, e)| e.reset(Some(i as u64)).unwrap().0[..OBS_DIM].to_vec())
         .collect();
     let mut actions = vec![0.0f32; n * 3];
     for _ in 0..50 {
@@ -249,7 +251,7 @@ fn batch_policy_equals_single_policies() {
         obs = envs
             .iter_mut()
             .enumerate()
-            .flat_map(|(i, e)| e.step(&actions[i * 3..i * 3 + 3]).unwrap().obs)
+            .flat_map(|(i, e)| e.step(&actions[i * 3..i * 3 + 3]).unwrap().obs[..OBS_DIM].to_vec())
             .collect();
     }
 }
@@ -257,7 +259,7 @@ fn batch_policy_equals_single_policies() {
 #[test]
 fn config_errors_name_the_option_and_range() {
     let bad = |k: &str, v: ConfigValue| {
-        EnvConfig::from_pairs(Task::CornerTurn, &[(k.into(), v)])
+        EnvConfig::from_pairs(&CORNER_TURN_V0, &[(k.into(), v)])
             .unwrap_err()
             .to_string()
     };

@@ -4,13 +4,17 @@
 
 use latticeweld_core::batch::{AutoresetMode, BatchEnv, BatchOut};
 use latticeweld_core::control::Variant;
-use latticeweld_core::env::{
-    AnalyticPolicy, ConfigValue, Env, EnvConfig, EpisodeMetrics, StepInfo, Task, ACT_DIM, OBS_DIM,
-};
+use latticeweld_core::env::tasks::{CORNER_TURN_V0, STRAIGHT_SEAM_V0};
+use latticeweld_core::env::BASE_OBS_DIM as OBS_DIM;
+use latticeweld_core::env::{ConfigValue, Env, EnvConfig, EpisodeMetrics, StepInfo, ACT_DIM};
+use latticeweld_core::policy::AnalyticPolicy;
 use rand::{Rng, SeedableRng};
 use sha2::{Digest, Sha256};
 
-fn config(task: Task, pairs: &[(&str, ConfigValue)]) -> EnvConfig {
+fn config(
+    task: &'static latticeweld_core::env::TaskDef,
+    pairs: &[(&str, ConfigValue)],
+) -> EnvConfig {
     let pairs: Vec<(String, ConfigValue)> = pairs
         .iter()
         .map(|(k, v)| (k.to_string(), v.clone()))
@@ -21,10 +25,7 @@ fn config(task: Task, pairs: &[(&str, ConfigValue)]) -> EnvConfig {
 fn option_sets() -> Vec<(&'static str, EnvConfig)> {
     use ConfigValue::{Num, Str};
     let mut out = Vec::new();
-    for (tname, task) in [
-        ("corner", Task::CornerTurn),
-        ("straight", Task::StraightSeam),
-    ] {
+    for (tname, task) in [("corner", &CORNER_TURN_V0), ("straight", &STRAIGHT_SEAM_V0)] {
         out.push((tname, config(task, &[])));
         out.push((
             tname,
@@ -90,18 +91,25 @@ fn single_digest(
 ) -> String {
     let mut h = Sha256::new();
     let mut env = Env::new(cfg.clone()).unwrap();
-    let mut rng = latticeweld_core::rng::Rng::seed_from_u64(seed ^ 0x5eed);
+    let mut rng = latticeweld_core::rng::Xoshiro256PlusPlus::seed_from_u64(seed ^ 0x5eed);
     for ep in 0..2u64 {
-        let (mut obs, info) = env.reset(Some(seed + ep));
-        hash_step(&mut h, &obs, 0.0, false, false, &info);
+        let (mut obs, info) = env.reset(Some(seed + ep)).unwrap();
+        hash_step(&mut h, &obs[..OBS_DIM], 0.0, false, false, &info);
         let mut policy = analytic.map(|v| AnalyticPolicy::new(v, cfg).unwrap());
         for _ in 0..max_steps {
             let a: [f32; ACT_DIM] = match policy.as_mut() {
-                Some(p) => p.act(&obs),
+                Some(p) => p.act(&obs[..OBS_DIM]),
                 None => [(); ACT_DIM].map(|_| rng.random_range(-0.3f32..0.3)),
             };
             let r = env.step(&a).unwrap();
-            hash_step(&mut h, &r.obs, r.reward, r.terminated, r.truncated, &r.info);
+            hash_step(
+                &mut h,
+                &r.obs[..OBS_DIM],
+                r.reward,
+                r.terminated,
+                r.truncated,
+                &r.info,
+            );
             obs = r.obs;
             if let Some(m) = r.metrics {
                 hash_metrics(&mut h, &m);
@@ -119,7 +127,7 @@ fn batch_digest(cfg: &EnvConfig, n: usize, steps: usize, seed: u64) -> String {
     let mut infos = vec![StepInfo::default(); n];
     let seeds: Vec<u64> = (0..n as u64).map(|i| seed + i).collect();
     b.reset(Some(&seeds), None, &mut obs, &mut infos).unwrap();
-    let mut rng = latticeweld_core::rng::Rng::seed_from_u64(seed);
+    let mut rng = latticeweld_core::rng::Xoshiro256PlusPlus::seed_from_u64(seed);
     let (mut rew, mut term, mut trunc) = (vec![0.0; n], vec![false; n], vec![false; n]);
     let mut metrics = vec![None; n];
     let mut final_obs = vec![0f32; n * OBS_DIM];

@@ -7,7 +7,7 @@ use std::f64::consts::FRAC_PI_2;
 use latticeweld_core::control::{AnalyticController, Phase, Variant};
 use latticeweld_core::geometry::{tip_geometry, Cell, Wall};
 use latticeweld_core::plant::{idx, Plant};
-use latticeweld_core::rng::Rng;
+use latticeweld_core::rng::Xoshiro256PlusPlus as Rng;
 use latticeweld_core::sensors::{measure, read_sensors, SensorNoise};
 use latticeweld_core::RobotParams;
 use rand::SeedableRng;

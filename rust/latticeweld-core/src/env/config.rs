@@ -1,0 +1,546 @@
+//! Everything that configures an env, as one table of options: name, unit, valid range,
+//! meaning, getter and setter. Setting by name, validation, the error messages, the
+//! Python-side option list and the docs table all follow from [`OPTIONS`].
+
+use std::fmt;
+
+use crate::error::{Error, Result};
+use crate::params::RobotParams;
+use crate::sensors::SensorNoise;
+
+use super::tasks::{TaskDef, TurnGeometry};
+
+/// How the action in [-1, 1]^3 is interpreted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ActionMode {
+    /// [τ_r, τ_l, τ_s] = a ⊙ [τ_wheel_max, τ_wheel_max, τ_slider_max].
+    Torque,
+    /// The paper's computed-torque input (eq 25): wheel accelerations u_p = a[0..2] u_p_max,
+    /// turned into torques with the nominal model and the measured wheel speeds; τ_s = a[2] τ_slider_max.
+    ComputedTorque,
+}
+
+impl ActionMode {
+    pub const NAMES: [&'static str; 2] = ["torque", "computed_torque"];
+
+    pub fn parse(name: &str) -> Result<Self> {
+        match name {
+            "torque" => Ok(Self::Torque),
+            "computed_torque" => Ok(Self::ComputedTorque),
+            _ => Err(Error::invalid(
+                "action_mode",
+                format!("'{name}'"),
+                "'torque' or 'computed_torque'",
+            )),
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+}
+
+/// Which analytic controller the env adds to the policy's action (residual learning).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Residual {
+    None,
+    Paper,
+    Tuned,
+}
+
+impl Residual {
+    pub const NAMES: [&'static str; 3] = ["none", "paper", "tuned"];
+
+    pub fn parse(name: &str) -> Result<Self> {
+        match name {
+            "none" => Ok(Self::None),
+            "paper" => Ok(Self::Paper),
+            "tuned" => Ok(Self::Tuned),
+            _ => Err(Error::invalid(
+                "residual",
+                format!("'{name}'"),
+                "'none', 'paper' or 'tuned'",
+            )),
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+}
+
+/// A per-episode uniform draw range of a numeric option (domain randomisation).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DrawRange {
+    pub low: f64,
+    pub high: f64,
+}
+
+/// Everything that configures an env. Defaults come from the task ([`TaskDef::defaults`])
+/// over [`EnvConfig::new`]'s base values; docs/envs.md has the table.
+#[derive(Clone, Debug)]
+pub struct EnvConfig {
+    pub task: &'static TaskDef,
+    pub control_dt: f64,
+    pub physics_dt: f64,
+    pub max_episode_steps: u32,
+    pub action_mode: ActionMode,
+    pub tau_wheel_max: f64,
+    pub tau_slider_max: f64,
+    pub u_p_max: f64,
+    pub v_ref: f64,
+    /// Scale of the measured-weld-speed observation: the configured v_ref (not the one drawn
+    /// per episode), so that an observation decodes the same way in every episode.
+    pub v_weld_scale: f64,
+    pub seam_lost_bound: f64,
+    pub noise: SensorNoise,
+    /// Scale of [`SensorNoise::typical`] last set by the `noise` option (for draws).
+    pub noise_scale: f64,
+    pub mismatch: f64,
+    /// The plant's viscous frictions: disturbances the nominal model does not know. Their one
+    /// home; `params.wheel_friction` is refused.
+    pub wheel_friction: f64,
+    pub slider_friction: f64,
+    pub init_spread: f64,
+    /// Turning offset x0: P0's distance from both walls at the turning point, m.
+    pub turn_offset: f64,
+    /// Episode end when the true P0 leaves the turning point by more than this, m (0: off).
+    pub turn_point_tolerance: f64,
+    pub residual: Residual,
+    pub residual_scale: f64,
+    /// Per-episode draws: (option name, range), applied in this order at every reset.
+    pub draws: Vec<(&'static str, DrawRange)>,
+    /// Nominal model: what the analytic controllers and the computed-torque action believe.
+    pub nominal: RobotParams,
+}
+
+/// How an option's valid range is written and checked.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Valid {
+    /// lo < v ≤ hi (or lo ≤ v ≤ hi when `closed_low`).
+    Interval { lo: f64, hi: f64, closed_low: bool },
+    /// A whole number in [lo, hi).
+    Whole { lo: f64, hi: f64 },
+    /// One of the names.
+    Name(&'static [&'static str]),
+}
+
+impl Valid {
+    fn holds(&self, v: f64) -> bool {
+        match *self {
+            Valid::Interval { lo, hi, closed_low } => {
+                v.is_finite() && (if closed_low { v >= lo } else { v > lo }) && v <= hi
+            }
+            Valid::Whole { lo, hi } => v.is_finite() && v >= lo && v < hi && v.fract() == 0.0,
+            Valid::Name(names) => v >= 0.0 && (v as usize) < names.len() && v.fract() == 0.0,
+        }
+    }
+}
+
+impl fmt::Display for Valid {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let num = |x: f64| {
+            if x.is_infinite() {
+                "inf".to_string()
+            } else {
+                format!("{x}")
+            }
+        };
+        match *self {
+            Valid::Interval { lo, hi, closed_low } => {
+                write!(
+                    f,
+                    "{}{}, {}]",
+                    if closed_low { "[" } else { "(" },
+                    num(lo),
+                    num(hi)
+                )
+            }
+            Valid::Whole { lo, hi } => write!(f, "whole numbers in [{}, {})", num(lo), num(hi)),
+            Valid::Name(names) => {
+                let quoted: Vec<String> = names.iter().map(|n| format!("'{n}'")).collect();
+                write!(f, "one of {}", quoted.join(", "))
+            }
+        }
+    }
+}
+
+/// One option of [`EnvConfig`].
+#[derive(Clone, Copy, Debug)]
+pub struct OptionSpec {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub valid: Valid,
+    pub doc: &'static str,
+    /// Whether a `<name>_range` per-episode draw exists.
+    pub drawable: bool,
+    pub get: fn(&EnvConfig) -> f64,
+    pub set: fn(&mut EnvConfig, f64),
+}
+
+const POSITIVE: Valid = Valid::Interval {
+    lo: 0.0,
+    hi: f64::INFINITY,
+    closed_low: false,
+};
+const NON_NEGATIVE: Valid = Valid::Interval {
+    lo: 0.0,
+    hi: f64::INFINITY,
+    closed_low: true,
+};
+
+/// Every option, in docs order. Name-valued options store their index as the number.
+pub const OPTIONS: [OptionSpec; 18] = [
+    OptionSpec { name: "control_dt", unit: "s", valid: Valid::Interval { lo: 0.0, hi: 1.0, closed_low: false }, doc: "control period; a whole multiple of physics_dt (default 0.1)", drawable: false, get: |c| c.control_dt, set: |c, v| c.control_dt = v },
+    OptionSpec { name: "physics_dt", unit: "s", valid: Valid::Interval { lo: 0.0, hi: 0.05, closed_low: false }, doc: "RK4 step (default 0.01, the paper's sampling time)", drawable: false, get: |c| c.physics_dt, set: |c, v| c.physics_dt = v },
+    OptionSpec { name: "max_episode_steps", unit: "steps", valid: Valid::Whole { lo: 1.0, hi: 4.0e9 }, doc: "control steps before truncation (the task's registered limit)", drawable: false, get: |c| c.max_episode_steps as f64, set: |c, v| c.max_episode_steps = v as u32 },
+    OptionSpec { name: "action_mode", unit: "-", valid: Valid::Name(&ActionMode::NAMES), doc: "'torque' or 'computed_torque' (eq 25)", drawable: false, get: |c| c.action_mode as u8 as f64, set: |c, v| c.action_mode = if v == 0.0 { ActionMode::Torque } else { ActionMode::ComputedTorque } },
+    OptionSpec { name: "tau_wheel_max", unit: "N m", valid: POSITIVE, doc: "wheel torque limit (default 0.1)", drawable: false, get: |c| c.tau_wheel_max, set: |c, v| c.tau_wheel_max = v },
+    OptionSpec { name: "tau_slider_max", unit: "N m", valid: POSITIVE, doc: "slider input limit, in the paper's units where J = 100 kg m^2 (default 400)", drawable: false, get: |c| c.tau_slider_max, set: |c, v| c.tau_slider_max = v },
+    OptionSpec { name: "u_p_max", unit: "rad/s^2", valid: POSITIVE, doc: "wheel acceleration limit in computed-torque mode (default 8)", drawable: false, get: |c| c.u_p_max, set: |c, v| c.u_p_max = v },
+    OptionSpec { name: "v_ref", unit: "m/s", valid: Valid::Interval { lo: 0.0, hi: 0.05, closed_low: false }, doc: "reference weld speed (default 0.0075)", drawable: true, get: |c| c.v_ref, set: |c, v| c.v_ref = v },
+    OptionSpec { name: "seam_lost_bound", unit: "m", valid: Valid::Interval { lo: 0.0, hi: 0.08, closed_low: false }, doc: "seam error beyond which the seam counts as lost (default 0.015; below l_torch)", drawable: false, get: |c| c.seam_lost_bound, set: |c, v| c.seam_lost_bound = v },
+    OptionSpec { name: "noise", unit: "-", valid: NON_NEGATIVE, doc: "scale of the typical sensor noise (0 off, 1 typical); noise.<channel> sets one std dev", drawable: true, get: |c| c.noise_scale, set: |c, v| { c.noise_scale = v; c.noise = SensorNoise::typical().scaled(v) } },
+    OptionSpec { name: "mismatch", unit: "-", valid: Valid::Interval { lo: 0.0, hi: 0.5, closed_low: true }, doc: "relative spread of the plant's masses, inertias and frictions around nominal, drawn per episode", drawable: true, get: |c| c.mismatch, set: |c, v| c.mismatch = v },
+    OptionSpec { name: "wheel_friction", unit: "N m s/rad", valid: Valid::Interval { lo: 0.0, hi: 1.0, closed_low: true }, doc: "viscous wheel-axle friction of the plant (a disturbance; default 0)", drawable: false, get: |c| c.wheel_friction, set: |c, v| c.wheel_friction = v },
+    OptionSpec { name: "slider_friction", unit: "N s/m", valid: Valid::Interval { lo: 0.0, hi: 1.0e4, closed_low: true }, doc: "viscous slider-rack friction of the plant (a disturbance; default 0)", drawable: false, get: |c| c.slider_friction, set: |c, v| c.slider_friction = v },
+    OptionSpec { name: "init_spread", unit: "-", valid: Valid::Interval { lo: 0.0, hi: 3.0, closed_low: true }, doc: "scale of the wide initial-state spread", drawable: true, get: |c| c.init_spread, set: |c, v| c.init_spread = v },
+    OptionSpec { name: "turn_offset", unit: "m", valid: Valid::Interval { lo: 0.0, hi: 1.0, closed_low: false }, doc: "turning offset x0 from both walls (corner tasks; feasible range from the body radius and the slider's reach, see docs/model.md)", drawable: true, get: |c| c.turn_offset, set: |c, v| c.turn_offset = v },
+    OptionSpec { name: "turn_point_tolerance", unit: "m", valid: Valid::Interval { lo: 0.0, hi: 0.2, closed_low: true }, doc: "episode end when the true P0 leaves the turning point by more than this (0 off; v1 default 0.02)", drawable: false, get: |c| c.turn_point_tolerance, set: |c, v| c.turn_point_tolerance = v },
+    OptionSpec { name: "residual", unit: "-", valid: Valid::Name(&Residual::NAMES), doc: "analytic controller added to the policy's action: 'none', 'paper' or 'tuned'", drawable: false, get: |c| c.residual as u8 as f64, set: |c, v| c.residual = [Residual::None, Residual::Paper, Residual::Tuned][v as usize] },
+    OptionSpec { name: "residual_scale", unit: "-", valid: Valid::Interval { lo: 0.0, hi: 2.0, closed_low: false }, doc: "action = clip(base + residual_scale * policy action) when residual is set (default 0.1)", drawable: false, get: |c| c.residual_scale, set: |c, v| c.residual_scale = v },
+];
+
+/// A configuration value from a caller.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ConfigValue {
+    Num(f64),
+    Str(String),
+    /// A (low, high) pair, for `<name>_range` draws.
+    Range(f64, f64),
+}
+
+fn option(name: &str) -> Result<&'static OptionSpec> {
+    OPTIONS.iter().find(|o| o.name == name).ok_or_else(|| {
+        let mut known: Vec<String> = OPTIONS.iter().map(|o| o.name.to_string()).collect();
+        known.extend(
+            OPTIONS
+                .iter()
+                .filter(|o| o.drawable)
+                .map(|o| format!("{}_range", o.name)),
+        );
+        known.extend(["noise.<channel>".into(), "params.<field>".into()]);
+        let known: Vec<&str> = known.iter().map(|s| s.as_str()).collect();
+        Error::unknown(name, &known)
+    })
+}
+
+impl EnvConfig {
+    /// The task's defaults.
+    pub fn new(task: &'static TaskDef) -> Self {
+        let mut c = Self {
+            task,
+            control_dt: 0.1,
+            physics_dt: 0.01,
+            max_episode_steps: task.max_episode_steps,
+            action_mode: ActionMode::Torque,
+            tau_wheel_max: 0.1,
+            tau_slider_max: 400.0,
+            u_p_max: 8.0,
+            v_ref: 0.0075,
+            v_weld_scale: 0.0075,
+            seam_lost_bound: 0.015,
+            noise: SensorNoise::default(),
+            noise_scale: 0.0,
+            mismatch: 0.0,
+            wheel_friction: 0.0,
+            slider_friction: 0.0,
+            init_spread: 0.0,
+            turn_offset: super::tasks::TURN_OFFSET,
+            turn_point_tolerance: 0.0,
+            residual: Residual::None,
+            residual_scale: 0.1,
+            draws: Vec::new(),
+            nominal: RobotParams::default(),
+        };
+        for (name, value) in task.defaults {
+            (option(name).expect("task defaults name real options").set)(&mut c, *value);
+        }
+        c
+    }
+
+    pub fn substeps(&self) -> usize {
+        (self.control_dt / self.physics_dt).round() as usize
+    }
+
+    pub fn obs_dim(&self) -> usize {
+        self.task.obs_dim
+    }
+
+    /// Sets one option by name. `noise.<channel>` sets one std dev; `params.<field>`
+    /// overrides a nominal parameter; `<name>_range` draws the option per episode.
+    /// Call [`EnvConfig::validate`] after the last change.
+    pub fn set(&mut self, name: &str, value: &ConfigValue) -> Result<()> {
+        let num = |v: &ConfigValue| match v {
+            ConfigValue::Num(x) => Ok(*x),
+            other => Err(Error::invalid(name, other, "a number")),
+        };
+        if let Some(channel) = name.strip_prefix("noise.") {
+            return self.noise.set(channel, num(value)?);
+        }
+        if let Some(field) = name.strip_prefix("params.") {
+            if field == "wheel_friction" || field == "slider_friction" {
+                return Err(Error::invalid(
+                    name,
+                    value,
+                    &format!("not settable here: friction is a plant disturbance the nominal model does not know; use the top-level option {field}"),
+                ));
+            }
+            return self.nominal.set(field, num(value)?);
+        }
+        if let Some(base) = name.strip_suffix("_range") {
+            let spec = option(base)
+                .ok()
+                .filter(|o| o.drawable)
+                .ok_or_else(|| option(name).unwrap_err())?;
+            let ConfigValue::Range(low, high) = *value else {
+                return Err(Error::invalid(name, value, "a (low, high) pair"));
+            };
+            for v in [low, high] {
+                if !spec.valid.holds(v) {
+                    return Err(Error::invalid(
+                        name,
+                        format!("({low}, {high})"),
+                        &format!("low <= high, both in {}", spec.valid),
+                    ));
+                }
+            }
+            if low > high {
+                return Err(Error::invalid(
+                    name,
+                    format!("({low}, {high})"),
+                    "low <= high",
+                ));
+            }
+            self.draws.retain(|(n, _)| *n != spec.name);
+            self.draws.push((spec.name, DrawRange { low, high }));
+            return Ok(());
+        }
+        let spec = option(name)?;
+        let v = match (&spec.valid, value) {
+            (Valid::Name(names), ConfigValue::Str(s)) => match names.iter().position(|n| n == s) {
+                Some(i) => i as f64,
+                None => {
+                    return Err(Error::invalid(
+                        name,
+                        format!("'{s}'"),
+                        &spec.valid.to_string(),
+                    ))
+                }
+            },
+            (Valid::Name(_), other) => {
+                return Err(Error::invalid(name, other, &spec.valid.to_string()))
+            }
+            (_, v) => num(v)?,
+        };
+        if !spec.valid.holds(v) {
+            return Err(Error::invalid(
+                name,
+                v,
+                &format!("{} {}", spec.valid, spec.unit),
+            ));
+        }
+        (spec.set)(self, v);
+        if name == "v_ref" {
+            self.v_weld_scale = v;
+        }
+        Ok(())
+    }
+
+    /// Validates every option against [`OPTIONS`] and the checks that involve two of them;
+    /// errors name the option and its valid range.
+    pub fn validate(&self) -> Result<()> {
+        for spec in &OPTIONS {
+            let v = (spec.get)(self);
+            if !spec.valid.holds(v) {
+                return Err(Error::invalid(
+                    spec.name,
+                    v,
+                    &format!("{} {}", spec.valid, spec.unit),
+                ));
+            }
+        }
+        if self.control_dt < self.physics_dt {
+            return Err(Error::invalid(
+                "control_dt",
+                self.control_dt,
+                "[physics_dt, 1] s",
+            ));
+        }
+        let ratio = self.control_dt / self.physics_dt;
+        if (ratio - ratio.round()).abs() > 1e-9 * ratio {
+            return Err(Error::invalid(
+                "control_dt",
+                self.control_dt,
+                "a whole multiple of physics_dt",
+            ));
+        }
+        if ratio.round() > 10_000.0 {
+            return Err(Error::invalid(
+                "physics_dt",
+                self.physics_dt,
+                "at least control_dt / 10000 (at most 10000 substeps per control step)",
+            ));
+        }
+        if self.seam_lost_bound >= self.nominal.l_torch {
+            return Err(Error::invalid(
+                "seam_lost_bound",
+                self.seam_lost_bound,
+                "(0, l_torch) m",
+            ));
+        }
+        self.nominal.validate()?;
+        if self.task.turning_point {
+            let TurnGeometry { low, high } = TurnGeometry::feasible(&self.nominal);
+            let mut offsets = vec![self.turn_offset];
+            offsets.extend(
+                self.draws
+                    .iter()
+                    .filter(|d| d.0 == "turn_offset")
+                    .flat_map(|d| [d.1.low, d.1.high]),
+            );
+            for x0 in offsets {
+                if !(low..=high).contains(&x0) {
+                    return Err(Error::invalid(
+                        "turn_offset",
+                        x0,
+                        &format!("[{low:.4}, {high:.4}] m (body clearance r_body + 10 mm to the slider's reach (l_ts + l_torch - 5 mm)/sqrt 2)"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Builds a config from name/value pairs over the task's defaults and validates it.
+    pub fn from_pairs(task: &'static TaskDef, pairs: &[(String, ConfigValue)]) -> Result<Self> {
+        let mut c = Self::new(task);
+        for (k, v) in pairs {
+            c.set(k, v)?;
+        }
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// The config of one episode: every `<name>_range` drawn uniformly, in order.
+    pub fn draw_episode(&self, rng: &mut crate::rng::Xoshiro256PlusPlus) -> Self {
+        use rand::Rng as _;
+        let mut c = self.clone();
+        for (name, r) in &self.draws {
+            let v = if r.high > r.low {
+                rng.random_range(r.low..=r.high)
+            } else {
+                r.low
+            };
+            (option(name).expect("draws name real options").set)(&mut c, v);
+        }
+        c
+    }
+}
+
+impl fmt::Display for ConfigValue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ConfigValue::Num(x) => write!(f, "{x}"),
+            ConfigValue::Str(s) => write!(f, "'{s}'"),
+            ConfigValue::Range(a, b) => write!(f, "({a}, {b})"),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::env::tasks::{CORNER_TURN_V0, CORNER_TURN_V1, TASKS};
+
+    #[test]
+    fn every_option_round_trips_through_its_getter_and_setter() {
+        for task in TASKS {
+            let c = EnvConfig::new(task);
+            c.validate().unwrap();
+            for spec in &OPTIONS {
+                let mut d = c.clone();
+                let v = (spec.get)(&c);
+                (spec.set)(&mut d, v);
+                assert_eq!((spec.get)(&d).to_bits(), v.to_bits(), "{}", spec.name);
+            }
+        }
+    }
+
+    #[test]
+    fn out_of_range_values_name_the_option_and_range() {
+        for spec in OPTIONS
+            .iter()
+            .filter(|o| !matches!(o.valid, Valid::Name(_)))
+        {
+            let mut c = EnvConfig::new(&CORNER_TURN_V0);
+            let err = c
+                .set(spec.name, &ConfigValue::Num(-1.0))
+                .unwrap_err()
+                .to_string();
+            assert!(
+                err.contains(spec.name) && err.contains("valid range"),
+                "{err}"
+            );
+            let err = c
+                .set(spec.name, &ConfigValue::Num(f64::NAN))
+                .unwrap_err()
+                .to_string();
+            assert!(err.contains(spec.name), "{err}");
+        }
+        let mut c = EnvConfig::new(&CORNER_TURN_V0);
+        assert!(c
+            .set("action_mode", &ConfigValue::Str("fast".into()))
+            .unwrap_err()
+            .to_string()
+            .contains("'torque'"));
+        assert!(c
+            .set("params.wheel_friction", &ConfigValue::Num(5.0))
+            .is_err());
+        assert!(c
+            .set("nope", &ConfigValue::Num(1.0))
+            .unwrap_err()
+            .to_string()
+            .contains("v_ref_range"));
+        assert!(c
+            .set("control_dt_range", &ConfigValue::Range(0.1, 0.2))
+            .is_err());
+        assert!(c
+            .set("v_ref_range", &ConfigValue::Range(0.009, 0.006))
+            .is_err());
+    }
+
+    #[test]
+    fn turn_offset_outside_the_feasible_range_is_refused() {
+        let mut c = EnvConfig::new(&CORNER_TURN_V1);
+        c.set("turn_offset", &ConfigValue::Num(0.14)).unwrap();
+        assert!(c
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("turn_offset"));
+        c.set("turn_offset", &ConfigValue::Num(0.23)).unwrap();
+        c.validate().unwrap();
+        c.set("turn_offset_range", &ConfigValue::Range(0.2, 0.3))
+            .unwrap();
+        assert!(c.validate().is_err());
+    }
+
+    #[test]
+    fn tiny_physics_dt_is_refused_before_it_can_hang_a_step() {
+        let mut c = EnvConfig::new(&CORNER_TURN_V0);
+        c.set("physics_dt", &ConfigValue::Num(1e-9)).unwrap();
+        c.set("control_dt", &ConfigValue::Num(1.0)).unwrap();
+        assert!(c.validate().unwrap_err().to_string().contains("physics_dt"));
+    }
+}

@@ -1,0 +1,301 @@
+//! Per-step information and whole-episode metrics: the types, the accumulator the env
+//! fills per physics substep, and the one table of metric names the binding, the Python
+//! envs, the agents and the docs read.
+
+use crate::geometry::Vec2;
+
+use super::outcome::Outcome;
+
+/// Where the tip is along the task's seam section.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum WeldPhase {
+    #[default]
+    Approach = 0,
+    FirstSeam = 1,
+    SecondSeam = 2,
+    Done = 3,
+}
+
+/// Per-step information (true quantities, for logging; not observed by the policy).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepInfo {
+    /// Seam error at the end of the step, mm.
+    pub seam_error_mm: f64,
+    /// True weld speed at the end of the step, mm/s.
+    pub weld_speed_mm_s: f64,
+    pub tip: Vec2,
+    pub phase: WeldPhase,
+    /// Seam progress along the task's section, m.
+    pub progress: f64,
+    /// Distance of the true P0 from the task's turning point, mm (0 without one).
+    pub p0_drift_mm: f64,
+    /// Actuator torques applied during the step [τ_r, τ_l, τ_s] (N m; τ_s in the paper's
+    /// slider units).
+    pub torque: [f64; 3],
+    /// The action the plant received after the residual base was added and clipped.
+    pub applied_action: [f32; 3],
+}
+
+/// (key, unit, meaning) of every per-step info entry.
+pub const STEP_INFO: [(&str, &str, &str); 8] = [
+    (
+        "seam_error_mm",
+        "mm",
+        "true seam error at the end of the step",
+    ),
+    (
+        "weld_speed_mm_s",
+        "mm/s",
+        "true weld speed along the seam at the end of the step",
+    ),
+    ("tip_position", "m", "torch tip (x, y)"),
+    (
+        "phase",
+        "-",
+        "0 approach, 1 first seam, 2 second seam, 3 section done",
+    ),
+    (
+        "progress_m",
+        "m",
+        "arc length welded along the seam section",
+    ),
+    (
+        "p0_drift_mm",
+        "mm",
+        "distance of the true P0 from the turning point (0 without one)",
+    ),
+    (
+        "torque",
+        "N m",
+        "applied torques [tau_r, tau_l, tau_s] this step",
+    ),
+    (
+        "applied_action",
+        "-",
+        "the action the plant received, after residual and clipping",
+    ),
+];
+
+/// Metrics of a whole episode; the same for every policy.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EpisodeMetrics {
+    pub completed: bool,
+    pub seam_rms_mm: f64,
+    pub seam_max_mm: f64,
+    pub speed_rmse_mm_s: f64,
+    pub speed_max_err_mm_s: f64,
+    pub duration_s: f64,
+    /// ∫ Σ |τ_i ω_i| dt over both wheels and the slider rotor, J.
+    pub energy_j: f64,
+    /// Max |A(q) q̇| over the episode, m/s.
+    pub constraint_violation: f64,
+    /// Largest distance of the true P0 from the turning point, mm (0 without one).
+    pub p0_drift_max_mm: f64,
+    pub outcome: Outcome,
+    pub episode_return: f64,
+    pub steps: u32,
+}
+
+/// How a metric is typed when it crosses into Python.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MetricKind {
+    Bool,
+    Int,
+    Float,
+}
+
+/// One episode metric: name, unit, kind, meaning and accessor.
+#[derive(Clone, Copy, Debug)]
+pub struct MetricSpec {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub kind: MetricKind,
+    pub doc: &'static str,
+    pub get: fn(&EpisodeMetrics) -> f64,
+}
+
+/// Every episode metric, in report order. `termination_reason` (string) and
+/// `termination_code` (its [`Outcome`] code) come with them.
+pub const METRICS: [MetricSpec; 12] = [
+    MetricSpec {
+        name: "completed",
+        unit: "-",
+        kind: MetricKind::Bool,
+        doc: "the tip reached the end of the seam section",
+        get: |m| m.completed as u8 as f64,
+    },
+    MetricSpec {
+        name: "seam_rms_mm",
+        unit: "mm",
+        kind: MetricKind::Float,
+        doc: "RMS seam error while welding",
+        get: |m| m.seam_rms_mm,
+    },
+    MetricSpec {
+        name: "seam_max_mm",
+        unit: "mm",
+        kind: MetricKind::Float,
+        doc: "largest |seam error| while welding",
+        get: |m| m.seam_max_mm,
+    },
+    MetricSpec {
+        name: "speed_rmse_mm_s",
+        unit: "mm/s",
+        kind: MetricKind::Float,
+        doc: "RMS weld-speed error while welding (2 mm corner exclusion)",
+        get: |m| m.speed_rmse_mm_s,
+    },
+    MetricSpec {
+        name: "speed_max_err_mm_s",
+        unit: "mm/s",
+        kind: MetricKind::Float,
+        doc: "largest |weld-speed error| while welding",
+        get: |m| m.speed_max_err_mm_s,
+    },
+    MetricSpec {
+        name: "duration_s",
+        unit: "s",
+        kind: MetricKind::Float,
+        doc: "episode length",
+        get: |m| m.duration_s,
+    },
+    MetricSpec {
+        name: "energy_j",
+        unit: "J",
+        kind: MetricKind::Float,
+        doc: "integral of sum |tau_i omega_i| over wheels and slider rotor",
+        get: |m| m.energy_j,
+    },
+    MetricSpec {
+        name: "constraint_violation_m_s",
+        unit: "m/s",
+        kind: MetricKind::Float,
+        doc: "largest |A(q) q_dot| (constraints (2)-(4))",
+        get: |m| m.constraint_violation,
+    },
+    MetricSpec {
+        name: "p0_drift_max_mm",
+        unit: "mm",
+        kind: MetricKind::Float,
+        doc: "largest distance of the true P0 from the turning point",
+        get: |m| m.p0_drift_max_mm,
+    },
+    MetricSpec {
+        name: "episode_return",
+        unit: "-",
+        kind: MetricKind::Float,
+        doc: "sum of rewards",
+        get: |m| m.episode_return,
+    },
+    MetricSpec {
+        name: "steps",
+        unit: "-",
+        kind: MetricKind::Int,
+        doc: "control steps taken",
+        get: |m| m.steps as f64,
+    },
+    MetricSpec {
+        name: "termination_code",
+        unit: "-",
+        kind: MetricKind::Int,
+        doc: "the Outcome code of termination_reason",
+        get: |m| m.outcome.code() as f64,
+    },
+];
+
+/// Running sums of one episode, filled per physics substep.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Accumulator {
+    pub seam_sq: f64,
+    pub seam_max: f64,
+    pub speed_sq: f64,
+    pub speed_max: f64,
+    pub samples: u64,
+    pub energy: f64,
+    pub violation: f64,
+    pub ret: f64,
+    pub p0_drift_max: f64,
+}
+
+impl Accumulator {
+    /// One welding sample: seam error and scored weld-speed error, m and m/s.
+    pub fn add_weld_sample(&mut self, seam_error: f64, speed_error: f64) {
+        self.seam_sq += seam_error * seam_error;
+        self.seam_max = self.seam_max.max(seam_error.abs());
+        self.speed_sq += speed_error * speed_error;
+        self.speed_max = self.speed_max.max(speed_error.abs());
+        self.samples += 1;
+    }
+
+    pub fn metrics(&self, outcome: Outcome, steps: u32, control_dt: f64) -> EpisodeMetrics {
+        let n = self.samples.max(1) as f64;
+        EpisodeMetrics {
+            completed: outcome == Outcome::Success,
+            seam_rms_mm: (self.seam_sq / n).sqrt() * 1e3,
+            seam_max_mm: self.seam_max * 1e3,
+            speed_rmse_mm_s: (self.speed_sq / n).sqrt() * 1e3,
+            speed_max_err_mm_s: self.speed_max * 1e3,
+            duration_s: steps as f64 * control_dt,
+            energy_j: self.energy,
+            constraint_violation: self.violation,
+            p0_drift_max_mm: self.p0_drift_max * 1e3,
+            outcome,
+            episode_return: self.ret,
+            steps,
+        }
+    }
+
+    /// The accumulator as f64 words (integers bit-cast), for snapshots.
+    pub fn to_words(&self) -> [f64; 9] {
+        [
+            self.seam_sq,
+            self.seam_max,
+            self.speed_sq,
+            self.speed_max,
+            f64::from_bits(self.samples),
+            self.energy,
+            self.violation,
+            self.ret,
+            self.p0_drift_max,
+        ]
+    }
+
+    pub fn from_words(w: [f64; 9]) -> Self {
+        Self {
+            seam_sq: w[0],
+            seam_max: w[1],
+            speed_sq: w[2],
+            speed_max: w[3],
+            samples: w[4].to_bits(),
+            energy: w[5],
+            violation: w[6],
+            ret: w[7],
+            p0_drift_max: w[8],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn metric_names_are_unique_and_accessors_read_their_field() {
+        let mut names: Vec<_> = METRICS.iter().map(|m| m.name).collect();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), METRICS.len());
+        let mut acc = Accumulator::default();
+        acc.add_weld_sample(0.003, -0.004);
+        acc.add_weld_sample(-0.001, 0.0);
+        let m = acc.metrics(Outcome::Success, 7, 0.1);
+        let get = |n: &str| (METRICS.iter().find(|s| s.name == n).unwrap().get)(&m);
+        assert_eq!(get("completed"), 1.0);
+        assert!((get("seam_rms_mm") - (5.0f64).sqrt()).abs() < 1e-12);
+        assert!((get("seam_max_mm") - 3.0).abs() < 1e-12);
+        assert!((get("speed_rmse_mm_s") - (8.0f64).sqrt()).abs() < 1e-12);
+        assert_eq!(get("steps"), 7.0);
+        assert_eq!(get("termination_code"), 1.0);
+        assert_eq!(Accumulator::from_words(acc.to_words()), acc);
+    }
+}

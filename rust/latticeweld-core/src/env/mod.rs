@@ -1,0 +1,478 @@
+//! Environment logic shared by the single Gymnasium env and the batched env. `Env::step`
+//! reads as: action → torques → integrate (accumulating metrics and checking the outcome
+//! per physics substep) → observe → reward → finish. The pieces live in their own modules.
+
+pub mod config;
+pub mod metrics;
+pub mod observation;
+pub mod outcome;
+pub mod reward;
+pub mod seam;
+mod snapshot;
+pub mod tasks;
+
+use std::fmt::Debug;
+
+use rand::{Rng as _, SeedableRng};
+
+use crate::error::{Error, Result};
+use crate::geometry::{substep_geometry, tip_geometry, SubstepGeometry};
+use crate::plant::{idx, Plant, State};
+use crate::rng::Xoshiro256PlusPlus;
+use crate::sensors::{measure, read_sensors, Measured};
+
+pub use config::{ActionMode, ConfigValue, EnvConfig, Residual, OPTIONS};
+pub use metrics::{EpisodeMetrics, StepInfo, WeldPhase, METRICS, STEP_INFO};
+pub use observation::{Obs, Odometry, ACT_DIM, BASE_OBS_DIM, CHANNELS, MAX_OBS_DIM};
+pub use outcome::{Outcome, OUTCOMES};
+pub use reward::RewardVersion;
+pub use seam::SeamPath;
+pub use tasks::{Layout, TaskDef, TASKS};
+
+use metrics::Accumulator;
+use outcome::{check_failure, Checks};
+use reward::{reward, seam_penalty_v1, RewardScales, StepSummary, CORNER_EXCLUSION};
+
+/// An action the env adds to the policy's (residual learning). Implemented by the analytic
+/// policies (`crate::policy`), so the env itself knows no controller.
+pub trait ActionPrior: Debug + Send + Sync {
+    fn reset(&mut self);
+    /// The prior's action in [-1, 1]^3 for an observation of this env.
+    fn act(&mut self, obs: &[f32]) -> [f32; ACT_DIM];
+    fn box_clone(&self) -> Box<dyn ActionPrior>;
+    /// Internal state as f64 words, for snapshots.
+    fn state_words(&self) -> Vec<f64>;
+    fn set_state_words(&mut self, words: &[f64]) -> Result<()>;
+}
+
+impl Clone for Box<dyn ActionPrior> {
+    fn clone(&self) -> Self {
+        self.box_clone()
+    }
+}
+
+/// Result of one env step.
+#[derive(Clone, Copy, Debug)]
+pub struct StepResult {
+    /// The observation; the first `obs_dim()` entries are used.
+    pub obs: Obs,
+    pub reward: f64,
+    pub terminated: bool,
+    pub truncated: bool,
+    pub info: StepInfo,
+    /// Set when the episode ended in this step.
+    pub metrics: Option<EpisodeMetrics>,
+}
+
+/// One environment instance.
+#[derive(Clone, Debug)]
+pub struct Env {
+    pub config: EnvConfig,
+    /// This episode's config: `config` with its `<name>_range` options drawn.
+    episode: EnvConfig,
+    nominal_plant: Plant,
+    plant: Plant,
+    layout: Layout,
+    path_length: f64,
+    pub state: State,
+    rng: Xoshiro256PlusPlus,
+    steps: u32,
+    progress: f64,
+    odometry: Odometry,
+    acc: Accumulator,
+    last_obs: Obs,
+    last_torque: [f64; 3],
+    last_action: [f32; ACT_DIM],
+    done: bool,
+    needs_reset: bool,
+    outcome: Outcome,
+    prior: Option<Box<dyn ActionPrior>>,
+    /// Bead laid so far (tip positions while welding), for rendering.
+    pub bead: Vec<crate::geometry::Vec2>,
+    pub keep_bead: bool,
+}
+
+/// Validates an action: length 3, finite. Out-of-range values are clipped by `step`.
+pub fn check_action(action: &[f32]) -> Result<()> {
+    if action.len() != ACT_DIM {
+        return Err(Error::shape(
+            "action",
+            "3 values in [-1, 1]",
+            format!("{} values", action.len()),
+        ));
+    }
+    if let Some(i) = action.iter().position(|a| !a.is_finite()) {
+        return Err(Error::invalid(
+            &format!("action[{i}]"),
+            action[i],
+            "finite numbers (values outside [-1, 1] are clipped)",
+        ));
+    }
+    Ok(())
+}
+
+impl Env {
+    /// An env without an action prior; see `crate::make_env` for residual configs.
+    pub fn new(config: EnvConfig) -> Result<Self> {
+        config.validate()?;
+        let nominal_plant = Plant::new(config.nominal.clone())?;
+        let layout = (config.task.layout)(&config);
+        Ok(Self {
+            episode: config.clone(),
+            plant: nominal_plant.clone(),
+            nominal_plant,
+            path_length: layout.path.length(),
+            layout,
+            state: [0.0; 9],
+            rng: Xoshiro256PlusPlus::seed_from_u64(0),
+            steps: 0,
+            progress: 0.0,
+            odometry: Odometry::default(),
+            acc: Accumulator::default(),
+            last_obs: [0.0; MAX_OBS_DIM],
+            last_torque: [0.0; 3],
+            last_action: [0.0; ACT_DIM],
+            done: false,
+            needs_reset: true,
+            outcome: Outcome::Running,
+            prior: None,
+            bead: Vec::new(),
+            keep_bead: false,
+            config,
+        })
+    }
+
+    /// Adds `prior` to every action (scaled by `residual_scale`).
+    pub fn with_prior(mut self, prior: Box<dyn ActionPrior>) -> Self {
+        self.prior = Some(prior);
+        self
+    }
+
+    pub fn has_prior(&self) -> bool {
+        self.prior.is_some()
+    }
+
+    pub fn obs_dim(&self) -> usize {
+        self.config.obs_dim()
+    }
+
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+
+    pub fn cell(&self) -> &crate::geometry::Cell {
+        &self.layout.cell
+    }
+
+    pub fn path(&self) -> &SeamPath {
+        &self.layout.path
+    }
+
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
+    /// This episode's config (with any per-episode draws).
+    pub fn episode_config(&self) -> &EnvConfig {
+        &self.episode
+    }
+
+    pub fn is_done(&self) -> bool {
+        self.done
+    }
+
+    /// Whether `reset` has been called since the env was made.
+    pub fn is_started(&self) -> bool {
+        !(self.needs_reset && !self.done)
+    }
+
+    pub fn last_obs(&self) -> &[f32] {
+        &self.last_obs[..self.obs_dim()]
+    }
+
+    /// Resets; `seed` re-seeds the env's RNG, otherwise its stream continues.
+    /// Fails (changing nothing) only if the drawn plant parameters are invalid.
+    pub fn reset(&mut self, seed: Option<u64>) -> Result<(Obs, StepInfo)> {
+        let mut rng = match seed {
+            Some(s) => Xoshiro256PlusPlus::seed_from_u64(s),
+            None => self.rng.clone(),
+        };
+        let episode = self.config.draw_episode(&mut rng);
+        // Plant parameters for this episode: nominal, with the friction disturbances and mismatch.
+        let mut p = episode.nominal.clone();
+        p.wheel_friction = episode.wheel_friction;
+        p.slider_friction = episode.slider_friction;
+        if episode.mismatch > 0.0 {
+            let m = episode.mismatch;
+            for v in p.mismatch_fields_mut() {
+                *v *= 1.0 + rng.random_range(-m..=m);
+            }
+        }
+        let plant = Plant::new(p)?;
+        let layout = (episode.task.layout)(&episode);
+        self.state = (episode.task.initial_state)(&episode, &layout, &mut rng);
+        self.path_length = layout.path.length();
+        self.layout = layout;
+        self.episode = episode;
+        self.plant = plant;
+        self.rng = rng;
+        self.steps = 0;
+        self.acc = Accumulator::default();
+        self.odometry = Odometry::default();
+        self.last_torque = [0.0; 3];
+        self.last_action = [0.0; ACT_DIM];
+        self.done = false;
+        self.needs_reset = false;
+        self.outcome = Outcome::Running;
+        self.bead.clear();
+        if let Some(prior) = self.prior.as_mut() {
+            prior.reset();
+        }
+        let geo = tip_geometry(&self.plant.params, &self.layout.cell, &self.state);
+        self.progress = self.layout.path.progress(geo.tip);
+        let obs = self.observe();
+        self.last_obs = obs;
+        Ok((obs, self.info()))
+    }
+
+    /// Measurements (with noise) of the current state.
+    fn measure(&mut self) -> Measured {
+        let r = read_sensors(
+            &self.plant.params,
+            &self.layout.cell,
+            &self.state,
+            &self.episode.noise,
+            &mut self.rng,
+        );
+        measure(
+            &self.config.nominal,
+            &r,
+            self.layout.first_seam_heading,
+            self.episode.v_ref,
+        )
+    }
+
+    fn observe(&mut self) -> Obs {
+        let m = self.measure();
+        observation::observation(&self.episode, &m, &self.odometry)
+    }
+
+    fn p0_drift(&self, p0: crate::geometry::Vec2) -> f64 {
+        self.layout
+            .turning_point
+            .map_or(0.0, |tp| seam::dist(p0, tp))
+    }
+
+    fn info(&self) -> StepInfo {
+        let sub = substep_geometry(&self.plant.params, &self.layout.cell, &self.state);
+        let len = self.path_length;
+        let phase = if self.progress < self.layout.weld_start {
+            WeldPhase::Approach
+        } else if self.progress >= len - 1e-9 {
+            WeldPhase::Done
+        } else if self.config.task.turning_point && self.progress >= len / 2.0 {
+            WeldPhase::SecondSeam
+        } else {
+            WeldPhase::FirstSeam
+        };
+        StepInfo {
+            seam_error_mm: sub.tip.seam_error * 1e3,
+            weld_speed_mm_s: sub.tip.weld_speed * 1e3,
+            tip: sub.tip.tip,
+            phase,
+            progress: self.progress,
+            p0_drift_mm: self.p0_drift(sub.p0) * 1e3,
+            torque: self.last_torque,
+            applied_action: self.last_action,
+        }
+    }
+
+    /// The action the plant receives: the policy's, plus the prior's when residual, clipped.
+    fn applied_action(&mut self, action: &[f32]) -> [f64; 3] {
+        let mut a = [action[0] as f64, action[1] as f64, action[2] as f64];
+        if let Some(prior) = self.prior.as_mut() {
+            let base = prior.act(&self.last_obs[..self.config.obs_dim()]);
+            let k = self.config.residual_scale;
+            for i in 0..ACT_DIM {
+                a[i] = base[i] as f64 + k * a[i];
+            }
+        }
+        a.map(|v| v.clamp(-1.0, 1.0))
+    }
+
+    /// Torques the actuators apply for a clipped action. The computed-torque action uses the
+    /// wheel speeds the robot measured at the start of the step (in the last observation).
+    fn torques(&self, a: [f64; 3]) -> [f64; 3] {
+        let c = &self.config;
+        let tau_s = a[2] * c.tau_slider_max;
+        let (tr, tl) = match c.action_mode {
+            ActionMode::Torque => (a[0] * c.tau_wheel_max, a[1] * c.tau_wheel_max),
+            ActionMode::ComputedTorque => {
+                let scale = |i: usize| (CHANNELS[i].scale)(c);
+                let m_eta = [
+                    self.last_obs[4] as f64 * scale(4),
+                    self.last_obs[5] as f64 * scale(5),
+                ];
+                let t = self.nominal_plant.computed_torque(
+                    0.0,
+                    m_eta,
+                    [a[0] * c.u_p_max, a[1] * c.u_p_max],
+                );
+                (t[0], t[1])
+            }
+        };
+        let lim = c.tau_wheel_max;
+        [tr.clamp(-lim, lim), tl.clamp(-lim, lim), tau_s]
+    }
+
+    /// The physics substeps of one control step: integrate, accumulate the episode metrics
+    /// and the reward's sums, check the outcome after every substep.
+    fn integrate(&mut self, tau: &[f64; 3], summary: &mut StepSummary) -> Outcome {
+        let dt = self.config.physics_dt;
+        let len = self.path_length;
+        let bound = self.episode.seam_lost_bound;
+        let tolerance = self.episode.turn_point_tolerance;
+        let p = &self.plant.params;
+        for _ in 0..self.config.substeps() {
+            let before = self.state;
+            self.plant.rk4_step(&mut self.state, tau, dt);
+            let x = &self.state;
+            if x.iter().any(|v| !v.is_finite() || v.abs() > 1e6) {
+                self.state = before;
+                return Outcome::NumericalBlowup;
+            }
+            let power = (tau[0] * x[idx::DTH_R]).abs()
+                + (tau[1] * x[idx::DTH_L]).abs()
+                + (tau[2] * x[idx::DX_TS] / p.r_p).abs();
+            self.acc.energy += power * dt;
+            let sub: SubstepGeometry = substep_geometry(p, &self.layout.cell, x);
+            let geo = sub.tip;
+            let s = self.layout.path.progress(geo.tip);
+            self.progress = s;
+            let welding = s >= self.layout.weld_start && s < len;
+            if welding {
+                let e = geo.seam_error;
+                // The seam turns by 90° at an inside corner, where the tangential speed is not
+                // defined: weld-speed errors are not scored within CORNER_EXCLUSION of it.
+                let ev = if self.layout.path.near_vertex(geo.tip, CORNER_EXCLUSION) {
+                    0.0
+                } else {
+                    geo.weld_speed - self.episode.v_ref
+                };
+                self.acc.add_weld_sample(e, ev);
+                summary.seam_sq_sum += e * e;
+                summary.speed_sq_sum += ev * ev;
+                summary.seam_log_sum += seam_penalty_v1(e, bound);
+                summary.weld_samples += 1;
+                if self.keep_bead {
+                    self.bead.push(geo.tip);
+                }
+            }
+            let drift = self.p0_drift(sub.p0);
+            self.acc.p0_drift_max = self.acc.p0_drift_max.max(drift);
+            let outcome = check_failure(&Checks {
+                wall_gap: self.layout.cell.nearest_wall(sub.p0).0,
+                r_body: p.r_body,
+                x_s_raw: sub.x_s_raw,
+                l_s: p.l_s,
+                x_ts: x[idx::X_TS],
+                l_ts: p.l_ts,
+                welding,
+                seam_error: geo.seam_error,
+                seam_lost_bound: bound,
+                turn_point: (tolerance > 0.0).then_some((drift, tolerance)),
+            });
+            if outcome != Outcome::Running {
+                return outcome;
+            }
+            if s >= len - 1e-6 {
+                return Outcome::Success;
+            }
+        }
+        Outcome::Running
+    }
+
+    /// One control step. On an invalid action returns an error and changes nothing.
+    pub fn step(&mut self, action: &[f32]) -> Result<StepResult> {
+        check_action(action)?;
+        if self.needs_reset {
+            return Err(Error::InvalidState(
+                "call reset() before step(); the episode has ended or never started".into(),
+            ));
+        }
+        let a = self.applied_action(action);
+        let tau = self.torques(a);
+        self.last_torque = tau;
+        self.last_action = a.map(|v| v as f32);
+        let prev_progress = self.progress;
+        let mut summary = StepSummary {
+            effort: (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) / 3.0,
+            max_episode_steps: self.config.max_episode_steps,
+            ..Default::default()
+        };
+        let outcome = self.integrate(&tau, &mut summary);
+        // Constraint residual |A(q) q̇| of (2)–(4), sampled once per control step.
+        self.acc.violation = self
+            .acc
+            .violation
+            .max(self.plant.constraint_residual(&self.state));
+        self.steps += 1;
+        let obs = self.observe_after_step();
+        summary.progress_delta = self.progress - prev_progress;
+        summary.outcome = outcome;
+        summary.steps = self.steps;
+        let scales = RewardScales {
+            v_ref: self.episode.v_ref,
+            control_dt: self.config.control_dt,
+            seam_lost_bound: self.episode.seam_lost_bound,
+        };
+        let r = reward(self.config.task.reward, &scales, &summary);
+        self.acc.ret += r;
+        Ok(self.finish(outcome, obs, r))
+    }
+
+    /// Odometry advances with the measurement that ends the step, then the observation.
+    fn observe_after_step(&mut self) -> Obs {
+        let m = self.measure();
+        if self.config.obs_dim() > BASE_OBS_DIM {
+            self.odometry
+                .advance(self.config.nominal.r_w, &m, self.config.control_dt);
+        }
+        let obs = observation::observation(&self.episode, &m, &self.odometry);
+        self.last_obs = obs;
+        obs
+    }
+
+    /// Ends the episode on a terminal outcome or the time limit.
+    fn finish(&mut self, outcome: Outcome, obs: Obs, reward: f64) -> StepResult {
+        let terminated = outcome != Outcome::Running;
+        let truncated = !terminated && self.steps >= self.config.max_episode_steps;
+        let outcome = if truncated {
+            Outcome::TimeLimit
+        } else {
+            outcome
+        };
+        let metrics = if terminated || truncated {
+            self.done = true;
+            self.needs_reset = true;
+            self.outcome = outcome;
+            Some(self.episode_metrics())
+        } else {
+            None
+        };
+        StepResult {
+            obs,
+            reward,
+            terminated,
+            truncated,
+            info: self.info(),
+            metrics,
+        }
+    }
+
+    /// Metrics of the current (or just finished) episode, available at any step.
+    pub fn episode_metrics(&self) -> EpisodeMetrics {
+        self.acc
+            .metrics(self.outcome, self.steps, self.config.control_dt)
+    }
+}

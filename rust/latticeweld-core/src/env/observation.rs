@@ -1,0 +1,287 @@
+//! The observation: one table of channels (name, meaning, unit, scale, bounds). The
+//! observation is measurement / scale, clipped into the bounds. v0 envs observe the first
+//! [`BASE_OBS_DIM`] channels; v1 adds the robot's odometric estimate of P0's displacement
+//! and the elapsed time.
+
+use std::f64::consts::FRAC_PI_2;
+
+use super::config::EnvConfig;
+use crate::sensors::Measured;
+
+/// Channels of the v0 observation (sensors and encoders).
+pub const BASE_OBS_DIM: usize = 10;
+/// The largest observation over all tasks; buffers are this long, envs use `obs_dim()`.
+pub const MAX_OBS_DIM: usize = 13;
+pub const ACT_DIM: usize = 3;
+
+pub type Obs = [f32; MAX_OBS_DIM];
+
+/// One observation channel.
+#[derive(Clone, Copy, Debug)]
+pub struct Channel {
+    pub name: &'static str,
+    pub meaning: &'static str,
+    pub unit: &'static str,
+    /// How the scale is set, for the docs.
+    pub scale_doc: &'static str,
+    pub scale: fn(&EnvConfig) -> f64,
+    pub low: f32,
+    pub high: f32,
+}
+
+/// Every channel, in observation order.
+pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
+    Channel {
+        name: "x_s",
+        meaning: "seam-tracking sensor distance (eq 23)",
+        unit: "m",
+        scale_doc: "l_s = 0.1 m",
+        scale: |c| c.nominal.l_s,
+        low: 0.0,
+        high: 1.0,
+    },
+    Channel {
+        name: "rear",
+        meaning: "rear compensating sensor distance",
+        unit: "m",
+        scale_doc: "l_rear = 0.4 m",
+        scale: |c| c.nominal.l_rear,
+        low: 0.0,
+        high: 1.0,
+    },
+    Channel {
+        name: "prox",
+        meaning: "front proximity sensor distance",
+        unit: "m",
+        scale_doc: "l_prox = 0.5 m",
+        scale: |c| c.nominal.l_prox,
+        low: 0.0,
+        high: 1.0,
+    },
+    Channel {
+        name: "heading",
+        meaning: "heading relative to the first seam",
+        unit: "rad",
+        scale_doc: "pi/2",
+        scale: |_| FRAC_PI_2,
+        low: -2.0,
+        high: 2.0,
+    },
+    Channel {
+        name: "dtheta_r",
+        meaning: "right wheel speed (encoder)",
+        unit: "rad/s",
+        scale_doc: "1 rad/s",
+        scale: |_| 1.0,
+        low: -20.0,
+        high: 20.0,
+    },
+    Channel {
+        name: "dtheta_l",
+        meaning: "left wheel speed (encoder)",
+        unit: "rad/s",
+        scale_doc: "1 rad/s",
+        scale: |_| 1.0,
+        low: -20.0,
+        high: 20.0,
+    },
+    Channel {
+        name: "x_ts",
+        meaning: "slider position (encoder)",
+        unit: "m",
+        scale_doc: "l_ts = 0.3 m",
+        scale: |c| c.nominal.l_ts,
+        low: -0.5,
+        high: 1.5,
+    },
+    Channel {
+        name: "dx_ts",
+        meaning: "slider speed (encoder)",
+        unit: "m/s",
+        scale_doc: "0.01 m/s",
+        scale: |_| 0.01,
+        low: -20.0,
+        high: 20.0,
+    },
+    Channel {
+        name: "v_weld",
+        meaning: "weld speed from measured signals (eq 20)",
+        unit: "m/s",
+        scale_doc: "v_ref (the configured one)",
+        scale: |c| c.v_weld_scale,
+        low: -20.0,
+        high: 20.0,
+    },
+    Channel {
+        name: "v_ref",
+        meaning: "reference weld speed",
+        unit: "m/s",
+        scale_doc: "0.01 m/s",
+        scale: |_| 0.01,
+        low: 0.0,
+        high: 5.0,
+    },
+    Channel {
+        name: "odo_forward",
+        meaning: "odometric P0 displacement from the start, along the first seam",
+        unit: "m",
+        scale_doc: "0.01 m",
+        scale: |_| 0.01,
+        low: -20.0,
+        high: 20.0,
+    },
+    Channel {
+        name: "odo_lateral",
+        meaning: "odometric P0 displacement from the start, towards the first wall",
+        unit: "m",
+        scale_doc: "0.01 m",
+        scale: |_| 0.01,
+        low: -20.0,
+        high: 20.0,
+    },
+    Channel {
+        name: "elapsed",
+        meaning: "time since reset (the robot's clock)",
+        unit: "s",
+        scale_doc: "60 s",
+        scale: |_| 60.0,
+        low: 0.0,
+        high: 10.0,
+    },
+];
+
+/// Odometric estimate of P0's displacement since reset, in the first seam's frame, m.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Odometry {
+    pub forward: f64,
+    pub lateral: f64,
+    pub elapsed: f64,
+}
+
+impl Odometry {
+    /// Dead reckoning over one control period from the measured (noisy) wheel speeds and
+    /// heading: P0 moves at v = r (θ̇_r + θ̇_l)/2 along the heading ψ relative to the seam,
+    /// forward is along the seam, lateral towards the wall (the slider's side).
+    pub fn advance(&mut self, r_w: f64, m: &Measured, dt: f64) {
+        let v = 0.5 * r_w * (m.dtheta_r + m.dtheta_l);
+        let (s, c) = m.heading.sin_cos();
+        self.forward += v * c * dt;
+        self.lateral += v * s * dt;
+        self.elapsed += dt;
+    }
+}
+
+/// Scales and clips measurements (and odometry, where observed) into the observation box.
+pub fn observation(c: &EnvConfig, m: &Measured, odo: &Odometry) -> Obs {
+    let raw = [
+        m.x_s,
+        m.rear,
+        m.prox,
+        m.heading,
+        m.dtheta_r,
+        m.dtheta_l,
+        m.x_ts,
+        m.dx_ts,
+        m.weld_speed,
+        m.v_ref,
+        odo.forward,
+        odo.lateral,
+        odo.elapsed,
+    ];
+    let mut obs = [0f32; MAX_OBS_DIM];
+    for i in 0..c.obs_dim() {
+        let ch = &CHANNELS[i];
+        let v = (raw[i] / (ch.scale)(c)) as f32;
+        obs[i] = if v.is_finite() {
+            v.clamp(ch.low, ch.high)
+        } else {
+            0.0
+        };
+    }
+    obs
+}
+
+/// The sensor channels of an observation back in SI units (up to clipping and f32
+/// rounding): what an analytic controller reads.
+pub fn measured_from_obs(c: &EnvConfig, obs: &[f32]) -> Measured {
+    let v = |i: usize| obs[i] as f64 * (CHANNELS[i].scale)(c);
+    Measured {
+        x_s: v(0),
+        rear: v(1),
+        prox: v(2),
+        heading: v(3),
+        dtheta_r: v(4),
+        dtheta_l: v(5),
+        x_ts: v(6),
+        dx_ts: v(7),
+        weld_speed: v(8),
+        v_ref: v(9),
+    }
+}
+
+/// Observation bounds of an env.
+pub fn obs_bounds(c: &EnvConfig) -> (Vec<f32>, Vec<f32>) {
+    let ch = &CHANNELS[..c.obs_dim()];
+    (
+        ch.iter().map(|c| c.low).collect(),
+        ch.iter().map(|c| c.high).collect(),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::env::tasks::CORNER_TURN_V1;
+
+    #[test]
+    fn observation_round_trips_through_measured() {
+        let c = EnvConfig::new(&CORNER_TURN_V1);
+        let m = Measured {
+            x_s: 0.08,
+            rear: 0.2,
+            prox: 0.3,
+            heading: -0.4,
+            dtheta_r: 0.5,
+            dtheta_l: 0.2,
+            x_ts: 0.17,
+            dx_ts: 0.001,
+            weld_speed: 0.007,
+            v_ref: 0.0075,
+        };
+        let obs = observation(&c, &m, &Odometry::default());
+        let back = measured_from_obs(&c, &obs);
+        for (a, b) in [
+            (m.x_s, back.x_s),
+            (m.heading, back.heading),
+            (m.weld_speed, back.weld_speed),
+            (m.x_ts, back.x_ts),
+        ] {
+            assert!((a - b).abs() < 1e-6 * a.abs().max(1.0));
+        }
+    }
+
+    #[test]
+    fn odometry_integrates_straight_motion_and_turning_in_place() {
+        let mut odo = Odometry::default();
+        let m = Measured {
+            dtheta_r: 0.3,
+            dtheta_l: 0.3,
+            heading: 0.0,
+            ..Default::default()
+        };
+        for _ in 0..10 {
+            odo.advance(0.025, &m, 0.1);
+        }
+        assert!((odo.forward - 0.0075).abs() < 1e-12 && odo.lateral.abs() < 1e-15);
+        assert!((odo.elapsed - 1.0).abs() < 1e-12);
+        let spin = Measured {
+            dtheta_r: 0.3,
+            dtheta_l: -0.3,
+            heading: -1.0,
+            ..Default::default()
+        };
+        let before = odo;
+        odo.advance(0.025, &spin, 0.1);
+        assert_eq!((odo.forward, odo.lateral), (before.forward, before.lateral));
+    }
+}

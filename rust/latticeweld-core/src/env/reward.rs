@@ -1,0 +1,226 @@
+//! The reward as a pure function of what one control step did. Two versions: v0 as first
+//! released (kept so that old results reproduce) and v1, which fixes the faults policies
+//! found in v0 (docs/envs.md, "Rewards"). The properties the v1 reward promises are unit
+//! tests below, on this function alone.
+
+use super::outcome::Outcome;
+
+/// Reward weights (documented in docs/envs.md and the env docstrings).
+pub const W_PROGRESS: f64 = 1.0;
+pub const W_SPEED: f64 = 0.5;
+pub const W_SEAM: f64 = 0.5;
+/// v0 only: v1 has no effort term (it could make a slow weld score below standing still).
+pub const W_EFFORT_V0: f64 = 0.05;
+pub const FAILURE_PENALTY: f64 = 50.0;
+/// v0 only: radius around an inside corner where weld-speed errors are not scored, m (2 mm).
+pub const CORNER_EXCLUSION: f64 = 0.002;
+/// Seam-error scale of the reward, m (1 mm).
+pub const SEAM_SCALE: f64 = 0.001;
+
+/// Which reward.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RewardVersion {
+    V0,
+    V1,
+}
+
+/// What the reward reads of one control step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepSummary {
+    /// Arc length gained along the seam section this step, m (negative when going back).
+    pub progress_delta: f64,
+    /// Welding substeps this step and their sums: Σ e², Σ ev² (v0, corner-excluded weld-speed
+    /// errors), Σ ln(1 + min(e², e_lost²)/s²) (v1).
+    pub weld_samples: u32,
+    pub seam_sq_sum: f64,
+    pub speed_sq_sum: f64,
+    pub seam_log_sum: f64,
+    /// Mean square of the clipped action.
+    pub effort: f64,
+    pub outcome: Outcome,
+    /// Control steps taken, this one included, and the episode limit.
+    pub steps: u32,
+    pub max_episode_steps: u32,
+}
+
+/// Constants of the reward that come from the config.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RewardScales {
+    pub v_ref: f64,
+    pub control_dt: f64,
+    pub seam_lost_bound: f64,
+}
+
+/// v1 seam penalty of one sample: strictly increasing in |e| up to the seam-lost bound,
+/// ≈ (e/1 mm)² near the seam.
+pub fn seam_penalty_v1(seam_error: f64, seam_lost_bound: f64) -> f64 {
+    let e2 = (seam_error * seam_error).min(seam_lost_bound * seam_lost_bound);
+    (e2 / (SEAM_SCALE * SEAM_SCALE)).ln_1p()
+}
+
+/// The largest loss one v1 step can score: progress ≥ 0 (going back scores as standing
+/// still, through the speed term), speed term ≤ 1, seam term ≤ its value at the bound.
+pub fn max_step_loss_v1(seam_lost_bound: f64) -> f64 {
+    W_SPEED + W_SEAM * seam_penalty_v1(seam_lost_bound, seam_lost_bound)
+}
+
+pub fn reward(version: RewardVersion, k: &RewardScales, s: &StepSummary) -> f64 {
+    match version {
+        RewardVersion::V0 => reward_v0(k, s),
+        RewardVersion::V1 => reward_v1(k, s),
+    }
+}
+
+/// v0: progress − 0.5 min(ev²/v_ref², 4) − 0.5 min(e²/(1 mm)², 4) − 0.05 |a|²/3, failure
+/// 50 + 0.5 × (steps left − 1). Faults (kept for reproducibility): parking at the corner is
+/// free, failing early can pay, the seam term is flat beyond 2 mm, the count is off by one.
+fn reward_v0(k: &RewardScales, s: &StepSummary) -> f64 {
+    let progress_term = (s.progress_delta / (k.v_ref * k.control_dt)).clamp(-1.0, 1.0);
+    let n = s.weld_samples.max(1) as f64;
+    let (speed_term, seam_term) = if s.weld_samples > 0 {
+        (
+            (s.speed_sq_sum / n / k.v_ref.powi(2)).min(4.0),
+            (s.seam_sq_sum / n / SEAM_SCALE.powi(2)).min(4.0),
+        )
+    } else {
+        (0.0, 0.0)
+    };
+    let failure_cost = if s.outcome.is_failure() {
+        let remaining = s.max_episode_steps.saturating_sub(s.steps + 1) as f64;
+        FAILURE_PENALTY + W_SPEED * remaining
+    } else {
+        0.0
+    };
+    W_PROGRESS * progress_term
+        - W_SPEED * speed_term
+        - W_SEAM * seam_term
+        - W_EFFORT_V0 * s.effort
+        - failure_cost
+}
+
+/// v1: progress − 0.5 min((ṡ − v_ref)²/v_ref², 1) − 0.5 mean ln(1 + e²/(1 mm)²), with ṡ the
+/// seam progress rate over the step (so standing still pays the full speed term everywhere,
+/// the corner included); failure 50 + the largest step loss × every step left.
+fn reward_v1(k: &RewardScales, s: &StepSummary) -> f64 {
+    let progress_term = (s.progress_delta / (k.v_ref * k.control_dt)).clamp(0.0, 1.0);
+    let rate = s.progress_delta / k.control_dt;
+    let speed_term = ((rate - k.v_ref) / k.v_ref).powi(2).min(1.0);
+    let seam_term = if s.weld_samples > 0 {
+        s.seam_log_sum / s.weld_samples as f64
+    } else {
+        0.0
+    };
+    let failure_cost = if s.outcome.is_failure() {
+        let remaining = s.max_episode_steps.saturating_sub(s.steps) as f64;
+        FAILURE_PENALTY + max_step_loss_v1(k.seam_lost_bound) * remaining
+    } else {
+        0.0
+    };
+    W_PROGRESS * progress_term - W_SPEED * speed_term - W_SEAM * seam_term - failure_cost
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const K: RewardScales = RewardScales {
+        v_ref: 0.0075,
+        control_dt: 0.1,
+        seam_lost_bound: 0.015,
+    };
+
+    fn step(progress_delta: f64, seam_error: f64) -> StepSummary {
+        StepSummary {
+            progress_delta,
+            weld_samples: 10,
+            seam_sq_sum: 10.0 * seam_error * seam_error,
+            speed_sq_sum: 0.0,
+            seam_log_sum: 10.0 * seam_penalty_v1(seam_error, K.seam_lost_bound),
+            effort: 0.0,
+            outcome: Outcome::Running,
+            steps: 10,
+            max_episode_steps: 1200,
+        }
+    }
+
+    #[test]
+    fn standing_still_never_beats_welding_at_any_positive_speed_anywhere() {
+        // Any seam error, any positive speed up to 100 × v_ref: the per-step reward of
+        // moving beats that of standing still with the same seam error (and so does any
+        // sum over steps). Position on the seam does not enter the v1 reward at all.
+        for e_mm in [0.0, 0.5, 2.0, 7.0, 14.9] {
+            let still = reward(RewardVersion::V1, &K, &step(0.0, e_mm * 1e-3));
+            for v_over_ref in [1e-6, 1e-3, 0.1, 0.5, 1.0, 1.5, 2.0, 10.0, 100.0] {
+                let ds = v_over_ref * K.v_ref * K.control_dt;
+                let moving = reward(RewardVersion::V1, &K, &step(ds, e_mm * 1e-3));
+                assert!(
+                    moving > still,
+                    "e = {e_mm} mm, v = {v_over_ref} v_ref: {moving} <= {still}"
+                );
+            }
+            // Going back scores no better than standing still.
+            let back = reward(RewardVersion::V1, &K, &step(-0.001, e_mm * 1e-3));
+            assert!(back <= still);
+        }
+    }
+
+    #[test]
+    fn ending_early_never_beats_continuing() {
+        // Failing at step k scores at most the best step reward minus the failure cost;
+        // continuing scores at least the worst step reward on every step left, this one
+        // included. The first must be below the second for every k.
+        let best_step = W_PROGRESS;
+        let worst_step = -max_step_loss_v1(K.seam_lost_bound);
+        for k in [1u32, 2, 100, 1199, 1200] {
+            let mut s = step(0.00075, 0.0);
+            s.steps = k;
+            s.outcome = Outcome::SeamLost;
+            let fail = reward(RewardVersion::V1, &K, &s);
+            assert!(
+                fail <= best_step
+                    - FAILURE_PENALTY
+                    - max_step_loss_v1(K.seam_lost_bound) * (1200 - k) as f64
+                    + 1e-9
+            );
+            let continue_worst = worst_step * (1200 - k + 1) as f64;
+            assert!(
+                fail < continue_worst,
+                "k = {k}: fail {fail} >= continue {continue_worst}"
+            );
+            // The worst step really is the worst: a step at the bound, standing still.
+            let w = reward(RewardVersion::V1, &K, &step(0.0, K.seam_lost_bound));
+            assert!((w - worst_step).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn seam_penalty_has_a_gradient_up_to_the_seam_lost_bound() {
+        let mut prev = f64::NEG_INFINITY;
+        for i in 0..=150 {
+            let e = i as f64 * 1e-4; // 0 .. 15 mm in 0.1 mm steps
+            let r = -reward(RewardVersion::V1, &K, &step(0.00075, e));
+            assert!(r > prev, "no gradient at {e} m");
+            prev = r;
+        }
+        // v0 was flat beyond 2 mm: the fault this fixes.
+        let a = reward(RewardVersion::V0, &K, &step(0.00075, 0.003));
+        let b = reward(RewardVersion::V0, &K, &step(0.00075, 0.010));
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn v1_counts_every_step_left_and_v0_keeps_its_off_by_one() {
+        let mut s = step(0.0, 0.0);
+        s.outcome = Outcome::SliderLimit;
+        s.steps = 1199;
+        s.max_episode_steps = 1200;
+        let loss = max_step_loss_v1(K.seam_lost_bound);
+        let r1 = reward(RewardVersion::V1, &K, &s);
+        assert!((r1 - (-W_SPEED - FAILURE_PENALTY - loss)).abs() < 1e-9);
+        let r0 = reward(RewardVersion::V0, &K, &s);
+        assert!((r0 - (-FAILURE_PENALTY)).abs() < 1e-9);
+        // Truncation is not a failure.
+        s.outcome = Outcome::TimeLimit;
+        assert!((reward(RewardVersion::V1, &K, &s) + W_SPEED).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,61 @@
+//! The task's seam section: a polyline along wall roots, welded from its first point.
+
+use crate::geometry::Vec2;
+
+#[derive(Clone, Debug)]
+pub struct SeamPath {
+    pub points: Vec<Vec2>,
+}
+
+pub fn dist(a: Vec2, b: Vec2) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
+
+impl SeamPath {
+    pub fn length(&self) -> f64 {
+        self.points.windows(2).map(|w| dist(w[0], w[1])).sum()
+    }
+
+    /// Whether `p` is within `radius` of an interior vertex (a corner) of the path.
+    pub fn near_vertex(&self, p: Vec2, radius: f64) -> bool {
+        let n = self.points.len();
+        n > 2 && self.points[1..n - 1].iter().any(|v| dist(p, *v) < radius)
+    }
+
+    /// Arc length of the point of the path nearest `p` (clamped to the path).
+    pub fn progress(&self, p: Vec2) -> f64 {
+        let mut best = (f64::INFINITY, 0.0);
+        let mut start = 0.0;
+        for w in self.points.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let len = dist(a, b);
+            let t = (((p[0] - a[0]) * (b[0] - a[0]) + (p[1] - a[1]) * (b[1] - a[1])) / (len * len))
+                .clamp(0.0, 1.0);
+            let q = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+            let d = dist(p, q);
+            if d < best.0 {
+                best = (d, start + t * len);
+            }
+            start += len;
+        }
+        best.1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn progress_is_arc_length_through_the_corner() {
+        let path = SeamPath {
+            points: vec![[0.0, 0.0], [0.0, 1.0], [1.0, 1.0]],
+        };
+        assert!((path.length() - 2.0).abs() < 1e-12);
+        assert!((path.progress([0.1, 0.4]) - 0.4).abs() < 1e-12);
+        assert!((path.progress([0.5, 0.9]) - 1.5).abs() < 1e-12);
+        assert!((path.progress([-1.0, -1.0]) - 0.0).abs() < 1e-12);
+        assert!(path.near_vertex([0.001, 0.999], 0.002));
+        assert!(!path.near_vertex([0.0, 0.5], 0.002));
+    }
+}

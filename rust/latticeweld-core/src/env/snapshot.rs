@@ -1,0 +1,161 @@
+//! Exact snapshot of an env's mutable state (for pickle and deepcopy), as f64 words
+//! (integers and RNG words are bit-cast, so the round trip is exact).
+
+use super::metrics::Accumulator;
+use super::observation::{Odometry, ACT_DIM, MAX_OBS_DIM};
+use super::outcome::Outcome;
+use super::Env;
+use crate::error::{Error, Result};
+use crate::plant::Plant;
+use crate::rng::Xoshiro256PlusPlus;
+
+/// Words before the variable part: state, RNG, plant fields, steps, progress, accumulator,
+/// observation, torque, action, odometry, flags, outcome, and the three variable lengths.
+const FIXED: usize = 9 + 4 + 9 + 2 + 9 + MAX_OBS_DIM + 3 + ACT_DIM + 3 + 3 + 1 + 3;
+
+impl Env {
+    pub fn snapshot(&self) -> Vec<f64> {
+        let mut out = Vec::with_capacity(FIXED + 2 * self.bead.len() + 16);
+        out.extend_from_slice(&self.state);
+        out.extend(self.rng.state().iter().map(|w| f64::from_bits(*w)));
+        out.extend_from_slice(&self.plant.params.mismatch_fields());
+        out.push(self.steps as f64);
+        out.push(self.progress);
+        out.extend_from_slice(&self.acc.to_words());
+        out.extend(self.last_obs.iter().map(|v| *v as f64));
+        out.extend_from_slice(&self.last_torque);
+        out.extend(self.last_action.iter().map(|v| *v as f64));
+        out.extend_from_slice(&[
+            self.odometry.forward,
+            self.odometry.lateral,
+            self.odometry.elapsed,
+        ]);
+        out.extend_from_slice(&[
+            self.done as u8 as f64,
+            self.needs_reset as u8 as f64,
+            self.keep_bead as u8 as f64,
+        ]);
+        out.push(self.outcome.code() as f64);
+        let drawn: Vec<f64> = self
+            .config
+            .draws
+            .iter()
+            .map(|(name, _)| {
+                let spec = super::config::OPTIONS
+                    .iter()
+                    .find(|o| o.name == *name)
+                    .expect("draws name options");
+                (spec.get)(&self.episode)
+            })
+            .collect();
+        let prior = self
+            .prior
+            .as_ref()
+            .map(|p| p.state_words())
+            .unwrap_or_default();
+        out.extend_from_slice(&[
+            drawn.len() as f64,
+            prior.len() as f64,
+            self.bead.len() as f64,
+        ]);
+        out.extend_from_slice(&drawn);
+        out.extend_from_slice(&prior);
+        for b in &self.bead {
+            out.extend_from_slice(b);
+        }
+        out
+    }
+
+    /// Restores a snapshot of an env with the same config; on error nothing changes.
+    pub fn restore(&mut self, s: &[f64]) -> Result<()> {
+        let bad = |why: &str| {
+            Error::shape(
+                "snapshot",
+                format!("a snapshot of this env's config ({why})"),
+                format!("{} words", s.len()),
+            )
+        };
+        if s.len() < FIXED {
+            return Err(bad("too short"));
+        }
+        let mut it = s.iter().copied();
+        let mut next = || it.next().expect("length checked");
+        let mut state = [0.0; 9];
+        state.iter_mut().for_each(|v| *v = next());
+        let rng = [
+            next().to_bits(),
+            next().to_bits(),
+            next().to_bits(),
+            next().to_bits(),
+        ];
+        let mut fields = [0.0; 9];
+        fields.iter_mut().for_each(|v| *v = next());
+        let steps = next() as u32;
+        let progress = next();
+        let mut acc = [0.0; 9];
+        acc.iter_mut().for_each(|v| *v = next());
+        let mut last_obs = [0f32; MAX_OBS_DIM];
+        last_obs.iter_mut().for_each(|v| *v = next() as f32);
+        let last_torque = [next(), next(), next()];
+        let last_action = [next() as f32, next() as f32, next() as f32];
+        let odometry = Odometry {
+            forward: next(),
+            lateral: next(),
+            elapsed: next(),
+        };
+        let (done, needs_reset, keep_bead) = (next() != 0.0, next() != 0.0, next() != 0.0);
+        let outcome = Outcome::from_code(next() as u8)?;
+        let (n_drawn, n_prior, n_bead) = (next() as usize, next() as usize, next() as usize);
+        if n_drawn != self.config.draws.len() || s.len() != FIXED + n_drawn + n_prior + 2 * n_bead {
+            return Err(bad("lengths disagree"));
+        }
+        let var = &s[FIXED..];
+        let mut episode = self.config.clone();
+        for ((name, _), v) in self.config.draws.iter().zip(&var[..n_drawn]) {
+            let spec = super::config::OPTIONS
+                .iter()
+                .find(|o| o.name == *name)
+                .expect("draws name options");
+            (spec.set)(&mut episode, *v);
+        }
+        let mut prior = self.prior.clone();
+        match prior.as_mut() {
+            Some(p) => p.set_state_words(&var[n_drawn..n_drawn + n_prior])?,
+            None if n_prior > 0 => {
+                return Err(bad("a residual prior's state for an env without one"))
+            }
+            None => {}
+        }
+        let mut p = episode.nominal.clone();
+        p.wheel_friction = episode.wheel_friction;
+        p.slider_friction = episode.slider_friction;
+        for (slot, v) in p.mismatch_fields_mut().into_iter().zip(fields) {
+            *slot = v;
+        }
+        let plant = Plant::new(p)?;
+        let layout = (episode.task.layout)(&episode);
+        self.bead = var[n_drawn + n_prior..]
+            .chunks(2)
+            .map(|c| [c[0], c[1]])
+            .collect();
+        self.path_length = layout.path.length();
+        self.layout = layout;
+        self.episode = episode;
+        self.prior = prior;
+        self.state = state;
+        self.rng = Xoshiro256PlusPlus::from_state(rng);
+        self.plant = plant;
+        self.steps = steps;
+        self.progress = progress;
+        self.acc = Accumulator::from_words(acc);
+        self.last_obs = last_obs;
+        self.last_torque = last_torque;
+        self.last_action = last_action;
+        self.odometry = odometry;
+        self.done = done;
+        self.needs_reset = needs_reset;
+        self.keep_bead = keep_bead;
+        self.outcome = outcome;
+        Ok(())
+    }
+}

@@ -1,0 +1,92 @@
+//! CornerTurn: weld a full 90° inside corner by turning in place at the turning point.
+
+use std::f64::consts::FRAC_PI_2;
+
+use rand::Rng as _;
+
+use super::{Layout, TaskDef};
+use crate::env::config::EnvConfig;
+use crate::env::observation::{BASE_OBS_DIM, MAX_OBS_DIM};
+use crate::env::reward::RewardVersion;
+use crate::env::seam::SeamPath;
+use crate::geometry::{heading_dir, Cell};
+use crate::plant::{idx, State};
+use crate::rng::Xoshiro256PlusPlus;
+
+/// v0, as first released: no turning-point bound, the v0 reward, sensor observations only.
+pub const CORNER_TURN_V0: TaskDef = TaskDef {
+    name: "corner_turn",
+    id: "LatticeWeld/CornerTurn-v0",
+    env_class: "CornerTurnEnv",
+    vector_class: "CornerTurnVectorEnv",
+    max_episode_steps: 1200,
+    obs_dim: BASE_OBS_DIM,
+    reward: RewardVersion::V0,
+    turning_point: true,
+    starts_turning: true,
+    defaults: &[],
+    layout,
+    initial_state,
+    summary: "weld a 90 degree inside corner, turning in place at the turning point",
+};
+
+/// v1: the turning point is a constraint (20 mm tolerance on the true P0), the robot's
+/// odometry and clock are observed, and the v1 reward.
+pub const CORNER_TURN_V1: TaskDef = TaskDef {
+    name: "corner_turn_v1",
+    id: "LatticeWeld/CornerTurn-v1",
+    obs_dim: MAX_OBS_DIM,
+    reward: RewardVersion::V1,
+    defaults: &[("turn_point_tolerance", 0.02)],
+    summary: "CornerTurn with the turning point as a constraint, odometry observed, fixed reward",
+    ..CORNER_TURN_V0
+};
+
+/// The turning point sits x0 from both walls of the North-West corner.
+fn layout(c: &EnvConfig) -> Layout {
+    let x0 = c.turn_offset;
+    let cell = Cell::new(0.0, 1.0, -0.5, 0.5).expect("a valid cell");
+    let path = SeamPath {
+        points: vec![[0.0, cell.y_max - x0], [0.0, cell.y_max], [x0, cell.y_max]],
+    };
+    Layout {
+        cell,
+        path,
+        weld_start: 0.0,
+        first_seam_heading: FRAC_PI_2,
+        turning_point: Some([x0, cell.y_max - x0]),
+    }
+}
+
+/// At rest at the turning point, heading along the West wall, tip on the seam; a small
+/// uniform spread always, the wide one scaled by `init_spread`.
+fn initial_state(c: &EnvConfig, l: &Layout, rng: &mut Xoshiro256PlusPlus) -> State {
+    let p = &c.nominal;
+    let tp = l
+        .turning_point
+        .expect("corner layouts have a turning point");
+    let (small, wide) = (
+        [0.001, 0.5f64.to_radians(), 0.001, 0.01],
+        [0.005, 3f64.to_radians(), 0.005, 0.05],
+    );
+    let mut draw = |i: usize| {
+        let h = small[i] + c.init_spread * wide[i];
+        rng.random_range(-h..=h)
+    };
+    // Draw order (x, y, φ, x_ts, wheel speeds) is part of the seeded stream: keep it.
+    let (p0x, p0y, phi, x_ts) = (
+        tp[0] + draw(0),
+        tp[1] + draw(0),
+        FRAC_PI_2 + draw(1),
+        c.turn_offset - p.l_torch + draw(2),
+    );
+    let h = heading_dir(phi);
+    let mut x = [0.0; 9];
+    x[idx::X_C] = p0x + p.d * h[0];
+    x[idx::Y_C] = p0y + p.d * h[1];
+    x[idx::PHI] = phi;
+    x[idx::DTH_R] = draw(3);
+    x[idx::DTH_L] = draw(3);
+    x[idx::X_TS] = x_ts;
+    x
+}

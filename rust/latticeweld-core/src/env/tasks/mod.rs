@@ -1,0 +1,124 @@
+//! The task table. A task is one [`TaskDef`] value: its registered id, its layout (cell,
+//! seam section, turning point), start state, episode limit, observation size, reward
+//! version and option defaults. Adding a task is one file here plus one line in [`TASKS`].
+
+mod corner_turn;
+mod straight_seam;
+
+pub use corner_turn::{CORNER_TURN_V0, CORNER_TURN_V1};
+pub use straight_seam::STRAIGHT_SEAM_V0;
+
+use crate::error::{Error, Result};
+use crate::geometry::{Cell, Vec2};
+use crate::params::RobotParams;
+use crate::plant::State;
+use crate::rng::Xoshiro256PlusPlus;
+
+use super::config::EnvConfig;
+use super::reward::RewardVersion;
+use super::seam::SeamPath;
+
+/// The paper's turning offset x0: P0's distance from both walls at the turning point
+/// (Table 2), m.
+pub const TURN_OFFSET: f64 = 0.255;
+
+/// Where the task's seam section lies and where welding starts.
+#[derive(Clone, Debug)]
+pub struct Layout {
+    pub cell: Cell,
+    pub path: SeamPath,
+    /// Arc length where welding starts, m.
+    pub weld_start: f64,
+    /// World heading of the first seam's welding direction, rad.
+    pub first_seam_heading: f64,
+    /// Where P0 must stay while turning (corner tasks).
+    pub turning_point: Option<Vec2>,
+}
+
+/// One task.
+#[derive(Debug)]
+pub struct TaskDef {
+    /// Core name, as `CoreEnv(task, ...)` takes it.
+    pub name: &'static str,
+    /// Gymnasium id.
+    pub id: &'static str,
+    /// Python classes of `latticeweld.envs` and `latticeweld.vector`.
+    pub env_class: &'static str,
+    pub vector_class: &'static str,
+    pub max_episode_steps: u32,
+    pub obs_dim: usize,
+    pub reward: RewardVersion,
+    /// Whether the task has a turning point (and so the turn_offset option applies).
+    pub turning_point: bool,
+    /// Whether an analytic controller starts in its turning phase.
+    pub starts_turning: bool,
+    /// Option defaults over [`EnvConfig::new`]'s base values.
+    pub defaults: &'static [(&'static str, f64)],
+    pub layout: fn(&EnvConfig) -> Layout,
+    pub initial_state: fn(&EnvConfig, &Layout, &mut Xoshiro256PlusPlus) -> State,
+    /// One line for the docs.
+    pub summary: &'static str,
+}
+
+impl PartialEq for TaskDef {
+    fn eq(&self, other: &Self) -> bool {
+        self.name == other.name
+    }
+}
+
+/// Every registered task.
+pub const TASKS: [&TaskDef; 3] = [&CORNER_TURN_V0, &CORNER_TURN_V1, &STRAIGHT_SEAM_V0];
+
+pub fn by_name(name: &str) -> Result<&'static TaskDef> {
+    TASKS
+        .iter()
+        .copied()
+        .find(|t| t.name == name)
+        .ok_or_else(|| {
+            let names: Vec<&str> = TASKS.iter().map(|t| t.name).collect();
+            Error::unknown(&format!("task '{name}'"), &names)
+        })
+}
+
+/// The feasible turning offsets of a robot: the body circle must clear both walls (r_body
+/// + 10 mm), and at the diagonal of the turn the slider must reach the corner
+/// (x0 √2 ≤ l_ts + l_torch − 5 mm). docs/model.md derives it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TurnGeometry {
+    pub low: f64,
+    pub high: f64,
+}
+
+impl TurnGeometry {
+    pub fn feasible(p: &RobotParams) -> Self {
+        Self {
+            low: p.r_body + 0.010,
+            high: (p.l_ts + p.l_torch - 0.005) / std::f64::consts::SQRT_2,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_and_ids_are_unique_and_found() {
+        for t in TASKS {
+            assert_eq!(by_name(t.name).unwrap(), t);
+            assert_eq!(TASKS.iter().filter(|u| u.id == t.id).count(), 1);
+            assert!(t.obs_dim <= super::super::observation::MAX_OBS_DIM);
+        }
+        assert!(by_name("corner")
+            .unwrap_err()
+            .to_string()
+            .contains("corner_turn_v1"));
+    }
+
+    #[test]
+    fn the_paper_offset_is_feasible_for_the_nominal_robot() {
+        let g = TurnGeometry::feasible(&RobotParams::default());
+        assert!(g.low < TURN_OFFSET && TURN_OFFSET < g.high, "{g:?}");
+        assert!((g.high - 0.2652).abs() < 1e-4);
+    }
+}

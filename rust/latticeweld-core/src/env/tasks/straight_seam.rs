@@ -1,0 +1,71 @@
+//! StraightSeam: acquire the seam and weld a straight run from the paper's Fig. 5 start.
+
+use rand::Rng as _;
+
+use super::{Layout, TaskDef};
+use crate::env::config::EnvConfig;
+use crate::env::observation::BASE_OBS_DIM;
+use crate::env::reward::RewardVersion;
+use crate::env::seam::SeamPath;
+use crate::geometry::{heading_dir, Cell};
+use crate::plant::{idx, State};
+use crate::rng::Xoshiro256PlusPlus;
+
+pub const STRAIGHT_SEAM_V0: TaskDef = TaskDef {
+    name: "straight_seam",
+    id: "LatticeWeld/StraightSeam-v0",
+    env_class: "StraightSeamEnv",
+    vector_class: "StraightSeamVectorEnv",
+    max_episode_steps: 800,
+    obs_dim: BASE_OBS_DIM,
+    reward: RewardVersion::V0,
+    turning_point: false,
+    starts_turning: false,
+    defaults: &[],
+    layout,
+    initial_state,
+    summary: "acquire the seam and weld 300 mm of a straight wall from the paper's Fig. 5 start",
+};
+
+/// Fig. 5 start; welding starts at Y = 80 mm and the section ends at Y = 380 mm.
+fn layout(_: &EnvConfig) -> Layout {
+    let cell = Cell::new(0.0, 1.0, -0.5, 1.0).expect("a valid cell");
+    let path = SeamPath {
+        points: vec![[0.0, 0.0], [0.0, 0.38]],
+    };
+    Layout {
+        cell,
+        path,
+        weld_start: 0.08,
+        first_seam_heading: std::f64::consts::FRAC_PI_2,
+        turning_point: None,
+    }
+}
+
+fn initial_state(c: &EnvConfig, _: &Layout, rng: &mut Xoshiro256PlusPlus) -> State {
+    let p = &c.nominal;
+    let (small, wide) = (
+        [0.001, 0.5f64.to_radians(), 0.001, 0.01],
+        [0.005, 3f64.to_radians(), 0.005, 0.05],
+    );
+    let mut draw = |i: usize| {
+        let h = small[i] + c.init_spread * wide[i];
+        rng.random_range(-h..=h)
+    };
+    let phi = 80f64.to_radians() + draw(1);
+    // Table 2 places Pc at (257 mm, 0); P0 = Pc − d h.
+    let h = heading_dir(phi);
+    let (p0x, p0y, x_ts) = (
+        0.257 + draw(0) - p.d * h[0],
+        draw(0) - p.d * h[1],
+        0.175 + draw(2),
+    );
+    let mut x = [0.0; 9];
+    x[idx::X_C] = p0x + p.d * h[0];
+    x[idx::Y_C] = p0y + p.d * h[1];
+    x[idx::PHI] = phi;
+    x[idx::DTH_R] = draw(3);
+    x[idx::DTH_L] = draw(3);
+    x[idx::X_TS] = x_ts;
+    x
+}
