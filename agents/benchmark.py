@@ -19,8 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from agents.common import ALGOS, DEFAULT_ENV, PRETRAINED, short_env_name
-from agents.evaluate import SCENARIOS, SEED_BASE, evaluate, load_policy, summarize
+from agents.common import AGENTS, DEFAULT_ENV, PRETRAINED, short_env_name
+from agents.evaluate import GENERALISATION, SCENARIOS, SEED_BASE, evaluate, load_policy, summarize
 
 COLUMNS = [
     ("completion_rate", "completion", "{:.0%}"),
@@ -30,6 +30,7 @@ COLUMNS = [
     ("speed_rmse_mm_s", "speed RMSE (mm/s)", "{:.3f}"),
     ("speed_max_err_mm_s", "speed max err (mm/s)", "{:.3f}"),
     ("speed_rmse_cvar10_mm_s", "speed RMSE CVaR10 (mm/s)", "{:.3f}"),
+    ("p0_drift_max_mm", "P0 drift max (mm)", "{:.2f}"),
     ("episode_return", "return", "{:.1f}"),
     ("energy_j", "energy (J)", "{:.2f}"),
     ("constraint_violation_max_m_s", "constraint viol. (m/s)", "{:.1e}"),
@@ -37,50 +38,38 @@ COLUMNS = [
 
 
 def available_policies(env_id: str) -> list[str]:
-    learned = [a for a in ALGOS if (PRETRAINED / a / short_env_name(env_id) / "model.zip").exists()]
+    learned = [a for a in AGENTS if (PRETRAINED / a / short_env_name(env_id) / "model.zip").exists()]
     return ["paper", "tuned", *learned]
 
 
 def timeseries(policy_name: str, env_id: str, seed: int) -> dict[str, np.ndarray]:
-    """One nominal episode with the signals of the paper's Fig. 6."""
+    """One nominal episode with the signals of the paper's Fig. 6, all from the env's public
+    API: the step info (true weld speed, applied torques), the observation (measured x_s) and
+    the documented true state (yaw rate, slider)."""
     import gymnasium as gym
 
-    env = gym.make(env_id).unwrapped
-    policy = load_policy(policy_name, env_id, env)
-    if hasattr(policy, "reset"):
-        policy.reset()
+    policy = load_policy(policy_name, env_id)
+    env = gym.make(env_id, **getattr(policy, "env_kwargs", {})).unwrapped
+    if policy_name in ("paper", "tuned"):
+        policy = load_policy(policy_name, env_id, env)
     obs, info = env.reset(seed=seed)
     p = env.plant_params
-    c = p.r_w / (2 * p.b)
+    c = p.r_w / (2 * p.b)  # yaw rate = c (dθ_r − dθ_l), eq (8)
     rows = []
-    start = True
-    done = False
-    t = 0.0
+    start, done, t = True, False, 0.0
+    dt = 1.0 / env.metadata["render_fps"]
     while not done:
         action, _ = policy.predict(obs, episode_start=np.array([start]), deterministic=True)
         start = False
-        x = env.state
-        phi_p = x[2]
-        phi_dot = c * (x[5] - x[6])
-        ref = -0.0075 * max(np.sin(phi_p) ** 2, np.cos(phi_p) ** 2) / 0.255
-        a = np.clip(np.asarray(action, float).reshape(3), -1, 1)
-        rows.append(
-            [
-                t,
-                info["weld_speed_mm_s"],
-                phi_dot,
-                ref,
-                a[0] * 0.1,
-                a[1] * 0.1,
-                obs[0] * 100,
-                x[7] * 1e3,
-                a[2] * 400,
-            ]
-        )
+        obs_before = obs
         obs, _, te, tr, info = env.step(action)
         done = te or tr
-        t += env._core.control_dt
-    names = ["t", "v_weld", "phi_dot", "phi_dot_ref", "tau_r", "tau_l", "x_s_mm", "x_ts_mm", "tau_s"]
+        x = env.state
+        tau = info["torque"]
+        rows.append([t, info["weld_speed_mm_s"], c * (x[5] - x[6]), tau[0], tau[1],
+                     env.measured(obs_before)["x_s"] * 1e3, x[7] * 1e3, tau[2]])
+        t += dt
+    names = ["t", "v_weld", "phi_dot", "tau_r", "tau_l", "x_s_mm", "x_ts_mm", "tau_s"]
     arr = np.array(rows)
     return {n: arr[:, i] for i, n in enumerate(names)}
 
@@ -101,8 +90,6 @@ def plot_timeseries(series: dict[str, dict[str, np.ndarray]], path: Path) -> Non
         ax[3].plot(t, d["x_s_mm"], label=name)
         ax[4].plot(t, d["x_ts_mm"], label=name)
         ax[5].plot(t, d["tau_s"], label=name)
-    first = next(iter(series.values()))
-    ax[1].plot(first["t"], first["phi_dot_ref"], "k:", label="reference (eq 44 + second half)")
     ax[0].axhline(7.5, color="k", ls=":", lw=1)
     ax[3].axhline(80, color="k", ls=":", lw=1)
     titles = [
@@ -117,7 +104,7 @@ def plot_timeseries(series: dict[str, dict[str, np.ndarray]], path: Path) -> Non
         a.set(title=title, ylabel=unit, xlabel="t (s)")
         a.grid(alpha=0.3)
         a.legend(fontsize=7)
-    fig.suptitle(f"CornerTurn-v0, nominal, seed {SEED_BASE}: one episode per policy")
+    fig.suptitle(f"{short_env_name(DEFAULT_ENV)}, nominal, seed {SEED_BASE}: one episode per policy")
     fig.savefig(path, dpi=100)
     plt.close(fig)
 

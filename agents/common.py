@@ -1,4 +1,4 @@
-"""Shared pieces of the agents: configs, env construction, learned policies as predictors."""
+"""Shared pieces of the agents: configs, learned policies as predictors."""
 
 from __future__ import annotations
 
@@ -12,15 +12,16 @@ import yaml
 ROOT = Path(__file__).resolve().parent
 CONFIGS = ROOT / "configs"
 PRETRAINED = ROOT / "pretrained"
-ALGOS = ("ppo", "sac", "td3")
-DEFAULT_ENV = "LatticeWeld/CornerTurn-v0"
+#: Agents: name -> SB3 algorithm. An agent's config is agents/configs/<agent>.yml.
+AGENTS = {"ppo": "ppo", "sac": "sac", "td3": "td3", "residual_ppo": "ppo"}
+DEFAULT_ENV = "LatticeWeld/CornerTurn-v1"
 
 
-def load_config(algo: str, env_id: str = DEFAULT_ENV, path: Path | None = None) -> dict[str, Any]:
-    """The RL Zoo-style config of `algo` for `env_id` (agents/configs/<algo>.yml)."""
-    if algo not in ALGOS:
-        raise ValueError(f"invalid algo = {algo!r}: valid values are {ALGOS}")
-    path = path or CONFIGS / f"{algo}.yml"
+def load_config(agent: str, env_id: str = DEFAULT_ENV, path: Path | None = None) -> dict[str, Any]:
+    """The config of `agent` for `env_id` (agents/configs/<agent>.yml)."""
+    if agent not in AGENTS:
+        raise ValueError(f"invalid agent = {agent!r}: valid values are {sorted(AGENTS)}")
+    path = path or CONFIGS / f"{agent}.yml"
     with open(path) as f:
         all_cfg = yaml.safe_load(f)
     if env_id not in all_cfg:
@@ -40,15 +41,27 @@ def short_env_name(env_id: str) -> str:
 
 class LearnedPolicy:
     """A trained SB3 model plus its VecNormalize statistics, with SB3's ``predict`` signature,
-    acting on raw env observations (the statistics are applied here, frozen)."""
+    acting on raw env observations (the statistics are applied here, frozen).
 
-    def __init__(self, model_dir: Path, device: str = "cpu"):
-        model_dir = Path(model_dir)
-        meta = json.loads((model_dir / "meta.json").read_text())
-        self.algo = meta["algo"]
-        self.meta = meta
-        self.model = algo_class(self.algo).load(model_dir / "model.zip", device=device)
+    ``env_kwargs`` are the env options the policy was trained with (action mode, residual):
+    an evaluation builds its env with them, on top of the scenario's options.
+    """
+
+    def __init__(self, model_dir: Path | None = None, device: str = "cpu", *, model=None, obs_rms=None,
+                 clip_obs: float = 10.0, epsilon: float = 1e-8, env_kwargs: dict[str, Any] | None = None):
         self.obs_mean = self.obs_var = None
+        self.clip, self.eps = clip_obs, epsilon
+        if model is not None:
+            self.model, self.env_kwargs, self.meta = model, dict(env_kwargs or {}), {}
+            if obs_rms is not None:
+                self.obs_mean, self.obs_var = np.asarray(obs_rms.mean), np.asarray(obs_rms.var)
+            return
+        model_dir = Path(model_dir)  # type: ignore[arg-type]
+        meta = json.loads((model_dir / "meta.json").read_text())
+        self.meta = meta
+        self.env_kwargs = dict(meta.get("config", {}).get("env_kwargs", {}))
+        algo = AGENTS.get(meta.get("agent", meta["algo"]), meta["algo"])
+        self.model = algo_class(algo).load(model_dir / "model.zip", device=device)
         norm = model_dir / "vecnormalize.json"
         if norm.exists():
             stats = json.loads(norm.read_text())
@@ -63,11 +76,15 @@ class LearnedPolicy:
         z = (obs - self.obs_mean) / np.sqrt(self.obs_var + self.eps)
         return np.clip(z, -self.clip, self.clip).astype(np.float32)
 
-    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+    def predict(
+        self,
+        observation: np.ndarray | dict[str, np.ndarray],
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
         obs = np.asarray(observation, np.float32)
-        action, state = self.model.predict(
-            self.normalize(obs), state, episode_start, deterministic=deterministic
-        )
+        action, state = self.model.predict(self.normalize(obs), state, episode_start, deterministic=deterministic)
         return np.clip(action, -1.0, 1.0).astype(np.float32), state
 
     def reset(self) -> None:

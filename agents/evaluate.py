@@ -1,10 +1,11 @@
-"""Evaluate a policy on seeded episodes of the batched env, with the env's own metrics.
+"""Evaluate a policy on seeded episodes of the native batched env, with the env's own metrics.
 
     .venv/bin/python -m agents.evaluate --policy tuned [--episodes 100] [--scenario nominal]
-    .venv/bin/python -m agents.evaluate --policy agents/pretrained/ppo/CornerTurn-v0
+    .venv/bin/python -m agents.evaluate --policy agents/pretrained/ppo/CornerTurn-v1
 
-A policy is ``paper``, ``tuned``, an algo name (its pretrained model) or a model directory.
-Every policy sees the same observations and is scored on the same seeds and metrics.
+A policy is ``paper``, ``tuned``, an agent name (its pretrained model) or a model directory.
+Every policy sees the same observations and is scored on the same seeds and metrics; a
+learned policy's env also gets the options it was trained with (action mode, residual).
 """
 
 from __future__ import annotations
@@ -16,29 +17,28 @@ from typing import Any
 
 import numpy as np
 
-from agents.common import ALGOS, DEFAULT_ENV, PRETRAINED, LearnedPolicy, short_env_name
+from agents.common import AGENTS, DEFAULT_ENV, PRETRAINED, LearnedPolicy, short_env_name
 
-#: Benchmark scenarios: name -> env keyword arguments (on top of the env defaults).
+#: Benchmark scenarios: name -> env options (on top of the env defaults).
 SCENARIOS: dict[str, dict[str, Any]] = {
     "nominal": {},
     "sensor_noise": {"noise": 1.0},
     "param_mismatch": {"mismatch": 0.2, "wheel_friction": 0.001, "slider_friction": 2.0},
     "init_spread": {"init_spread": 1.0},
-    "paper_period": {"control_dt": 0.01, "max_episode_steps": 12000},
+    "paper_period": {"control_dt": 0.01},
 }
-METRICS = (
-    "completed",
-    "seam_rms_mm",
-    "seam_max_mm",
-    "speed_rmse_mm_s",
-    "speed_max_err_mm_s",
-    "episode_return",
-    "energy_j",
-    "constraint_violation_m_s",
-    "duration_s",
-)
-#: Seeds of the evaluation episodes: the same for every policy (disjoint from training seeds).
+#: Generalisation: weld speeds and turning offsets outside the training distribution.
+GENERALISATION: dict[str, dict[str, Any]] = {
+    "v_ref_5mm_s": {"v_ref": 0.005},
+    "v_ref_10mm_s": {"v_ref": 0.010},
+    "x0_200mm": {"turn_offset": 0.200},
+    "x0_235mm": {"turn_offset": 0.235},
+}
+#: Seeds of the evaluation episodes: the same for every policy, disjoint from the seeds
+#: training and checkpoint selection use.
 SEED_BASE = 10_000
+#: Seeds of checkpoint selection (validation), disjoint from SEED_BASE's block.
+VALIDATION_SEED_BASE = 20_000
 
 
 def load_policy(name: str, env_id: str = DEFAULT_ENV, venv=None):
@@ -46,45 +46,62 @@ def load_policy(name: str, env_id: str = DEFAULT_ENV, venv=None):
 
     if name in ("paper", "tuned"):
         return lw.AnalyticPolicy(name, venv if venv is not None else env_id)
-    path = PRETRAINED / name / short_env_name(env_id) if name in ALGOS else Path(name)
+    path = PRETRAINED / name / short_env_name(env_id) if name in AGENTS else Path(name)
     if not (path / "model.zip").exists():
         raise FileNotFoundError(
-            f"no trained model at {path}: train one with `python -m agents.train --algo {name} --export`"
+            f"no trained model at {path}: train one with `python -m agents.train --agent {name} --export`"
         )
     return LearnedPolicy(path)
 
 
+def episode_limit(env_id: str, options: dict[str, Any]) -> int:
+    """The registered episode length in seconds, at the scenario's control period."""
+    import gymnasium as gym
+
+    steps = gym.spec(env_id).max_episode_steps or 1
+    return int(round(steps * 0.1 / options.get("control_dt", 0.1)))
+
+
 def evaluate(
-    policy_name: str,
-    scenario: str = "nominal",
+    policy: str | Any,
+    scenario: str | dict[str, Any] = "nominal",
     episodes: int = 100,
     env_id: str = DEFAULT_ENV,
     num_threads: int | None = None,
+    seed_base: int = SEED_BASE,
 ) -> list[dict[str, Any]]:
-    """Runs `episodes` seeded episodes in parallel; returns one metrics dict per episode."""
+    """Runs `episodes` seeded episodes in parallel; returns one metrics dict per episode.
+    `policy` is a name (see :func:`load_policy`) or a predictor with ``env_kwargs``."""
+    import gymnasium as gym
     import latticeweld as lw
 
-    kwargs = dict(SCENARIOS[scenario])
-    cls = lw.CornerTurnVectorEnv if "Corner" in env_id else lw.StraightSeamVectorEnv
-    kwargs.setdefault("max_episode_steps", 1200 if "Corner" in env_id else 800)
-    venv = cls(num_envs=episodes, num_threads=num_threads, **kwargs)
-    policy = load_policy(policy_name, env_id, venv)
-    if hasattr(policy, "reset"):
-        policy.reset()
-    obs, _ = venv.reset(seed=SEED_BASE)
+    options = dict(SCENARIOS.get(scenario, {}) if isinstance(scenario, str) else scenario)
+    if isinstance(scenario, str) and scenario not in SCENARIOS and scenario not in GENERALISATION:
+        raise ValueError(f"invalid scenario = {scenario!r}: valid values are {sorted(SCENARIOS | GENERALISATION)}")
+    if isinstance(scenario, str) and scenario in GENERALISATION:
+        options = dict(GENERALISATION[scenario])
+    predictor = load_policy(policy, env_id) if isinstance(policy, str) else policy
+    options = {**getattr(predictor, "env_kwargs", {}), **options}
+    options.setdefault("max_episode_steps", episode_limit(env_id, options))
+    venv = gym.make_vec(
+        env_id, num_envs=episodes, vectorization_mode="vector_entry_point", num_threads=num_threads, **options
+    )
+    if isinstance(predictor, lw.AnalyticPolicy):
+        predictor = lw.AnalyticPolicy(predictor.variant, venv)
+    obs, _ = venv.reset(seed=seed_base)
     results: list[dict[str, Any] | None] = [None] * episodes
     start = np.ones(episodes, bool)
     while any(r is None for r in results):
-        action, _ = policy.predict(obs, episode_start=start, deterministic=True)
+        action, _ = predictor.predict(obs, episode_start=start, deterministic=True)
         obs, _, te, tr, info = venv.step(action)
         start = te | tr
         if "episode_metrics" in info:
             m = info["episode_metrics"]
             for i in np.flatnonzero(info["_episode_metrics"]):
                 if results[i] is None:
-                    results[i] = {k: m[k][i].item() for k in METRICS}
+                    results[i] = {k: m[k][i].item() for k in lw.spec.METRIC_NAMES}
                     results[i]["termination_reason"] = info["termination_reason"][i]
-                    results[i]["seed"] = SEED_BASE + int(i)
+                    results[i]["seed"] = seed_base + int(i)
     venv.close()
     return [r for r in results if r is not None]
 
@@ -97,7 +114,9 @@ def summarize(rows: list[dict[str, Any]]) -> dict[str, float]:
         k = max(1, int(np.ceil(0.1 * len(v))))
         return float(v[:k].mean())
 
-    col = {k: np.array([r[k] for r in rows], float) for k in METRICS}
+    keys = ("completed", "seam_rms_mm", "seam_max_mm", "speed_rmse_mm_s", "speed_max_err_mm_s",
+            "episode_return", "energy_j", "constraint_violation_m_s", "p0_drift_max_mm", "duration_s")
+    col = {k: np.array([r[k] for r in rows], float) for k in keys}
     return {
         "episodes": len(rows),
         "completion_rate": float(col["completed"].mean()),
@@ -107,8 +126,10 @@ def summarize(rows: list[dict[str, Any]]) -> dict[str, float]:
         "speed_rmse_mm_s": float(col["speed_rmse_mm_s"].mean()),
         "speed_max_err_mm_s": float(col["speed_max_err_mm_s"].mean()),
         "speed_rmse_cvar10_mm_s": cvar(col["speed_rmse_mm_s"]),
+        "p0_drift_max_mm": float(col["p0_drift_max_mm"].max()),
         "episode_return": float(col["episode_return"].mean()),
         "energy_j": float(col["energy_j"].mean()),
+        "duration_s": float(col["duration_s"].mean()),
         "constraint_violation_max_m_s": float(col["constraint_violation_m_s"].max()),
     }
 
@@ -116,7 +137,7 @@ def summarize(rows: list[dict[str, Any]]) -> dict[str, float]:
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--policy", required=True)
-    ap.add_argument("--scenario", choices=sorted(SCENARIOS), default="nominal")
+    ap.add_argument("--scenario", choices=sorted(SCENARIOS | GENERALISATION), default="nominal")
     ap.add_argument("--episodes", type=int, default=100)
     ap.add_argument("--env", default=DEFAULT_ENV)
     args = ap.parse_args(argv)

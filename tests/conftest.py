@@ -3,7 +3,7 @@ import warnings
 import latticeweld  # noqa: F401  (registers the envs)
 import pytest
 
-ENV_IDS = ["LatticeWeld/CornerTurn-v0", "LatticeWeld/StraightSeam-v0"]
+ENV_IDS = ["LatticeWeld/CornerTurn-v0", "LatticeWeld/CornerTurn-v1", "LatticeWeld/StraightSeam-v0"]
 
 #: Option sets every env id must pass the checkers with.
 OPTION_SETS = {
@@ -21,4 +21,7 @@ OPTION_SETS = {
 def _warnings_are_errors():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
+        # Gymnasium's own notice that CornerTurn-v0 has a newer version: v0 stays registered
+        # on purpose, so that old results reproduce.
+        warnings.filterwarnings("ignore", message=".*CornerTurn-v0 is out of date.*", category=DeprecationWarning)
         yield

@@ -10,26 +10,27 @@ pytest.importorskip("stable_baselines3")
 from agents import benchmark, common, evaluate, train  # noqa: E402
 
 
-@pytest.mark.parametrize("algo", common.ALGOS)
-def test_configs_load_and_name_their_budget(algo):
-    cfg = common.load_config(algo)
+@pytest.mark.parametrize("agent", common.AGENTS)
+def test_configs_load_and_name_their_budget(agent):
+    cfg = common.load_config(agent)
     assert cfg["n_timesteps"] > 0 and cfg["n_envs"] >= 1 and "hyperparams" in cfg
 
 
-def test_unknown_algo_is_a_clear_error():
-    with pytest.raises(ValueError, match="algo"):
+def test_unknown_agent_is_a_clear_error():
+    with pytest.raises(ValueError, match="agent"):
         common.load_config("dqn")
 
 
 def test_short_training_run_saves_everything_and_evaluates(tmp_path):
     out = train.train("ppo", timesteps=2048, out=tmp_path / "run", progress_bar=False)
-    for name in ("model.zip", "vecnormalize.pkl", "vecnormalize.json", "meta.json"):
+    for name in ("model.zip", "vecnormalize.pkl", "vecnormalize.json", "meta.json", "eval.csv"):
         assert (out / name).exists(), name
+        assert (out / "best" / name).exists(), name
     meta = json.loads((out / "meta.json").read_text())
     assert meta["timesteps"] >= 2048 and 0 < meta["env_share_of_wall_time"] < 1
-    assert list((out / "checkpoints").glob("*.zip"))
+    assert meta["selected_timesteps"] == meta["timesteps"]  # one evaluation, at the end
     assert list((out / "tb").rglob("events*"))
-    rows = evaluate.evaluate(str(out), "nominal", episodes=3)
+    rows = evaluate.evaluate(str(out / "best"), "nominal", episodes=3)
     assert len(rows) == 3 and all(np.isfinite(r["episode_return"]) for r in rows)
 
 

@@ -21,10 +21,11 @@ def test_make_vec_returns_native_vector_env_with_correct_spaces(env_id):
     single = gym.make(env_id)
     assert venv.single_observation_space == single.observation_space
     assert venv.single_action_space == single.action_space
-    assert venv.observation_space.shape == (4, 10) and venv.action_space.shape == (4, 3)
+    d = lw.spec.TASK_BY_ID[env_id].obs_dim
+    assert venv.observation_space.shape == (4, d) and venv.action_space.shape == (4, 3)
     assert venv.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
     obs, info = venv.reset(seed=0)
-    assert obs.shape == (4, 10) and obs.dtype == np.float32 and venv.observation_space.contains(obs)
+    assert obs.shape == (4, d) and obs.dtype == np.float32 and venv.observation_space.contains(obs)
     assert info["seam_error_mm"].shape == (4,) and info["_seam_error_mm"].all()
 
 

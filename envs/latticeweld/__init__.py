@@ -1,17 +1,17 @@
 """latticeweld: the Jeon-Kim-Park lattice-welding mobile robot (KSME Int. J. 16(1), 2002) as
 Gymnasium environments, with a Rust core.
 
-Importing the package registers ``LatticeWeld/CornerTurn-v0`` and ``LatticeWeld/StraightSeam-v0``.
+Importing the package registers every task of the core's table (``latticeweld.spec.TASKS``):
+``LatticeWeld/CornerTurn-v0``, ``LatticeWeld/CornerTurn-v1`` and ``LatticeWeld/StraightSeam-v0``.
 """
 
 from __future__ import annotations
 
 import gymnasium
 
+from . import spec
 from ._core import (
     ACT_DIM,
-    OBS_DIM,
-    OBS_NAMES,
     BatchEnv,
     BatchPolicy,
     Cell,
@@ -21,15 +21,12 @@ from ._core import (
     __version__,
     paper_simulation,
 )
-from ._core import AnalyticPolicy as _CoreAnalyticPolicy
 from .envs import CornerTurnEnv, LatticeWeldEnv, StraightSeamEnv
 from .policies import AnalyticPolicy, PaperPolicy, TunedPolicy
 from .vector import CornerTurnVectorEnv, LatticeWeldVectorEnv, StraightSeamVectorEnv
 
 __all__ = [
     "ACT_DIM",
-    "OBS_DIM",
-    "OBS_NAMES",
     "AnalyticPolicy",
     "BatchEnv",
     "BatchPolicy",
@@ -47,21 +44,16 @@ __all__ = [
     "TunedPolicy",
     "__version__",
     "paper_simulation",
+    "spec",
 ]
 
-del _CoreAnalyticPolicy
-
-_ENVS = {
-    "LatticeWeld/CornerTurn-v0": ("CornerTurnEnv", "CornerTurnVectorEnv", 1200),
-    "LatticeWeld/StraightSeam-v0": ("StraightSeamEnv", "StraightSeamVectorEnv", 800),
-}
-for _id, (_env, _vec, _steps) in _ENVS.items():
-    if _id not in gymnasium.registry:
+for _task in spec.TASKS:
+    if _task.id not in gymnasium.registry:
         gymnasium.register(
-            id=_id,
-            entry_point=f"latticeweld.envs:{_env}",
-            vector_entry_point=f"latticeweld.vector:{_vec}",
-            max_episode_steps=_steps,
+            id=_task.id,
+            entry_point=f"latticeweld.envs:{_task.env_class}",
+            vector_entry_point=f"latticeweld.vector:{_task.vector_class}",
+            max_episode_steps=_task.max_episode_steps,
             # The env truncates itself at the same step, so its info carries the metrics.
-            kwargs={"max_episode_steps": _steps},
+            kwargs={"task": _task.name, "max_episode_steps": _task.max_episode_steps},
         )

@@ -11,29 +11,9 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from .spec import task_of
 
-__all__ = ["AnalyticPolicy", "PaperPolicy", "TunedPolicy", "task_of"]
-
-_TASKS = {
-    "LatticeWeld/CornerTurn-v0": "corner_turn",
-    "LatticeWeld/StraightSeam-v0": "straight_seam",
-    "corner_turn": "corner_turn",
-    "straight_seam": "straight_seam",
-}
-
-
-def task_of(env_or_id: Any) -> tuple[str, dict[str, Any]]:
-    """(task, config) of an env id, a task name, a (wrapped) single env or a vector env."""
-    if isinstance(env_or_id, str):
-        if env_or_id not in _TASKS:
-            raise ValueError(f"invalid env id or task = {env_or_id!r}: valid values are {sorted(_TASKS)}")
-        return _TASKS[env_or_id], {}
-    env = getattr(env_or_id, "unwrapped", env_or_id)
-    task = getattr(env, "_task", None)
-    if task is None:
-        raise ValueError(f"invalid env: {env_or_id!r} is not a latticeweld env")
-    return task, dict(getattr(env, "_config", {}))
-
+__all__ = ["AnalyticPolicy", "PaperPolicy", "TunedPolicy"]
 
 class AnalyticPolicy:
     """An analytic controller (``variant="paper"`` or ``"tuned"``) as an SB3-style policy.
@@ -46,7 +26,7 @@ class AnalyticPolicy:
             actions mean what the env expects.
         **config: extra env keyword arguments (when ``env`` is an id).
 
-    ``predict(obs)`` accepts one observation (10,) or a batch (N, 10). The controller has
+    ``predict(obs)`` accepts one observation (obs_dim,) or a batch (N, obs_dim). The controller has
     internal state (integrator, previous errors, phase); pass ``episode_start`` (as SB3's
     ``evaluate_policy`` does) or call :meth:`reset` at each new episode.
     """
@@ -58,7 +38,8 @@ class AnalyticPolicy:
         env_config.update(config)
         env_config.pop("max_episode_steps", None)
         self.variant = variant
-        self.task = task
+        self.task = task.name
+        self.obs_dim = task.obs_dim
         self.config = env_config
         self._batch: _core.BatchPolicy | None = None
         self._n = 0
@@ -70,16 +51,21 @@ class AnalyticPolicy:
 
     def predict(
         self,
-        observation: np.ndarray,
-        state: Any = None,
+        observation: np.ndarray | dict[str, np.ndarray],
+        state: tuple[np.ndarray, ...] | None = None,
         episode_start: np.ndarray | None = None,
-        deterministic: bool = True,
-    ) -> tuple[np.ndarray, None]:
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        """Actions for one observation or a batch (SB3's ``PolicyPredictor`` protocol).
+        Analytic controllers are deterministic and hold no recurrent state."""
+        if isinstance(observation, dict):
+            raise ValueError("invalid observation: latticeweld observations are arrays, not dicts")
         obs = np.asarray(observation, dtype=np.float32)
-        if obs.shape != (10,) and not (obs.ndim == 2 and obs.shape[1] == 10):
-            raise ValueError(f"invalid observation: expected shape (10,) or (N, 10), got {obs.shape}")
+        d = self.obs_dim
+        if obs.shape != (d,) and not (obs.ndim == 2 and obs.shape[1] == d):
+            raise ValueError(f"invalid observation: expected shape ({d},) or (N, {d}), got {obs.shape}")
         single = obs.ndim == 1
-        batch = np.ascontiguousarray(obs.reshape(-1, 10))
+        batch = np.ascontiguousarray(obs.reshape(-1, d))
         n = batch.shape[0]
         starts = None if episode_start is None else np.asarray(episode_start, dtype=bool).reshape(-1).tolist()
         if self._batch is None or self._n != n:

@@ -9,8 +9,8 @@ import numpy as np
 from gymnasium import spaces
 
 from . import _core
-from .policies import task_of
-from .vector import _METRIC_KEYS, TERMINATION_REASONS, check_actions
+from .spec import METRIC_NAMES, OUTCOME_NAMES, task_of
+from .vector import check_actions
 
 try:
     from stable_baselines3.common.vec_env.base_vec_env import VecEnv
@@ -28,7 +28,7 @@ class LatticeWeldVecEnv(VecEnv):
     ``episode_metrics`` and ``termination_reason``.
 
     Args:
-        env: env id (``"LatticeWeld/CornerTurn-v0"``) or task name.
+        env: env id (``"LatticeWeld/CornerTurn-v1"``) or core task name.
         num_envs: number of envs; num_threads: worker threads (default: all cores).
         render_mode: ``"rgb_array"`` renders env 0.
         **config: the single env's keyword arguments (``max_episode_steps`` included).
@@ -44,20 +44,15 @@ class LatticeWeldVecEnv(VecEnv):
     ):
         task, base = task_of(env)
         base.update(config)
-        if "max_episode_steps" not in base and isinstance(env, str) and "/" in env:
-            import gymnasium
-
-            steps = gymnasium.spec(env).max_episode_steps
-            if steps is not None:
-                base["max_episode_steps"] = steps
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"invalid render_mode = {render_mode!r}: valid values are None, 'rgb_array'")
-        self._task = task
+        self._task = task.name
+        self._env_class = task.env_class
         self._config = base
-        self._core = _core.BatchEnv(task, int(num_envs), num_threads, "same_step", **base)
-        probe = _core.CoreEnv(task, **base)
+        self._core = _core.BatchEnv(task.name, num_envs, num_threads, "same_step", **base)
+        spec = self._core.env_spec
         self.render_mode = render_mode
-        self._attrs: list[dict[str, Any]] = [{} for _ in range(int(num_envs))]
+        self._attrs: list[dict[str, Any]] = [{} for _ in range(self._core.num_envs)]
         self._actions: np.ndarray | None = None
         self._closed = False
         self._rng = np.random.default_rng()
@@ -65,8 +60,8 @@ class LatticeWeldVecEnv(VecEnv):
         if render_mode is not None:
             self._core.set_keep_bead(0, True)
         super().__init__(
-            int(num_envs),
-            spaces.Box(probe.obs_low, probe.obs_high, (10,), np.float32),
+            self._core.num_envs,
+            spaces.Box(spec.obs_low, spec.obs_high, (spec.obs_dim,), np.float32),
             spaces.Box(-1.0, 1.0, (3,), np.float32),
         )
 
@@ -107,8 +102,8 @@ class LatticeWeldVecEnv(VecEnv):
             infos[i] = {
                 "terminal_observation": final_obs[i].copy(),
                 "TimeLimit.truncated": bool(truncated[i] and not terminated[i]),
-                "episode_metrics": {k: raw[k][i].item() for k in _METRIC_KEYS},
-                "termination_reason": TERMINATION_REASONS[int(raw["termination_code"][i])],
+                "episode_metrics": {k: raw[k][i].item() for k in METRIC_NAMES},
+                "termination_reason": OUTCOME_NAMES[int(raw["termination_code"][i])],
             }
         return obs, rewards.astype(np.float32), dones, infos
 
@@ -121,10 +116,9 @@ class LatticeWeldVecEnv(VecEnv):
 
     # -- attributes and methods --------------------------------------------------------
     def _view(self, i: int):
-        from .envs import CornerTurnEnv, StraightSeamEnv
+        from . import envs
 
-        cls = CornerTurnEnv if self._task == "corner_turn" else StraightSeamEnv
-        view = cls(**self._config)
+        view = getattr(envs, self._env_class)(task=self._task, **self._config)
         view._core = self._core.env_copy(i)
         return view
 

@@ -11,33 +11,10 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _core
+from .spec import METRIC_NAMES, OUTCOME_NAMES, STEP_INFO_KEYS, TASK_BY_NAME
 
-__all__ = ["LatticeWeldVectorEnv", "CornerTurnVectorEnv", "StraightSeamVectorEnv", "TERMINATION_REASONS"]
+__all__ = ["LatticeWeldVectorEnv", "CornerTurnVectorEnv", "StraightSeamVectorEnv", "check_actions", "seeds_for"]
 
-#: Termination codes of ``info["episode_metrics"]["termination_code"]``.
-TERMINATION_REASONS = (
-    "running",
-    "success",
-    "seam_lost",
-    "sensor_saturated",
-    "slider_limit",
-    "wall_contact",
-    "left_cell",
-    "numerical_blowup",
-    "time_limit",
-)
-_METRIC_KEYS = (
-    "completed",
-    "seam_rms_mm",
-    "seam_max_mm",
-    "speed_rmse_mm_s",
-    "speed_max_err_mm_s",
-    "duration_s",
-    "energy_j",
-    "constraint_violation_m_s",
-    "episode_return",
-)
-_STEP_KEYS = ("seam_error_mm", "weld_speed_mm_s", "tip_position", "phase", "progress_m")
 _MODES = {
     AutoresetMode.NEXT_STEP: "next_step",
     AutoresetMode.SAME_STEP: "same_step",
@@ -54,7 +31,9 @@ def check_actions(actions: Any, num_envs: int) -> np.ndarray:
         )
     if a.shape != (num_envs, 3):
         raise ValueError(f"invalid actions: expected shape ({num_envs}, 3), got {a.shape}")
-    return np.ascontiguousarray(a, dtype=np.float32)
+    a64 = a.astype(np.float64)
+    a64 = np.where(np.isfinite(a64), np.clip(a64, -2.0, 2.0), a64)
+    return np.ascontiguousarray(a64, dtype=np.float32)
 
 
 def seeds_for(seed: int | list[int] | None, num_envs: int) -> list[int] | None:
@@ -78,6 +57,10 @@ class LatticeWeldVectorEnv(VectorEnv):
     :class:`latticeweld.envs.CornerTurnEnv`), bit-identical to N single envs given the same
     seeds and actions, whatever ``num_threads``.
 
+    Info: per-step arrays under the single env's keys (with ``_key`` masks). When episodes
+    end, ``episode_metrics`` (a dict of arrays, masked per metric), ``termination_reason``
+    (strings), ``termination_code`` and ``numerical_blowup``, masked by the envs that ended.
+
     Args:
         num_envs: number of envs.
         num_threads: worker threads (default: the available cores).
@@ -85,6 +68,7 @@ class LatticeWeldVectorEnv(VectorEnv):
             observation in ``info["final_obs"]`` and metrics in ``info["final_info"]``) or
             ``DISABLED`` (reset finished envs with ``reset(options={"reset_mask": mask})``).
         render_mode: ``"rgb_array"`` renders env 0.
+        task: the task version (e.g. ``"corner_turn_v1"``); the registered ids set it.
         **config: the single env's keyword arguments.
     """
 
@@ -97,6 +81,7 @@ class LatticeWeldVectorEnv(VectorEnv):
         num_threads: int | None = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         render_mode: str | None = None,
+        task: str | None = None,
         **config: Any,
     ):
         mode = AutoresetMode(autoreset_mode) if isinstance(autoreset_mode, str) else autoreset_mode
@@ -104,25 +89,28 @@ class LatticeWeldVectorEnv(VectorEnv):
             raise ValueError(f"invalid autoreset_mode = {autoreset_mode!r}: valid values are {list(_MODES)}")
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"invalid render_mode = {render_mode!r}: valid values are None, 'rgb_array'")
-        self._core = _core.BatchEnv(self._task, int(num_envs), num_threads, _MODES[mode], **config)
-        self._probe = _core.CoreEnv(self._task, **config)
-        self.num_envs = int(num_envs)
+        if task is not None:
+            own = [t.name for t in TASK_BY_NAME.values() if t.vector_class == type(self).__name__]
+            if task not in own and type(self) is not LatticeWeldVectorEnv:
+                raise ValueError(f"invalid task = {task!r}: valid values for {type(self).__name__} are {own}")
+            self._task = task
+        self._core = _core.BatchEnv(self._task, num_envs, num_threads, _MODES[mode], **config)
+        spec = self._core.env_spec
+        self.num_envs = self._core.num_envs
         self.autoreset_mode = mode
         self.render_mode = render_mode
         self.metadata = {
             **type(self).metadata,
             "autoreset_mode": mode,
-            "render_fps": round(1.0 / self._probe.control_dt),
+            "render_fps": round(1.0 / spec.control_dt),
         }
-        self.single_observation_space = spaces.Box(
-            self._probe.obs_low, self._probe.obs_high, (10,), np.float32
-        )
+        self.single_observation_space = spaces.Box(spec.obs_low, spec.obs_high, (spec.obs_dim,), np.float32)
         self.single_action_space = spaces.Box(-1.0, 1.0, (3,), np.float32)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._config = dict(config)
         self._seeded = False
-        self._renderer = None
+        self._renderer: Any = None
         if render_mode is not None:
             self._core.set_keep_bead(0, True)
 
@@ -149,9 +137,11 @@ class LatticeWeldVectorEnv(VectorEnv):
             seeds = seeds_for(base, self.num_envs)
         self._seeded = True
         if mask is not None:
-            mask = np.asarray(mask, dtype=bool)
-            if mask.shape != (self.num_envs,):
-                raise ValueError(f"invalid reset_mask: expected shape ({self.num_envs},), got {mask.shape}")
+            mask = np.asarray(mask)
+            if mask.dtype != bool or mask.shape != (self.num_envs,):
+                raise ValueError(
+                    f"invalid reset_mask: expected {self.num_envs} booleans, got shape {mask.shape} dtype {mask.dtype}"
+                )
             mask = mask.tolist()
         obs, info = self._core.reset(seeds, mask)
         return obs, self._with_masks(info)
@@ -160,7 +150,7 @@ class LatticeWeldVectorEnv(VectorEnv):
         self._check_open()
         a = check_actions(actions, self.num_envs)
         obs, rewards, terminated, truncated, raw, final_obs, _was_reset = self._core.step(a)
-        info = self._with_masks({k: raw[k] for k in _STEP_KEYS})
+        info = self._with_masks({k: raw[k] for k in STEP_INFO_KEYS})
         done_mask = raw["_metrics"]
         if done_mask.any():
             end = self._episode_end_info(raw, done_mask)
@@ -176,18 +166,20 @@ class LatticeWeldVectorEnv(VectorEnv):
                 info.update(end)
         return obs, rewards, terminated, truncated, info
 
-    def _episode_end_info(self, raw: dict[str, np.ndarray], mask: np.ndarray) -> dict[str, Any]:
+    def _episode_end_info(self, raw: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:
         metrics: dict[str, Any] = {}
-        for k in _METRIC_KEYS:
+        for k in METRIC_NAMES:
             metrics[k] = raw[k]
             metrics["_" + k] = mask.copy()
-        reasons = np.array([TERMINATION_REASONS[c] for c in raw["termination_code"]], dtype=object)
+        reasons = np.array([OUTCOME_NAMES[c] for c in raw["termination_code"]], dtype=object)
         reasons[~mask] = None
         return {
             "episode_metrics": metrics,
             "_episode_metrics": mask.copy(),
             "termination_reason": reasons,
             "_termination_reason": mask.copy(),
+            "termination_code": raw["termination_code"],
+            "_termination_code": mask.copy(),
             "numerical_blowup": raw["numerical_blowup"],
             "_numerical_blowup": mask.copy(),
         }
@@ -240,7 +232,7 @@ class _LazyFrames(Sequence):
 
 
 class CornerTurnVectorEnv(LatticeWeldVectorEnv):
-    """Batched ``LatticeWeld/CornerTurn-v0``; see :class:`LatticeWeldVectorEnv`."""
+    """Batched ``LatticeWeld/CornerTurn-v0`` and ``-v1``; see :class:`LatticeWeldVectorEnv`."""
 
     _task = "corner_turn"
 

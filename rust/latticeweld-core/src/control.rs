@@ -30,6 +30,16 @@ pub enum TurnDerivative {
     BackwardDifference,
 }
 
+impl TurnDerivative {
+    pub fn parse(name: &str) -> Result<Self> {
+        match name {
+            "implicit" => Ok(Self::Implicit),
+            "backward_difference" => Ok(Self::BackwardDifference),
+            _ => Err(Error::invalid("turn_derivative", format!("'{name}'"), "'implicit' or 'backward_difference'")),
+        }
+    }
+}
+
 /// Which analytic controller.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Variant {
@@ -37,6 +47,16 @@ pub enum Variant {
     Paper,
     /// Geometric slider feed-forward, measured turning radius, faster loops.
     Tuned,
+}
+
+impl Variant {
+    pub fn parse(name: &str) -> Result<Self> {
+        match name {
+            "paper" => Ok(Self::Paper),
+            "tuned" => Ok(Self::Tuned),
+            _ => Err(Error::invalid("variant", format!("'{name}'"), "'paper' or 'tuned'")),
+        }
+    }
 }
 
 /// Gains and references (Table 2 defaults).

@@ -4,7 +4,7 @@
 use std::f64::consts::FRAC_PI_2;
 
 use crate::control::{AnalyticController, Gains, Phase, TurnDerivative, Variant};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::geometry::{heading_dir, ray_readings, tip_geometry, Cell};
 use crate::params::RobotParams;
 use crate::plant::{idx, Plant, State};
@@ -42,6 +42,27 @@ pub enum Scenario {
     Straight,
     Turning,
 }
+
+impl Scenario {
+    pub fn parse(name: &str) -> Result<Self> {
+        match name {
+            "straight" => Ok(Self::Straight),
+            "turning" => Ok(Self::Turning),
+            _ => Err(Error::invalid("scenario", format!("'{name}'"), "'straight' or 'turning'")),
+        }
+    }
+
+    /// The paper's run length: 40 s straight (Fig. 5), 90 s turning (Fig. 6).
+    pub fn default_duration(self) -> f64 {
+        match self {
+            Self::Straight => 40.0,
+            Self::Turning => 90.0,
+        }
+    }
+}
+
+/// The longest run `simulate` accepts, in samples (the run is allocated up front).
+pub const MAX_SAMPLES: f64 = 1.0e7;
 
 /// Initial state and cell of a scenario.
 ///
@@ -96,6 +117,16 @@ pub fn simulate(
     dt: f64,
 ) -> Result<Run> {
     crate::plant::check_dt(dt)?;
+    if !(duration.is_finite() && duration > 0.0 && duration <= 3600.0) {
+        return Err(Error::invalid("duration", duration, "(0, 3600] s"));
+    }
+    if duration / dt > MAX_SAMPLES {
+        return Err(Error::invalid(
+            "dt",
+            dt,
+            &format!("at least duration / {MAX_SAMPLES:e} = {:e} s (the run is stored sample by sample)", duration / MAX_SAMPLES),
+        ));
+    }
     let params = RobotParams::default();
     let plant = Plant::new(params.clone())?;
     let (mut x, cell, phase) = scenario_setup(&params, scenario);

@@ -100,7 +100,9 @@ fn reward_v0(k: &RewardScales, s: &StepSummary) -> f64 {
 
 /// v1: progress − 0.5 min((ṡ − v_ref)²/v_ref², 1) − 0.5 mean ln(1 + e²/(1 mm)²), with ṡ the
 /// seam progress rate over the step (so standing still pays the full speed term everywhere,
-/// the corner included); failure 50 + the largest step loss × every step left.
+/// the corner included); failure 50 + the largest step loss × every step left; success
+/// earns the best step reward for every step left, so that finishing at the reference speed
+/// beats welding slowly until the time limit.
 fn reward_v1(k: &RewardScales, s: &StepSummary) -> f64 {
     let progress_term = (s.progress_delta / (k.v_ref * k.control_dt)).clamp(0.0, 1.0);
     let rate = s.progress_delta / k.control_dt;
@@ -110,13 +112,13 @@ fn reward_v1(k: &RewardScales, s: &StepSummary) -> f64 {
     } else {
         0.0
     };
-    let failure_cost = if s.outcome.is_failure() {
-        let remaining = s.max_episode_steps.saturating_sub(s.steps) as f64;
-        FAILURE_PENALTY + max_step_loss_v1(k.seam_lost_bound) * remaining
-    } else {
-        0.0
+    let remaining = s.max_episode_steps.saturating_sub(s.steps) as f64;
+    let end_term = match s.outcome {
+        o if o.is_failure() => -(FAILURE_PENALTY + max_step_loss_v1(k.seam_lost_bound) * remaining),
+        Outcome::Success => W_PROGRESS * remaining,
+        _ => 0.0,
     };
-    W_PROGRESS * progress_term - W_SPEED * speed_term - W_SEAM * seam_term - failure_cost
+    W_PROGRESS * progress_term - W_SPEED * speed_term - W_SEAM * seam_term + end_term
 }
 
 #[cfg(test)]
@@ -206,6 +208,34 @@ mod tests {
         let a = reward(RewardVersion::V0, &K, &step(0.00075, 0.003));
         let b = reward(RewardVersion::V0, &K, &step(0.00075, 0.010));
         assert_eq!(a, b);
+    }
+
+    #[test]
+    fn finishing_at_the_reference_speed_is_the_best_return_and_slow_welding_is_worse() {
+        // 510 mm of seam, 1200 steps: at v_ref the weld takes 680 steps and the success term
+        // pays the other 520; no return can exceed 1 per step.
+        let limit = 1200u32;
+        let total = |v_over_ref: f64| {
+            let ds = v_over_ref * K.v_ref * K.control_dt;
+            let (mut s_done, mut ret) = (0.0, 0.0);
+            for k in 1..=limit {
+                s_done += ds;
+                let mut st = step(ds, 0.0);
+                st.steps = k;
+                st.max_episode_steps = limit;
+                st.outcome = if s_done >= 0.51 - 1e-12 { Outcome::Success } else { Outcome::Running };
+                ret += reward(RewardVersion::V1, &K, &st);
+                if st.outcome == Outcome::Success {
+                    break;
+                }
+            }
+            ret
+        };
+        let at_ref = total(1.0);
+        assert!((at_ref - limit as f64).abs() < 1e-6, "{at_ref}");
+        for v in [0.3, 0.55, 0.6, 0.8, 0.95, 1.2, 2.0] {
+            assert!(total(v) < at_ref, "v = {v} v_ref: {} >= {at_ref}", total(v));
+        }
     }
 
     #[test]

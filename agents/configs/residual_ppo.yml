@@ -1,0 +1,22 @@
+# PPO on a residual over the paper's controller: the env adds the paper's action (computed
+# torque) to 0.1 x the policy's; the actor starts at zero, so training starts from the paper's
+# controller. Trained under parameter mismatch, where the paper's controller alone fails.
+LatticeWeld/CornerTurn-v1:
+  n_envs: 16
+  n_timesteps: 1000000
+  eval_freq: 100000
+  eval_episodes: 100
+  policy: MlpPolicy
+  zero_init_actor: true
+  normalize: {norm_obs: true, norm_reward: true, gamma: 0.999}
+  env_kwargs: {action_mode: computed_torque, residual: paper, residual_scale: 0.1, mismatch_range: [0.0, 0.2]}
+  hyperparams:
+    n_steps: 256
+    batch_size: 1024
+    n_epochs: 10
+    gamma: 0.999
+    gae_lambda: 0.98
+    learning_rate: 3.0e-4
+    clip_range: 0.2
+    ent_coef: 0.0
+    policy_kwargs: {log_std_init: -2.0, net_arch: [64, 64]}

@@ -1,0 +1,109 @@
+"""The data model, read from the Rust core's tables (``_core``): tasks, options, observation
+channels, metrics, outcomes and info keys. Every other module imports it from here, so no
+name is spelled twice; the Rust tables are the one source.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from . import _core
+
+__all__ = [
+    "TASKS",
+    "TASK_BY_ID",
+    "TASK_BY_NAME",
+    "TaskSpec",
+    "OBS_CHANNELS",
+    "METRIC_NAMES",
+    "METRICS",
+    "OUTCOME_NAMES",
+    "STEP_INFO_KEYS",
+    "OPTIONS",
+    "task_of",
+    "obs_table",
+    "options_table",
+    "metrics_table",
+    "outcomes_table",
+]
+
+
+@dataclass(frozen=True)
+class TaskSpec:
+    """One registered task: its Gymnasium id, core name, classes and limits."""
+
+    name: str
+    id: str
+    env_class: str
+    vector_class: str
+    max_episode_steps: int
+    obs_dim: int
+    turning_point: bool
+    summary: str
+
+
+TASKS: tuple[TaskSpec, ...] = tuple(TaskSpec(**t) for t in _core.TASKS)
+TASK_BY_ID = {t.id: t for t in TASKS}
+TASK_BY_NAME = {t.name: t for t in TASKS}
+
+#: (name, meaning, unit, scale, low, high) of every observation channel, in order.
+OBS_CHANNELS: tuple[tuple[str, str, str, str, float, float], ...] = tuple(_core.OBS_CHANNELS)
+#: (name, unit, kind, meaning) of every episode metric.
+METRICS: tuple[tuple[str, str, str, str], ...] = tuple(_core.METRICS)
+METRIC_NAMES: tuple[str, ...] = tuple(m[0] for m in METRICS)
+#: Termination reasons, indexed by ``termination_code``.
+OUTCOME_NAMES: tuple[str, ...] = tuple(o[0] for o in _core.OUTCOMES)
+STEP_INFO_KEYS: tuple[str, ...] = tuple(k for k, _, _ in _core.STEP_INFO)
+#: (name, unit, valid range, meaning, per-episode draw) of every env option.
+OPTIONS: tuple[tuple[str, str, str, str, bool], ...] = tuple(_core.OPTIONS)
+
+
+def task_of(env_or_id: Any) -> tuple[TaskSpec, dict[str, Any]]:
+    """(task, config) of an env id, a core task name, a (wrapped) single env or a vector env."""
+    if isinstance(env_or_id, str):
+        task = TASK_BY_ID.get(env_or_id) or TASK_BY_NAME.get(env_or_id)
+        if task is None:
+            valid = sorted(TASK_BY_ID) + sorted(TASK_BY_NAME)
+            raise ValueError(f"invalid env id or task = {env_or_id!r}: valid values are {valid}")
+        return task, {}
+    env = getattr(env_or_id, "unwrapped", env_or_id)
+    name = getattr(env, "_task", None)
+    if name not in TASK_BY_NAME:
+        raise ValueError(f"invalid env: {env_or_id!r} is not a latticeweld env")
+    return TASK_BY_NAME[name], dict(getattr(env, "_config", {}))
+
+
+def _table(header: tuple[str, ...], rows: list[tuple[Any, ...]], indent: str = "    ") -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join(indent + line for line in lines)
+
+
+def obs_table(obs_dim: int, indent: str = "    ") -> str:
+    """Markdown table of the first ``obs_dim`` observation channels."""
+    rows = [
+        (i, f"``{n}``: {meaning}", unit, scale, f"[{lo:g}, {hi:g}]")
+        for i, (n, meaning, unit, scale, lo, hi) in enumerate(OBS_CHANNELS[:obs_dim])
+    ]
+    return _table(("Index", "Observation", "Unit", "Scale", "Bounds"), rows, indent)
+
+
+def options_table(indent: str = "    ") -> str:
+    """Markdown table of every env option."""
+    rows = [
+        (f"``{n}``" + (" (also ``_range``)" if draw else ""), unit, valid, doc)
+        for n, unit, valid, doc, draw in OPTIONS
+    ]
+    return _table(("Option", "Unit", "Valid", "Meaning"), rows, indent)
+
+
+def metrics_table(indent: str = "    ") -> str:
+    """Markdown table of the episode metrics."""
+    return _table(("Metric", "Unit", "Meaning"), [(f"``{n}``", u, d) for n, u, _, d in METRICS], indent)
+
+
+def outcomes_table(indent: str = "    ") -> str:
+    """Markdown table of the termination reasons."""
+    rows = [(i, f"``{n}``", d) for i, (n, d) in enumerate(_core.OUTCOMES)]
+    return _table(("Code", "termination_reason", "Meaning"), rows, indent)
