@@ -4,6 +4,8 @@
 (b) our native VectorEnv called from Python,
 (c) Gymnasium's SyncVectorEnv over our single env,
 (d) EnvPool's Pendulum-v1 at the same N and threads (benchmark-only dependency),
+(e) a JAX jit+vmap implementation of the same plant, physics only (benchmarks/jax_peer.py),
+(f) the same physics-only loop in pure Rust: our own limit,
 
 for random-action and paper-policy rollouts, N = 1..4096 and 1 or 2 threads.
 
@@ -18,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import gc
+import sys
 import resource
 import statistics
 import time
@@ -28,6 +31,7 @@ import latticeweld as lw
 import numpy as np
 from latticeweld import _core
 
+sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent))  # jax_peer
 TASK = "corner_turn"
 
 
@@ -68,6 +72,17 @@ def sync_vector_env(n, actions, seconds):
         a = policy.predict(obs) if policy is not None else acts[k]
         obs, *_ = venv.step(a)
     return n * steps / (time.perf_counter() - t0)
+
+
+def rust_physics_only(n, threads, seconds):
+    steps = budget_steps(n, 1.0, seconds)
+    return n * steps / _core._bench_physics_only(TASK, n, threads, steps)
+
+
+def jax_physics_only(n, seconds):
+    from jax_peer import throughput
+
+    return throughput(n, budget_steps(n, 1.0, seconds), lw.RobotParams())
 
 
 def envpool_pendulum(n, threads, seconds):
@@ -125,6 +140,14 @@ def main() -> None:
         have_envpool = False
         print("EnvPool is not installed (pip install -r requirements-bench.txt): column (d) is skipped.\n")
 
+    try:
+        import jax  # noqa: F401
+
+        have_jax = True
+    except ImportError:
+        have_jax = False
+        print("JAX is not installed (pip install -r requirements-bench.txt): column (e) is skipped.\n")
+
     rows = []
     results = {}
     for n in sizes:
@@ -137,6 +160,10 @@ def main() -> None:
                     r[f"c_{actions}"] = median_of(args.repeats, sync_vector_env, n, actions, seconds)
             if have_envpool:
                 r["d_random"] = median_of(args.repeats, envpool_pendulum, n, threads, seconds)
+            r["f_physics"] = median_of(args.repeats, rust_physics_only, n, threads, seconds)
+            if have_jax and threads == 2:
+                # XLA's CPU backend uses every core by itself; measured once per N.
+                r["e_physics"] = median_of(args.repeats, jax_physics_only, n, seconds)
             results[(n, threads)] = r
             rows.append((n, threads, r))
             print(f"measured N={n} threads={threads}", flush=True)
@@ -148,18 +175,22 @@ def main() -> None:
     print("(c) is single-threaded Python, so only the 1-thread row has it; (d) is EnvPool Pendulum-v1.\n")
     print(
         "| N | threads | (a) Rust random | (a) Rust paper | (b) VectorEnv random | (b) VectorEnv paper "
-        "| (c) SyncVectorEnv random | (c) SyncVectorEnv paper | (d) EnvPool Pendulum random |"
+        "| (c) SyncVectorEnv random | (c) SyncVectorEnv paper | (d) EnvPool Pendulum random "
+        "| (e) JAX physics only | (f) Rust physics only |"
     )
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for n, threads, r in rows:
         print(
             f"| {n} | {threads} | {fmt(r['a_random'])} | {fmt(r['a_paper'])} | {fmt(r['b_random'])} "
             f"| {fmt(r['b_paper'])} | {fmt(r.get('c_random'))} | {fmt(r.get('c_paper'))} "
-            f"| {fmt(r.get('d_random'))} |"
+            f"| {fmt(r.get('d_random'))} | {fmt(r.get('e_physics'))} | {fmt(r['f_physics'])} |"
         )
     if (1024, 2) in results:
         r2, r1 = results[(1024, 2)], results[(1024, 1)]
         print("\nTargets at N = 1024, 2 threads:")
+        if "e_physics" in r2:
+            print(f"- (b)/(e), VectorEnv random / JAX physics only: {r2['b_random'] / r2['e_physics']:.2f}x (target >= 2x)")
+        print(f"- (a)/(f), full env / physics only, random: {r2['a_random'] / r2['f_physics']:.2f} (target >= 0.7)")
         if "d_random" in r2:
             print(f"- (b)/(d), random actions: {r2['b_random'] / r2['d_random']:.2f}x (target >= 5x)")
         for kind in ("random", "paper"):

@@ -1,6 +1,6 @@
 """Type stubs of the Rust extension ``latticeweld._core`` (checked with ``mypy.stubtest``)."""
 
-from typing import Any, final
+from typing import Any, Literal, TypedDict, final
 
 import numpy as np
 import numpy.typing as npt
@@ -10,6 +10,7 @@ __all__ = [
     "Cell",
     "Robot",
     "CoreEnv",
+    "EnvSpec",
     "BatchEnv",
     "AnalyticPolicy",
     "BatchPolicy",
@@ -17,18 +18,88 @@ __all__ = [
     "paper_claims",
     "_params_from_dict",
     "_bench_rust_rollout",
+    "_bench_physics_only",
     "_env_size_bytes",
     "_bench_parallel_reference",
-    "OBS_NAMES",
     "PAPER_COLUMNS",
-    "OBS_DIM",
+    "TASKS",
+    "OBS_CHANNELS",
+    "METRICS",
+    "OUTCOMES",
+    "STEP_INFO",
+    "OPTIONS",
+    "NOISE_CHANNELS",
+    "BASE_OBS_DIM",
+    "MAX_OBS_DIM",
     "ACT_DIM",
     "__version__",
 ]
 
-OBS_NAMES: list[str]
+#: Core task names (``CoreEnv(task, ...)``).
+_TaskName = Literal["corner_turn", "corner_turn_v1", "straight_seam"]
+_Variant = Literal["paper", "tuned"]
+_AutoresetModeName = Literal["next_step", "same_step", "disabled"]
+_Scenario = Literal["straight", "turning"]
+_TurnDerivative = Literal["implicit", "backward_difference"]
+_BenchActions = Literal["random", "paper"]
+_TerminationReason = Literal[
+    "running",
+    "success",
+    "seam_lost",
+    "sensor_saturated",
+    "slider_limit",
+    "wall_contact",
+    "left_cell",
+    "numerical_blowup",
+    "time_limit",
+    "left_turning_point",
+]
+
+class _TaskRow(TypedDict):
+    name: str
+    id: str
+    env_class: str
+    vector_class: str
+    max_episode_steps: int
+    obs_dim: int
+    turning_point: bool
+    summary: str
+
+class _StepInfo(TypedDict):
+    seam_error_mm: float
+    weld_speed_mm_s: float
+    tip_position: tuple[float, float]
+    phase: int
+    progress_m: float
+    p0_drift_mm: float
+    torque: npt.NDArray[np.float64]
+    applied_action: npt.NDArray[np.float32]
+
+class _EpisodeMetrics(TypedDict):
+    completed: bool
+    seam_rms_mm: float
+    seam_max_mm: float
+    speed_rmse_mm_s: float
+    speed_max_err_mm_s: float
+    duration_s: float
+    energy_j: float
+    constraint_violation_m_s: float
+    p0_drift_max_mm: float
+    episode_return: float
+    steps: int
+    termination_code: int
+    termination_reason: _TerminationReason
+
 PAPER_COLUMNS: list[str]
-OBS_DIM: int
+TASKS: list[_TaskRow]
+OBS_CHANNELS: list[tuple[str, str, str, str, float, float]]
+METRICS: list[tuple[str, str, str, str]]
+OUTCOMES: list[tuple[str, str]]
+STEP_INFO: list[tuple[str, str, str]]
+OPTIONS: list[tuple[str, str, str, str, bool]]
+NOISE_CHANNELS: list[str]
+BASE_OBS_DIM: int
+MAX_OBS_DIM: int
 ACT_DIM: int
 __version__: str
 
@@ -121,51 +192,70 @@ class Robot:
     def computed_torque(self, u_p: list[float] | npt.ArrayLike) -> tuple[float, float]: ...
 
 def paper_simulation(
-    scenario: str,
-    variant: str = "paper",
+    scenario: _Scenario,
+    variant: _Variant = "paper",
     duration: float | None = None,
     dt: float = 0.01,
-    turn_derivative: str = "implicit",
+    turn_derivative: _TurnDerivative = "implicit",
 ) -> dict[str, npt.NDArray[np.float64]]: ...
 def paper_claims() -> list[tuple[str, str, str, str, float, float]]: ...
 def _bench_rust_rollout(
-    task: str,
+    task: _TaskName,
     num_envs: int,
     num_threads: int,
     steps: int,
-    actions: str = "random",
+    actions: _BenchActions = "random",
     seed: int = 0,
     **kwargs: Any,
 ) -> float: ...
-def _env_size_bytes(task: str) -> int: ...
+def _bench_physics_only(task: _TaskName, num_envs: int, num_threads: int, steps: int, seed: int = 0) -> float: ...
+def _env_size_bytes(task: _TaskName) -> int: ...
 def _bench_parallel_reference(iterations: int, num_threads: int) -> tuple[float, float]: ...
 
 @final
-class CoreEnv:
-    """One env instance (the Gymnasium classes wrap it)."""
+class EnvSpec:
+    """What an env shell needs to build its spaces, read from the config."""
 
-    def __new__(cls, task: str, **kwargs: Any) -> CoreEnv: ...
-    def reset(self, seed: int | None = None) -> tuple[npt.NDArray[np.float32], dict[str, Any]]: ...
-    def step(
-        self, action: npt.NDArray[np.float32]
-    ) -> tuple[npt.NDArray[np.float32], float, bool, bool, dict[str, Any]]: ...
-    @property
-    def state(self) -> npt.NDArray[np.float64]: ...
-    def episode_metrics(self) -> dict[str, Any]: ...
-    @property
-    def cell(self) -> tuple[float, float, float, float]: ...
-    @property
-    def seam_path(self) -> list[tuple[float, float]]: ...
-    @property
-    def params(self) -> RobotParams: ...
     @property
     def obs_low(self) -> npt.NDArray[np.float32]: ...
     @property
     def obs_high(self) -> npt.NDArray[np.float32]: ...
     @property
+    def obs_dim(self) -> int: ...
+    @property
+    def obs_scale(self) -> npt.NDArray[np.float64]: ...
+    @property
     def control_dt(self) -> float: ...
     @property
     def max_episode_steps(self) -> int: ...
+    @property
+    def task(self) -> str: ...
+    @property
+    def env_id(self) -> str: ...
+    def options(self) -> dict[str, Any]: ...
+
+@final
+class CoreEnv:
+    """One env instance (the Gymnasium classes wrap it)."""
+
+    def __new__(cls, task: _TaskName, **kwargs: Any) -> CoreEnv: ...
+    @property
+    def env_spec(self) -> EnvSpec: ...
+    def reset(self, seed: int | None = None) -> tuple[npt.NDArray[np.float32], _StepInfo]: ...
+    def step(
+        self, action: npt.NDArray[np.float32]
+    ) -> tuple[npt.NDArray[np.float32], float, bool, bool, dict[str, Any]]: ...
+    @property
+    def state(self) -> npt.NDArray[np.float64]: ...
+    def episode_metrics(self) -> _EpisodeMetrics: ...
+    @property
+    def cell(self) -> tuple[float, float, float, float]: ...
+    @property
+    def seam_path(self) -> list[tuple[float, float]]: ...
+    @property
+    def turning_point(self) -> tuple[float, float] | None: ...
+    @property
+    def params(self) -> RobotParams: ...
     @property
     def keep_bead(self) -> None: ...
     @keep_bead.setter
@@ -183,12 +273,14 @@ class BatchEnv:
 
     def __new__(
         cls,
-        task: str,
+        task: _TaskName,
         num_envs: int,
         num_threads: int | None = None,
-        autoreset_mode: str = "next_step",
+        autoreset_mode: _AutoresetModeName = "next_step",
         **kwargs: Any,
     ) -> BatchEnv: ...
+    @property
+    def env_spec(self) -> EnvSpec: ...
     @property
     def num_envs(self) -> int: ...
     @property
@@ -205,19 +297,21 @@ class BatchEnv:
         npt.NDArray[np.float64],
         npt.NDArray[np.bool_],
         npt.NDArray[np.bool_],
-        dict[str, npt.NDArray[Any]],
+        dict[str, Any],
         npt.NDArray[np.float32],
         npt.NDArray[np.bool_],
     ]: ...
     def env_state(self, i: int) -> npt.NDArray[np.float64]: ...
     def env_copy(self, i: int) -> CoreEnv: ...
     def set_keep_bead(self, i: int, on: bool) -> None: ...
+    def snapshots(self) -> list[npt.NDArray[np.float64]]: ...
+    def restore(self, snapshots: list[list[float]] | list[npt.NDArray[np.float64]]) -> None: ...
 
 @final
 class AnalyticPolicy:
     """The paper's or the tuned controller on one env's observations."""
 
-    def __new__(cls, variant: str, task: str, **kwargs: Any) -> AnalyticPolicy: ...
+    def __new__(cls, variant: _Variant, task: _TaskName, **kwargs: Any) -> AnalyticPolicy: ...
     def reset(self) -> None: ...
     def act(self, obs: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]: ...
     @property
@@ -228,7 +322,7 @@ class BatchPolicy:
     """Analytic policies for N envs, in Rust across threads."""
 
     def __new__(
-        cls, variant: str, task: str, num_envs: int, num_threads: int | None = None, **kwargs: Any
+        cls, variant: _Variant, task: _TaskName, num_envs: int, num_threads: int | None = None, **kwargs: Any
     ) -> BatchPolicy: ...
     def predict(
         self, obs: npt.NDArray[np.float32], episode_start: list[bool] | None = None

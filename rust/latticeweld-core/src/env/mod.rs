@@ -31,7 +31,7 @@ pub use tasks::{Layout, TaskDef, TASKS};
 
 use metrics::Accumulator;
 use outcome::{check_failure, Checks};
-use reward::{reward, seam_penalty_v1, RewardScales, StepSummary, CORNER_EXCLUSION};
+use reward::{reward, seam_penalty_v1, speed_penalty_v1, RewardScales, StepSummary, CORNER_EXCLUSION};
 
 /// An action the env adds to the policy's (residual learning). Implemented by the analytic
 /// policies (`crate::policy`), so the env itself knows no controller.
@@ -78,6 +78,8 @@ pub struct Env {
     rng: Xoshiro256PlusPlus,
     steps: u32,
     progress: f64,
+    /// The bead front: the largest progress so far (the v1 reward pays only for advancing it).
+    front: f64,
     odometry: Odometry,
     acc: Accumulator,
     last_obs: Obs,
@@ -127,6 +129,7 @@ impl Env {
             rng: Xoshiro256PlusPlus::seed_from_u64(0),
             steps: 0,
             progress: 0.0,
+            front: 0.0,
             odometry: Odometry::default(),
             acc: Accumulator::default(),
             last_obs: [0.0; MAX_OBS_DIM],
@@ -230,6 +233,7 @@ impl Env {
         }
         let geo = tip_geometry(&self.plant.params, &self.layout.cell, &self.state);
         self.progress = self.layout.path.progress(geo.tip);
+        self.front = self.progress;
         let obs = self.observe();
         self.last_obs = obs;
         Ok((obs, self.info()))
@@ -348,6 +352,11 @@ impl Env {
             let sub: SubstepGeometry = substep_geometry(p, &self.layout.cell, x);
             let geo = sub.tip;
             let s = self.layout.path.progress(geo.tip);
+            let front = self.front.max(s);
+            summary.substeps += 1;
+            summary.progress_rate_err_sum += speed_penalty_v1((front - self.front) / dt, self.episode.v_ref);
+            summary.front_delta += front - self.front;
+            self.front = front;
             self.progress = s;
             let welding = s >= self.layout.weld_start && s < len;
             if welding {

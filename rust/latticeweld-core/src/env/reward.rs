@@ -29,12 +29,18 @@ pub enum RewardVersion {
 pub struct StepSummary {
     /// Arc length gained along the seam section this step, m (negative when going back).
     pub progress_delta: f64,
+    /// How far the bead front (the largest progress so far) advanced this step, m (≥ 0).
+    pub front_delta: f64,
     /// Welding substeps this step and their sums: Σ e², Σ ev² (v0, corner-excluded weld-speed
     /// errors), Σ ln(1 + min(e², e_lost²)/s²) (v1).
     pub weld_samples: u32,
     pub seam_sq_sum: f64,
     pub speed_sq_sum: f64,
     pub seam_log_sum: f64,
+    /// Physics substeps this step, and Σ min((ṡ − v_ref)²/v_ref², 1) over them (v1), with ṡ
+    /// the seam progress rate over each substep.
+    pub substeps: u32,
+    pub progress_rate_err_sum: f64,
     /// Mean square of the clipped action.
     pub effort: f64,
     pub outcome: Outcome,
@@ -49,6 +55,12 @@ pub struct RewardScales {
     pub v_ref: f64,
     pub control_dt: f64,
     pub seam_lost_bound: f64,
+}
+
+/// v1 speed penalty of one substep with seam progress rate `rate`: bounded by its value at
+/// standstill, so no speed scores below standing still.
+pub fn speed_penalty_v1(rate: f64, v_ref: f64) -> f64 {
+    ((rate - v_ref) / v_ref).powi(2).min(1.0)
 }
 
 /// v1 seam penalty of one sample: strictly increasing in |e| up to the seam-lost bound,
@@ -98,15 +110,16 @@ fn reward_v0(k: &RewardScales, s: &StepSummary) -> f64 {
         - failure_cost
 }
 
-/// v1: progress − 0.5 min((ṡ − v_ref)²/v_ref², 1) − 0.5 mean ln(1 + e²/(1 mm)²), with ṡ the
-/// seam progress rate over the step (so standing still pays the full speed term everywhere,
-/// the corner included); failure 50 + the largest step loss × every step left; success
+/// v1: front − 0.5 mean min((ṡ − v_ref)²/v_ref², 1) − 0.5 mean ln(1 + e²/(1 mm)²), with
+/// `front` the advance of the bead front (the largest progress so far) over v_ref·Δt,
+/// clipped to [0, 1], and ṡ the front's rate over each physics substep. So standing still,
+/// going back and re-welding all pay the full speed term, everywhere (the corner included),
+/// and so does jitter within a step; failure 50 + the largest step loss × every step left; success
 /// earns the best step reward for every step left, so that finishing at the reference speed
 /// beats welding slowly until the time limit.
 fn reward_v1(k: &RewardScales, s: &StepSummary) -> f64 {
-    let progress_term = (s.progress_delta / (k.v_ref * k.control_dt)).clamp(0.0, 1.0);
-    let rate = s.progress_delta / k.control_dt;
-    let speed_term = ((rate - k.v_ref) / k.v_ref).powi(2).min(1.0);
+    let progress_term = (s.front_delta / (k.v_ref * k.control_dt)).clamp(0.0, 1.0);
+    let speed_term = if s.substeps > 0 { s.progress_rate_err_sum / s.substeps as f64 } else { 1.0 };
     let seam_term = if s.weld_samples > 0 {
         s.seam_log_sum / s.weld_samples as f64
     } else {
@@ -132,7 +145,11 @@ mod tests {
     };
 
     fn step(progress_delta: f64, seam_error: f64) -> StepSummary {
+        let rate = progress_delta.max(0.0) / K.control_dt;
         StepSummary {
+            front_delta: progress_delta.max(0.0),
+            substeps: 10,
+            progress_rate_err_sum: 10.0 * speed_penalty_v1(rate, K.v_ref),
             progress_delta,
             weld_samples: 10,
             seam_sq_sum: 10.0 * seam_error * seam_error,
@@ -193,6 +210,24 @@ mod tests {
             let w = reward(RewardVersion::V1, &K, &step(0.0, K.seam_lost_bound));
             assert!((w - worst_step).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn going_back_and_welding_the_same_seam_again_earns_nothing() {
+        // Behind the front, the front does not move: same score as standing still.
+        let mut rewelding = step(0.0, 0.0);
+        rewelding.progress_delta = K.v_ref * K.control_dt; // moving forward at v_ref, behind the front
+        let still = step(0.0, 0.0);
+        assert_eq!(reward(RewardVersion::V1, &K, &rewelding), reward(RewardVersion::V1, &K, &still));
+    }
+
+    #[test]
+    fn jitter_within_a_step_pays_the_speed_term() {
+        // Net progress at v_ref, but back and forth at ±3 v_ref inside the step.
+        let steady = step(K.v_ref * K.control_dt, 0.0);
+        let mut jitter = steady;
+        jitter.progress_rate_err_sum = 5.0 * speed_penalty_v1(3.0 * K.v_ref, K.v_ref) + 5.0 * speed_penalty_v1(-1.0 * K.v_ref, K.v_ref);
+        assert!(reward(RewardVersion::V1, &K, &jitter) < reward(RewardVersion::V1, &K, &steady) - 0.4);
     }
 
     #[test]

@@ -11,7 +11,7 @@ use crate::rng::Xoshiro256PlusPlus;
 
 /// Words before the variable part: state, RNG, plant fields, steps, progress, accumulator,
 /// observation, torque, action, odometry, flags, outcome, and the three variable lengths.
-const FIXED: usize = 9 + 4 + 9 + 2 + 9 + MAX_OBS_DIM + 3 + ACT_DIM + 3 + 3 + 1 + 3;
+const FIXED: usize = 9 + 4 + 9 + 3 + 9 + MAX_OBS_DIM + 3 + ACT_DIM + 3 + 3 + 1 + 3;
 
 impl Env {
     pub fn snapshot(&self) -> Vec<f64> {
@@ -21,6 +21,7 @@ impl Env {
         out.extend_from_slice(&self.plant.params.mismatch_fields());
         out.push(self.steps as f64);
         out.push(self.progress);
+        out.push(self.front);
         out.extend_from_slice(&self.acc.to_words());
         out.extend(self.last_obs.iter().map(|v| *v as f64));
         out.extend_from_slice(&self.last_torque);
@@ -92,6 +93,7 @@ impl Env {
         fields.iter_mut().for_each(|v| *v = next());
         let steps = next() as u32;
         let progress = next();
+        let front = next();
         let mut acc = [0.0; 9];
         acc.iter_mut().for_each(|v| *v = next());
         let mut last_obs = [0f32; MAX_OBS_DIM];
@@ -147,6 +149,7 @@ impl Env {
         self.plant = plant;
         self.steps = steps;
         self.progress = progress;
+        self.front = front;
         self.acc = Accumulator::from_words(acc);
         self.last_obs = last_obs;
         self.last_torque = last_torque;
