@@ -50,6 +50,10 @@ pub struct RobotParams {
     pub wheel_friction: f64,
     /// Viscous friction on the slider rack (disturbance option), added to D. N s/m, default 0, our addition.
     pub slider_friction: f64,
+    /// Holding force of §3.3's electric magnet on P0's forward motion while turning: the
+    /// magnet's pull times the friction coefficient it creates (Coulomb friction with
+    /// stiction, docs/model.md §8). N, default 0 (off), our addition.
+    pub magnet_hold: f64,
 }
 
 impl Default for RobotParams {
@@ -75,6 +79,7 @@ impl Default for RobotParams {
             r_body: 0.15,
             wheel_friction: 0.0,
             slider_friction: 0.0,
+            magnet_hold: 0.0,
         }
     }
 }
@@ -123,6 +128,7 @@ pub const FIELDS: &[(&str, &str, Bound, &str)] = &[
         Bound::NonNegative,
         "disturbance option",
     ),
+    ("magnet_hold", "N", Bound::NonNegative, "plant option (§3.3's magnet)"),
 ];
 
 impl RobotParams {
@@ -148,6 +154,7 @@ impl RobotParams {
             "r_body" => &mut self.r_body,
             "wheel_friction" => &mut self.wheel_friction,
             "slider_friction" => &mut self.slider_friction,
+            "magnet_hold" => &mut self.magnet_hold,
             _ => return None,
         })
     }

@@ -45,6 +45,11 @@ pub struct Plant {
     reduced_inertia_inv: Matrix2<f64>,
 }
 
+/// Below this forward speed the magnet sticks, m/s (0.1 mm/s).
+pub const MAGNET_STICK_SPEED: f64 = 1e-4;
+/// Time constant with which a sticking magnet brings P0 to rest, s.
+pub const MAGNET_STICK_TIME: f64 = 0.05;
+
 impl Plant {
     pub fn new(params: RobotParams) -> Result<Self> {
         params.validate()?;
@@ -179,7 +184,7 @@ impl Plant {
     }
 
     /// η̇ from the reduced dynamics (19) for wheel torques τ_p, with the optional
-    /// viscous axle friction of the disturbance option.
+    /// viscous axle friction of the disturbance option and the magnet's hold.
     pub fn wheel_acceleration(&self, _phi: f64, eta: [f64; 2], tau_p: [f64; 2]) -> [f64; 2] {
         let f = self.params.wheel_friction;
         let bias = self.reduced_bias_closed_form(eta);
@@ -188,7 +193,38 @@ impl Plant {
             tau_p[1] - f * eta[1] - bias[1],
         );
         let acc = self.reduced_inertia_inv * rhs;
+        if self.params.magnet_hold > 0.0 {
+            let hold = self.magnet_force(eta, [acc[0], acc[1]]);
+            // A force F along the heading at P0 does work F δv, v = r_w (θ̇_r + θ̇_l)/2: the
+            // generalised force is r_w/2 F on each wheel.
+            let g = self.reduced_inertia_inv * Vector2::new(0.5 * self.params.r_w, 0.5 * self.params.r_w);
+            return [acc[0] + g[0] * hold, acc[1] + g[1] * hold];
+        }
         [acc[0], acc[1]]
+    }
+
+    /// The magnet's force on P0 along the heading, N (Karnopp's stick–slip friction): inside
+    /// the stick band |v| < MAGNET_STICK_SPEED it is the force that stops P0 (bringing v to 0
+    /// with time constant MAGNET_STICK_TIME), capped at ±magnet_hold and never along v (so it
+    /// only dissipates); outside it slides at −magnet_hold sign(v). `acc_free` is η̇ without
+    /// the magnet.
+    pub fn magnet_force(&self, eta: [f64; 2], acc_free: [f64; 2]) -> f64 {
+        let p = &self.params;
+        let v = self.forward_speed(eta);
+        if v.abs() >= MAGNET_STICK_SPEED {
+            return -p.magnet_hold * v.signum();
+        }
+        let half = 0.5 * p.r_w;
+        let v_dot_free = half * (acc_free[0] + acc_free[1]);
+        // dv̇/dF = (r_w/2)² 1ᵀ (SᵀMS)⁻¹ 1: the common-mode mobility.
+        let m = &self.reduced_inertia_inv;
+        let mobility = half * half * (m[(0, 0)] + m[(0, 1)] + m[(1, 0)] + m[(1, 1)]);
+        let needed = -(v_dot_free + v / MAGNET_STICK_TIME) / mobility;
+        if needed * v > 0.0 {
+            // Friction never pushes P0 along its motion: the free dynamics slow it already.
+            return 0.0;
+        }
+        needed.clamp(-p.magnet_hold, p.magnet_hold)
     }
 
     /// ẍ_ts of eq (22): ẍ_ts = −D_m ẋ_ts + C_m τ_s, D_m = D/J, C_m = r_p/J, with the optional

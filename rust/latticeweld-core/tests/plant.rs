@@ -311,3 +311,63 @@ fn closed_form_bias_and_velocities_match_the_matrix_form() {
         }
     }
 }
+
+fn magnet_plant(hold: f64) -> Plant {
+    Plant::new(RobotParams { magnet_hold: hold, ..RobotParams::default() }).unwrap()
+}
+
+fn p0_travel(plant: &Plant, tau: [f64; 3], seconds: f64) -> (f64, State) {
+    let mut x = [0.0; 9];
+    x[idx::PHI] = std::f64::consts::FRAC_PI_2;
+    x[idx::X_TS] = 0.175;
+    let p0 = |x: &State| {
+        let (s, c) = x[idx::PHI].sin_cos();
+        [x[idx::X_C] - plant.params.d * c, x[idx::Y_C] - plant.params.d * s]
+    };
+    let start = p0(&x);
+    for _ in 0..(seconds / 0.01) as usize {
+        plant.rk4_step(&mut x, &tau, 0.01);
+    }
+    let end = p0(&x);
+    (((end[0] - start[0]).powi(2) + (end[1] - start[1]).powi(2)).sqrt(), x)
+}
+
+#[test]
+fn magnet_holds_p0_below_its_force_and_lets_go_above_it() {
+    // Both wheels push forward with τ each: a force 2τ/r_w on P0 (4 N at 0.05 N m).
+    let held = magnet_plant(5.0);
+    let (d, _) = p0_travel(&held, [0.05, 0.05, 0.0], 5.0);
+    assert!(d < 1e-4, "P0 moved {d} m under a 4 N push against a 5 N hold");
+    let (d_free, _) = p0_travel(&magnet_plant(0.0), [0.05, 0.05, 0.0], 5.0);
+    assert!(d_free > 0.1, "without the magnet P0 moves ({d_free} m)");
+    let (d_slip, _) = p0_travel(&magnet_plant(3.0), [0.05, 0.05, 0.0], 5.0);
+    assert!(d_slip > 0.01 && d_slip < d_free, "a 3 N hold slips under a 4 N push: {d_slip} m");
+}
+
+#[test]
+fn magnet_holds_the_turning_point_and_barely_changes_the_turn() {
+    // Opposite wheel torques turn about P0; the offset mass centre (d) makes P0 drift
+    // without the magnet. With it P0 stays put, and the heading turned is nearly the same.
+    let tau = [0.004, -0.004, 0.0];
+    let (d_with, with) = p0_travel(&magnet_plant(5.0), tau, 3.0);
+    let (d_without, without) = p0_travel(&magnet_plant(0.0), tau, 3.0);
+    let turned = |x: &State| x[idx::PHI] - std::f64::consts::FRAC_PI_2;
+    assert!(d_with < 1e-4 && d_with < d_without, "held {d_with} m vs free {d_without} m");
+    assert!((turned(&with) - turned(&without)).abs() < 0.02 * turned(&without).abs(), "{} vs {}", turned(&with), turned(&without));
+}
+
+#[test]
+fn magnet_only_dissipates_energy() {
+    let plant = magnet_plant(2.0);
+    let mut rng = StdRng::seed_from_u64(11);
+    for _ in 0..20 {
+        let mut x = random_state(&mut rng);
+        let mut e = plant.kinetic_energy(&x);
+        for _ in 0..300 {
+            plant.rk4_step(&mut x, &[0.0, 0.0, 0.0], 0.01);
+            let e2 = plant.kinetic_energy(&x);
+            assert!(e2 <= e + 1e-9 * e.max(1e-9), "energy grew under zero torque: {e} -> {e2}");
+            e = e2;
+        }
+    }
+}

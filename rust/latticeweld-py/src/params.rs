@@ -104,6 +104,7 @@ params_getters!(
     r_body,
     wheel_friction,
     slider_friction,
+    magnet_hold,
 );
 
 #[pyfunction]

@@ -101,6 +101,8 @@ pub struct EnvConfig {
     /// home; `params.wheel_friction` is refused.
     pub wheel_friction: f64,
     pub slider_friction: f64,
+    /// The magnet's holding force on P0 while turning, N (0: off; corner tasks).
+    pub magnet_hold: f64,
     pub init_spread: f64,
     /// Turning offset x0: P0's distance from both walls at the turning point, m.
     pub turn_offset: f64,
@@ -190,7 +192,7 @@ const NON_NEGATIVE: Valid = Valid::Interval {
 };
 
 /// Every option, in docs order. Name-valued options store their index as the number.
-pub const OPTIONS: [OptionSpec; 18] = [
+pub const OPTIONS: [OptionSpec; 19] = [
     OptionSpec { name: "control_dt", unit: "s", valid: Valid::Interval { lo: 0.0, hi: 1.0, closed_low: false }, doc: "control period; a whole multiple of physics_dt (default 0.1)", drawable: false, get: |c| c.control_dt, set: |c, v| c.control_dt = v },
     OptionSpec { name: "physics_dt", unit: "s", valid: Valid::Interval { lo: 0.0, hi: 0.05, closed_low: false }, doc: "RK4 step (default 0.01, the paper's sampling time)", drawable: false, get: |c| c.physics_dt, set: |c, v| c.physics_dt = v },
     OptionSpec { name: "max_episode_steps", unit: "steps", valid: Valid::Whole { lo: 1.0, hi: 4.0e9 }, doc: "control steps before truncation (the task's registered limit)", drawable: false, get: |c| c.max_episode_steps as f64, set: |c, v| c.max_episode_steps = v as u32 },
@@ -204,6 +206,7 @@ pub const OPTIONS: [OptionSpec; 18] = [
     OptionSpec { name: "mismatch", unit: "-", valid: Valid::Interval { lo: 0.0, hi: 0.5, closed_low: true }, doc: "relative spread of the plant's masses, inertias and frictions around nominal, drawn per episode", drawable: true, get: |c| c.mismatch, set: |c, v| c.mismatch = v },
     OptionSpec { name: "wheel_friction", unit: "N m s/rad", valid: Valid::Interval { lo: 0.0, hi: 1.0, closed_low: true }, doc: "viscous wheel-axle friction of the plant (a disturbance; default 0)", drawable: false, get: |c| c.wheel_friction, set: |c, v| c.wheel_friction = v },
     OptionSpec { name: "slider_friction", unit: "N s/m", valid: Valid::Interval { lo: 0.0, hi: 1.0e4, closed_low: true }, doc: "viscous slider-rack friction of the plant (a disturbance; default 0)", drawable: false, get: |c| c.slider_friction, set: |c, v| c.slider_friction = v },
+    OptionSpec { name: "magnet_hold", unit: "N", valid: Valid::Interval { lo: 0.0, hi: 100.0, closed_low: true }, doc: "holding force of the paper's electric magnet on P0's forward motion while turning (0 off; the wheels' traction limit is 2 tau_wheel_max / r_w = 8 N)", drawable: false, get: |c| c.magnet_hold, set: |c, v| c.magnet_hold = v },
     OptionSpec { name: "init_spread", unit: "-", valid: Valid::Interval { lo: 0.0, hi: 3.0, closed_low: true }, doc: "scale of the wide initial-state spread", drawable: true, get: |c| c.init_spread, set: |c, v| c.init_spread = v },
     OptionSpec { name: "turn_offset", unit: "m", valid: Valid::Interval { lo: 0.0, hi: 1.0, closed_low: false }, doc: "turning offset x0 from both walls (corner tasks; feasible range from the body radius and the slider's reach, see docs/model.md)", drawable: true, get: |c| c.turn_offset, set: |c, v| c.turn_offset = v },
     OptionSpec { name: "turn_point_tolerance", unit: "m", valid: Valid::Interval { lo: 0.0, hi: 0.2, closed_low: true }, doc: "episode end when the true P0 leaves the turning point by more than this (0 off; v1 default 0.02)", drawable: false, get: |c| c.turn_point_tolerance, set: |c, v| c.turn_point_tolerance = v },
@@ -255,6 +258,7 @@ impl EnvConfig {
             mismatch: 0.0,
             wheel_friction: 0.0,
             slider_friction: 0.0,
+            magnet_hold: 0.0,
             init_spread: 0.0,
             turn_offset: super::tasks::TURN_OFFSET,
             turn_point_tolerance: 0.0,
@@ -289,11 +293,11 @@ impl EnvConfig {
             return self.noise.set(channel, num(value)?);
         }
         if let Some(field) = name.strip_prefix("params.") {
-            if field == "wheel_friction" || field == "slider_friction" {
+            if matches!(field, "wheel_friction" | "slider_friction" | "magnet_hold") {
                 return Err(Error::invalid(
                     name,
                     value,
-                    &format!("not settable here: friction is a plant disturbance the nominal model does not know; use the top-level option {field}"),
+                    &format!("not settable here: {field} acts on the plant, unknown to the nominal model; use the top-level option {field}"),
                 ));
             }
             return self.nominal.set(field, num(value)?);
@@ -391,6 +395,13 @@ impl EnvConfig {
                 self.physics_dt,
                 "at least control_dt / 10000 (at most 10000 substeps per control step)",
             ));
+        }
+        if self.magnet_hold > 0.0 && !self.task.turning_point {
+            return Err(Error::invalid("magnet_hold", self.magnet_hold, "0 for tasks without a turning point"));
+        }
+        let most = 1.0 + self.draws.iter().filter(|d| d.0 == "mismatch").map(|d| d.1.high).fold(self.mismatch, f64::max);
+        if let Some(f) = self.nominal.mismatch_fields().iter().find(|f| !(*f * most).is_finite()) {
+            return Err(Error::invalid("params", f, &format!("values that stay finite when scaled by 1 + mismatch = {most}")));
         }
         if self.seam_lost_bound >= self.nominal.l_torch {
             return Err(Error::invalid(

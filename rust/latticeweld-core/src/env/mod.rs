@@ -205,6 +205,7 @@ impl Env {
         let mut p = episode.nominal.clone();
         p.wheel_friction = episode.wheel_friction;
         p.slider_friction = episode.slider_friction;
+        p.magnet_hold = episode.magnet_hold;
         if episode.mismatch > 0.0 {
             let m = episode.mismatch;
             for v in p.mismatch_fields_mut() {

@@ -14,8 +14,13 @@ pub const W_EFFORT_V0: f64 = 0.05;
 pub const FAILURE_PENALTY: f64 = 50.0;
 /// v0 only: radius around an inside corner where weld-speed errors are not scored, m (2 mm).
 pub const CORNER_EXCLUSION: f64 = 0.002;
-/// Seam-error scale of the reward, m (1 mm).
+/// Seam-error scale of the v0 reward, m (1 mm).
 pub const SEAM_SCALE: f64 = 0.001;
+/// Seam-error scale of the v1 reward, m (0.1 mm): the penalty's log shape is steep below it.
+pub const SEAM_SCALE_V1: f64 = 0.0001;
+/// Weld-speed tolerance of the v1 reward, relative to v_ref: an error of this size scores
+/// the full speed penalty (the standstill value).
+pub const SPEED_SCALE_V1: f64 = 0.25;
 
 /// Which reward.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -57,23 +62,24 @@ pub struct RewardScales {
     pub seam_lost_bound: f64,
 }
 
-/// v1 speed penalty of one substep with seam progress rate `rate`: bounded by its value at
-/// standstill, so no speed scores below standing still.
+/// v1 speed penalty of one substep with bead-front rate `rate`: ((rate − v_ref) / (0.25
+/// v_ref))², capped at 1, its value at standstill, so no speed scores below standing still.
 pub fn speed_penalty_v1(rate: f64, v_ref: f64) -> f64 {
-    ((rate - v_ref) / v_ref).powi(2).min(1.0)
+    ((rate - v_ref) / (SPEED_SCALE_V1 * v_ref)).powi(2).min(1.0)
 }
 
-/// v1 seam penalty of one sample: strictly increasing in |e| up to the seam-lost bound,
-/// ≈ (e/1 mm)² near the seam.
+/// v1 seam penalty of one sample, in [0, 1]: ln(1 + e²/s²) / ln(1 + e_lost²/s²) with
+/// s = 0.1 mm, strictly increasing in |e| up to the seam-lost bound e_lost, 1 there.
 pub fn seam_penalty_v1(seam_error: f64, seam_lost_bound: f64) -> f64 {
+    let s2 = SEAM_SCALE_V1 * SEAM_SCALE_V1;
     let e2 = (seam_error * seam_error).min(seam_lost_bound * seam_lost_bound);
-    (e2 / (SEAM_SCALE * SEAM_SCALE)).ln_1p()
+    (e2 / s2).ln_1p() / (seam_lost_bound * seam_lost_bound / s2).ln_1p()
 }
 
 /// The largest loss one v1 step can score: progress ≥ 0 (going back scores as standing
-/// still, through the speed term), speed term ≤ 1, seam term ≤ its value at the bound.
-pub fn max_step_loss_v1(seam_lost_bound: f64) -> f64 {
-    W_SPEED + W_SEAM * seam_penalty_v1(seam_lost_bound, seam_lost_bound)
+/// still, through the speed term), speed term ≤ 1, seam term ≤ 1 (its value at the bound).
+pub fn max_step_loss_v1(_seam_lost_bound: f64) -> f64 {
+    W_SPEED + W_SEAM
 }
 
 pub fn reward(version: RewardVersion, k: &RewardScales, s: &StepSummary) -> f64 {
@@ -110,13 +116,14 @@ fn reward_v0(k: &RewardScales, s: &StepSummary) -> f64 {
         - failure_cost
 }
 
-/// v1: front − 0.5 mean min((ṡ − v_ref)²/v_ref², 1) − 0.5 mean ln(1 + e²/(1 mm)²), with
+/// v1: front − 0.5 mean min((ṡ − v_ref)²/(0.25 v_ref)², 1) − 0.5 mean seam_penalty_v1(e), with
 /// `front` the advance of the bead front (the largest progress so far) over v_ref·Δt,
 /// clipped to [0, 1], and ṡ the front's rate over each physics substep. So standing still,
 /// going back and re-welding all pay the full speed term, everywhere (the corner included),
 /// and so does jitter within a step; failure 50 + the largest step loss × every step left; success
 /// earns the best step reward for every step left, so that finishing at the reference speed
-/// beats welding slowly until the time limit.
+/// beats welding slowly until the time limit. Every step scores in [−1, 1], so a failure
+/// costs 50 + 1 × steps left.
 fn reward_v1(k: &RewardScales, s: &StepSummary) -> f64 {
     let progress_term = (s.front_delta / (k.v_ref * k.control_dt)).clamp(0.0, 1.0);
     let speed_term = if s.substeps > 0 { s.progress_rate_err_sum / s.substeps as f64 } else { 1.0 };

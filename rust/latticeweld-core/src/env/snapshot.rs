@@ -131,6 +131,7 @@ impl Env {
         let mut p = episode.nominal.clone();
         p.wheel_friction = episode.wheel_friction;
         p.slider_friction = episode.slider_friction;
+        p.magnet_hold = episode.magnet_hold;
         for (slot, v) in p.mismatch_fields_mut().into_iter().zip(fields) {
             *slot = v;
         }
