@@ -35,60 +35,17 @@ __all__ = [
     "__version__",
 ]
 
-#: Core task names (``CoreEnv(task, ...)``).
-_TaskName = Literal["corner_turn", "corner_turn_v1", "straight_seam"]
-_Variant = Literal["paper", "tuned"]
-_AutoresetModeName = Literal["next_step", "same_step", "disabled"]
-_Scenario = Literal["straight", "turning"]
-_TurnDerivative = Literal["implicit", "backward_difference"]
-_BenchActions = Literal["random", "paper"]
-_TerminationReason = Literal[
-    "running",
-    "success",
-    "seam_lost",
-    "sensor_saturated",
-    "slider_limit",
-    "wall_contact",
-    "left_cell",
-    "numerical_blowup",
-    "time_limit",
-    "left_turning_point",
-]
-
-class _TaskRow(TypedDict):
-    name: str
-    id: str
-    env_class: str
-    vector_class: str
-    max_episode_steps: int
-    obs_dim: int
-    turning_point: bool
-    summary: str
-
-class _StepInfo(TypedDict):
-    seam_error_mm: float
-    weld_speed_mm_s: float
-    tip_position: tuple[float, float]
-    phase: int
-    progress_m: float
-    p0_drift_mm: float
-    torque: npt.NDArray[np.float64]
-    applied_action: npt.NDArray[np.float32]
-
-class _EpisodeMetrics(TypedDict):
-    completed: bool
-    seam_rms_mm: float
-    seam_max_mm: float
-    speed_rmse_mm_s: float
-    speed_max_err_mm_s: float
-    duration_s: float
-    energy_j: float
-    constraint_violation_m_s: float
-    p0_drift_max_mm: float
-    episode_return: float
-    steps: int
-    termination_code: int
-    termination_reason: _TerminationReason
+from latticeweld.types import (
+    AutoresetModeName as _AutoresetModeName,
+    BenchActions as _BenchActions,
+    EpisodeMetrics as _EpisodeMetrics,
+    PaperScenario as _Scenario,
+    StepInfo as _StepInfo,
+    TaskName as _TaskName,
+    TaskRow as _TaskRow,
+    TurnDerivative as _TurnDerivative,
+    Variant as _Variant,
+)
 
 PAPER_COLUMNS: list[str]
 TASKS: list[_TaskRow]

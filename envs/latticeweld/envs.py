@@ -3,13 +3,14 @@ spaces, tables and docs come from the core's tables through :mod:`latticeweld.sp
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
 from . import _core
+from .types import EpisodeMetrics, TaskName
 from .spec import OBS_CHANNELS, TASK_BY_NAME, metrics_table, obs_table, options_table, outcomes_table
 
 __all__ = ["LatticeWeldEnv", "CornerTurnEnv", "StraightSeamEnv", "check_action"]
@@ -53,7 +54,7 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
                 raise ValueError(f"invalid task = {task!r}: valid values for {type(self).__name__} are {own}")
             self._task = task
         self._config = dict(config)
-        self._core = _core.CoreEnv(self._task, **config)
+        self._core = _core.CoreEnv(cast(TaskName, self._task), **config)
         spec = self._core.env_spec
         self.render_mode = render_mode
         self.metadata = {**type(self).metadata, "render_fps": round(1.0 / spec.control_dt)}
@@ -108,7 +109,7 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
         """True plant state [x_c, y_c, phi, th_r, th_l, dth_r, dth_l, x_ts, dx_ts] (SI); not observed."""
         return self._core.state
 
-    def episode_metrics(self) -> dict[str, Any]:
+    def episode_metrics(self) -> EpisodeMetrics:
         """Metrics of the current (or just finished) episode, e.g. after Gymnasium's
         ``TimeLimit`` truncated it (which the env itself does not see)."""
         return self._core.episode_metrics()
@@ -141,7 +142,7 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
     def __setstate__(self, state):
         snapshot = state.pop("_core")
         self.__dict__.update(state)
-        self._core = _core.CoreEnv(self._task, **self._config)
+        self._core = _core.CoreEnv(cast(TaskName, self._task), **self._config)
         self._core.restore(snapshot)
 
 

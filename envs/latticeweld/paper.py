@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
+from .types import PaperScenario, Variant
 
 __all__ = ["run", "write_csv", "plot", "reproduce", "claims_markdown", "CSV_COLUMNS"]
 
@@ -16,7 +17,7 @@ CSV_COLUMNS = ["t", "x_c", "y_c", "phi", "phi_dot", "v_c", "v_weld", "x_s", "x_t
 
 
 def run(
-    scenario: str, variant: str = "paper", duration: float | None = None, dt: float = 0.01
+    scenario: PaperScenario, variant: Variant = "paper", duration: float | None = None, dt: float = 0.01
 ) -> dict[str, np.ndarray]:
     """Runs ``"straight"`` (Fig. 5) or ``"turning"`` (Fig. 6); returns {column: array} (SI)."""
     return _core.paper_simulation(scenario, variant, duration, dt)

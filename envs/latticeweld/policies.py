@@ -6,12 +6,13 @@ space as a learned policy; the control law runs in Rust, batched across threads.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
 from . import _core
 from .spec import task_of
+from .types import TaskName, Variant
 
 __all__ = ["AnalyticPolicy", "PaperPolicy", "TunedPolicy"]
 
@@ -31,7 +32,7 @@ class AnalyticPolicy:
     ``evaluate_policy`` does) or call :meth:`reset` at each new episode.
     """
 
-    def __init__(self, variant: str = "paper", env: Any = "LatticeWeld/CornerTurn-v0", **config: Any):
+    def __init__(self, variant: Variant = "paper", env: Any = "LatticeWeld/CornerTurn-v0", **config: Any):
         if variant not in ("paper", "tuned"):
             raise ValueError(f"invalid variant = {variant!r}: valid values are 'paper', 'tuned'")
         task, env_config = task_of(env)
@@ -69,7 +70,7 @@ class AnalyticPolicy:
         n = batch.shape[0]
         starts = None if episode_start is None else np.asarray(episode_start, dtype=bool).reshape(-1).tolist()
         if self._batch is None or self._n != n:
-            self._batch = _core.BatchPolicy(self.variant, self.task, n, 1 if n < 64 else None, **self.config)
+            self._batch = _core.BatchPolicy(self.variant, cast(TaskName, self.task), n, 1 if n < 64 else None, **self.config)
             self._n = n
             starts = None
         actions = self._batch.predict(batch, starts)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 import os
 
 import numpy as np
@@ -23,8 +24,8 @@ class TopViewRenderer:
         self.pygame = pygame
         self.mode = mode
         self.fps = fps
-        self.window = None
-        self.clock = None
+        self.window: Any = None
+        self.clock: Any = None
         if mode == "rgb_array":
             os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 

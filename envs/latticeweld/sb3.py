@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from gymnasium import spaces
 
 from . import _core
 from .spec import METRIC_NAMES, OUTCOME_NAMES, task_of
+from .types import TaskName
 from .vector import check_actions
 
 try:
@@ -49,14 +50,14 @@ class LatticeWeldVecEnv(VecEnv):
         self._task = task.name
         self._env_class = task.env_class
         self._config = base
-        self._core = _core.BatchEnv(task.name, num_envs, num_threads, "same_step", **base)
+        self._core = _core.BatchEnv(cast(TaskName, task.name), num_envs, num_threads, "same_step", **base)
         spec = self._core.env_spec
         self.render_mode = render_mode
         self._attrs: list[dict[str, Any]] = [{} for _ in range(self._core.num_envs)]
         self._actions: np.ndarray | None = None
         self._closed = False
         self._rng = np.random.default_rng()
-        self._renderer = None
+        self._renderer: Any = None
         if render_mode is not None:
             self._core.set_keep_bead(0, True)
         super().__init__(

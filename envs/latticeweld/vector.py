@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from gymnasium import spaces
@@ -11,11 +11,12 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _core
+from .types import AutoresetModeName, TaskName
 from .spec import METRIC_NAMES, OUTCOME_NAMES, STEP_INFO_KEYS, TASK_BY_NAME
 
 __all__ = ["LatticeWeldVectorEnv", "CornerTurnVectorEnv", "StraightSeamVectorEnv", "check_actions", "seeds_for"]
 
-_MODES = {
+_MODES: dict[AutoresetMode, AutoresetModeName] = {
     AutoresetMode.NEXT_STEP: "next_step",
     AutoresetMode.SAME_STEP: "same_step",
     AutoresetMode.DISABLED: "disabled",
@@ -94,7 +95,7 @@ class LatticeWeldVectorEnv(VectorEnv):
             if task not in own and type(self) is not LatticeWeldVectorEnv:
                 raise ValueError(f"invalid task = {task!r}: valid values for {type(self).__name__} are {own}")
             self._task = task
-        self._core = _core.BatchEnv(self._task, num_envs, num_threads, _MODES[mode], **config)
+        self._core = _core.BatchEnv(cast(TaskName, self._task), num_envs, num_threads, _MODES[mode], **config)
         spec = self._core.env_spec
         self.num_envs = self._core.num_envs
         self.autoreset_mode = mode
@@ -196,7 +197,7 @@ class LatticeWeldVectorEnv(VectorEnv):
         if getattr(self, "closed", False):
             raise RuntimeError("this vector env is closed; create a new one")
 
-    def render(self) -> Sequence[np.ndarray] | None:
+    def render(self) -> Sequence[np.ndarray] | None:  # type: ignore[override]  # lazy frames
         """One frame per env, drawn lazily when indexed (so recording env 0 draws env 0 only)."""
         if self.render_mode is None:
             return None

@@ -16,11 +16,13 @@ pub const FAILURE_PENALTY: f64 = 50.0;
 pub const CORNER_EXCLUSION: f64 = 0.002;
 /// Seam-error scale of the v0 reward, m (1 mm).
 pub const SEAM_SCALE: f64 = 0.001;
-/// Seam-error scale of the v1 reward, m (0.1 mm): the penalty's log shape is steep below it.
-pub const SEAM_SCALE_V1: f64 = 0.0001;
-/// Weld-speed tolerance of the v1 reward, relative to v_ref: an error of this size scores
-/// the full speed penalty (the standstill value).
-pub const SPEED_SCALE_V1: f64 = 0.25;
+/// Seam-error scale of the v1 reward, m (0.5 mm): the penalty is steep below it.
+pub const SEAM_SCALE_V1: f64 = 0.0005;
+/// Weld-speed scale of the v1 reward, relative to v_ref (20%): the penalty is steep below it.
+pub const SPEED_SCALE_V1: f64 = 0.2;
+/// Share of the v1 penalties' steep (saturating) part; the rest is quadratic up to the bound,
+/// so a gradient remains all the way there.
+pub const STEEP_SHARE_V1: f64 = 0.7;
 
 /// Which reward.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -37,13 +39,13 @@ pub struct StepSummary {
     /// How far the bead front (the largest progress so far) advanced this step, m (≥ 0).
     pub front_delta: f64,
     /// Welding substeps this step and their sums: Σ e², Σ ev² (v0, corner-excluded weld-speed
-    /// errors), Σ ln(1 + min(e², e_lost²)/s²) (v1).
+    /// errors), Σ seam_penalty_v1(e) (v1).
     pub weld_samples: u32,
     pub seam_sq_sum: f64,
     pub speed_sq_sum: f64,
     pub seam_log_sum: f64,
-    /// Physics substeps this step, and Σ min((ṡ − v_ref)²/v_ref², 1) over them (v1), with ṡ
-    /// the seam progress rate over each substep.
+    /// Physics substeps this step, and Σ speed_penalty_v1(ṡ) over them (v1), with ṡ the
+    /// rate at which the bead front advanced over each substep.
     pub substeps: u32,
     pub progress_rate_err_sum: f64,
     /// Mean square of the clipped action.
@@ -62,18 +64,27 @@ pub struct RewardScales {
     pub seam_lost_bound: f64,
 }
 
-/// v1 speed penalty of one substep with bead-front rate `rate`: ((rate − v_ref) / (0.25
-/// v_ref))², capped at 1, its value at standstill, so no speed scores below standing still.
-pub fn speed_penalty_v1(rate: f64, v_ref: f64) -> f64 {
-    ((rate - v_ref) / (SPEED_SCALE_V1 * v_ref)).powi(2).min(1.0)
+/// A penalty in [0, 1] of an error x with scale `scale` and bound `bound`: a steep
+/// saturating part 0.7 (1 − exp(−(x/scale)²)) plus a quadratic part, rescaled so that the
+/// penalty is exactly 1 at the bound. Strictly increasing in |x| up to the bound, 1 beyond.
+pub fn bounded_penalty(x: f64, scale: f64, bound: f64) -> f64 {
+    let x = x.abs().min(bound);
+    let steep = |x: f64| STEEP_SHARE_V1 * (1.0 - (-(x / scale).powi(2)).exp());
+    let quadratic = (1.0 - steep(bound)) * (x / bound).powi(2);
+    steep(x) + quadratic
 }
 
-/// v1 seam penalty of one sample, in [0, 1]: ln(1 + e²/s²) / ln(1 + e_lost²/s²) with
-/// s = 0.1 mm, strictly increasing in |e| up to the seam-lost bound e_lost, 1 there.
+/// v1 speed penalty of one substep with bead-front rate `rate`: [`bounded_penalty`] of the
+/// error with scale 0.2 v_ref and bound v_ref, so standing still scores the maximum, 1, and
+/// no speed scores below standing still.
+pub fn speed_penalty_v1(rate: f64, v_ref: f64) -> f64 {
+    bounded_penalty(rate - v_ref, SPEED_SCALE_V1 * v_ref, v_ref)
+}
+
+/// v1 seam penalty of one sample: [`bounded_penalty`] with scale 0.5 mm and the seam-lost
+/// bound, so it is 1 at the bound and has a gradient up to it.
 pub fn seam_penalty_v1(seam_error: f64, seam_lost_bound: f64) -> f64 {
-    let s2 = SEAM_SCALE_V1 * SEAM_SCALE_V1;
-    let e2 = (seam_error * seam_error).min(seam_lost_bound * seam_lost_bound);
-    (e2 / s2).ln_1p() / (seam_lost_bound * seam_lost_bound / s2).ln_1p()
+    bounded_penalty(seam_error, SEAM_SCALE_V1, seam_lost_bound)
 }
 
 /// The largest loss one v1 step can score: progress ≥ 0 (going back scores as standing
@@ -116,7 +127,7 @@ fn reward_v0(k: &RewardScales, s: &StepSummary) -> f64 {
         - failure_cost
 }
 
-/// v1: front − 0.5 mean min((ṡ − v_ref)²/(0.25 v_ref)², 1) − 0.5 mean seam_penalty_v1(e), with
+/// v1: front − 0.5 mean speed_penalty_v1(ṡ) − 0.5 mean seam_penalty_v1(e), with
 /// `front` the advance of the bead front (the largest progress so far) over v_ref·Δt,
 /// clipped to [0, 1], and ṡ the front's rate over each physics substep. So standing still,
 /// going back and re-welding all pay the full speed term, everywhere (the corner included),
@@ -226,6 +237,21 @@ mod tests {
         rewelding.progress_delta = K.v_ref * K.control_dt; // moving forward at v_ref, behind the front
         let still = step(0.0, 0.0);
         assert_eq!(reward(RewardVersion::V1, &K, &rewelding), reward(RewardVersion::V1, &K, &still));
+    }
+
+    #[test]
+    fn bounded_penalty_is_0_at_0_1_at_the_bound_and_increasing_between() {
+        for (scale, bound) in [(0.0005, 0.015), (0.2 * 0.0075, 0.0075), (0.3, 0.3)] {
+            assert_eq!(bounded_penalty(0.0, scale, bound), 0.0);
+            assert!((bounded_penalty(bound, scale, bound) - 1.0).abs() < 1e-12);
+            assert!((bounded_penalty(-3.0 * bound, scale, bound) - 1.0).abs() < 1e-12);
+            let mut prev = -1.0;
+            for i in 0..=1000 {
+                let v = bounded_penalty(bound * i as f64 / 1000.0, scale, bound);
+                assert!(v > prev && v <= 1.0 + 1e-12);
+                prev = v;
+            }
+        }
     }
 
     #[test]

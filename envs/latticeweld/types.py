@@ -1,0 +1,90 @@
+"""Types of the closed string sets, the step info and the episode metrics, for type checkers
+(mypy, pyright) and for readers. The values themselves come from the core's tables
+(:mod:`latticeweld.spec`); ``tests/test_spec.py`` checks that these types list the same names.
+"""
+
+from __future__ import annotations
+
+from typing import Literal, TypedDict
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = [
+    "TaskName",
+    "Variant",
+    "AutoresetModeName",
+    "PaperScenario",
+    "TurnDerivative",
+    "BenchActions",
+    "ActionMode",
+    "Residual",
+    "TerminationReason",
+    "TaskRow",
+    "StepInfo",
+    "EpisodeMetrics",
+]
+
+#: Core task names (``CoreEnv(task, ...)``).
+TaskName = Literal["corner_turn", "corner_turn_v1", "straight_seam"]
+Variant = Literal["paper", "tuned"]
+AutoresetModeName = Literal["next_step", "same_step", "disabled"]
+PaperScenario = Literal["straight", "turning"]
+TurnDerivative = Literal["implicit", "backward_difference"]
+BenchActions = Literal["random", "paper"]
+ActionMode = Literal["torque", "computed_torque"]
+Residual = Literal["none", "paper", "tuned"]
+TerminationReason = Literal[
+    "running",
+    "success",
+    "seam_lost",
+    "sensor_saturated",
+    "slider_limit",
+    "wall_contact",
+    "left_cell",
+    "numerical_blowup",
+    "time_limit",
+    "left_turning_point",
+]
+
+
+class TaskRow(TypedDict):
+    name: str
+    id: str
+    env_class: str
+    vector_class: str
+    max_episode_steps: int
+    obs_dim: int
+    turning_point: bool
+    summary: str
+
+
+class StepInfo(TypedDict):
+    """Per-step info of a single env (true quantities, not observed)."""
+
+    seam_error_mm: float
+    weld_speed_mm_s: float
+    tip_position: tuple[float, float]
+    phase: int
+    progress_m: float
+    p0_drift_mm: float
+    torque: npt.NDArray[np.float64]
+    applied_action: npt.NDArray[np.float32]
+
+
+class EpisodeMetrics(TypedDict):
+    """``info["episode_metrics"]`` of a single env."""
+
+    completed: bool
+    seam_rms_mm: float
+    seam_max_mm: float
+    speed_rmse_mm_s: float
+    speed_max_err_mm_s: float
+    duration_s: float
+    energy_j: float
+    constraint_violation_m_s: float
+    p0_drift_max_mm: float
+    episode_return: float
+    steps: int
+    termination_code: int
+    termination_reason: TerminationReason

@@ -1,0 +1,69 @@
+"""The data model is declared once, in Rust: the Python side, the envs' info and docs agree with it."""
+
+import gymnasium as gym
+import latticeweld as lw
+import numpy as np
+import pytest
+from latticeweld import spec
+
+
+def test_every_registered_task_comes_from_the_core_table():
+    ids = {t.id for t in spec.TASKS}
+    assert {"LatticeWeld/CornerTurn-v0", "LatticeWeld/CornerTurn-v1", "LatticeWeld/StraightSeam-v0"} <= ids
+    for t in spec.TASKS:
+        s = gym.spec(t.id)
+        assert s.max_episode_steps == t.max_episode_steps and s.kwargs["task"] == t.name
+        env = gym.make(t.id).unwrapped
+        assert env.observation_space.shape == (t.obs_dim,)
+        assert env._core.env_spec.env_id == t.id
+
+
+@pytest.mark.parametrize("env_id", [t.id for t in spec.TASKS])
+def test_info_and_metrics_keys_are_the_core_tables(env_id):
+    env = gym.make(env_id).unwrapped
+    obs, info = env.reset(seed=0)
+    assert tuple(info) == spec.STEP_INFO_KEYS
+    done = False
+    policy = lw.TunedPolicy(env)
+    while not done:
+        obs, _, te, tr, info = env.step(policy.predict(obs)[0])
+        done = te or tr
+    assert info["termination_reason"] == "success"
+    assert set(info["episode_metrics"]) == set(spec.METRIC_NAMES) | {"termination_reason"}
+    assert spec.OUTCOME_NAMES[info["termination_code"]] == info["termination_reason"]
+
+
+def test_vector_env_reports_the_same_keys_and_reasons():
+    venv = gym.make_vec("LatticeWeld/CornerTurn-v1", num_envs=3, vectorization_mode="vector_entry_point")
+    obs, info = venv.reset(seed=0)
+    assert set(spec.STEP_INFO_KEYS) <= set(info)
+    obs, _, te, tr, info = venv.step(np.full((3, 3), 1.0, np.float32))
+    while not (te | tr).any():
+        obs, _, te, tr, info = venv.step(np.full((3, 3), 1.0, np.float32))
+    assert set(info["episode_metrics"]) >= set(spec.METRIC_NAMES)
+    for i in np.flatnonzero(te | tr):
+        assert info["termination_reason"][i] == spec.OUTCOME_NAMES[info["termination_code"][i]]
+
+
+def test_docstrings_list_every_option_channel_metric_and_outcome():
+    doc = lw.CornerTurnEnv.__doc__
+    for section in ("## Description", "## Action Space", "## Observation Space", "## Rewards",
+                    "## Starting State", "## Episode End", "## Arguments", "## Version History"):
+        assert section in doc
+    for name, *_ in spec.OPTIONS:
+        assert f"``{name}``" in doc, name
+    for name, *_ in spec.OBS_CHANNELS:
+        assert f"``{name}``" in doc, name
+    for name in spec.METRIC_NAMES:
+        assert f"``{name}``" in doc, name
+    for name in spec.OUTCOME_NAMES:
+        assert f"``{name}``" in doc, name
+
+
+def test_env_spec_scales_decode_observations():
+    env = gym.make("LatticeWeld/CornerTurn-v1").unwrapped
+    obs, _ = env.reset(seed=3)
+    m = env.measured(obs)
+    assert list(m) == [c[0] for c in spec.OBS_CHANNELS]
+    assert abs(m["x_s"] - 0.08) < 0.002 and abs(m["v_ref"] - 0.0075) < 1e-9
+    assert env.options["turn_point_tolerance"] == 0.02 and env.options["residual"] == "none"
