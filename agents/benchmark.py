@@ -66,8 +66,18 @@ def timeseries(policy_name: str, env_id: str, seed: int) -> dict[str, np.ndarray
         done = te or tr
         x = env.state
         tau = info["torque"]
-        rows.append([t, info["weld_speed_mm_s"], c * (x[5] - x[6]), tau[0], tau[1],
-                     env.measured(obs_before)["x_s"] * 1e3, x[7] * 1e3, tau[2]])
+        rows.append(
+            [
+                t,
+                info["weld_speed_mm_s"],
+                c * (x[5] - x[6]),
+                tau[0],
+                tau[1],
+                env.measured(obs_before)["x_s"] * 1e3,
+                x[7] * 1e3,
+                tau[2],
+            ]
+        )
         t += dt
     names = ["t", "v_weld", "phi_dot", "tau_r", "tau_l", "x_s_mm", "x_ts_mm", "tau_s"]
     arr = np.array(rows)
@@ -134,12 +144,28 @@ def plot_boxes(per_episode: dict[tuple[str, str], list[dict[str, Any]]], path: P
     plt.close(fig)
 
 
+def apex_bound_mm(v_ref: float = 0.0075) -> float:
+    """The seam error's lower bound at the apex, v²/(8 a_max), a_max = C_m τ_s,max (docs/model.md §8.4)."""
+    import latticeweld as lw
+
+    p = lw.RobotParams()
+    a_max = p.r_p / p.j_slider * 400.0
+    return v_ref**2 / (8 * a_max) * 1e3
+
+
 def run(
-    episodes: int, out: Path, env_id: str, policies: list[str] | None, scenarios: list[str] | None
+    episodes: int,
+    out: Path,
+    env_id: str,
+    policies: list[str] | None,
+    scenarios: list[str] | None,
+    generalisation: bool = True,
 ) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     policies = policies or available_policies(env_id)
     scenarios = scenarios or list(SCENARIOS)
+    if generalisation:
+        scenarios = scenarios + [g for g in GENERALISATION if g not in scenarios]
     per_episode: dict[tuple[str, str], list[dict[str, Any]]] = {}
     summary_rows = []
     t0 = time.perf_counter()
@@ -170,8 +196,14 @@ def run(
         f" Weld-speed errors include the start from rest. Evaluation took {elapsed:.0f} s.",
         "",
     ]
+    lines += [
+        f"Apex lower bound v²/(8 a_max) at 7.5 mm/s: {apex_bound_mm():.3f} mm (docs/model.md §8.4);"
+        " `seam max` of a completed corner is its apex peak.",
+        "",
+    ]
     for s in scenarios:
-        lines += [f"## {s}: `{SCENARIOS[s]}`", ""]
+        kind = "generalisation, outside the training distribution" if s in GENERALISATION else "scenario"
+        lines += [f"## {s} ({kind}): `{SCENARIOS.get(s, GENERALISATION.get(s))}`", ""]
         lines.append("| policy | " + " | ".join(c[1] for c in COLUMNS) + " |")
         lines.append("|---" * (len(COLUMNS) + 1) + "|")
         for r in summary_rows:
@@ -194,15 +226,16 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument(
         "--policies", nargs="*", default=None, help="default: paper, tuned and every pretrained algo"
     )
-    ap.add_argument("--scenarios", nargs="*", default=None, choices=list(SCENARIOS))
-    ap.add_argument("--train", action="store_true", help="retrain ppo, sac and td3 from the configs first")
+    ap.add_argument("--scenarios", nargs="*", default=None, choices=list(SCENARIOS) + list(GENERALISATION))
+    ap.add_argument("--no-generalisation", action="store_true", help="skip the generalisation table")
+    ap.add_argument("--train", action="store_true", help="retrain the shipped agents from the configs first")
     args = ap.parse_args(argv)
     if args.train:
         from agents.train import train
 
-        for algo in ALGOS:
-            train(algo, args.env, seed=0, export=True, progress_bar=False)
-    run(args.episodes, args.out, args.env, args.policies, args.scenarios)
+        for agent in available_policies(args.env)[2:]:
+            train(agent, args.env, seed=0, export=True, progress_bar=False)
+    run(args.episodes, args.out, args.env, args.policies, args.scenarios, not args.no_generalisation)
 
 
 if __name__ == "__main__":

@@ -47,8 +47,17 @@ class LearnedPolicy:
     an evaluation builds its env with them, on top of the scenario's options.
     """
 
-    def __init__(self, model_dir: Path | None = None, device: str = "cpu", *, model=None, obs_rms=None,
-                 clip_obs: float = 10.0, epsilon: float = 1e-8, env_kwargs: dict[str, Any] | None = None):
+    def __init__(
+        self,
+        model_dir: Path | None = None,
+        device: str = "cpu",
+        *,
+        model=None,
+        obs_rms=None,
+        clip_obs: float = 10.0,
+        epsilon: float = 1e-8,
+        env_kwargs: dict[str, Any] | None = None,
+    ):
         self.obs_mean = self.obs_var = None
         self.clip, self.eps = clip_obs, epsilon
         if model is not None:
@@ -84,7 +93,9 @@ class LearnedPolicy:
         deterministic: bool = False,
     ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
         obs = np.asarray(observation, np.float32)
-        action, state = self.model.predict(self.normalize(obs), state, episode_start, deterministic=deterministic)
+        action, state = self.model.predict(
+            self.normalize(obs), state, episode_start, deterministic=deterministic
+        )
         return np.clip(action, -1.0, 1.0).astype(np.float32), state
 
     def reset(self) -> None:

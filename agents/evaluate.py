@@ -26,6 +26,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
     "param_mismatch": {"mismatch": 0.2, "wheel_friction": 0.001, "slider_friction": 2.0},
     "init_spread": {"init_spread": 1.0},
     "paper_period": {"control_dt": 0.01},
+    "magnet": {"magnet_hold": 5.0},
 }
 #: Generalisation: weld speeds and turning offsets outside the training distribution.
 GENERALISATION: dict[str, dict[str, Any]] = {
@@ -77,7 +78,9 @@ def evaluate(
 
     options = dict(SCENARIOS.get(scenario, {}) if isinstance(scenario, str) else scenario)
     if isinstance(scenario, str) and scenario not in SCENARIOS and scenario not in GENERALISATION:
-        raise ValueError(f"invalid scenario = {scenario!r}: valid values are {sorted(SCENARIOS | GENERALISATION)}")
+        raise ValueError(
+            f"invalid scenario = {scenario!r}: valid values are {sorted(SCENARIOS | GENERALISATION)}"
+        )
     if isinstance(scenario, str) and scenario in GENERALISATION:
         options = dict(GENERALISATION[scenario])
     predictor = load_policy(policy, env_id) if isinstance(policy, str) else policy
@@ -114,8 +117,18 @@ def summarize(rows: list[dict[str, Any]]) -> dict[str, float]:
         k = max(1, int(np.ceil(0.1 * len(v))))
         return float(v[:k].mean())
 
-    keys = ("completed", "seam_rms_mm", "seam_max_mm", "speed_rmse_mm_s", "speed_max_err_mm_s",
-            "episode_return", "energy_j", "constraint_violation_m_s", "p0_drift_max_mm", "duration_s")
+    keys = (
+        "completed",
+        "seam_rms_mm",
+        "seam_max_mm",
+        "speed_rmse_mm_s",
+        "speed_max_err_mm_s",
+        "episode_return",
+        "energy_j",
+        "constraint_violation_m_s",
+        "p0_drift_max_mm",
+        "duration_s",
+    )
     col = {k: np.array([r[k] for r in rows], float) for k in keys}
     return {
         "episodes": len(rows),

@@ -88,12 +88,29 @@ def make_selection_callback(venv_norm, env_kwargs, out: Path, eval_freq: int, ep
 
         def evaluate_now(self) -> None:
             t0 = time.perf_counter()
-            policy = LearnedPolicy(model=self.model, obs_rms=venv_norm.obs_rms, clip_obs=venv_norm.clip_obs,
-                                   epsilon=venv_norm.epsilon, env_kwargs=env_kwargs)
+            policy = LearnedPolicy(
+                model=self.model,
+                obs_rms=venv_norm.obs_rms,
+                clip_obs=venv_norm.clip_obs,
+                epsilon=venv_norm.epsilon,
+                env_kwargs=env_kwargs,
+            )
             s = summarize(evaluate(policy, "nominal", episodes, env_id, seed_base=VALIDATION_SEED_BASE))
-            row = {"timesteps": int(self.num_timesteps), "wall_s": round(time.perf_counter() - train_t0, 1),
-                   "eval_s": round(time.perf_counter() - t0, 2), **{k: s[k] for k in (
-                       "completion_rate", "episode_return", "seam_rms_mm", "speed_rmse_mm_s", "p0_drift_max_mm")}}
+            row = {
+                "timesteps": int(self.num_timesteps),
+                "wall_s": round(time.perf_counter() - train_t0, 1),
+                "eval_s": round(time.perf_counter() - t0, 2),
+                **{
+                    k: s[k]
+                    for k in (
+                        "completion_rate",
+                        "episode_return",
+                        "seam_rms_mm",
+                        "speed_rmse_mm_s",
+                        "p0_drift_max_mm",
+                    )
+                },
+            }
             self.rows.append(row)
             key = (s["completion_rate"], s["episode_return"])
             if self.best is None or key > self.best:
@@ -109,8 +126,12 @@ def make_selection_callback(venv_norm, env_kwargs, out: Path, eval_freq: int, ep
                     f.write(",".join(str(v) for v in r.values()) + "\n")
             self.logger.record("eval/completion_rate", s["completion_rate"])
             self.logger.record("eval/episode_return", s["episode_return"])
-            print(f"  {row['timesteps']:>9} steps {row['wall_s']:>6.0f} s: completion {s['completion_rate']:.0%}, "
-                  f"return {s['episode_return']:.0f}, seam {s['seam_rms_mm']:.3f} mm", flush=True)
+            print(
+                f"  {row['timesteps']:>9} steps {row['wall_s']:>6.0f} s: "
+                f"completion {s['completion_rate']:.0%}, "
+                f"return {s['episode_return']:.0f}, seam {s['seam_rms_mm']:.3f} mm",
+                flush=True,
+            )
 
     train_t0 = time.perf_counter()
     return SelectByEvaluation()

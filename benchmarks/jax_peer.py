@@ -54,7 +54,17 @@ def make_step(p, dt: float, substeps: int):
         acc = inv @ jnp.array([tau[0] - common - diff, tau[1] - common + diff])
         s, co = jnp.sin(phi), jnp.cos(phi)
         return jnp.array(
-            [v * co - p.d * w * s, v * s + p.d * w * co, w, eta_r, eta_l, acc[0], acc[1], dx, -d_m * dx + c_m * tau[2]]
+            [
+                v * co - p.d * w * s,
+                v * s + p.d * w * co,
+                w,
+                eta_r,
+                eta_l,
+                acc[0],
+                acc[1],
+                dx,
+                -d_m * dx + c_m * tau[2],
+            ]
         )
 
     def rk4(x, tau):

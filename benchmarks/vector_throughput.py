@@ -20,9 +20,9 @@ from __future__ import annotations
 
 import argparse
 import gc
-import sys
 import resource
 import statistics
+import sys
 import time
 import warnings
 
@@ -189,8 +189,14 @@ def main() -> None:
         r2, r1 = results[(1024, 2)], results[(1024, 1)]
         print("\nTargets at N = 1024, 2 threads:")
         if "e_physics" in r2:
-            print(f"- (b)/(e), VectorEnv random / JAX physics only: {r2['b_random'] / r2['e_physics']:.2f}x (target >= 2x)")
-        print(f"- (a)/(f), full env / physics only, random: {r2['a_random'] / r2['f_physics']:.2f} (target >= 0.7)")
+            print(
+                "- (b)/(e), VectorEnv random / JAX physics only: "
+                f"{r2['b_random'] / r2['e_physics']:.2f}x (target >= 2x)"
+            )
+        print(
+            "- (a)/(f), full env / physics only, random: "
+            f"{r2['a_random'] / r2['f_physics']:.2f} (target >= 0.7)"
+        )
         if "d_random" in r2:
             print(f"- (b)/(d), random actions: {r2['b_random'] / r2['d_random']:.2f}x (target >= 5x)")
         for kind in ("random", "paper"):

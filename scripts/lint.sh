@@ -6,3 +6,4 @@ cargo fmt --all -- --check
 PYO3_PYTHON="$PWD/.venv/bin/python" cargo clippy --workspace --all-targets --release -- -D warnings
 .venv/bin/ruff check .
 .venv/bin/ruff format --check .
+.venv/bin/python -m mypy envs/latticeweld

@@ -23,5 +23,7 @@ def _warnings_are_errors():
         warnings.simplefilter("error")
         # Gymnasium's own notice that CornerTurn-v0 has a newer version: v0 stays registered
         # on purpose, so that old results reproduce.
-        warnings.filterwarnings("ignore", message=".*CornerTurn-v0 is out of date.*", category=DeprecationWarning)
+        warnings.filterwarnings(
+            "ignore", message=".*CornerTurn-v0 is out of date.*", category=DeprecationWarning
+        )
         yield

@@ -45,7 +45,7 @@ def test_analytic_evaluation_uses_the_shared_seeds():
 
 def test_benchmark_writes_the_report(tmp_path):
     out = benchmark.run(
-        2, tmp_path / "bench", common.DEFAULT_ENV, ["paper", "tuned"], ["nominal", "sensor_noise"]
+        2, tmp_path / "bench", common.DEFAULT_ENV, ["paper", "tuned"], ["nominal", "sensor_noise"], False
     )
     text = (out / "summary.md").read_text()
     assert "| tuned |" in text and "## sensor_noise" in text

@@ -47,8 +47,16 @@ def test_vector_env_reports_the_same_keys_and_reasons():
 
 def test_docstrings_list_every_option_channel_metric_and_outcome():
     doc = lw.CornerTurnEnv.__doc__
-    for section in ("## Description", "## Action Space", "## Observation Space", "## Rewards",
-                    "## Starting State", "## Episode End", "## Arguments", "## Version History"):
+    for section in (
+        "## Description",
+        "## Action Space",
+        "## Observation Space",
+        "## Rewards",
+        "## Starting State",
+        "## Episode End",
+        "## Arguments",
+        "## Version History",
+    ):
         assert section in doc
     for name, *_ in spec.OPTIONS:
         assert f"``{name}``" in doc, name

@@ -1,6 +1,6 @@
 """Type stubs of the Rust extension ``latticeweld._core`` (checked with ``mypy.stubtest``)."""
 
-from typing import Any, Literal, TypedDict, final
+from typing import Any, final
 
 import numpy as np
 import numpy.typing as npt
@@ -35,17 +35,15 @@ __all__ = [
     "__version__",
 ]
 
-from latticeweld.types import (
-    AutoresetModeName as _AutoresetModeName,
-    BenchActions as _BenchActions,
-    EpisodeMetrics as _EpisodeMetrics,
-    PaperScenario as _Scenario,
-    StepInfo as _StepInfo,
-    TaskName as _TaskName,
-    TaskRow as _TaskRow,
-    TurnDerivative as _TurnDerivative,
-    Variant as _Variant,
-)
+from latticeweld.types import AutoresetModeName as _AutoresetModeName
+from latticeweld.types import BenchActions as _BenchActions
+from latticeweld.types import EpisodeMetrics as _EpisodeMetrics
+from latticeweld.types import PaperScenario as _Scenario
+from latticeweld.types import StepInfo as _StepInfo
+from latticeweld.types import TaskName as _TaskName
+from latticeweld.types import TaskRow as _TaskRow
+from latticeweld.types import TurnDerivative as _TurnDerivative
+from latticeweld.types import Variant as _Variant
 
 PAPER_COLUMNS: list[str]
 TASKS: list[_TaskRow]
@@ -167,7 +165,9 @@ def _bench_rust_rollout(
     seed: int = 0,
     **kwargs: Any,
 ) -> float: ...
-def _bench_physics_only(task: _TaskName, num_envs: int, num_threads: int, steps: int, seed: int = 0) -> float: ...
+def _bench_physics_only(
+    task: _TaskName, num_envs: int, num_threads: int, steps: int, seed: int = 0
+) -> float: ...
 def _env_size_bytes(task: _TaskName) -> int: ...
 def _bench_parallel_reference(iterations: int, num_threads: int) -> tuple[float, float]: ...
 

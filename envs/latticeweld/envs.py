@@ -10,8 +10,8 @@ import numpy as np
 from gymnasium import spaces
 
 from . import _core
-from .types import EpisodeMetrics, TaskName
 from .spec import OBS_CHANNELS, TASK_BY_NAME, metrics_table, obs_table, options_table, outcomes_table
+from .types import EpisodeMetrics, TaskName
 
 __all__ = ["LatticeWeldEnv", "CornerTurnEnv", "StraightSeamEnv", "check_action"]
 

@@ -86,13 +86,14 @@ def claims_markdown() -> str:
     return "\n".join(lines) + "\n"
 
 
-def reproduce(out: Path, variant: str = "paper") -> dict[str, Path]:
+def reproduce(out: Path, variant: Variant = "paper") -> dict[str, Path]:
     """Writes straight.csv, turning.csv, straight.png (Fig. 5), turning.png (Fig. 6) and
     claims.md (the §4 claims measured on our model) to ``out``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     written = {}
-    for scenario, fig in (("straight", "Fig. 5"), ("turning", "Fig. 6")):
+    scenarios: tuple[tuple[PaperScenario, str], ...] = (("straight", "Fig. 5"), ("turning", "Fig. 6"))
+    for scenario, fig in scenarios:
         data = run(scenario, variant)
         csv_path = out / f"{scenario}.csv"
         png_path = out / f"{scenario}.png"

@@ -16,6 +16,7 @@ from .types import TaskName, Variant
 
 __all__ = ["AnalyticPolicy", "PaperPolicy", "TunedPolicy"]
 
+
 class AnalyticPolicy:
     """An analytic controller (``variant="paper"`` or ``"tuned"``) as an SB3-style policy.
 
@@ -70,7 +71,9 @@ class AnalyticPolicy:
         n = batch.shape[0]
         starts = None if episode_start is None else np.asarray(episode_start, dtype=bool).reshape(-1).tolist()
         if self._batch is None or self._n != n:
-            self._batch = _core.BatchPolicy(self.variant, cast(TaskName, self.task), n, 1 if n < 64 else None, **self.config)
+            self._batch = _core.BatchPolicy(
+                self.variant, cast(TaskName, self.task), n, 1 if n < 64 else None, **self.config
+            )
             self._n = n
             starts = None
         actions = self._batch.predict(batch, starts)

@@ -11,10 +11,16 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _core
-from .types import AutoresetModeName, TaskName
 from .spec import METRIC_NAMES, OUTCOME_NAMES, STEP_INFO_KEYS, TASK_BY_NAME
+from .types import AutoresetModeName, TaskName
 
-__all__ = ["LatticeWeldVectorEnv", "CornerTurnVectorEnv", "StraightSeamVectorEnv", "check_actions", "seeds_for"]
+__all__ = [
+    "LatticeWeldVectorEnv",
+    "CornerTurnVectorEnv",
+    "StraightSeamVectorEnv",
+    "check_actions",
+    "seeds_for",
+]
 
 _MODES: dict[AutoresetMode, AutoresetModeName] = {
     AutoresetMode.NEXT_STEP: "next_step",
@@ -141,7 +147,8 @@ class LatticeWeldVectorEnv(VectorEnv):
             mask = np.asarray(mask)
             if mask.dtype != bool or mask.shape != (self.num_envs,):
                 raise ValueError(
-                    f"invalid reset_mask: expected {self.num_envs} booleans, got shape {mask.shape} dtype {mask.dtype}"
+                    f"invalid reset_mask: expected {self.num_envs} booleans, "
+                    f"got shape {mask.shape} dtype {mask.dtype}"
                 )
             mask = mask.tolist()
         obs, info = self._core.reset(seeds, mask)

@@ -35,7 +35,11 @@ impl TurnDerivative {
         match name {
             "implicit" => Ok(Self::Implicit),
             "backward_difference" => Ok(Self::BackwardDifference),
-            _ => Err(Error::invalid("turn_derivative", format!("'{name}'"), "'implicit' or 'backward_difference'")),
+            _ => Err(Error::invalid(
+                "turn_derivative",
+                format!("'{name}'"),
+                "'implicit' or 'backward_difference'",
+            )),
         }
     }
 }
@@ -54,7 +58,11 @@ impl Variant {
         match name {
             "paper" => Ok(Self::Paper),
             "tuned" => Ok(Self::Tuned),
-            _ => Err(Error::invalid("variant", format!("'{name}'"), "'paper' or 'tuned'")),
+            _ => Err(Error::invalid(
+                "variant",
+                format!("'{name}'"),
+                "'paper' or 'tuned'",
+            )),
         }
     }
 }

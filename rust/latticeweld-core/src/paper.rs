@@ -48,7 +48,11 @@ impl Scenario {
         match name {
             "straight" => Ok(Self::Straight),
             "turning" => Ok(Self::Turning),
-            _ => Err(Error::invalid("scenario", format!("'{name}'"), "'straight' or 'turning'")),
+            _ => Err(Error::invalid(
+                "scenario",
+                format!("'{name}'"),
+                "'straight' or 'turning'",
+            )),
         }
     }
 
@@ -124,7 +128,10 @@ pub fn simulate(
         return Err(Error::invalid(
             "dt",
             dt,
-            &format!("at least duration / {MAX_SAMPLES:e} = {:e} s (the run is stored sample by sample)", duration / MAX_SAMPLES),
+            &format!(
+                "at least duration / {MAX_SAMPLES:e} = {:e} s (the run is stored sample by sample)",
+                duration / MAX_SAMPLES
+            ),
         ));
     }
     let params = RobotParams::default();

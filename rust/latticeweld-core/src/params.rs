@@ -128,7 +128,12 @@ pub const FIELDS: &[(&str, &str, Bound, &str)] = &[
         Bound::NonNegative,
         "disturbance option",
     ),
-    ("magnet_hold", "N", Bound::NonNegative, "plant option (§3.3's magnet)"),
+    (
+        "magnet_hold",
+        "N",
+        Bound::NonNegative,
+        "plant option (§3.3's magnet)",
+    ),
 ];
 
 impl RobotParams {

@@ -197,7 +197,8 @@ impl Plant {
             let hold = self.magnet_force(eta, [acc[0], acc[1]]);
             // A force F along the heading at P0 does work F δv, v = r_w (θ̇_r + θ̇_l)/2: the
             // generalised force is r_w/2 F on each wheel.
-            let g = self.reduced_inertia_inv * Vector2::new(0.5 * self.params.r_w, 0.5 * self.params.r_w);
+            let g = self.reduced_inertia_inv
+                * Vector2::new(0.5 * self.params.r_w, 0.5 * self.params.r_w);
             return [acc[0] + g[0] * hold, acc[1] + g[1] * hold];
         }
         [acc[0], acc[1]]

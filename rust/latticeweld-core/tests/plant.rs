@@ -313,7 +313,11 @@ fn closed_form_bias_and_velocities_match_the_matrix_form() {
 }
 
 fn magnet_plant(hold: f64) -> Plant {
-    Plant::new(RobotParams { magnet_hold: hold, ..RobotParams::default() }).unwrap()
+    Plant::new(RobotParams {
+        magnet_hold: hold,
+        ..RobotParams::default()
+    })
+    .unwrap()
 }
 
 fn p0_travel(plant: &Plant, tau: [f64; 3], seconds: f64) -> (f64, State) {
@@ -322,14 +326,20 @@ fn p0_travel(plant: &Plant, tau: [f64; 3], seconds: f64) -> (f64, State) {
     x[idx::X_TS] = 0.175;
     let p0 = |x: &State| {
         let (s, c) = x[idx::PHI].sin_cos();
-        [x[idx::X_C] - plant.params.d * c, x[idx::Y_C] - plant.params.d * s]
+        [
+            x[idx::X_C] - plant.params.d * c,
+            x[idx::Y_C] - plant.params.d * s,
+        ]
     };
     let start = p0(&x);
     for _ in 0..(seconds / 0.01) as usize {
         plant.rk4_step(&mut x, &tau, 0.01);
     }
     let end = p0(&x);
-    (((end[0] - start[0]).powi(2) + (end[1] - start[1]).powi(2)).sqrt(), x)
+    (
+        ((end[0] - start[0]).powi(2) + (end[1] - start[1]).powi(2)).sqrt(),
+        x,
+    )
 }
 
 #[test]
@@ -337,11 +347,17 @@ fn magnet_holds_p0_below_its_force_and_lets_go_above_it() {
     // Both wheels push forward with τ each: a force 2τ/r_w on P0 (4 N at 0.05 N m).
     let held = magnet_plant(5.0);
     let (d, _) = p0_travel(&held, [0.05, 0.05, 0.0], 5.0);
-    assert!(d < 1e-4, "P0 moved {d} m under a 4 N push against a 5 N hold");
+    assert!(
+        d < 1e-4,
+        "P0 moved {d} m under a 4 N push against a 5 N hold"
+    );
     let (d_free, _) = p0_travel(&magnet_plant(0.0), [0.05, 0.05, 0.0], 5.0);
     assert!(d_free > 0.1, "without the magnet P0 moves ({d_free} m)");
     let (d_slip, _) = p0_travel(&magnet_plant(3.0), [0.05, 0.05, 0.0], 5.0);
-    assert!(d_slip > 0.01 && d_slip < d_free, "a 3 N hold slips under a 4 N push: {d_slip} m");
+    assert!(
+        d_slip > 0.01 && d_slip < d_free,
+        "a 3 N hold slips under a 4 N push: {d_slip} m"
+    );
 }
 
 #[test]
@@ -352,8 +368,16 @@ fn magnet_holds_the_turning_point_and_barely_changes_the_turn() {
     let (d_with, with) = p0_travel(&magnet_plant(5.0), tau, 3.0);
     let (d_without, without) = p0_travel(&magnet_plant(0.0), tau, 3.0);
     let turned = |x: &State| x[idx::PHI] - std::f64::consts::FRAC_PI_2;
-    assert!(d_with < 1e-4 && d_with < d_without, "held {d_with} m vs free {d_without} m");
-    assert!((turned(&with) - turned(&without)).abs() < 0.02 * turned(&without).abs(), "{} vs {}", turned(&with), turned(&without));
+    assert!(
+        d_with < 1e-4 && d_with < d_without,
+        "held {d_with} m vs free {d_without} m"
+    );
+    assert!(
+        (turned(&with) - turned(&without)).abs() < 0.02 * turned(&without).abs(),
+        "{} vs {}",
+        turned(&with),
+        turned(&without)
+    );
 }
 
 #[test]
@@ -366,7 +390,10 @@ fn magnet_only_dissipates_energy() {
         for _ in 0..300 {
             plant.rk4_step(&mut x, &[0.0, 0.0, 0.0], 0.01);
             let e2 = plant.kinetic_energy(&x);
-            assert!(e2 <= e + 1e-9 * e.max(1e-9), "energy grew under zero torque: {e} -> {e2}");
+            assert!(
+                e2 <= e + 1e-9 * e.max(1e-9),
+                "energy grew under zero torque: {e} -> {e2}"
+            );
             e = e2;
         }
     }

@@ -9,7 +9,10 @@ use latticeweld_core::make_env;
 use latticeweld_core::policy::AnalyticPolicy;
 
 fn v1(pairs: &[(&str, ConfigValue)]) -> EnvConfig {
-    let pairs: Vec<(String, ConfigValue)> = pairs.iter().map(|(k, v)| (k.to_string(), v.clone())).collect();
+    let pairs: Vec<(String, ConfigValue)> = pairs
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.clone()))
+        .collect();
     EnvConfig::from_pairs(&CORNER_TURN_V1, &pairs).unwrap()
 }
 
@@ -41,7 +44,11 @@ fn analytic_controllers_complete_nominal_v1_and_stay_near_the_turning_point() {
 
 #[test]
 fn driving_forward_ends_the_episode_at_the_tolerance() {
-    let mut env = Env::new(v1(&[("action_mode", ConfigValue::Str("computed_torque".into()))])).unwrap();
+    let mut env = Env::new(v1(&[(
+        "action_mode",
+        ConfigValue::Str("computed_torque".into()),
+    )]))
+    .unwrap();
     env.reset(Some(1)).unwrap();
     let start = p0(&env.plant().params, &env.state);
     loop {
@@ -60,7 +67,11 @@ fn driving_forward_ends_the_episode_at_the_tolerance() {
 #[test]
 fn odometry_tracks_the_true_displacement_and_drifts_under_noise() {
     for (noise, max_err) in [(0.0, 0.0015), (3.0, 0.05)] {
-        let cfg = v1(&[("action_mode", ConfigValue::Str("computed_torque".into())), ("noise", ConfigValue::Num(noise)), ("turn_point_tolerance", ConfigValue::Num(0.0))]);
+        let cfg = v1(&[
+            ("action_mode", ConfigValue::Str("computed_torque".into())),
+            ("noise", ConfigValue::Num(noise)),
+            ("turn_point_tolerance", ConfigValue::Num(0.0)),
+        ]);
         let mut env = Env::new(cfg).unwrap();
         env.reset(Some(2)).unwrap();
         let start = p0(&env.plant().params, &env.state);
@@ -73,22 +84,36 @@ fn odometry_tracks_the_true_displacement_and_drifts_under_noise() {
                 _ => [0.03, 0.05, 0.0],
             };
             let r = env.step(&a).unwrap();
-            assert!(r.metrics.is_none(), "ended: {:?}", r.metrics.map(|m| m.outcome));
+            assert!(
+                r.metrics.is_none(),
+                "ended: {:?}",
+                r.metrics.map(|m| m.outcome)
+            );
             last = r.obs;
         }
         let end = p0(&env.plant().params, &env.state);
         // First seam along +Y, the wall at −X: forward = ΔY, towards the wall = −ΔX.
         let (fwd, lat) = (end[1] - start[1], -(end[0] - start[0]));
         let (ofwd, olat) = (last[10] as f64 * 0.01, last[11] as f64 * 0.01);
-        assert!((ofwd - fwd).abs() < max_err && (olat - lat).abs() < max_err, "noise {noise}: odo ({ofwd}, {olat}) vs true ({fwd}, {lat})");
+        assert!(
+            (ofwd - fwd).abs() < max_err && (olat - lat).abs() < max_err,
+            "noise {noise}: odo ({ofwd}, {olat}) vs true ({fwd}, {lat})"
+        );
         assert!((last[12] as f64 - 4.0 / 60.0).abs() < 1e-6);
     }
 }
 
 #[test]
 fn a_residual_env_with_zero_policy_action_is_its_analytic_controller() {
-    let base = v1(&[("action_mode", ConfigValue::Str("computed_torque".into())), ("noise", ConfigValue::Num(1.0))]);
-    let resid = v1(&[("action_mode", ConfigValue::Str("computed_torque".into())), ("noise", ConfigValue::Num(1.0)), ("residual", ConfigValue::Str("paper".into()))]);
+    let base = v1(&[
+        ("action_mode", ConfigValue::Str("computed_torque".into())),
+        ("noise", ConfigValue::Num(1.0)),
+    ]);
+    let resid = v1(&[
+        ("action_mode", ConfigValue::Str("computed_torque".into())),
+        ("noise", ConfigValue::Num(1.0)),
+        ("residual", ConfigValue::Str("paper".into())),
+    ]);
     let mut plain = Env::new(base.clone()).unwrap();
     let mut pol = AnalyticPolicy::new(Variant::Paper, &base).unwrap();
     let mut wrapped = make_env(resid).unwrap();
@@ -111,7 +136,10 @@ fn a_residual_env_with_zero_policy_action_is_its_analytic_controller() {
 
 #[test]
 fn per_episode_draws_are_seeded_and_stay_in_range() {
-    let cfg = v1(&[("v_ref_range", ConfigValue::Range(0.006, 0.009)), ("turn_offset_range", ConfigValue::Range(0.22, 0.26))]);
+    let cfg = v1(&[
+        ("v_ref_range", ConfigValue::Range(0.006, 0.009)),
+        ("turn_offset_range", ConfigValue::Range(0.22, 0.26)),
+    ]);
     let mut a = Env::new(cfg.clone()).unwrap();
     let mut b = Env::new(cfg).unwrap();
     let mut seen = Vec::new();
@@ -132,7 +160,11 @@ fn per_episode_draws_are_seeded_and_stay_in_range() {
 
 #[test]
 fn snapshots_of_residual_envs_with_draws_continue_identically() {
-    let cfg = v1(&[("residual", ConfigValue::Str("tuned".into())), ("v_ref_range", ConfigValue::Range(0.006, 0.009)), ("noise", ConfigValue::Num(1.0))]);
+    let cfg = v1(&[
+        ("residual", ConfigValue::Str("tuned".into())),
+        ("v_ref_range", ConfigValue::Range(0.006, 0.009)),
+        ("noise", ConfigValue::Num(1.0)),
+    ]);
     let mut env = make_env(cfg.clone()).unwrap();
     env.reset(Some(3)).unwrap();
     for _ in 0..50 {
@@ -142,7 +174,10 @@ fn snapshots_of_residual_envs_with_draws_continue_identically() {
     let mut copy = make_env(cfg).unwrap();
     copy.restore(&snap).unwrap();
     for _ in 0..100 {
-        let (r1, r2) = (env.step(&[0.05, 0.0, -0.1]).unwrap(), copy.step(&[0.05, 0.0, -0.1]).unwrap());
+        let (r1, r2) = (
+            env.step(&[0.05, 0.0, -0.1]).unwrap(),
+            copy.step(&[0.05, 0.0, -0.1]).unwrap(),
+        );
         assert_eq!(r1.obs, r2.obs);
         assert_eq!(r1.reward.to_bits(), r2.reward.to_bits());
         if r1.metrics.is_some() {
@@ -162,7 +197,10 @@ fn the_analytic_controllers_still_complete_with_the_magnet_on() {
             let mut pol = AnalyticPolicy::new(variant, &cfg).unwrap();
             for seed in 0..5 {
                 let m = run(&mut env, &mut pol, seed);
-                assert!(m.completed && m.p0_drift_max_mm < 2.0, "{variant:?} hold {hold}: {m:?}");
+                assert!(
+                    m.completed && m.p0_drift_max_mm < 2.0,
+                    "{variant:?} hold {hold}: {m:?}"
+                );
             }
         }
     }

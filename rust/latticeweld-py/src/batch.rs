@@ -4,9 +4,9 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use latticeweld_core as core;
 use core::batch::{default_threads, AutoresetMode, BatchEnv, BatchOut};
 use core::env::{EpisodeMetrics, Outcome, StepInfo, ACT_DIM};
+use latticeweld_core as core;
 
 use crate::conversions::{config_from, f32_matrix, index_arg, info_arrays, metric_arrays};
 use crate::env::{PyCoreEnv, PyEnvSpec};
@@ -45,7 +45,11 @@ impl PyBatchEnv {
         let cfg = config_from(task, kwargs)?;
         let mode = AutoresetMode::parse(autoreset_mode).py()?;
         let batch = BatchEnv::new(cfg, num_envs, threads, mode).py()?;
-        Ok(Self { infos: vec![StepInfo::default(); num_envs], metrics: vec![None; num_envs], batch })
+        Ok(Self {
+            infos: vec![StepInfo::default(); num_envs],
+            metrics: vec![None; num_envs],
+            batch,
+        })
     }
 
     #[getter]
@@ -89,7 +93,11 @@ impl PyBatchEnv {
     /// Steps all envs. Returns (obs, rewards, terminated, truncated, info, final_obs, was_reset);
     /// `info` holds per-step arrays and, under the `_metrics` mask, the episode metrics.
     /// On an input error nothing is stepped.
-    fn step<'py>(&mut self, py: Python<'py>, actions: PyReadonlyArray2<'py, f32>) -> PyResult<Bound<'py, PyTuple>> {
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyReadonlyArray2<'py, f32>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
         let (n, d) = (self.batch.len(), self.batch.obs_dim());
         let a = f32_matrix("actions", &actions, n, ACT_DIM)?;
         let obs = PyArray2::<f32>::zeros(py, [n, d], false);
@@ -113,7 +121,19 @@ impl PyBatchEnv {
             let (batch, infos, metrics) = (&mut self.batch, &mut self.infos, &mut self.metrics);
             py.detach(|| {
                 guarded(|| {
-                    batch.step(a, BatchOut { obs: o, rewards: r, terminated: te, truncated: tr, infos, metrics, final_obs: fo, was_reset: wr })
+                    batch.step(
+                        a,
+                        BatchOut {
+                            obs: o,
+                            rewards: r,
+                            terminated: te,
+                            truncated: tr,
+                            infos,
+                            metrics,
+                            final_obs: fo,
+                            was_reset: wr,
+                        },
+                    )
                 })
             })?;
         }
@@ -122,7 +142,11 @@ impl PyBatchEnv {
         let mask: Vec<bool> = self.metrics.iter().map(|m| m.is_some()).collect();
         if mask.iter().any(|m| *m) {
             metric_arrays(py, &self.metrics, &info)?;
-            let blowup: Vec<bool> = self.metrics.iter().map(|m| m.is_some_and(|m| m.outcome == Outcome::NumericalBlowup)).collect();
+            let blowup: Vec<bool> = self
+                .metrics
+                .iter()
+                .map(|m| m.is_some_and(|m| m.outcome == Outcome::NumericalBlowup))
+                .collect();
             info.set_item("numerical_blowup", PyArray1::from_vec(py, blowup))?;
         }
         info.set_item("_metrics", PyArray1::from_vec(py, mask))?;
@@ -141,13 +165,19 @@ impl PyBatchEnv {
     }
 
     /// The true plant state of env i (for rendering and tests).
-    fn env_state<'py>(&self, py: Python<'py>, i: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn env_state<'py>(
+        &self,
+        py: Python<'py>,
+        i: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         Ok(PyArray1::from_slice(py, &self.env(i)?.state))
     }
 
     /// A copy of env i as a CoreEnv (for rendering).
     fn env_copy(&self, i: &Bound<'_, PyAny>) -> PyResult<PyCoreEnv> {
-        Ok(PyCoreEnv { env: self.env(i)?.clone() })
+        Ok(PyCoreEnv {
+            env: self.env(i)?.clone(),
+        })
     }
 
     /// Record the bead of env i (for rendering).
@@ -159,14 +189,23 @@ impl PyBatchEnv {
 
     /// Snapshots of every env (for pickling the vector env).
     fn snapshots<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyArray1<f64>>> {
-        self.batch.envs.iter().map(|e| PyArray1::from_vec(py, e.snapshot())).collect()
+        self.batch
+            .envs
+            .iter()
+            .map(|e| PyArray1::from_vec(py, e.snapshot()))
+            .collect()
     }
 
     /// Restores snapshots of every env; on error nothing changes.
     fn restore(&mut self, snapshots: Vec<Vec<f64>>) -> PyResult<()> {
         let n = self.batch.len();
         if snapshots.len() != n {
-            return Err(core::Error::shape("snapshots", format!("{n} snapshots"), format!("{}", snapshots.len()))).py();
+            return Err(core::Error::shape(
+                "snapshots",
+                format!("{n} snapshots"),
+                format!("{}", snapshots.len()),
+            ))
+            .py();
         }
         let mut envs = self.batch.envs.clone();
         for (e, s) in envs.iter_mut().zip(&snapshots) {

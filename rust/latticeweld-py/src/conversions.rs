@@ -5,10 +5,10 @@ use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUnty
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
-use latticeweld_core as core;
 use core::env::metrics::MetricKind;
 use core::env::{tasks, ConfigValue, EnvConfig, EpisodeMetrics, StepInfo, METRICS};
 use core::Error;
+use latticeweld_core as core;
 
 use crate::error::IntoPy;
 
@@ -37,14 +37,22 @@ fn config_value(name: &str, v: &Bound<'_, PyAny>) -> PyResult<ConfigValue> {
         return Ok(ConfigValue::Str(s));
     }
     if v.is_instance_of::<PyTuple>() || v.is_instance_of::<PyList>() {
-        let pair: Vec<f64> = v.extract().map_err(|_| Error::invalid(name, v, "a (low, high) pair of numbers")).py()?;
+        let pair: Vec<f64> = v
+            .extract()
+            .map_err(|_| Error::invalid(name, v, "a (low, high) pair of numbers"))
+            .py()?;
         return match pair[..] {
             [lo, hi] => Ok(ConfigValue::Range(lo, hi)),
             _ => Err(Error::invalid(name, v, "a (low, high) pair of numbers")).py(),
         };
     }
     if v.is_instance_of::<pyo3::types::PyBool>() {
-        return Err(Error::invalid(name, v, "a number, a string or a (low, high) pair")).py();
+        return Err(Error::invalid(
+            name,
+            v,
+            "a number, a string or a (low, high) pair",
+        ))
+        .py();
     }
     v.extract::<f64>()
         .map(ConfigValue::Num)
@@ -60,16 +68,36 @@ pub fn config_from(task: &str, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<E
 
 /// A contiguous float32 vector input, or a ValueError naming it.
 pub fn f32_slice<'a>(name: &str, a: &'a PyReadonlyArray1<'_, f32>) -> PyResult<&'a [f32]> {
-    a.as_slice().map_err(|_| Error::invalid(name, "a non-contiguous array", "a contiguous float32 array")).py()
+    a.as_slice()
+        .map_err(|_| Error::invalid(name, "a non-contiguous array", "a contiguous float32 array"))
+        .py()
 }
 
 /// A C-contiguous float32 (rows, cols) input, or a ValueError naming it.
-pub fn f32_matrix<'a>(name: &str, a: &'a PyReadonlyArray2<'_, f32>, rows: usize, cols: usize) -> PyResult<&'a [f32]> {
+pub fn f32_matrix<'a>(
+    name: &str,
+    a: &'a PyReadonlyArray2<'_, f32>,
+    rows: usize,
+    cols: usize,
+) -> PyResult<&'a [f32]> {
     let shape = a.shape();
     if shape != [rows, cols] {
-        return Err(Error::shape(name, format!("shape ({rows}, {cols})"), format!("shape {shape:?}"))).py();
+        return Err(Error::shape(
+            name,
+            format!("shape ({rows}, {cols})"),
+            format!("shape {shape:?}"),
+        ))
+        .py();
     }
-    a.as_slice().map_err(|_| Error::invalid(name, "a non-contiguous array", "a C-contiguous float32 array")).py()
+    a.as_slice()
+        .map_err(|_| {
+            Error::invalid(
+                name,
+                "a non-contiguous array",
+                "a C-contiguous float32 array",
+            )
+        })
+        .py()
 }
 
 /// One step's info as a dict, keys in `STEP_INFO` order.
@@ -82,26 +110,47 @@ pub fn info_dict<'py>(py: Python<'py>, i: &StepInfo) -> PyResult<Bound<'py, PyDi
     d.set_item("progress_m", i.progress)?;
     d.set_item("p0_drift_mm", i.p0_drift_mm)?;
     d.set_item("torque", PyArray1::from_slice(py, &i.torque))?;
-    d.set_item("applied_action", PyArray1::from_slice(py, &i.applied_action))?;
+    d.set_item(
+        "applied_action",
+        PyArray1::from_slice(py, &i.applied_action),
+    )?;
     debug_assert_eq!(d.len(), core::env::STEP_INFO.len());
     Ok(d)
 }
 
 /// Per-env info arrays of a batch, keys in `STEP_INFO` order.
-pub fn info_arrays<'py>(py: Python<'py>, infos: &[StepInfo], d: &Bound<'py, PyDict>) -> PyResult<()> {
+pub fn info_arrays<'py>(
+    py: Python<'py>,
+    infos: &[StepInfo],
+    d: &Bound<'py, PyDict>,
+) -> PyResult<()> {
     let n = infos.len();
-    let col = |f: &dyn Fn(&StepInfo) -> f64| PyArray1::from_vec(py, infos.iter().map(f).collect::<Vec<f64>>());
+    let col = |f: &dyn Fn(&StepInfo) -> f64| {
+        PyArray1::from_vec(py, infos.iter().map(f).collect::<Vec<f64>>())
+    };
     d.set_item("seam_error_mm", col(&|i| i.seam_error_mm))?;
     d.set_item("weld_speed_mm_s", col(&|i| i.weld_speed_mm_s))?;
     let tips: Vec<f64> = infos.iter().flat_map(|i| i.tip).collect();
-    d.set_item("tip_position", PyArray1::from_vec(py, tips).reshape([n, 2])?)?;
-    d.set_item("phase", PyArray1::from_vec(py, infos.iter().map(|i| i.phase as i64).collect::<Vec<i64>>()))?;
+    d.set_item(
+        "tip_position",
+        PyArray1::from_vec(py, tips).reshape([n, 2])?,
+    )?;
+    d.set_item(
+        "phase",
+        PyArray1::from_vec(
+            py,
+            infos.iter().map(|i| i.phase as i64).collect::<Vec<i64>>(),
+        ),
+    )?;
     d.set_item("progress_m", col(&|i| i.progress))?;
     d.set_item("p0_drift_mm", col(&|i| i.p0_drift_mm))?;
     let torque: Vec<f64> = infos.iter().flat_map(|i| i.torque).collect();
     d.set_item("torque", PyArray1::from_vec(py, torque).reshape([n, 3])?)?;
     let applied: Vec<f32> = infos.iter().flat_map(|i| i.applied_action).collect();
-    d.set_item("applied_action", PyArray1::from_vec(py, applied).reshape([n, 3])?)?;
+    d.set_item(
+        "applied_action",
+        PyArray1::from_vec(py, applied).reshape([n, 3])?,
+    )?;
     Ok(())
 }
 
@@ -121,16 +170,32 @@ pub fn metrics_dict<'py>(py: Python<'py>, m: &EpisodeMetrics) -> PyResult<Bound<
 }
 
 /// Metric arrays of a batch (zeros where no episode ended), from the `METRICS` table.
-pub fn metric_arrays<'py>(py: Python<'py>, metrics: &[Option<EpisodeMetrics>], d: &Bound<'py, PyDict>) -> PyResult<()> {
+pub fn metric_arrays<'py>(
+    py: Python<'py>,
+    metrics: &[Option<EpisodeMetrics>],
+    d: &Bound<'py, PyDict>,
+) -> PyResult<()> {
     for spec in &METRICS {
         let vals = metrics.iter().map(|m| m.as_ref().map_or(0.0, spec.get));
         match spec.kind {
-            MetricKind::Bool => d.set_item(spec.name, PyArray1::from_vec(py, vals.map(|v| v != 0.0).collect::<Vec<bool>>()))?,
-            MetricKind::Int => d.set_item(spec.name, PyArray1::from_vec(py, vals.map(|v| v as i64).collect::<Vec<i64>>()))?,
-            MetricKind::Float => d.set_item(spec.name, PyArray1::from_vec(py, vals.collect::<Vec<f64>>()))?,
+            MetricKind::Bool => d.set_item(
+                spec.name,
+                PyArray1::from_vec(py, vals.map(|v| v != 0.0).collect::<Vec<bool>>()),
+            )?,
+            MetricKind::Int => d.set_item(
+                spec.name,
+                PyArray1::from_vec(py, vals.map(|v| v as i64).collect::<Vec<i64>>()),
+            )?,
+            MetricKind::Float => d.set_item(
+                spec.name,
+                PyArray1::from_vec(py, vals.collect::<Vec<f64>>()),
+            )?,
         }
     }
-    let reasons: Vec<&str> = metrics.iter().map(|m| m.map_or("", |m| m.outcome.name())).collect();
+    let reasons: Vec<&str> = metrics
+        .iter()
+        .map(|m| m.map_or("", |m| m.outcome.name()))
+        .collect();
     d.set_item("termination_reason", reasons)?;
     Ok(())
 }

@@ -4,9 +4,9 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyTuple};
 
-use latticeweld_core as core;
 use core::env::observation::obs_bounds;
 use core::env::{check_action, Env, Outcome, ACT_DIM};
+use latticeweld_core as core;
 
 use crate::conversions::{config_from, f32_slice, info_dict, metrics_dict};
 use crate::error::{guarded, IntoPy};
@@ -26,7 +26,9 @@ pub struct PyEnvSpec {
 
 impl PyEnvSpec {
     pub fn of(config: &core::env::EnvConfig) -> Self {
-        Self { config: config.clone() }
+        Self {
+            config: config.clone(),
+        }
     }
 }
 
@@ -48,7 +50,13 @@ impl PyEnvSpec {
     #[getter]
     fn obs_scale<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         let c = &self.config;
-        PyArray1::from_vec(py, core::env::CHANNELS[..c.obs_dim()].iter().map(|ch| (ch.scale)(c)).collect())
+        PyArray1::from_vec(
+            py,
+            core::env::CHANNELS[..c.obs_dim()]
+                .iter()
+                .map(|ch| (ch.scale)(c))
+                .collect(),
+        )
     }
     /// Control period, s.
     #[getter]
@@ -88,7 +96,9 @@ impl PyCoreEnv {
     #[new]
     #[pyo3(signature = (task, **kwargs))]
     fn new(task: &str, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        Ok(Self { env: core::make_env(config_from(task, kwargs)?).py()? })
+        Ok(Self {
+            env: core::make_env(config_from(task, kwargs)?).py()?,
+        })
     }
 
     #[getter]
@@ -97,15 +107,26 @@ impl PyCoreEnv {
     }
 
     #[pyo3(signature = (seed=None))]
-    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyDict>)> {
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<u64>,
+    ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyDict>)> {
         let env = &mut self.env;
         let (obs, info) = py.detach(|| guarded(|| env.reset(seed)))?;
-        Ok((PyArray1::from_slice(py, &obs[..self.env.obs_dim()]), info_dict(py, &info)?))
+        Ok((
+            PyArray1::from_slice(py, &obs[..self.env.obs_dim()]),
+            info_dict(py, &info)?,
+        ))
     }
 
     /// Returns (obs, reward, terminated, truncated, info). Invalid actions raise ValueError
     /// and leave the env unchanged.
-    fn step<'py>(&mut self, py: Python<'py>, action: PyReadonlyArray1<'py, f32>) -> PyResult<Bound<'py, PyTuple>> {
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        action: PyReadonlyArray1<'py, f32>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
         let a = f32_slice("action", &action)?;
         check_action(a).py()?;
         let a: [f32; ACT_DIM] = [a[0], a[1], a[2]];
@@ -150,7 +171,12 @@ impl PyCoreEnv {
 
     #[getter]
     fn seam_path(&self) -> Vec<(f64, f64)> {
-        self.env.path().points.iter().map(|p| (p[0], p[1])).collect()
+        self.env
+            .path()
+            .points
+            .iter()
+            .map(|p| (p[0], p[1]))
+            .collect()
     }
 
     /// The turning point (x, y) of corner tasks, m; None otherwise.
@@ -162,7 +188,9 @@ impl PyCoreEnv {
     /// The plant's parameters this episode (differ from nominal under mismatch).
     #[getter]
     fn params(&self) -> PyRobotParams {
-        PyRobotParams { inner: self.env.plant().params.clone() }
+        PyRobotParams {
+            inner: self.env.plant().params.clone(),
+        }
     }
 
     /// Record the bead (tip positions while welding) for rendering.
@@ -174,7 +202,7 @@ impl PyCoreEnv {
     #[getter]
     fn bead<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let flat: Vec<f64> = self.env.bead.iter().flat_map(|p| [p[0], p[1]]).collect();
-        Ok(PyArray1::from_vec(py, flat).reshape([self.env.bead.len(), 2])?)
+        PyArray1::from_vec(py, flat).reshape([self.env.bead.len(), 2])
     }
 
     fn snapshot<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
@@ -184,7 +212,13 @@ impl PyCoreEnv {
     fn restore(&mut self, snapshot: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
         let s = snapshot
             .as_slice()
-            .map_err(|_| core::Error::invalid("snapshot", "a non-contiguous array", "a contiguous float64 array"))
+            .map_err(|_| {
+                core::Error::invalid(
+                    "snapshot",
+                    "a non-contiguous array",
+                    "a contiguous float64 array",
+                )
+            })
             .py()?;
         self.env.restore(s).py()
     }

@@ -25,7 +25,9 @@ pub fn guarded<T>(f: impl FnOnce() -> core::Result<T>) -> pyo3::PyResult<T> {
                 .cloned()
                 .or_else(|| payload.downcast_ref::<&str>().map(|s| s.to_string()))
                 .unwrap_or_else(|| "unknown panic".into());
-            Err(PyRuntimeError::new_err(format!("internal error in latticeweld core: {msg}")))
+            Err(PyRuntimeError::new_err(format!(
+                "internal error in latticeweld core: {msg}"
+            )))
         }
     }
 }

@@ -17,9 +17,12 @@ mod robot;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use latticeweld_core as core;
 use core::env::metrics::MetricKind;
-use core::env::{tasks::TASKS, ACT_DIM, BASE_OBS_DIM, CHANNELS, MAX_OBS_DIM, METRICS, OPTIONS, OUTCOMES, STEP_INFO};
+use core::env::{
+    tasks::TASKS, ACT_DIM, BASE_OBS_DIM, CHANNELS, MAX_OBS_DIM, METRICS, OPTIONS, OUTCOMES,
+    STEP_INFO,
+};
+use latticeweld_core as core;
 
 fn dict<'py>(py: Python<'py>, items: &[(&str, Bound<'py, PyAny>)]) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
@@ -35,34 +38,52 @@ fn add_tables(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let tasks: Vec<_> = TASKS
         .iter()
         .map(|t| {
-            dict(py, &[
-                ("name", t.name.into_pyobject(py)?.into_any()),
-                ("id", t.id.into_pyobject(py)?.into_any()),
-                ("env_class", t.env_class.into_pyobject(py)?.into_any()),
-                ("vector_class", t.vector_class.into_pyobject(py)?.into_any()),
-                ("max_episode_steps", t.max_episode_steps.into_pyobject(py)?.into_any()),
-                ("obs_dim", t.obs_dim.into_pyobject(py)?.into_any()),
-                ("turning_point", pyo3::types::PyBool::new(py, t.turning_point).to_owned().into_any()),
-                ("summary", t.summary.into_pyobject(py)?.into_any()),
-            ])
+            dict(
+                py,
+                &[
+                    ("name", t.name.into_pyobject(py)?.into_any()),
+                    ("id", t.id.into_pyobject(py)?.into_any()),
+                    ("env_class", t.env_class.into_pyobject(py)?.into_any()),
+                    ("vector_class", t.vector_class.into_pyobject(py)?.into_any()),
+                    (
+                        "max_episode_steps",
+                        t.max_episode_steps.into_pyobject(py)?.into_any(),
+                    ),
+                    ("obs_dim", t.obs_dim.into_pyobject(py)?.into_any()),
+                    (
+                        "turning_point",
+                        pyo3::types::PyBool::new(py, t.turning_point)
+                            .to_owned()
+                            .into_any(),
+                    ),
+                    ("summary", t.summary.into_pyobject(py)?.into_any()),
+                ],
+            )
         })
         .collect::<PyResult<_>>()?;
     m.add("TASKS", tasks)?;
-    let channels: Vec<(&str, &str, &str, &str, f32, f32)> =
-        CHANNELS.iter().map(|c| (c.name, c.meaning, c.unit, c.scale_doc, c.low, c.high)).collect();
+    let channels: Vec<(&str, &str, &str, &str, f32, f32)> = CHANNELS
+        .iter()
+        .map(|c| (c.name, c.meaning, c.unit, c.scale_doc, c.low, c.high))
+        .collect();
     m.add("OBS_CHANNELS", channels)?;
     let kind = |k: MetricKind| match k {
         MetricKind::Bool => "bool",
         MetricKind::Int => "int",
         MetricKind::Float => "float",
     };
-    let metrics: Vec<(&str, &str, &str, &str)> = METRICS.iter().map(|s| (s.name, s.unit, kind(s.kind), s.doc)).collect();
+    let metrics: Vec<(&str, &str, &str, &str)> = METRICS
+        .iter()
+        .map(|s| (s.name, s.unit, kind(s.kind), s.doc))
+        .collect();
     m.add("METRICS", metrics)?;
     let outcomes: Vec<(&str, &str)> = OUTCOMES.iter().map(|o| (o.1, o.2)).collect();
     m.add("OUTCOMES", outcomes)?;
     m.add("STEP_INFO", STEP_INFO.to_vec())?;
-    let options: Vec<(&str, &str, String, &str, bool)> =
-        OPTIONS.iter().map(|o| (o.name, o.unit, o.valid.to_string(), o.doc, o.drawable)).collect();
+    let options: Vec<(&str, &str, String, &str, bool)> = OPTIONS
+        .iter()
+        .map(|o| (o.name, o.unit, o.valid.to_string(), o.doc, o.drawable))
+        .collect();
     m.add("OPTIONS", options)?;
     m.add("NOISE_CHANNELS", core::sensors::SensorNoise::NAMES.to_vec())?;
     m.add("BASE_OBS_DIM", BASE_OBS_DIM)?;

@@ -4,9 +4,9 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use latticeweld_core as core;
 use core::control::{TurnDerivative, Variant};
 use core::paper::{simulate, Scenario, COLUMNS};
+use latticeweld_core as core;
 
 use crate::error::{guarded, IntoPy};
 
@@ -25,7 +25,8 @@ pub fn paper_simulation<'py>(
     let variant = Variant::parse(variant).py()?;
     let turn_derivative = TurnDerivative::parse(turn_derivative).py()?;
     let duration = duration.unwrap_or(scenario.default_duration());
-    let run = py.detach(|| guarded(|| simulate(scenario, variant, turn_derivative, duration, dt)))?;
+    let run =
+        py.detach(|| guarded(|| simulate(scenario, variant, turn_derivative, duration, dt)))?;
     let d = PyDict::new(py);
     for (j, name) in COLUMNS.iter().enumerate() {
         let col: Vec<f64> = run.rows.iter().map(|r| r[j]).collect();
@@ -42,6 +43,15 @@ pub fn paper_claims(py: Python<'_>) -> PyResult<Vec<ClaimTuple>> {
     let rows = py.detach(|| guarded(core::paper::claims))?;
     Ok(rows
         .into_iter()
-        .map(|r| (r.key.into(), r.claim.into(), r.paper_value.into(), r.unit.into(), r.ours_paper, r.ours_tuned))
+        .map(|r| {
+            (
+                r.key.into(),
+                r.claim.into(),
+                r.paper_value.into(),
+                r.unit.into(),
+                r.ours_paper,
+                r.ours_tuned,
+            )
+        })
         .collect())
 }

@@ -3,9 +3,9 @@
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use latticeweld_core as core;
 use core::geometry::Cell;
 use core::params::FIELDS;
+use latticeweld_core as core;
 
 use crate::error::IntoPy;
 
@@ -23,7 +23,10 @@ fn params_with(
     if let Some(kw) = kwargs {
         for (k, v) in kw.iter() {
             let name: String = k.extract()?;
-            let value: f64 = v.extract().map_err(|_| core::Error::invalid(&name, &v, "a number")).py()?;
+            let value: f64 = v
+                .extract()
+                .map_err(|_| core::Error::invalid(&name, &v, "a number"))
+                .py()?;
             p.set(&name, value).py()?;
         }
     }
@@ -143,4 +146,3 @@ impl PyCell {
         )
     }
 }
-

@@ -4,11 +4,11 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArra
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use latticeweld_core as core;
 use core::batch::default_threads;
 use core::control::Variant;
 use core::env::ACT_DIM;
 use core::policy::{AnalyticPolicy, BatchPolicy};
+use latticeweld_core as core;
 
 use crate::conversions::{config_from, f32_slice, index_arg};
 use crate::error::{guarded, IntoPy};
@@ -26,14 +26,21 @@ impl PyAnalyticPolicy {
     #[pyo3(signature = (variant, task, **kwargs))]
     fn new(variant: &str, task: &str, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let cfg = config_from(task, kwargs)?;
-        Ok(Self { policy: AnalyticPolicy::new(Variant::parse(variant).py()?, &cfg).py()?, obs_dim: cfg.obs_dim() })
+        Ok(Self {
+            policy: AnalyticPolicy::new(Variant::parse(variant).py()?, &cfg).py()?,
+            obs_dim: cfg.obs_dim(),
+        })
     }
 
     fn reset(&mut self) {
         self.policy.reset();
     }
 
-    fn act<'py>(&mut self, py: Python<'py>, obs: PyReadonlyArray1<'py, f32>) -> PyResult<Bound<'py, PyArray1<f32>>> {
+    fn act<'py>(
+        &mut self,
+        py: Python<'py>,
+        obs: PyReadonlyArray1<'py, f32>,
+    ) -> PyResult<Bound<'py, PyArray1<f32>>> {
         let o = f32_slice("observation", &obs)?;
         let d = self.obs_dim;
         core::error::check_len("observation", o.len(), d, &format!("shape ({d},)")).py()?;
@@ -69,7 +76,10 @@ impl PyBatchPolicy {
             _ => default_threads(),
         };
         let cfg = config_from(task, kwargs)?;
-        Ok(Self { policy: BatchPolicy::new(Variant::parse(variant).py()?, &cfg, num_envs, threads).py()? })
+        Ok(Self {
+            policy: BatchPolicy::new(Variant::parse(variant).py()?, &cfg, num_envs, threads)
+                .py()?,
+        })
     }
 
     #[pyo3(signature = (obs, episode_start=None))]

@@ -4,9 +4,9 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use latticeweld_core as core;
 use core::geometry::{ray_readings, tip_geometry, Cell};
 use core::plant::{check_dt, state_from_slice, torque_from_slice, Plant, State};
+use latticeweld_core as core;
 
 use crate::error::{guarded, IntoPy};
 use crate::params::{PyCell, PyRobotParams};
@@ -126,7 +126,12 @@ impl PyRobot {
     /// Wheel torques of the computed-torque law (25) for wheel accelerations u_p.
     fn computed_torque(&self, u_p: Vec<f64>) -> PyResult<(f64, f64)> {
         if u_p.len() != 2 {
-            return Err(core::Error::shape("u_p", "2 wheel accelerations (rad/s^2)", format!("{} values", u_p.len()))).py();
+            return Err(core::Error::shape(
+                "u_p",
+                "2 wheel accelerations (rad/s^2)",
+                format!("{} values", u_p.len()),
+            ))
+            .py();
         }
         core::error::check_finite("u_p", &u_p).py()?;
         let t = self.plant.computed_torque(
@@ -137,4 +142,3 @@ impl PyRobot {
         Ok((t[0], t[1]))
     }
 }
-

@@ -397,11 +397,30 @@ impl EnvConfig {
             ));
         }
         if self.magnet_hold > 0.0 && !self.task.turning_point {
-            return Err(Error::invalid("magnet_hold", self.magnet_hold, "0 for tasks without a turning point"));
+            return Err(Error::invalid(
+                "magnet_hold",
+                self.magnet_hold,
+                "0 for tasks without a turning point",
+            ));
         }
-        let most = 1.0 + self.draws.iter().filter(|d| d.0 == "mismatch").map(|d| d.1.high).fold(self.mismatch, f64::max);
-        if let Some(f) = self.nominal.mismatch_fields().iter().find(|f| !(*f * most).is_finite()) {
-            return Err(Error::invalid("params", f, &format!("values that stay finite when scaled by 1 + mismatch = {most}")));
+        let most = 1.0
+            + self
+                .draws
+                .iter()
+                .filter(|d| d.0 == "mismatch")
+                .map(|d| d.1.high)
+                .fold(self.mismatch, f64::max);
+        if let Some(f) = self
+            .nominal
+            .mismatch_fields()
+            .iter()
+            .find(|f| !(*f * most).is_finite())
+        {
+            return Err(Error::invalid(
+                "params",
+                f,
+                &format!("values that stay finite when scaled by 1 + mismatch = {most}"),
+            ));
         }
         if self.seam_lost_bound >= self.nominal.l_torch {
             return Err(Error::invalid(

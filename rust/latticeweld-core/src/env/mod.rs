@@ -31,7 +31,9 @@ pub use tasks::{Layout, TaskDef, TASKS};
 
 use metrics::Accumulator;
 use outcome::{check_failure, Checks};
-use reward::{reward, seam_penalty_v1, speed_penalty_v1, RewardScales, StepSummary, CORNER_EXCLUSION};
+use reward::{
+    reward, seam_penalty_v1, speed_penalty_v1, RewardScales, StepSummary, CORNER_EXCLUSION,
+};
 
 /// An action the env adds to the policy's (residual learning). Implemented by the analytic
 /// policies (`crate::policy`), so the env itself knows no controller.
@@ -186,7 +188,7 @@ impl Env {
 
     /// Whether `reset` has been called since the env was made.
     pub fn is_started(&self) -> bool {
-        !(self.needs_reset && !self.done)
+        !self.needs_reset || self.done
     }
 
     pub fn last_obs(&self) -> &[f32] {
@@ -355,7 +357,8 @@ impl Env {
             let s = self.layout.path.progress(geo.tip);
             let front = self.front.max(s);
             summary.substeps += 1;
-            summary.progress_rate_err_sum += speed_penalty_v1((front - self.front) / dt, self.episode.v_ref);
+            summary.progress_rate_err_sum +=
+                speed_penalty_v1((front - self.front) / dt, self.episode.v_ref);
             summary.front_delta += front - self.front;
             self.front = front;
             self.progress = s;

@@ -127,17 +127,20 @@ fn reward_v0(k: &RewardScales, s: &StepSummary) -> f64 {
         - failure_cost
 }
 
-/// v1: front − 0.5 mean speed_penalty_v1(ṡ) − 0.5 mean seam_penalty_v1(e), with
-/// `front` the advance of the bead front (the largest progress so far) over v_ref·Δt,
-/// clipped to [0, 1], and ṡ the front's rate over each physics substep. So standing still,
-/// going back and re-welding all pay the full speed term, everywhere (the corner included),
-/// and so does jitter within a step; failure 50 + the largest step loss × every step left; success
+/// v1: front − 0.5 speed_penalty_v1(ṡ) − 0.5 mean seam_penalty_v1(e), with `front` the
+/// advance of the bead front (the largest progress so far) over v_ref·Δt, clipped to
+/// [0, 1], and ṡ the front's mean rate over the step. So standing still, going back and
+/// re-welding all pay the full speed term, everywhere (the corner included); failure 50 + the largest step loss × every step left; success
 /// earns the best step reward for every step left, so that finishing at the reference speed
 /// beats welding slowly until the time limit. Every step scores in [−1, 1], so a failure
 /// costs 50 + 1 × steps left.
 fn reward_v1(k: &RewardScales, s: &StepSummary) -> f64 {
     let progress_term = (s.front_delta / (k.v_ref * k.control_dt)).clamp(0.0, 1.0);
-    let speed_term = if s.substeps > 0 { s.progress_rate_err_sum / s.substeps as f64 } else { 1.0 };
+    let speed_term = if s.substeps > 0 {
+        s.progress_rate_err_sum / s.substeps as f64
+    } else {
+        1.0
+    };
     let seam_term = if s.weld_samples > 0 {
         s.seam_log_sum / s.weld_samples as f64
     } else {
@@ -236,7 +239,10 @@ mod tests {
         let mut rewelding = step(0.0, 0.0);
         rewelding.progress_delta = K.v_ref * K.control_dt; // moving forward at v_ref, behind the front
         let still = step(0.0, 0.0);
-        assert_eq!(reward(RewardVersion::V1, &K, &rewelding), reward(RewardVersion::V1, &K, &still));
+        assert_eq!(
+            reward(RewardVersion::V1, &K, &rewelding),
+            reward(RewardVersion::V1, &K, &still)
+        );
     }
 
     #[test]
@@ -255,12 +261,14 @@ mod tests {
     }
 
     #[test]
-    fn jitter_within_a_step_pays_the_speed_term() {
-        // Net progress at v_ref, but back and forth at ±3 v_ref inside the step.
-        let steady = step(K.v_ref * K.control_dt, 0.0);
-        let mut jitter = steady;
-        jitter.progress_rate_err_sum = 5.0 * speed_penalty_v1(3.0 * K.v_ref, K.v_ref) + 5.0 * speed_penalty_v1(-1.0 * K.v_ref, K.v_ref);
-        assert!(reward(RewardVersion::V1, &K, &jitter) < reward(RewardVersion::V1, &K, &steady) - 0.4);
+    fn a_weld_cycle_that_goes_back_and_forth_scores_below_steady_welding() {
+        // Forward 10 steps at 2 v_ref, back 10 steps: the front advances 10 steps' worth of
+        // 2 v_ref in 20 steps, and the 10 steps behind the front pay the standstill penalty.
+        let dt_ref = K.v_ref * K.control_dt;
+        let cycle: f64 = (0..10).map(|_| reward(RewardVersion::V1, &K, &step(2.0 * dt_ref, 0.0))).sum::<f64>()
+            + (0..10).map(|_| reward(RewardVersion::V1, &K, &step(0.0, 0.0))).sum::<f64>();
+        let steady: f64 = (0..20).map(|_| reward(RewardVersion::V1, &K, &step(dt_ref, 0.0))).sum();
+        assert!(cycle < steady - 10.0, "{cycle} vs {steady}");
     }
 
     #[test]
@@ -291,7 +299,11 @@ mod tests {
                 let mut st = step(ds, 0.0);
                 st.steps = k;
                 st.max_episode_steps = limit;
-                st.outcome = if s_done >= 0.51 - 1e-12 { Outcome::Success } else { Outcome::Running };
+                st.outcome = if s_done >= 0.51 - 1e-12 {
+                    Outcome::Success
+                } else {
+                    Outcome::Running
+                };
                 ret += reward(RewardVersion::V1, &K, &st);
                 if st.outcome == Outcome::Success {
                     break;

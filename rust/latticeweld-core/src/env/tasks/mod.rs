@@ -80,9 +80,9 @@ pub fn by_name(name: &str) -> Result<&'static TaskDef> {
         })
 }
 
-/// The feasible turning offsets of a robot: the body circle must clear both walls (r_body
-/// + 10 mm), and at the diagonal of the turn the slider must reach the corner
-/// (x0 √2 ≤ l_ts + l_torch − 5 mm). docs/model.md derives it.
+/// The feasible turning offsets of a robot: the body circle must clear both walls
+/// (x0 ≥ r_body + 10 mm), and at the diagonal of the turn the slider must reach the corner
+/// (x0 √2 ≤ l_ts + l_torch − 5 mm). docs/model.md §8.1 derives it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TurnGeometry {
     pub low: f64,
