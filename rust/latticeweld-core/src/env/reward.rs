@@ -44,10 +44,6 @@ pub struct StepSummary {
     pub seam_sq_sum: f64,
     pub speed_sq_sum: f64,
     pub seam_log_sum: f64,
-    /// Physics substeps this step, and Σ speed_penalty_v1(ṡ) over them (v1), with ṡ the
-    /// rate at which the bead front advanced over each substep.
-    pub substeps: u32,
-    pub progress_rate_err_sum: f64,
     /// Mean square of the clipped action.
     pub effort: f64,
     pub outcome: Outcome,
@@ -136,11 +132,7 @@ fn reward_v0(k: &RewardScales, s: &StepSummary) -> f64 {
 /// costs 50 + 1 × steps left.
 fn reward_v1(k: &RewardScales, s: &StepSummary) -> f64 {
     let progress_term = (s.front_delta / (k.v_ref * k.control_dt)).clamp(0.0, 1.0);
-    let speed_term = if s.substeps > 0 {
-        s.progress_rate_err_sum / s.substeps as f64
-    } else {
-        1.0
-    };
+    let speed_term = speed_penalty_v1(s.front_delta / k.control_dt, k.v_ref);
     let seam_term = if s.weld_samples > 0 {
         s.seam_log_sum / s.weld_samples as f64
     } else {
@@ -166,11 +158,8 @@ mod tests {
     };
 
     fn step(progress_delta: f64, seam_error: f64) -> StepSummary {
-        let rate = progress_delta.max(0.0) / K.control_dt;
         StepSummary {
             front_delta: progress_delta.max(0.0),
-            substeps: 10,
-            progress_rate_err_sum: 10.0 * speed_penalty_v1(rate, K.v_ref),
             progress_delta,
             weld_samples: 10,
             seam_sq_sum: 10.0 * seam_error * seam_error,
