@@ -32,7 +32,7 @@ pub use tasks::{Layout, TaskDef, TASKS};
 use metrics::Accumulator;
 use outcome::{check_failure, Checks};
 use reward::{
-    reward, seam_penalty_v1, RewardScales, StepSummary, CORNER_EXCLUSION,
+    reward, seam_penalty_v1, speed_penalty_v1, RewardScales, StepSummary, CORNER_EXCLUSION,
 };
 
 /// An action the env adds to the policy's (residual learning). Implemented by the analytic
@@ -356,6 +356,9 @@ impl Env {
             let geo = sub.tip;
             let s = self.layout.path.progress(geo.tip);
             let front = self.front.max(s);
+            summary.substeps += 1;
+            summary.front_rate_err_sum +=
+                speed_penalty_v1((front - self.front) / dt, self.episode.v_ref);
             summary.front_delta += front - self.front;
             self.front = front;
             self.progress = s;

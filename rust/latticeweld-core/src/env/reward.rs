@@ -12,18 +12,16 @@ pub const W_SEAM: f64 = 0.5;
 /// v0 only: v1 has no effort term (it could make a slow weld score below standing still).
 pub const W_EFFORT_V0: f64 = 0.05;
 pub const FAILURE_PENALTY: f64 = 50.0;
+/// v1: what a success earns for every step left of the time limit. Large enough that
+/// finishing at the reference speed beats welding slowly until the limit, small enough
+/// that welding faster than the reference does not pay (both are tests below).
+pub const SUCCESS_PER_STEP_LEFT: f64 = 0.5;
 /// v0 only: radius around an inside corner where weld-speed errors are not scored, m (2 mm).
 pub const CORNER_EXCLUSION: f64 = 0.002;
 /// Seam-error scale of the v0 reward, m (1 mm).
 pub const SEAM_SCALE: f64 = 0.001;
-/// Seam-error scale of the v1 reward, m (0.5 mm): the penalty is steep below it.
+/// Seam-error scale of the v1 reward, m (0.5 mm): the log penalty is steep below it.
 pub const SEAM_SCALE_V1: f64 = 0.0005;
-/// Weld-speed scale of the v1 reward, relative to v_ref (20%): the penalty is steep below it.
-pub const SPEED_SCALE_V1: f64 = 0.2;
-/// Share of the v1 penalties' steep (saturating) part; the rest is quadratic up to the bound,
-/// so a gradient remains all the way there.
-pub const STEEP_SHARE_V1: f64 = 0.7;
-
 /// Which reward.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum RewardVersion {
@@ -44,6 +42,10 @@ pub struct StepSummary {
     pub seam_sq_sum: f64,
     pub speed_sq_sum: f64,
     pub seam_log_sum: f64,
+    /// Physics substeps this step, and Σ speed_penalty_v1(ṡ) over them (v1), with ṡ the
+    /// rate at which the bead front advanced over each substep.
+    pub substeps: u32,
+    pub front_rate_err_sum: f64,
     /// Mean square of the clipped action.
     pub effort: f64,
     pub outcome: Outcome,
@@ -60,27 +62,20 @@ pub struct RewardScales {
     pub seam_lost_bound: f64,
 }
 
-/// A penalty in [0, 1] of an error x with scale `scale` and bound `bound`: a steep
-/// saturating part 0.7 (1 − exp(−(x/scale)²)) plus a quadratic part, rescaled so that the
-/// penalty is exactly 1 at the bound. Strictly increasing in |x| up to the bound, 1 beyond.
-pub fn bounded_penalty(x: f64, scale: f64, bound: f64) -> f64 {
-    let x = x.abs().min(bound);
-    let steep = |x: f64| STEEP_SHARE_V1 * (1.0 - (-(x / scale).powi(2)).exp());
-    let quadratic = (1.0 - steep(bound)) * (x / bound).powi(2);
-    steep(x) + quadratic
-}
-
-/// v1 speed penalty of one substep with bead-front rate `rate`: [`bounded_penalty`] of the
-/// error with scale 0.2 v_ref and bound v_ref, so standing still scores the maximum, 1, and
-/// no speed scores below standing still.
+/// v1 speed penalty of one physics substep with bead-front rate `rate`, in [0, 1]:
+/// min(((rate − v_ref)/v_ref)², 1). Capped at its standstill value, so no speed scores below
+/// standing still; strictly increasing in |rate − v_ref| up to v_ref.
 pub fn speed_penalty_v1(rate: f64, v_ref: f64) -> f64 {
-    bounded_penalty(rate - v_ref, SPEED_SCALE_V1 * v_ref, v_ref)
+    ((rate - v_ref) / v_ref).powi(2).min(1.0)
 }
 
-/// v1 seam penalty of one sample: [`bounded_penalty`] with scale 0.5 mm and the seam-lost
-/// bound, so it is 1 at the bound and has a gradient up to it.
+/// v1 seam penalty of one sample, in [0, 1]: ln(1 + e²/s²) / ln(1 + e_lost²/s²) with
+/// s = 0.5 mm: steep near the seam, strictly increasing up to the seam-lost bound e_lost
+/// (where it is 1) without saturating, so a 5 mm error still scores worse than a 2 mm one.
 pub fn seam_penalty_v1(seam_error: f64, seam_lost_bound: f64) -> f64 {
-    bounded_penalty(seam_error, SEAM_SCALE_V1, seam_lost_bound)
+    let s2 = SEAM_SCALE_V1 * SEAM_SCALE_V1;
+    let e2 = (seam_error * seam_error).min(seam_lost_bound * seam_lost_bound);
+    (e2 / s2).ln_1p() / (seam_lost_bound * seam_lost_bound / s2).ln_1p()
 }
 
 /// The largest loss one v1 step can score: progress ≥ 0 (going back scores as standing
@@ -123,16 +118,20 @@ fn reward_v0(k: &RewardScales, s: &StepSummary) -> f64 {
         - failure_cost
 }
 
-/// v1: front − 0.5 speed_penalty_v1(ṡ) − 0.5 mean seam_penalty_v1(e), with `front` the
+/// v1: front − 0.5 mean speed_penalty_v1(ṡ) − 0.5 mean seam_penalty_v1(e), with `front` the
 /// advance of the bead front (the largest progress so far) over v_ref·Δt, clipped to
-/// [0, 1], and ṡ the front's mean rate over the step. So standing still, going back and
-/// re-welding all pay the full speed term, everywhere (the corner included); failure 50 + the largest step loss × every step left; success
+/// [0, 1], and ṡ the front's rate over each physics substep. So standing still, going back
+/// and re-welding all pay the full speed term, everywhere (the corner included); failure 50 + the largest step loss × every step left; success
 /// earns the best step reward for every step left, so that finishing at the reference speed
 /// beats welding slowly until the time limit. Every step scores in [−1, 1], so a failure
 /// costs 50 + 1 × steps left.
 fn reward_v1(k: &RewardScales, s: &StepSummary) -> f64 {
     let progress_term = (s.front_delta / (k.v_ref * k.control_dt)).clamp(0.0, 1.0);
-    let speed_term = speed_penalty_v1(s.front_delta / k.control_dt, k.v_ref);
+    let speed_term = if s.substeps > 0 {
+        s.front_rate_err_sum / s.substeps as f64
+    } else {
+        1.0
+    };
     let seam_term = if s.weld_samples > 0 {
         s.seam_log_sum / s.weld_samples as f64
     } else {
@@ -141,7 +140,7 @@ fn reward_v1(k: &RewardScales, s: &StepSummary) -> f64 {
     let remaining = s.max_episode_steps.saturating_sub(s.steps) as f64;
     let end_term = match s.outcome {
         o if o.is_failure() => -(FAILURE_PENALTY + max_step_loss_v1(k.seam_lost_bound) * remaining),
-        Outcome::Success => W_PROGRESS * remaining,
+        Outcome::Success => SUCCESS_PER_STEP_LEFT * remaining,
         _ => 0.0,
     };
     W_PROGRESS * progress_term - W_SPEED * speed_term - W_SEAM * seam_term + end_term
@@ -160,6 +159,9 @@ mod tests {
     fn step(progress_delta: f64, seam_error: f64) -> StepSummary {
         StepSummary {
             front_delta: progress_delta.max(0.0),
+            substeps: 10,
+            front_rate_err_sum: 10.0
+                * speed_penalty_v1(progress_delta.max(0.0) / K.control_dt, K.v_ref),
             progress_delta,
             weld_samples: 10,
             seam_sq_sum: 10.0 * seam_error * seam_error,
@@ -235,28 +237,19 @@ mod tests {
     }
 
     #[test]
-    fn bounded_penalty_is_0_at_0_1_at_the_bound_and_increasing_between() {
-        for (scale, bound) in [(0.0005, 0.015), (0.2 * 0.0075, 0.0075), (0.3, 0.3)] {
-            assert_eq!(bounded_penalty(0.0, scale, bound), 0.0);
-            assert!((bounded_penalty(bound, scale, bound) - 1.0).abs() < 1e-12);
-            assert!((bounded_penalty(-3.0 * bound, scale, bound) - 1.0).abs() < 1e-12);
-            let mut prev = -1.0;
-            for i in 0..=1000 {
-                let v = bounded_penalty(bound * i as f64 / 1000.0, scale, bound);
-                assert!(v > prev && v <= 1.0 + 1e-12);
-                prev = v;
-            }
-        }
-    }
-
-    #[test]
     fn a_weld_cycle_that_goes_back_and_forth_scores_below_steady_welding() {
         // Forward 10 steps at 2 v_ref, back 10 steps: the front advances 10 steps' worth of
         // 2 v_ref in 20 steps, and the 10 steps behind the front pay the standstill penalty.
         let dt_ref = K.v_ref * K.control_dt;
-        let cycle: f64 = (0..10).map(|_| reward(RewardVersion::V1, &K, &step(2.0 * dt_ref, 0.0))).sum::<f64>()
-            + (0..10).map(|_| reward(RewardVersion::V1, &K, &step(0.0, 0.0))).sum::<f64>();
-        let steady: f64 = (0..20).map(|_| reward(RewardVersion::V1, &K, &step(dt_ref, 0.0))).sum();
+        let cycle: f64 = (0..10)
+            .map(|_| reward(RewardVersion::V1, &K, &step(2.0 * dt_ref, 0.0)))
+            .sum::<f64>()
+            + (0..10)
+                .map(|_| reward(RewardVersion::V1, &K, &step(0.0, 0.0)))
+                .sum::<f64>();
+        let steady: f64 = (0..20)
+            .map(|_| reward(RewardVersion::V1, &K, &step(dt_ref, 0.0)))
+            .sum();
         assert!(cycle < steady - 10.0, "{cycle} vs {steady}");
     }
 
@@ -278,7 +271,7 @@ mod tests {
     #[test]
     fn finishing_at_the_reference_speed_is_the_best_return_and_slow_welding_is_worse() {
         // 510 mm of seam, 1200 steps: at v_ref the weld takes 680 steps and the success term
-        // pays the other 520; no return can exceed 1 per step.
+        // pays for the other 520.
         let limit = 1200u32;
         let total = |v_over_ref: f64| {
             let ds = v_over_ref * K.v_ref * K.control_dt;
@@ -300,9 +293,13 @@ mod tests {
             }
             ret
         };
+        // At v_ref: 680 steps at 1 per step, then 0.5 for each of the 520 left.
         let at_ref = total(1.0);
-        assert!((at_ref - limit as f64).abs() < 1e-6, "{at_ref}");
-        for v in [0.3, 0.55, 0.6, 0.8, 0.95, 1.2, 2.0] {
+        assert!(
+            (at_ref - (680.0 + SUCCESS_PER_STEP_LEFT * 520.0)).abs() < 1e-6,
+            "{at_ref}"
+        );
+        for v in [0.3, 0.55, 0.6, 0.8, 0.95, 1.05, 1.2, 1.4, 2.0] {
             assert!(total(v) < at_ref, "v = {v} v_ref: {} >= {at_ref}", total(v));
         }
     }

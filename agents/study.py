@@ -1,0 +1,157 @@
+"""Multi-seed study: train one agent with several seeds, then report every seed's learning
+curve (validation completion and return against steps), its time to 95% completion and the
+selected checkpoint, as a Markdown table and a PNG.
+
+    .venv/bin/python -m agents.study --agent ppo --seeds 0 1 2 3 4 [--parallel 2] [--out out/study]
+
+Each seed is ``python -m agents.train --agent <agent> --seed <s>`` (same config, same
+budget); ``--parallel 2`` runs two at a time on this machine's two cores (wall times are then
+those of a shared machine, and the table says so). ``--report-only`` re-reads existing runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from agents.common import AGENTS, DEFAULT_ENV, short_env_name
+
+
+def run_dir(out: Path, agent: str, env_id: str, seed: int) -> Path:
+    return out / f"{agent}-{short_env_name(env_id)}-s{seed}"
+
+
+def train_seeds(agent: str, env_id: str, seeds: list[int], out: Path, parallel: int) -> None:
+    pending = list(seeds)
+    running: list[subprocess.Popen] = []
+    while pending or running:
+        while pending and len(running) < parallel:
+            s = pending.pop(0)
+            d = run_dir(out, agent, env_id, s)
+            d.mkdir(parents=True, exist_ok=True)
+            log = open(d / "train.log", "w")
+            cmd = [
+                sys.executable,
+                "-m",
+                "agents.train",
+                "--agent",
+                agent,
+                "--env",
+                env_id,
+                "--seed",
+                str(s),
+                "--out",
+                str(d),
+                "--no-progress-bar",
+            ]
+            running.append(subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT))
+            print(f"started seed {s}: {' '.join(cmd)}", flush=True)
+        time.sleep(2)
+        for p in list(running):
+            if p.poll() is not None:
+                running.remove(p)
+                if p.returncode != 0:
+                    raise RuntimeError(f"training failed ({p.returncode}): {p.args}")
+
+
+def read_curve(d: Path) -> list[dict[str, float]]:
+    with open(d / "eval.csv") as f:
+        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
+
+
+def report(agent: str, env_id: str, seeds: list[int], out: Path, parallel: int) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = []
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
+    for s in seeds:
+        d = run_dir(out, agent, env_id, s)
+        curve = read_curve(d)
+        meta = json.loads((d / "meta.json").read_text())
+        steps = [r["timesteps"] for r in curve]
+        ax[0].plot(steps, [100 * r["completion_rate"] for r in curve], marker=".", label=f"seed {s}")
+        ax[1].plot(steps, [r["episode_return"] for r in curve], marker=".", label=f"seed {s}")
+        first = next((r for r in curve if r["completion_rate"] >= 0.95), None)
+        best = max(curve, key=lambda r: (r["completion_rate"], r["episode_return"]))
+        rows.append(
+            {
+                "seed": s,
+                "steps_to_95": int(first["timesteps"]) if first else None,
+                "wall_s_to_95": first["wall_s"] if first else None,
+                "selected_steps": int(meta["selected_timesteps"]),
+                "selected_completion": best["completion_rate"],
+                "selected_seam_rms_mm": best["seam_rms_mm"],
+                "selected_speed_rmse_mm_s": best["speed_rmse_mm_s"],
+                "final_completion": curve[-1]["completion_rate"],
+                "budget_steps": int(meta["timesteps"]),
+                "wall_s": meta["wall_time_s"],
+            }
+        )
+    ax[0].set(xlabel="training steps", ylabel="validation completion (%)", title=f"{agent} on {env_id}")
+    ax[1].set(xlabel="training steps", ylabel="validation return (100 seeded episodes)")
+    for a in ax:
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+    png = out / f"{agent}-{short_env_name(env_id)}-curves.png"
+    fig.savefig(png, dpi=100)
+    plt.close(fig)
+
+    def f(v, fmt):
+        return "—" if v is None else format(v, fmt)
+
+    lines = [
+        f"# {agent} on {env_id}: {len(seeds)} training seeds",
+        "",
+        "Validation: 100 seeded nominal episodes (seeds 20000–20099) every `eval_freq` steps; the"
+        " selected checkpoint is the best (completion, return) among them."
+        + (
+            f" Seeds ran {parallel} at a time on 2 cores, so wall times are those of a shared machine."
+            if parallel > 1
+            else ""
+        ),
+        "",
+        "| seed | steps to ≥95% | wall s to ≥95% | selected at | selected completion | seam RMS (mm) "
+        "| speed RMSE (mm/s) | final completion | budget | wall s |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['seed']} | {f(r['steps_to_95'], ',')} | {f(r['wall_s_to_95'], '.0f')} "
+            f"| {r['selected_steps']:,} | {r['selected_completion']:.0%} | {r['selected_seam_rms_mm']:.3f} "
+            f"| {r['selected_speed_rmse_mm_s']:.3f} "
+            f"| {r['final_completion']:.0%} | {r['budget_steps']:,} | {r['wall_s']:.0f} |"
+        )
+    ok = sum(1 for r in rows if r["selected_completion"] >= 0.95)
+    lines += ["", f"{ok} of {len(rows)} seeds reach ≥ 95% validation completion. Curves: `{png.name}`.", ""]
+    md = out / f"{agent}-{short_env_name(env_id)}-seeds.md"
+    md.write_text("\n".join(lines))
+    (out / f"{agent}-{short_env_name(env_id)}-seeds.json").write_text(json.dumps(rows, indent=1))
+    print("\n".join(lines))
+    return md
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--agent", choices=sorted(AGENTS), required=True)
+    ap.add_argument("--env", default=DEFAULT_ENV)
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
+    ap.add_argument("--parallel", type=int, default=1)
+    ap.add_argument("--out", type=Path, default=Path("out/study"))
+    ap.add_argument("--report-only", action="store_true")
+    args = ap.parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    if not args.report_only:
+        train_seeds(args.agent, args.env, args.seeds, args.out, args.parallel)
+    report(args.agent, args.env, args.seeds, args.out, args.parallel)
+
+
+if __name__ == "__main__":
+    main()
