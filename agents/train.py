@@ -3,7 +3,7 @@
     .venv/bin/python -m agents.train --agent ppo [--env LatticeWeld/CornerTurn-v1] [--seed 0]
         [--timesteps N] [--out runs/ppo-CornerTurn-v1-s0] [--export]
 
-Agents: ppo, sac, td3, residual_ppo (PPO on the env's ``residual="paper"`` option).
+Agents: ppo, sac, residual_ppo (PPO on the env's ``residual="paper"`` option).
 Hyperparameters come from agents/configs/<agent>.yml. Every ``eval_freq`` steps the current
 policy runs 100 seeded nominal validation episodes (seeds disjoint from the benchmark's) on
 the native batched env with the training VecNormalize statistics; the checkpoint with the
@@ -63,10 +63,12 @@ def make_timed_venv_class():
     return TimedVecEnv
 
 
-def make_selection_callback(venv_norm, env_kwargs, out: Path, eval_freq: int, episodes: int, env_id: str):
-    """Evaluates the policy every `eval_freq` steps on seeded validation episodes and saves the
-    best checkpoint; the VecNormalize statistics are read from the training env at each
-    evaluation (kept in sync)."""
+def make_selection_callback(
+    venv_norm, env_kwargs, out: Path, eval_freq: int, episodes: int, env_id: str, scenario: dict
+):
+    """Evaluates the policy every `eval_freq` steps on seeded validation episodes of the
+    training distribution (`scenario`) and saves the best checkpoint; the VecNormalize
+    statistics are read from the training env at each evaluation (kept in sync)."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     from agents.common import LearnedPolicy
@@ -95,7 +97,7 @@ def make_selection_callback(venv_norm, env_kwargs, out: Path, eval_freq: int, ep
                 epsilon=venv_norm.epsilon,
                 env_kwargs=env_kwargs,
             )
-            s = summarize(evaluate(policy, "nominal", episodes, env_id, seed_base=VALIDATION_SEED_BASE))
+            s = summarize(evaluate(policy, scenario, episodes, env_id, seed_base=VALIDATION_SEED_BASE))
             row = {
                 "timesteps": int(self.num_timesteps),
                 "wall_s": round(time.perf_counter() - train_t0, 1),
@@ -159,9 +161,12 @@ def train(
     out = Path(out or f"runs/{agent}-{short_env_name(env_id)}-s{seed}")
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(torch_threads)
+    # env_kwargs: the agent's interface (action mode, residual), also used when it is evaluated;
+    # train_env_kwargs: the training distribution (disturbances, draws), training only.
     env_kwargs = dict(cfg.get("env_kwargs", {}))
+    train_env_kwargs = dict(cfg.get("train_env_kwargs", {}))
 
-    raw = LatticeWeldVecEnv(env_id, num_envs=int(cfg["n_envs"]), **env_kwargs)
+    raw = LatticeWeldVecEnv(env_id, num_envs=int(cfg["n_envs"]), **env_kwargs, **train_env_kwargs)
     raw.seed(seed)
     timed = make_timed_venv_class()(raw)
     venv = VecNormalize(VecMonitor(timed), **cfg.get("normalize", {}))
@@ -184,7 +189,13 @@ def train(
             model.policy.action_net.weight.zero_()
             model.policy.action_net.bias.zero_()
     selection = make_selection_callback(
-        venv, env_kwargs, out, int(cfg.get("eval_freq", 100_000)), int(cfg.get("eval_episodes", 100)), env_id
+        venv,
+        env_kwargs,
+        out,
+        int(cfg.get("eval_freq", 100_000)),
+        int(cfg.get("eval_episodes", 100)),
+        env_id,
+        train_env_kwargs,
     )
     t0 = time.perf_counter()
     model.learn(total_timesteps=timesteps, callback=selection, progress_bar=progress_bar)

@@ -1,6 +1,7 @@
 # PPO on a residual over the paper's controller: the env adds the paper's action (computed
 # torque) to 0.1 x the policy's; the actor starts at zero, so training starts from the paper's
-# controller. Trained under parameter mismatch, where the paper's controller alone fails.
+# controller. Trained (and its checkpoint selected) under the param_mismatch scenario, where
+# the paper's controller alone fails.
 LatticeWeld/CornerTurn-v1:
   n_envs: 16
   n_timesteps: 1000000
@@ -9,7 +10,8 @@ LatticeWeld/CornerTurn-v1:
   policy: MlpPolicy
   zero_init_actor: true
   normalize: {norm_obs: true, norm_reward: true, gamma: 0.999}
-  env_kwargs: {action_mode: computed_torque, residual: paper, residual_scale: 0.1, mismatch_range: [0.0, 0.2]}
+  env_kwargs: {action_mode: computed_torque, residual: paper, residual_scale: 0.1}
+  train_env_kwargs: {mismatch: 0.2, wheel_friction: 0.001, slider_friction: 2.0}
   hyperparams:
     n_steps: 256
     batch_size: 1024
