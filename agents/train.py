@@ -148,6 +148,7 @@ def train(
     export: bool = False,
     torch_threads: int = 1,
     progress_bar: bool = True,
+    config: Path | None = None,
 ) -> Path:
     import latticeweld
     import torch
@@ -155,7 +156,7 @@ def train(
     from stable_baselines3.common.noise import NormalActionNoise
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-    cfg = load_config(agent, env_id)
+    cfg = load_config(agent, env_id, config)
     algo = AGENTS[agent]
     timesteps = int(timesteps or cfg["n_timesteps"])
     out = Path(out or f"runs/{agent}-{short_env_name(env_id)}-s{seed}")
@@ -258,6 +259,9 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--export", action="store_true", help="copy the result to agents/pretrained/")
     ap.add_argument("--torch-threads", type=int, default=1)
     ap.add_argument("--no-progress-bar", action="store_true")
+    ap.add_argument(
+        "--config", type=Path, default=None, help="a config file other than agents/configs/<agent>.yml"
+    )
     args = ap.parse_args(argv)
     train(
         args.agent,
@@ -268,6 +272,7 @@ def main(argv: list[str] | None = None) -> None:
         args.export,
         args.torch_threads,
         not args.no_progress_bar,
+        args.config,
     )
 
 

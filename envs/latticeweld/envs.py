@@ -182,11 +182,13 @@ def _docstring(description: str, starting_state: str, episode_end: str, versions
     * v0: ``progress - 0.5 min((v_weld - v_ref)²/v_ref², 4) - 0.5 min(e²/(1 mm)², 4)
       - 0.05 |a|²/3``, failure ``50 + 0.5 × (steps left − 1)``; weld-speed errors within
       2 mm of a corner are not scored.
-    * v1: ``progress - 0.5 min((ṡ - v_ref)²/v_ref², 1) - 0.5 mean ln(1 + e²/(1 mm)²)``
-      with ``ṡ`` the seam progress rate over the step (standing still pays 0.5 everywhere,
-      the corner included) and progress clipped to [0, 1]; a failure costs 50 plus the
-      largest loss of one step (``0.5 + 0.5 ln(1 + (seam_lost_bound / 1 mm)²)``) for every
-      step left, so ending early never beats continuing.
+    * v1: ``front - 0.5 mean min((Ḟ - v_ref)²/v_ref², 1) - 0.5 mean p(e)`` with ``front``
+      the advance of the bead front (the largest progress so far) over ``v_ref · control_dt``,
+      clipped to [0, 1], ``Ḟ`` the front's rate per physics substep (standing still, going
+      back and re-welding all pay 0.5, the corner included) and ``p(e) = ln(1 + e²/(0.5
+      mm)²) / ln(1 + e_lost²/(0.5 mm)²)`` in [0, 1]. Every step scores in [-1, 1]; a failure
+      costs 50 + 1 per step left (ending early never beats continuing), a success earns 0.5
+      per step left (finishing at v_ref beats welding slowly or racing).
 
     ## Starting State
 {starting_state}

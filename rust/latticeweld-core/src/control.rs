@@ -13,8 +13,9 @@ use crate::params::RobotParams;
 use crate::plant::Plant;
 use crate::sensors::{heading_to_seam, Measured};
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Phase {
+    #[default]
     Straight = 0,
     Turning = 1,
 }
@@ -116,8 +117,8 @@ pub struct Command {
     pub tau: [f64; 3],
     /// u_p: commanded wheel accelerations [θ̈_r, θ̈_l], rad/s².
     pub u_p: [f64; 2],
-    /// 0 straight, 1 turning.
-    pub phase: u8,
+    /// The supervisor's phase after this decision.
+    pub phase: Phase,
     /// The yaw-rate reference in the turn (eq 44 and its second half), rad/s; 0 when straight.
     pub phi_dot_ref: f64,
 }
@@ -274,7 +275,7 @@ impl AnalyticController {
         Command {
             tau: [tau_p[0], tau_p[1], u_s],
             u_p,
-            phase: self.phase as u8,
+            phase: self.phase,
             phi_dot_ref,
         }
     }

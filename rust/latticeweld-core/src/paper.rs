@@ -170,7 +170,7 @@ pub fn simulate(
             cmd.u_p[0],
             cmd.u_p[1],
             geo.seam_error,
-            cmd.phase as f64,
+            cmd.phase as u8 as f64,
             geo.tip[0],
             geo.tip[1],
         ]);

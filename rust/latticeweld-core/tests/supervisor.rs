@@ -40,9 +40,9 @@ fn lap(variant: Variant) -> Lap {
     for k in 0..(160.0 / dt) as usize {
         let r = read_sensors(&p, &cell, &x, &SensorNoise::default(), &mut rng);
         let cmd = ctrl.act(&measure(&p, &r, FRAC_PI_2, 0.0075));
-        if *phases.last().unwrap() != cmd.phase {
-            phases.push(cmd.phase);
-            if cmd.phase == 0 {
+        if *phases.last().unwrap() != cmd.phase as u8 {
+            phases.push(cmd.phase as u8);
+            if cmd.phase == Phase::Straight {
                 turned_at = Some(k);
             }
         }
