@@ -125,7 +125,7 @@ def plot_boxes(per_episode: dict[tuple[str, str], list[dict[str, Any]]], path: P
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    scenarios = sorted({s for _, s in per_episode}, key=list(SCENARIOS).index)
+    scenarios = sorted({s for _, s in per_episode}, key=[*SCENARIOS, *GENERALISATION].index)
     policies = list(dict.fromkeys(p for p, _ in per_episode))
     fig, ax = plt.subplots(
         2, len(scenarios), figsize=(3.2 * len(scenarios), 7), constrained_layout=True, squeeze=False
