@@ -75,3 +75,17 @@ def test_env_spec_scales_decode_observations():
     assert list(m) == [c[0] for c in spec.OBS_CHANNELS]
     assert abs(m["x_s"] - 0.08) < 0.002 and abs(m["v_ref"] - 0.0075) < 1e-9
     assert env.options["turn_point_tolerance"] == 0.02 and env.options["residual"] == "none"
+
+
+def test_the_literal_types_list_the_core_names():
+    from typing import get_args
+
+    from latticeweld import types
+
+    assert set(get_args(types.TaskName)) == set(spec.TASK_BY_NAME)
+    assert get_args(types.TerminationReason) == spec.OUTCOME_NAMES
+    options = {name: valid for name, _, valid, _, _ in spec.OPTIONS}
+    for name, literal in (("action_mode", types.ActionMode), ("residual", types.Residual)):
+        assert options[name] == "one of " + ", ".join(f"'{v}'" for v in get_args(literal))
+    assert set(types.EpisodeMetrics.__annotations__) == set(spec.METRIC_NAMES) | {"termination_reason"}
+    assert tuple(types.StepInfo.__annotations__) == spec.STEP_INFO_KEYS

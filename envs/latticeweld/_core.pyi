@@ -41,12 +41,12 @@ from latticeweld.types import EpisodeMetrics as _EpisodeMetrics
 from latticeweld.types import PaperScenario as _Scenario
 from latticeweld.types import StepInfo as _StepInfo
 from latticeweld.types import TaskName as _TaskName
-from latticeweld.types import TaskRow as _TaskRow
 from latticeweld.types import TurnDerivative as _TurnDerivative
 from latticeweld.types import Variant as _Variant
 
 PAPER_COLUMNS: list[str]
-TASKS: list[_TaskRow]
+#: Rows of the core's task table (``latticeweld.spec.TaskSpec`` fields).
+TASKS: list[dict[str, Any]]
 OBS_CHANNELS: list[tuple[str, str, str, str, float, float]]
 METRICS: list[tuple[str, str, str, str]]
 OUTCOMES: list[tuple[str, str]]

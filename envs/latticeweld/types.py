@@ -20,7 +20,6 @@ __all__ = [
     "ActionMode",
     "Residual",
     "TerminationReason",
-    "TaskRow",
     "StepInfo",
     "EpisodeMetrics",
 ]
@@ -46,17 +45,6 @@ TerminationReason = Literal[
     "time_limit",
     "left_turning_point",
 ]
-
-
-class TaskRow(TypedDict):
-    name: str
-    id: str
-    env_class: str
-    vector_class: str
-    max_episode_steps: int
-    obs_dim: int
-    turning_point: bool
-    summary: str
 
 
 class StepInfo(TypedDict):

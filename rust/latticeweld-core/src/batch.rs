@@ -206,14 +206,7 @@ impl BatchEnv {
         struct Slot<'a> {
             env: &'a mut Env,
             action: &'a [f32],
-            obs: &'a mut [f32],
-            reward: &'a mut f64,
-            terminated: &'a mut bool,
-            truncated: &'a mut bool,
-            info: &'a mut StepInfo,
-            metrics: &'a mut Option<EpisodeMetrics>,
-            final_obs: &'a mut [f32],
-            was_reset: &'a mut bool,
+            out: StepSlot<'a>,
             error: Option<Error>,
         }
         let mut slots: Vec<Slot<'_>> = self
@@ -241,35 +234,23 @@ impl BatchEnv {
                 )| Slot {
                     env,
                     action,
-                    obs,
-                    reward,
-                    terminated,
-                    truncated,
-                    info,
-                    metrics,
-                    final_obs,
-                    was_reset,
+                    out: StepSlot {
+                        obs,
+                        reward,
+                        terminated,
+                        truncated,
+                        info,
+                        metrics,
+                        final_obs,
+                        was_reset,
+                    },
                     error: None,
                 },
             )
             .collect();
         self.workers.for_chunks(&mut slots, |part| {
             for s in part.iter_mut() {
-                if let Err(e) = step_one(
-                    s.env,
-                    s.action,
-                    mode,
-                    StepSlot {
-                        obs: s.obs,
-                        reward: s.reward,
-                        terminated: s.terminated,
-                        truncated: s.truncated,
-                        info: s.info,
-                        metrics: s.metrics,
-                        final_obs: s.final_obs,
-                        was_reset: s.was_reset,
-                    },
-                ) {
+                if let Err(e) = step_one(s.env, s.action, mode, &mut s.out) {
                     s.error = Some(e);
                 }
             }
@@ -297,7 +278,12 @@ struct StepSlot<'a> {
     was_reset: &'a mut bool,
 }
 
-fn step_one(env: &mut Env, action: &[f32], mode: AutoresetMode, s: StepSlot<'_>) -> Result<()> {
+fn step_one(
+    env: &mut Env,
+    action: &[f32],
+    mode: AutoresetMode,
+    s: &mut StepSlot<'_>,
+) -> Result<()> {
     let d = env.obs_dim();
     *s.metrics = None;
     *s.was_reset = false;

@@ -4,11 +4,13 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use core::batch::{default_threads, AutoresetMode, BatchEnv, BatchOut};
+use core::batch::{AutoresetMode, BatchEnv, BatchOut};
 use core::env::{EpisodeMetrics, Outcome, StepInfo, ACT_DIM};
 use latticeweld_core as core;
 
-use crate::conversions::{config_from, f32_matrix, index_arg, info_arrays, metric_arrays};
+use crate::conversions::{
+    batch_args, config_from, f32_matrix, index_arg, info_arrays, metric_arrays,
+};
 use crate::env::{PyCoreEnv, PyEnvSpec};
 use crate::error::{guarded, IntoPy};
 
@@ -37,11 +39,7 @@ impl PyBatchEnv {
         autoreset_mode: &str,
         kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let num_envs = index_arg("num_envs", num_envs, 1, core::batch::MAX_ENVS as u64)? as usize;
-        let threads = match num_threads {
-            Some(t) if !t.is_none() => index_arg("num_threads", t, 1, 256)? as usize,
-            _ => default_threads(),
-        };
+        let (num_envs, threads) = batch_args(num_envs, num_threads)?;
         let cfg = config_from(task, kwargs)?;
         let mode = AutoresetMode::parse(autoreset_mode).py()?;
         let batch = BatchEnv::new(cfg, num_envs, threads, mode).py()?;

@@ -212,3 +212,16 @@ pub fn index_arg(name: &str, v: &Bound<'_, PyAny>, lo: u64, hi: u64) -> PyResult
     }
     Ok(i as u64)
 }
+
+/// `num_envs` and `num_threads` (None: the available cores) of a batch, checked.
+pub fn batch_args(
+    num_envs: &Bound<'_, PyAny>,
+    num_threads: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(usize, usize)> {
+    let n = index_arg("num_envs", num_envs, 1, core::batch::MAX_ENVS as u64)? as usize;
+    let threads = match num_threads {
+        Some(t) if !t.is_none() => index_arg("num_threads", t, 1, 256)? as usize,
+        _ => core::batch::default_threads(),
+    };
+    Ok((n, threads))
+}

@@ -4,13 +4,12 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArra
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use core::batch::default_threads;
 use core::control::Variant;
 use core::env::ACT_DIM;
 use core::policy::{AnalyticPolicy, BatchPolicy};
 use latticeweld_core as core;
 
-use crate::conversions::{config_from, f32_slice, index_arg};
+use crate::conversions::{batch_args, config_from, f32_slice};
 use crate::error::{guarded, IntoPy};
 
 #[pyclass(name = "AnalyticPolicy", module = "latticeweld._core")]
@@ -70,11 +69,7 @@ impl PyBatchPolicy {
         num_threads: Option<&Bound<'_, PyAny>>,
         kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let num_envs = index_arg("num_envs", num_envs, 1, core::batch::MAX_ENVS as u64)? as usize;
-        let threads = match num_threads {
-            Some(t) if !t.is_none() => index_arg("num_threads", t, 1, 256)? as usize,
-            _ => default_threads(),
-        };
+        let (num_envs, threads) = batch_args(num_envs, num_threads)?;
         let cfg = config_from(task, kwargs)?;
         Ok(Self {
             policy: BatchPolicy::new(Variant::parse(variant).py()?, &cfg, num_envs, threads)

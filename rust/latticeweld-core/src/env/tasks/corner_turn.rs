@@ -2,15 +2,13 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use rand::Rng as _;
-
-use super::{Layout, TaskDef};
+use super::{spread_draw, start_state, Layout, TaskDef};
 use crate::env::config::EnvConfig;
 use crate::env::observation::{BASE_OBS_DIM, MAX_OBS_DIM};
 use crate::env::reward::RewardVersion;
 use crate::env::seam::SeamPath;
-use crate::geometry::{heading_dir, Cell};
-use crate::plant::{idx, State};
+use crate::geometry::Cell;
+use crate::plant::State;
 use crate::rng::Xoshiro256PlusPlus;
 
 /// v0, as first released: no turning-point bound, the v0 reward, sensor observations only.
@@ -61,32 +59,15 @@ fn layout(c: &EnvConfig) -> Layout {
 /// At rest at the turning point, heading along the West wall, tip on the seam; a small
 /// uniform spread always, the wide one scaled by `init_spread`.
 fn initial_state(c: &EnvConfig, l: &Layout, rng: &mut Xoshiro256PlusPlus) -> State {
-    let p = &c.nominal;
     let tp = l
         .turning_point
         .expect("corner layouts have a turning point");
-    let (small, wide) = (
-        [0.001, 0.5f64.to_radians(), 0.001, 0.01],
-        [0.005, 3f64.to_radians(), 0.005, 0.05],
-    );
-    let mut draw = |i: usize| {
-        let h = small[i] + c.init_spread * wide[i];
-        rng.random_range(-h..=h)
-    };
     // Draw order (x, y, φ, x_ts, wheel speeds) is part of the seeded stream: keep it.
-    let (p0x, p0y, phi, x_ts) = (
-        tp[0] + draw(0),
-        tp[1] + draw(0),
-        FRAC_PI_2 + draw(1),
-        c.turn_offset - p.l_torch + draw(2),
-    );
-    let h = heading_dir(phi);
-    let mut x = [0.0; 9];
-    x[idx::X_C] = p0x + p.d * h[0];
-    x[idx::Y_C] = p0y + p.d * h[1];
-    x[idx::PHI] = phi;
-    x[idx::DTH_R] = draw(3);
-    x[idx::DTH_L] = draw(3);
-    x[idx::X_TS] = x_ts;
-    x
+    let p0 = [
+        tp[0] + spread_draw(c, rng, 0),
+        tp[1] + spread_draw(c, rng, 0),
+    ];
+    let phi = FRAC_PI_2 + spread_draw(c, rng, 1);
+    let x_ts = c.turn_offset - c.nominal.l_torch + spread_draw(c, rng, 2);
+    start_state(c, rng, p0, phi, x_ts)
 }

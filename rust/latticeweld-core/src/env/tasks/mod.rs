@@ -80,6 +80,40 @@ pub fn by_name(name: &str) -> Result<&'static TaskDef> {
         })
 }
 
+/// Half-widths of the uniform start spread: P0 coordinate (m), heading (rad), slider (m),
+/// wheel speed (rad/s). Every start has the small one; `init_spread` adds k × the wide one.
+const SMALL_SPREAD: [f64; 4] = [0.001, 0.5 * std::f64::consts::PI / 180.0, 0.001, 0.01];
+const WIDE_SPREAD: [f64; 4] = [0.005, 3.0 * std::f64::consts::PI / 180.0, 0.005, 0.05];
+
+/// One seeded draw of the start spread of component `i` (0 position, 1 heading, 2 slider,
+/// 3 wheel speed). The order of the draws is part of the seeded stream.
+pub(crate) fn spread_draw(c: &EnvConfig, rng: &mut Xoshiro256PlusPlus, i: usize) -> f64 {
+    use rand::Rng as _;
+    let h = SMALL_SPREAD[i] + c.init_spread * WIDE_SPREAD[i];
+    rng.random_range(-h..=h)
+}
+
+/// The plant state with P0 at `p0`, heading `phi`, slider at `x_ts`, the wheel speeds drawn
+/// from the spread (right, then left), angles and slider speed zero.
+pub(crate) fn start_state(
+    c: &EnvConfig,
+    rng: &mut Xoshiro256PlusPlus,
+    p0: Vec2,
+    phi: f64,
+    x_ts: f64,
+) -> State {
+    use crate::plant::idx;
+    let (d, h) = (c.nominal.d, crate::geometry::heading_dir(phi));
+    let mut x = [0.0; 9];
+    x[idx::X_C] = p0[0] + d * h[0];
+    x[idx::Y_C] = p0[1] + d * h[1];
+    x[idx::PHI] = phi;
+    x[idx::DTH_R] = spread_draw(c, rng, 3);
+    x[idx::DTH_L] = spread_draw(c, rng, 3);
+    x[idx::X_TS] = x_ts;
+    x
+}
+
 /// The feasible turning offsets of a robot: the body circle must clear both walls
 /// (x0 ≥ r_body + 10 mm), and at the diagonal of the turn the slider must reach the corner
 /// (x0 √2 ≤ l_ts + l_torch − 5 mm). docs/model.md §8.1 derives it.

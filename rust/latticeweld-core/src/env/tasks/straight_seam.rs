@@ -1,14 +1,12 @@
 //! StraightSeam: acquire the seam and weld a straight run from the paper's Fig. 5 start.
 
-use rand::Rng as _;
-
-use super::{Layout, TaskDef};
+use super::{spread_draw, start_state, Layout, TaskDef};
 use crate::env::config::EnvConfig;
 use crate::env::observation::BASE_OBS_DIM;
 use crate::env::reward::RewardVersion;
 use crate::env::seam::SeamPath;
 use crate::geometry::{heading_dir, Cell};
-use crate::plant::{idx, State};
+use crate::plant::State;
 use crate::rng::Xoshiro256PlusPlus;
 
 pub const STRAIGHT_SEAM_V0: TaskDef = TaskDef {
@@ -43,29 +41,15 @@ fn layout(_: &EnvConfig) -> Layout {
 }
 
 fn initial_state(c: &EnvConfig, _: &Layout, rng: &mut Xoshiro256PlusPlus) -> State {
-    let p = &c.nominal;
-    let (small, wide) = (
-        [0.001, 0.5f64.to_radians(), 0.001, 0.01],
-        [0.005, 3f64.to_radians(), 0.005, 0.05],
-    );
-    let mut draw = |i: usize| {
-        let h = small[i] + c.init_spread * wide[i];
-        rng.random_range(-h..=h)
-    };
-    let phi = 80f64.to_radians() + draw(1);
+    // Draw order (φ, x, y, x_ts, wheel speeds) is part of the seeded stream: keep it.
+    let phi = 80f64.to_radians() + spread_draw(c, rng, 1);
     // Table 2 places Pc at (257 mm, 0); P0 = Pc − d h.
     let h = heading_dir(phi);
-    let (p0x, p0y, x_ts) = (
-        0.257 + draw(0) - p.d * h[0],
-        draw(0) - p.d * h[1],
-        0.175 + draw(2),
-    );
-    let mut x = [0.0; 9];
-    x[idx::X_C] = p0x + p.d * h[0];
-    x[idx::Y_C] = p0y + p.d * h[1];
-    x[idx::PHI] = phi;
-    x[idx::DTH_R] = draw(3);
-    x[idx::DTH_L] = draw(3);
-    x[idx::X_TS] = x_ts;
-    x
+    let d = c.nominal.d;
+    let p0 = [
+        0.257 + spread_draw(c, rng, 0) - d * h[0],
+        spread_draw(c, rng, 0) - d * h[1],
+    ];
+    let x_ts = 0.175 + spread_draw(c, rng, 2);
+    start_state(c, rng, p0, phi, x_ts)
 }
