@@ -58,3 +58,47 @@ def test_out_of_float32_range_actions_are_clipped_and_non_numeric_ones_refused()
 def test_bad_num_envs_names_the_parameter(value):
     with pytest.raises(ValueError, match="num_envs"):
         lw.CornerTurnVectorEnv(num_envs=value)
+
+
+@pytest.mark.parametrize("make", ["vector", "sb3"])
+def test_vector_envs_pickle_bit_identically(make):
+    import pickle
+
+    if make == "vector":
+        venv = lw.CornerTurnVectorEnv(num_envs=3, task="corner_turn_v1", noise=1.0)
+        venv.reset(seed=4)
+
+        def step(v, a):
+            return v.step(a)[0]
+    else:
+        from latticeweld.sb3 import LatticeWeldVecEnv
+
+        venv = LatticeWeldVecEnv("LatticeWeld/CornerTurn-v1", num_envs=3, noise=1.0)
+        venv.seed(4)
+        venv.reset()
+
+        def step(v, a):
+            v.step_async(a)
+            return v.step_wait()[0]
+
+    a = np.full((3, 3), 0.05, np.float32)
+    for _ in range(5):
+        step(venv, a)
+    clone = pickle.loads(pickle.dumps(venv))
+    for _ in range(20):
+        np.testing.assert_array_equal(step(venv, a), step(clone, a))
+
+
+def test_restore_refuses_a_non_finite_state_and_policies_non_finite_observations():
+    env = lw.CornerTurnEnv()
+    env.reset(seed=0)
+    snap = env._core.snapshot()
+    snap[0] = np.nan
+    with pytest.raises(ValueError, match="snapshot state"):
+        env._core.restore(snap)
+    env.step(np.zeros(3, np.float32))  # still usable
+    policy = lw.PaperPolicy(env)
+    obs = np.zeros(10, np.float32)
+    obs[3] = np.inf
+    with pytest.raises(ValueError, match=r"observation\[3\]"):
+        policy.predict(obs)

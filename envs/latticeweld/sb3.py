@@ -111,6 +111,21 @@ class LatticeWeldVecEnv(VecEnv):
     def close(self) -> None:
         self._closed = True
 
+    def __getstate__(self):
+        # The config plus every env's exact snapshot: bit-identical after a round trip.
+        state = self.__dict__.copy()
+        state["_core"] = (self._core.num_threads, self._core.snapshots())
+        state["_renderer"] = None
+        return state
+
+    def __setstate__(self, state):
+        threads, snapshots = state.pop("_core")
+        self.__dict__.update(state)
+        self._core = _core.BatchEnv(
+            cast(TaskName, self._task), self.num_envs, threads, "same_step", **self._config
+        )
+        self._core.restore(snapshots)
+
     def _check_open(self) -> None:
         if self._closed:
             raise RuntimeError("this VecEnv is closed; create a new one")

@@ -223,6 +223,22 @@ class LatticeWeldVectorEnv(VectorEnv):
         """True plant state of env ``i`` (for tests and analysis; not observed)."""
         return self._core.env_state(i)
 
+    def __getstate__(self):
+        # The config plus every env's exact snapshot: bit-identical after a round trip, so
+        # the vector env can go to a subprocess or a distributed worker.
+        state = self.__dict__.copy()
+        state["_core"] = (self._core.num_threads, self._core.snapshots())
+        state["_renderer"] = None
+        return state
+
+    def __setstate__(self, state):
+        threads, snapshots = state.pop("_core")
+        self.__dict__.update(state)
+        self._core = _core.BatchEnv(
+            cast(TaskName, self._task), self.num_envs, threads, _MODES[self.autoreset_mode], **self._config
+        )
+        self._core.restore(snapshots)
+
 
 class _LazyFrames(Sequence):
     def __init__(self, venv: LatticeWeldVectorEnv, renderer: Any):

@@ -112,6 +112,18 @@ impl ActionPrior for AnalyticPolicy {
     }
 }
 
+/// Non-finite observations would give non-finite actions: refuse them.
+pub fn check_finite_obs(obs: &[f32]) -> Result<()> {
+    match obs.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(Error::invalid(
+            &format!("observation[{i}]"),
+            obs[i],
+            "finite numbers",
+        )),
+        None => Ok(()),
+    }
+}
+
 /// An env for a config, with the analytic prior attached when `residual` asks for one.
 pub fn make_env(config: EnvConfig) -> Result<Env> {
     let variant = match config.residual {
@@ -179,6 +191,7 @@ impl BatchPolicy {
         if let Some(s) = episode_start {
             crate::error::check_len("episode_start", s.len(), n, &format!("{n} flags"))?;
         }
+        check_finite_obs(obs)?;
         let mut slots: Vec<(&mut AnalyticPolicy, &[f32], &mut [f32], bool)> = self
             .policies
             .iter_mut()

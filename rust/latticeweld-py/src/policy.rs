@@ -43,6 +43,7 @@ impl PyAnalyticPolicy {
         let o = f32_slice("observation", &obs)?;
         let d = self.obs_dim;
         core::error::check_len("observation", o.len(), d, &format!("shape ({d},)")).py()?;
+        core::policy::check_finite_obs(o).py()?;
         Ok(PyArray1::from_slice(py, &self.policy.act(o)))
     }
 

@@ -83,6 +83,7 @@ impl Env {
         let mut next = || it.next().expect("length checked");
         let mut state = [0.0; 9];
         state.iter_mut().for_each(|v| *v = next());
+        crate::error::check_finite("snapshot state", &state)?;
         let rng = [
             next().to_bits(),
             next().to_bits(),
