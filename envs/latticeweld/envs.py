@@ -252,7 +252,8 @@ class CornerTurnEnv(LatticeWeldEnv):
     * v1: ``turn_point_tolerance = 0.02`` m by default (failure ``left_turning_point``, on the
       true P0); observation channels 10–12 (odometric P0 displacement along and across the
       first seam, elapsed time); the v1 reward (the v0 reward's five faults fixed, see
-      docs/envs.md); ``residual``, ``turn_offset`` and ``<option>_range`` options.
+      docs/envs.md); ``residual``, ``turn_offset``, ``magnet_hold`` and ``<option>_range``
+      options (v0 accepts them too, all off by default there).
     * v0: initial release (unchanged, so that old results reproduce).
 """,
         obs_dim=TASK_BY_NAME["corner_turn_v1"].obs_dim,
