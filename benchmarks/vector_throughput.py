@@ -39,9 +39,20 @@ def budget_steps(n: int, per_call_us: float, seconds: float) -> int:
     return int(max(5, min(2000, seconds * 1e6 / (per_call_us * max(n, 1)))))
 
 
-def rust_loop(n, threads, actions, seconds):
+def rust_loop(n, threads, actions, seconds, task=TASK):
     steps = budget_steps(n, 2.5, seconds)
-    return n * steps / _core._bench_rust_rollout(TASK, n, threads, steps, actions)
+    return n * steps / _core._bench_rust_rollout(task, n, threads, steps, actions)
+
+
+def v1_overhead(repeats: int, seconds: float) -> None:
+    """CornerTurn-v1's odometry channels and turning-point check against v0, same run."""
+    for threads in (1, 2):
+        v0 = median_of(repeats, rust_loop, 1024, threads, "random", seconds, "corner_turn")
+        v1 = median_of(repeats, rust_loop, 1024, threads, "random", seconds, "corner_turn_v1")
+        print(
+            f"- N = 1024, {threads} thread(s): v0 {v0:,.0f}, v1 {v1:,.0f} env-steps/s; "
+            f"v1 step time {100 * (v0 / v1 - 1):+.1f}% (target <= 10%)"
+        )
 
 
 def vector_env(n, threads, actions, seconds):
@@ -128,7 +139,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="fewer N values and shorter measurements")
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--v1-overhead", action="store_true", help="only CornerTurn-v1's step time against v0")
     args = ap.parse_args()
+    if args.v1_overhead:
+        v1_overhead(args.repeats, 1.0)
+        return
     warnings.filterwarnings("ignore", message=".*precision lowered.*")  # EnvPool's Box dtypes
     sizes = [1, 16, 256, 1024, 4096] if args.quick else [1, 4, 16, 64, 256, 1024, 4096]
     seconds = 0.15 if args.quick else 1.0
