@@ -102,3 +102,24 @@ def test_restore_refuses_a_non_finite_state_and_policies_non_finite_observations
     obs[3] = np.inf
     with pytest.raises(ValueError, match=r"observation\[3\]"):
         policy.predict(obs)
+
+
+def test_close_releases_the_worker_threads():
+    import os
+
+    def threads() -> int:
+        return len(os.listdir("/proc/self/task"))
+
+    import time
+
+    before = threads()
+    kept = []
+    for _ in range(10):
+        venv = lw.CornerTurnVectorEnv(num_envs=2, num_threads=4)
+        venv.reset(seed=0)
+        venv.close()
+        kept.append(venv)  # still referenced: only close() can have released the threads
+    deadline = time.monotonic() + 5.0  # rayon's threads exit asynchronously after the drop
+    while threads() > before + 2 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert threads() <= before + 2, (before, threads())

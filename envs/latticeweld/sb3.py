@@ -110,6 +110,7 @@ class LatticeWeldVecEnv(VecEnv):
 
     def close(self) -> None:
         self._closed = True
+        self._core.num_threads = 1  # no pool: the worker threads exit now
 
     def __getstate__(self):
         # The config plus every env's exact snapshot: bit-identical after a round trip.

@@ -215,6 +215,8 @@ class LatticeWeldVectorEnv(VectorEnv):
         return _LazyFrames(self, self._renderer)
 
     def close_extras(self, **kwargs: Any) -> None:
+        # One thread means no pool: the worker threads exit now, not when the env is collected.
+        self._core.num_threads = 1
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
