@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import time
 
+import latticeweld  # noqa: F401  (registers the envs)
 import numpy as np
 
 

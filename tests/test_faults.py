@@ -123,3 +123,27 @@ def test_close_releases_the_worker_threads():
     while threads() > before + 2 and time.monotonic() < deadline:
         time.sleep(0.05)
     assert threads() <= before + 2, (before, threads())
+
+
+def test_cli_out_errors_are_one_line_and_non_zero(tmp_path, capsys):
+    from latticeweld.cli import main
+
+    a_file = tmp_path / "file"
+    a_file.write_text("x")
+    for out in (a_file, a_file / "under"):
+        assert main(["paper", "--out", str(out)]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.startswith("latticeweld paper: cannot write to --out") and "\n" not in err
+    with pytest.raises(SystemExit) as exc:
+        main(["paper", "--out", ""])
+    assert exc.value.code == 2
+
+
+def test_sb3_env_method_reset_seeds_each_env_with_the_given_seed():
+    from latticeweld.sb3 import LatticeWeldVecEnv
+
+    venv = LatticeWeldVecEnv("LatticeWeld/CornerTurn-v1", num_envs=3)
+    venv.reset()
+    obs1 = venv.env_method("reset", seed=3, indices=[1])[0]
+    single = gym.make("LatticeWeld/CornerTurn-v1").unwrapped
+    np.testing.assert_array_equal(obs1, single.reset(seed=3)[0])

@@ -11,7 +11,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="latticeweld", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("paper", help="reproduce the paper's §4 simulations (CSV + Fig. 5/6-style plots)")
-    p.add_argument("--out", type=Path, required=True, help="output directory")
+    p.add_argument("--out", required=True, help="output directory")
     p.add_argument(
         "--variant", choices=["paper", "tuned"], default="paper", help="controller (default: paper)"
     )
@@ -19,7 +19,16 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "paper":
         from .paper import reproduce
 
-        for name, path in reproduce(args.out, args.variant).items():
+        if args.out.strip() == "":
+            parser.error("invalid --out = '': give an output directory")
+        try:
+            written = reproduce(Path(args.out), args.variant)
+        except OSError as exc:
+            print(
+                f"latticeweld paper: cannot write to --out {args.out}: {exc.strerror or exc}", file=sys.stderr
+            )
+            return 2
+        for name, path in written.items():
             print(f"wrote {name}: {path}")
     return 0
 

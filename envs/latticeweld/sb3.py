@@ -163,7 +163,8 @@ class LatticeWeldVecEnv(VecEnv):
             mask = [i in idx for i in range(self.num_envs)]
             seeds = None
             if seed is not None:
-                seeds = [(int(seed) + i) % 2**64 for i in range(self.num_envs)]
+                # As env_method calls each env's reset with the same arguments: the same seed.
+                seeds = [int(seed) % 2**64 for _ in range(self.num_envs)]
             obs, _ = self._core.reset(seeds, mask)
             return [obs[i] for i in idx]
         return [getattr(self._view(i), method_name)(*method_args, **method_kwargs) for i in idx]
