@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parent
 CONFIGS = ROOT / "configs"
 PRETRAINED = ROOT / "pretrained"
 #: Agents: name -> SB3 algorithm. An agent's config is agents/configs/<agent>.yml.
-AGENTS = {"ppo": "ppo", "sac": "sac", "residual_ppo": "ppo"}
+AGENTS = {"ppo": "ppo", "ppo_dr": "ppo", "sac": "sac", "residual_ppo": "ppo"}
 DEFAULT_ENV = "LatticeWeld/CornerTurn-v1"
 
 

@@ -3,7 +3,8 @@
     .venv/bin/python -m agents.train --agent ppo [--env LatticeWeld/CornerTurn-v1] [--seed 0]
         [--timesteps N] [--out runs/ppo-CornerTurn-v1-s0] [--export]
 
-Agents: ppo, sac, residual_ppo (PPO on the env's ``residual="paper"`` option).
+Agents: ppo, ppo_dr (PPO with per-episode weld-speed and turning-offset draws), sac,
+residual_ppo (PPO on the env's ``residual="paper"`` option).
 Hyperparameters come from agents/configs/<agent>.yml. Every ``eval_freq`` steps the current
 policy runs 100 seeded nominal validation episodes (seeds disjoint from the benchmark's) on
 the native batched env with the training VecNormalize statistics; the checkpoint with the
