@@ -205,3 +205,19 @@ fn the_analytic_controllers_still_complete_with_the_magnet_on() {
         }
     }
 }
+
+#[test]
+fn a_residual_policy_action_is_clipped_before_it_is_scaled() {
+    let cfg = v1(&[("residual", ConfigValue::Str("paper".into()))]);
+    let (mut a, mut b) = (make_env(cfg.clone()).unwrap(), make_env(cfg).unwrap());
+    a.reset(Some(4)).unwrap();
+    b.reset(Some(4)).unwrap();
+    for _ in 0..20 {
+        let (ra, rb) = (
+            a.step(&[7.0, -9.0, 3.0]).unwrap(),
+            b.step(&[1.0, -1.0, 1.0]).unwrap(),
+        );
+        assert_eq!(ra.obs, rb.obs);
+        assert_eq!(ra.info.applied_action, rb.info.applied_action);
+    }
+}

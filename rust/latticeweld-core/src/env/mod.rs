@@ -296,7 +296,9 @@ impl Env {
 
     /// The action the plant receives: the policy's, plus the prior's when residual, clipped.
     fn applied_action(&mut self, action: &[f32]) -> [f64; 3] {
-        let mut a = [action[0] as f64, action[1] as f64, action[2] as f64];
+        // The policy's action is clipped to [-1, 1] first, residual or not.
+        let mut a =
+            [action[0] as f64, action[1] as f64, action[2] as f64].map(|v| v.clamp(-1.0, 1.0));
         if let Some(prior) = self.prior.as_mut() {
             let base = prior.act(&self.last_obs[..self.config.obs_dim()]);
             let k = self.config.residual_scale;
