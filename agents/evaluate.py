@@ -76,13 +76,12 @@ def evaluate(
     import gymnasium as gym
     import latticeweld as lw
 
-    options = dict(SCENARIOS.get(scenario, {}) if isinstance(scenario, str) else scenario)
-    if isinstance(scenario, str) and scenario not in SCENARIOS and scenario not in GENERALISATION:
-        raise ValueError(
-            f"invalid scenario = {scenario!r}: valid values are {sorted(SCENARIOS | GENERALISATION)}"
-        )
-    if isinstance(scenario, str) and scenario in GENERALISATION:
-        options = dict(GENERALISATION[scenario])
+    if isinstance(scenario, str):
+        named = SCENARIOS | GENERALISATION
+        if scenario not in named:
+            raise ValueError(f"invalid scenario = {scenario!r}: valid values are {sorted(named)}")
+        scenario = named[scenario]
+    options = dict(scenario)
     predictor = load_policy(policy, env_id) if isinstance(policy, str) else policy
     options = {**getattr(predictor, "env_kwargs", {}), **options}
     options.setdefault("max_episode_steps", episode_limit(env_id, options))

@@ -30,8 +30,13 @@ def check_action(action: Any) -> np.ndarray:
         raise ValueError(f"invalid action: expected 3 real numbers, got {action!r} (dtype {a.dtype})")
     if a.shape != (3,):
         raise ValueError(f"invalid action: expected shape (3,), got {a.shape}")
-    # Finite values beyond float32's range are clipped like any out-of-range value (the core
-    # clips to [-1, 1]) instead of being cast to inf; NaN and inf pass through to be rejected.
+    return as_float32_actions(a)
+
+
+def as_float32_actions(a: np.ndarray) -> np.ndarray:
+    """A numeric array as C-contiguous float32. Finite values beyond float32's range are
+    clipped like any out-of-range value (the core clips to [-1, 1]) instead of being cast to
+    inf; NaN and inf pass through, for the core to reject."""
     a64 = a.astype(np.float64)
     a64 = np.where(np.isfinite(a64), np.clip(a64, -2.0, 2.0), a64)
     return np.ascontiguousarray(a64, dtype=np.float32)

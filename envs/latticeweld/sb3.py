@@ -11,7 +11,7 @@ from gymnasium import spaces
 from . import _core
 from .spec import METRIC_NAMES, OUTCOME_NAMES, task_of
 from .types import TaskName
-from .vector import check_actions
+from .vector import batch_getstate, batch_setstate, check_actions
 
 try:
     from stable_baselines3.common.vec_env.base_vec_env import VecEnv
@@ -113,19 +113,10 @@ class LatticeWeldVecEnv(VecEnv):
         self._core.num_threads = 1  # no pool: the worker threads exit now
 
     def __getstate__(self):
-        # The config plus every env's exact snapshot: bit-identical after a round trip.
-        state = self.__dict__.copy()
-        state["_core"] = (self._core.num_threads, self._core.snapshots())
-        state["_renderer"] = None
-        return state
+        return batch_getstate(self)
 
     def __setstate__(self, state):
-        threads, snapshots = state.pop("_core")
-        self.__dict__.update(state)
-        self._core = _core.BatchEnv(
-            cast(TaskName, self._task), self.num_envs, threads, "same_step", **self._config
-        )
-        self._core.restore(snapshots)
+        batch_setstate(self, state, "same_step")
 
     def _check_open(self) -> None:
         if self._closed:

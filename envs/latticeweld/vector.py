@@ -11,6 +11,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _core
+from .envs import as_float32_actions
 from .spec import METRIC_NAMES, OUTCOME_NAMES, STEP_INFO_KEYS, TASK_BY_NAME
 from .types import AutoresetModeName, TaskName
 
@@ -38,9 +39,7 @@ def check_actions(actions: Any, num_envs: int) -> np.ndarray:
         )
     if a.shape != (num_envs, 3):
         raise ValueError(f"invalid actions: expected shape ({num_envs}, 3), got {a.shape}")
-    a64 = a.astype(np.float64)
-    a64 = np.where(np.isfinite(a64), np.clip(a64, -2.0, 2.0), a64)
-    return np.ascontiguousarray(a64, dtype=np.float32)
+    return as_float32_actions(a)
 
 
 def seeds_for(seed: int | list[int] | None, num_envs: int) -> list[int] | None:
@@ -226,20 +225,27 @@ class LatticeWeldVectorEnv(VectorEnv):
         return self._core.env_state(i)
 
     def __getstate__(self):
-        # The config plus every env's exact snapshot: bit-identical after a round trip, so
-        # the vector env can go to a subprocess or a distributed worker.
-        state = self.__dict__.copy()
-        state["_core"] = (self._core.num_threads, self._core.snapshots())
-        state["_renderer"] = None
-        return state
+        return batch_getstate(self)
 
     def __setstate__(self, state):
-        threads, snapshots = state.pop("_core")
-        self.__dict__.update(state)
-        self._core = _core.BatchEnv(
-            cast(TaskName, self._task), self.num_envs, threads, _MODES[self.autoreset_mode], **self._config
-        )
-        self._core.restore(snapshots)
+        batch_setstate(self, state, _MODES[state["autoreset_mode"]])
+
+
+def batch_getstate(venv: Any) -> dict[str, Any]:
+    """A batched env's pickle state: its attributes, with the core as (threads, per-env exact
+    snapshots), so the round trip is bit-identical (subprocess or distributed workers)."""
+    state = venv.__dict__.copy()
+    state["_core"] = (venv._core.num_threads, venv._core.snapshots())
+    state["_renderer"] = None
+    return state
+
+
+def batch_setstate(venv: Any, state: dict[str, Any], autoreset: AutoresetModeName) -> None:
+    """Inverse of :func:`batch_getstate`: rebuilds the core from the config, then restores."""
+    threads, snapshots = state.pop("_core")
+    venv.__dict__.update(state)
+    venv._core = _core.BatchEnv(cast(TaskName, venv._task), venv.num_envs, threads, autoreset, **venv._config)
+    venv._core.restore(snapshots)
 
 
 class _LazyFrames(Sequence):

@@ -342,6 +342,8 @@ impl Env {
         let bound = self.episode.seam_lost_bound;
         let tolerance = self.episode.turn_point_tolerance;
         let p = &self.plant.params;
+        // Each reward version's sums only: the other's would cost per substep for nothing.
+        let v1 = self.config.task.reward == RewardVersion::V1;
         for _ in 0..self.config.substeps() {
             let before = self.state;
             self.plant.rk4_step(&mut self.state, tau, dt);
@@ -358,10 +360,12 @@ impl Env {
             let geo = sub.tip;
             let s = self.layout.path.progress(geo.tip);
             let front = self.front.max(s);
-            summary.substeps += 1;
-            summary.front_rate_err_sum +=
-                speed_penalty_v1((front - self.front) / dt, self.episode.v_ref);
-            summary.front_delta += front - self.front;
+            if v1 {
+                summary.substeps += 1;
+                summary.front_rate_err_sum +=
+                    speed_penalty_v1((front - self.front) / dt, self.episode.v_ref);
+                summary.front_delta += front - self.front;
+            }
             self.front = front;
             self.progress = s;
             let welding = s >= self.layout.weld_start && s < len;
@@ -375,9 +379,12 @@ impl Env {
                     geo.weld_speed - self.episode.v_ref
                 };
                 self.acc.add_weld_sample(e, ev);
-                summary.seam_sq_sum += e * e;
-                summary.speed_sq_sum += ev * ev;
-                summary.seam_log_sum += seam_penalty_v1(e, bound);
+                if v1 {
+                    summary.seam_log_sum += seam_penalty_v1(e, bound);
+                } else {
+                    summary.seam_sq_sum += e * e;
+                    summary.speed_sq_sum += ev * ev;
+                }
                 summary.weld_samples += 1;
                 if self.keep_bead {
                     self.bead.push(geo.tip);

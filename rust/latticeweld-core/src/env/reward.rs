@@ -80,7 +80,7 @@ pub fn seam_penalty_v1(seam_error: f64, seam_lost_bound: f64) -> f64 {
 
 /// The largest loss one v1 step can score: progress ≥ 0 (going back scores as standing
 /// still, through the speed term), speed term ≤ 1, seam term ≤ 1 (its value at the bound).
-pub fn max_step_loss_v1(_seam_lost_bound: f64) -> f64 {
+pub fn max_step_loss_v1() -> f64 {
     W_SPEED + W_SEAM
 }
 
@@ -139,7 +139,7 @@ fn reward_v1(k: &RewardScales, s: &StepSummary) -> f64 {
     };
     let remaining = s.max_episode_steps.saturating_sub(s.steps) as f64;
     let end_term = match s.outcome {
-        o if o.is_failure() => -(FAILURE_PENALTY + max_step_loss_v1(k.seam_lost_bound) * remaining),
+        o if o.is_failure() => -(FAILURE_PENALTY + max_step_loss_v1() * remaining),
         Outcome::Success => SUCCESS_PER_STEP_LEFT * remaining,
         _ => 0.0,
     };
@@ -201,17 +201,14 @@ mod tests {
         // continuing scores at least the worst step reward on every step left, this one
         // included. The first must be below the second for every k.
         let best_step = W_PROGRESS;
-        let worst_step = -max_step_loss_v1(K.seam_lost_bound);
+        let worst_step = -max_step_loss_v1();
         for k in [1u32, 2, 100, 1199, 1200] {
             let mut s = step(0.00075, 0.0);
             s.steps = k;
             s.outcome = Outcome::SeamLost;
             let fail = reward(RewardVersion::V1, &K, &s);
             assert!(
-                fail <= best_step
-                    - FAILURE_PENALTY
-                    - max_step_loss_v1(K.seam_lost_bound) * (1200 - k) as f64
-                    + 1e-9
+                fail <= best_step - FAILURE_PENALTY - max_step_loss_v1() * (1200 - k) as f64 + 1e-9
             );
             let continue_worst = worst_step * (1200 - k + 1) as f64;
             assert!(
@@ -310,7 +307,7 @@ mod tests {
         s.outcome = Outcome::SliderLimit;
         s.steps = 1199;
         s.max_episode_steps = 1200;
-        let loss = max_step_loss_v1(K.seam_lost_bound);
+        let loss = max_step_loss_v1();
         let r1 = reward(RewardVersion::V1, &K, &s);
         assert!((r1 - (-W_SPEED - FAILURE_PENALTY - loss)).abs() < 1e-9);
         let r0 = reward(RewardVersion::V0, &K, &s);
