@@ -113,12 +113,6 @@ def test_invalid_options_raise_clear_errors(kwargs, match):
         gym.make("LatticeWeld/CornerTurn-v0", **kwargs)
 
 
-def test_reset_options_are_rejected_clearly():
-    env = gym.make("LatticeWeld/CornerTurn-v0")
-    with pytest.raises(ValueError, match="constructor"):
-        env.reset(seed=0, options={"noise": 1.0})
-
-
 def run_policy(env, policy, seed):
     obs, _ = env.reset(seed=seed)
     start = True

@@ -65,8 +65,8 @@ def test_env_method_get_set_attr_seed_render():
     assert venv.get_attr("render_mode") == ["rgb_array"] * 3
     states = venv.get_attr("state", indices=[1])
     assert states[0].shape == (9,)
-    venv.set_attr("my_flag", 3, indices=0)
-    assert venv.get_attr("my_flag", indices=0) == [3]
+    venv.set_attr("turn_point_tolerance", 0.01, indices=0)
+    assert venv.get_attr("turn_point_tolerance") == [0.01, 0.0, 0.0]
     metrics = venv.env_method("episode_metrics", indices=[0, 2])
     assert len(metrics) == 2 and "seam_rms_mm" in metrics[0]
     obs = venv.env_method("reset", seed=11, indices=[0])

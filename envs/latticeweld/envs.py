@@ -3,11 +3,13 @@ spaces, tables and docs come from the core's tables through :mod:`latticeweld.sp
 
 from __future__ import annotations
 
+import sys
 from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.wrappers import TimeLimit
 
 from . import _core
 from .spec import OBS_CHANNELS, TASK_BY_NAME, metrics_table, obs_table, options_table, outcomes_table
@@ -67,17 +69,24 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
         self.action_space = spaces.Box(-1.0, 1.0, (3,), np.float32)
         self._renderer: Any = None
         self._seeded = False
+        self._option_log: list[dict[str, Any]] = []
         if render_mode is not None:
             self._core.keep_bead = True
 
     # -- Gymnasium API -----------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        """Starts an episode. ``options`` changes per-episode options (``EPISODE_OPTIONS`` in
+        :mod:`latticeweld.spec`: weld speed, noise, mismatch, start spread, turning offset,
+        their ``_range`` draws, …) from this episode on; they stay in effect until changed.
+        Options fixed at construction raise ``ValueError`` and change nothing."""
         super().reset(seed=seed)
         if options:
-            raise ValueError(
-                f"invalid options = {options!r}: this env takes its options as constructor "
-                "keyword arguments (see the docstring)"
-            )
+            self.set_options(**options)
+        limit = _time_limit_of_caller(self)
+        if limit is not None and limit != self._core.env_spec.max_episode_steps:
+            # Gymnasium's TimeLimit (gym.make's max_episode_steps) is the authority: the env
+            # ends the episode at the same step, with its metrics.
+            self.set_options(max_episode_steps=limit)
         if seed is None and not self._seeded:
             seed = int(self.np_random.integers(0, 2**63 - 1))
         self._seeded = True
@@ -109,6 +118,11 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
             self._renderer = None
 
     # -- extras ------------------------------------------------------------------------
+    def set_options(self, **options: Any) -> None:
+        """Changes per-episode options from the next reset on (see :meth:`reset`)."""
+        self._core.set_options(**options)
+        self._option_log.append(dict(options))
+
     @property
     def state(self) -> np.ndarray:
         """True plant state [x_c, y_c, phi, th_r, th_l, dth_r, dth_l, x_ts, dx_ts] (SI); not observed."""
@@ -148,7 +162,30 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
         snapshot = state.pop("_core")
         self.__dict__.update(state)
         self._core = _core.CoreEnv(cast(TaskName, self._task), **self._config)
+        for options in self._option_log:
+            self._core.set_options(**options)
         self._core.restore(snapshot)
+
+
+def _time_limit_of_caller(env: gym.Env) -> int | None:
+    """The step limit of a Gymnasium ``TimeLimit`` whose ``reset`` is calling ``env.reset``
+    (the smallest, if several), found on the call stack: the env itself never sees it."""
+    limit = None
+    frame = sys._getframe(2)
+    for _ in range(_WRAPPER_FRAMES):
+        if frame is None:
+            break
+        owner = frame.f_locals.get("self")
+        if isinstance(owner, TimeLimit) and owner.unwrapped is env:
+            k = owner._max_episode_steps
+            limit = k if limit is None else min(limit, k)
+        frame = frame.f_back
+    return limit
+
+
+#: Frames searched: gym.make's wrapper stack (checker, order, time limit, their
+#: ``super().reset`` calls) is well inside this.
+_WRAPPER_FRAMES = 16
 
 
 def _docstring(description: str, starting_state: str, episode_end: str, versions: str, obs_dim: int) -> str:

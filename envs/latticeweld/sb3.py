@@ -5,13 +5,16 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from typing import Any, cast
 
+import dataclasses
+
+import gymnasium
 import numpy as np
 from gymnasium import spaces
 
 from . import _core
-from .spec import METRIC_NAMES, OUTCOME_NAMES, task_of
+from .spec import EPISODE_OPTIONS, METRIC_NAMES, OUTCOME_NAMES, task_of
 from .types import TaskName
-from .vector import batch_getstate, batch_setstate, check_actions
+from .vector import batch_getstate, batch_setstate, check_actions, env_mask
 
 try:
     from stable_baselines3.common.vec_env.base_vec_env import VecEnv
@@ -27,6 +30,10 @@ class LatticeWeldVecEnv(VecEnv):
     On done, ``infos[i]`` holds ``terminal_observation``, ``TimeLimit.truncated`` (True when
     the time limit, not a termination, ended the episode, so PPO bootstraps),
     ``episode_metrics`` and ``termination_reason``.
+
+    ``set_attr(option, value, indices)`` changes a per-episode option (a curriculum), from
+    the next reset of those envs on; ``get_attr(option)`` reads it. ``evaluate_policy`` warns
+    that the env is not wrapped in a ``Monitor``: wrap this VecEnv in SB3's ``VecMonitor``.
 
     Args:
         env: env id (``"LatticeWeld/CornerTurn-v1"``) or core task name.
@@ -53,7 +60,8 @@ class LatticeWeldVecEnv(VecEnv):
         self._core = _core.BatchEnv(cast(TaskName, task.name), num_envs, num_threads, "same_step", **base)
         spec = self._core.env_spec
         self.render_mode = render_mode
-        self._attrs: list[dict[str, Any]] = [{} for _ in range(self._core.num_envs)]
+        self._option_log: list[tuple[list[bool] | None, dict[str, Any]]] = []
+        self._spec = dataclasses.replace(gymnasium.spec(task.id), kwargs={"task": task.name, **base})
         self._actions: np.ndarray | None = None
         self._closed = False
         self._rng = np.random.default_rng()
@@ -65,6 +73,9 @@ class LatticeWeldVecEnv(VecEnv):
             spaces.Box(spec.obs_low, spec.obs_high, (spec.obs_dim,), np.float32),
             spaces.Box(-1.0, 1.0, (3,), np.float32),
         )
+        # SB3 lists "human" for rgb_array envs (its tiling viewer); this VecEnv renders env 0
+        # as an array only.
+        self.metadata = {"render_modes": ["rgb_array"] if render_mode else [], "render_fps": round(1.0 / spec.control_dt)}
 
     # -- core VecEnv API ---------------------------------------------------------------
     def reset(self):
@@ -131,19 +142,33 @@ class LatticeWeldVecEnv(VecEnv):
         return view
 
     def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
+        """An attribute of each env: ``render_mode``, an option's current value (e.g.
+        ``"noise"``), or any attribute of a copy of the single env (``spec``, ``state``...)."""
         out = []
         for i in self._get_indices(indices):
-            if attr_name in self._attrs[i]:
-                out.append(self._attrs[i][attr_name])
-            elif attr_name == "render_mode":
-                out.append(getattr(self, "render_mode", None))
+            if attr_name == "render_mode":
+                out.append(self.render_mode)
+            elif attr_name == "spec":
+                out.append(self._spec)
             else:
-                out.append(getattr(self._view(i), attr_name))
+                view = self._view(i)
+                options = view.options
+                out.append(options[attr_name] if attr_name in options else getattr(view, attr_name))
         return out
 
     def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:
-        for i in self._get_indices(indices):
-            self._attrs[i][attr_name] = value
+        """Sets a per-episode option (``latticeweld.spec.EPISODE_OPTIONS``) of the envs in
+        ``indices``, from their next reset on: ``venv.set_attr("noise", 1.0)``. Anything
+        else raises ``AttributeError``, since the envs live in Rust and would never see it."""
+        if attr_name not in EPISODE_OPTIONS and not attr_name.startswith("noise."):
+            raise AttributeError(
+                f"cannot set {attr_name!r} on LatticeWeldVecEnv envs: settable are the per-episode "
+                f"options {list(EPISODE_OPTIONS)} and noise.<channel>"
+            )
+        self._check_open()
+        mask = env_mask(None if indices is None else list(self._get_indices(indices)), self.num_envs)
+        self._core.set_options(mask, **{attr_name: value})
+        self._option_log.append((mask, {attr_name: value}))
 
     def env_method(self, method_name: str, *method_args, indices: Any = None, **method_kwargs) -> list[Any]:
         """Calls a method on env views. ``reset`` resets the real env i (optionally seeded);
@@ -174,6 +199,8 @@ class LatticeWeldVecEnv(VecEnv):
         return images + [None for _ in range(self.num_envs - 1)]
 
     def render(self, mode: str | None = None) -> np.ndarray | None:
+        if mode not in (None, "rgb_array"):
+            raise ValueError(f"invalid mode = {mode!r}: this VecEnv renders env 0 as an 'rgb_array' only")
         if self.render_mode is None:
             return None
         return self.get_images()[0]

@@ -21,6 +21,7 @@ __all__ = [
     "OUTCOME_NAMES",
     "STEP_INFO_KEYS",
     "OPTIONS",
+    "EPISODE_OPTIONS",
     "task_of",
     "obs_table",
     "options_table",
@@ -55,8 +56,14 @@ METRIC_NAMES: tuple[str, ...] = tuple(m[0] for m in METRICS)
 #: Termination reasons, indexed by ``termination_code``.
 OUTCOME_NAMES: tuple[str, ...] = tuple(o[0] for o in _core.OUTCOMES)
 STEP_INFO_KEYS: tuple[str, ...] = tuple(k for k, _, _ in _core.STEP_INFO)
-#: (name, unit, valid range, meaning, per-episode draw) of every env option.
-OPTIONS: tuple[tuple[str, str, str, str, bool], ...] = tuple(_core.OPTIONS)
+#: (name, unit, valid range, meaning, per-episode draw, fixed at construction) of every env option.
+OPTIONS: tuple[tuple[str, str, str, str, bool, bool], ...] = tuple(_core.OPTIONS)
+#: Options that ``reset(options=...)``, ``set_options`` and SB3's ``set_attr`` may change
+#: between episodes (``noise.<channel>`` too); the others define the spaces, the timing or
+#: the action's meaning and are fixed at construction.
+EPISODE_OPTIONS: tuple[str, ...] = tuple(
+    name for n, _, _, _, draw, fixed in OPTIONS if not fixed for name in ([n, n + "_range"] if draw else [n])
+)
 
 
 def task_of(env_or_id: Any) -> tuple[TaskSpec, dict[str, Any]]:
@@ -92,10 +99,10 @@ def obs_table(obs_dim: int, indent: str = "    ") -> str:
 def options_table(indent: str = "    ") -> str:
     """Markdown table of every env option."""
     rows = [
-        (f"``{n}``" + (" (also ``_range``)" if draw else ""), unit, valid, doc)
-        for n, unit, valid, doc, draw in OPTIONS
+        (f"``{n}``" + (" (also ``_range``)" if draw else ""), unit, valid, "construction" if fixed else "any reset", doc)
+        for n, unit, valid, doc, draw, fixed in OPTIONS
     ]
-    return _table(("Option", "Unit", "Valid", "Meaning"), rows, indent)
+    return _table(("Option", "Unit", "Valid", "Set at", "Meaning"), rows, indent)
 
 
 def metrics_table(indent: str = "    ") -> str:

@@ -20,6 +20,7 @@ __all__ = [
     "CornerTurnVectorEnv",
     "StraightSeamVectorEnv",
     "check_actions",
+    "env_mask",
     "seeds_for",
 ]
 
@@ -73,6 +74,8 @@ class LatticeWeldVectorEnv(VectorEnv):
         autoreset_mode: ``AutoresetMode.NEXT_STEP`` (default), ``SAME_STEP`` (terminal
             observation in ``info["final_obs"]`` and metrics in ``info["final_info"]``) or
             ``DISABLED`` (reset finished envs with ``reset(options={"reset_mask": mask})``).
+            Other ``reset`` options change per-episode options of the envs reset, as
+            :meth:`set_options` does.
         render_mode: ``"rgb_array"`` renders env 0.
         task: the task version (e.g. ``"corner_turn_v1"``); the registered ids set it.
         **config: the single env's keyword arguments.
@@ -115,6 +118,7 @@ class LatticeWeldVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._config = dict(config)
+        self._option_log: list[tuple[list[bool] | None, dict[str, Any]]] = []
         self._seeded = False
         self._renderer: Any = None
         if render_mode is not None:
@@ -133,10 +137,6 @@ class LatticeWeldVectorEnv(VectorEnv):
         super().reset(seed=seed if isinstance(seed, (int, np.integer)) else None)
         options = dict(options or {})
         mask = options.pop("reset_mask", None)
-        if options:
-            raise ValueError(
-                f"invalid options: unknown keys {sorted(options)}; only 'reset_mask' is accepted"
-            )
         seeds = seeds_for(seed, self.num_envs)
         if seeds is None and not self._seeded:
             base = int(self.np_random.integers(0, 2**63 - 1))
@@ -150,8 +150,22 @@ class LatticeWeldVectorEnv(VectorEnv):
                     f"got shape {mask.shape} dtype {mask.dtype}"
                 )
             mask = mask.tolist()
+        if options:
+            self._set_options(mask, options)
         obs, info = self._core.reset(seeds, mask)
         return obs, self._with_masks(info)
+
+    def set_options(self, indices: int | Sequence[int] | None = None, **options: Any) -> None:
+        """Changes per-episode options (``latticeweld.spec.EPISODE_OPTIONS``) of the envs in
+        ``indices`` (all when None) from their next reset on, autoresets included: a
+        curriculum calls it between rollouts. ``reset(options=...)`` does the same for the
+        envs it resets. Options fixed at construction raise ``ValueError``, changing nothing."""
+        self._check_open()
+        self._set_options(env_mask(indices, self.num_envs), options)
+
+    def _set_options(self, mask: list[bool] | None, options: dict[str, Any]) -> None:
+        self._core.set_options(mask, **options)
+        self._option_log.append((mask, dict(options)))
 
     def step(self, actions: Any):
         self._check_open()
@@ -245,7 +259,23 @@ def batch_setstate(venv: Any, state: dict[str, Any], autoreset: AutoresetModeNam
     threads, snapshots = state.pop("_core")
     venv.__dict__.update(state)
     venv._core = _core.BatchEnv(cast(TaskName, venv._task), venv.num_envs, threads, autoreset, **venv._config)
+    for mask, options in venv._option_log:
+        venv._core.set_options(mask, **options)
     venv._core.restore(snapshots)
+
+
+def env_mask(indices: Any, num_envs: int) -> list[bool] | None:
+    """A boolean mask of the envs in ``indices`` (an index, a sequence of them, or None for
+    all), or ValueError naming ``indices``."""
+    if indices is None:
+        return None
+    idx = [indices] if isinstance(indices, (int, np.integer)) else list(indices)
+    mask = [False] * num_envs
+    for i in idx:
+        if isinstance(i, (bool, np.bool_)) or not isinstance(i, (int, np.integer)) or not 0 <= i < num_envs:
+            raise ValueError(f"invalid indices = {indices!r}: valid values are whole numbers in [0, {num_envs - 1}]")
+        mask[int(i)] = True
+    return mask
 
 
 class _LazyFrames(Sequence):

@@ -106,6 +106,28 @@ impl BatchEnv {
         Ok(())
     }
 
+    /// Changes options of the envs where `mask` is true (all when None) from their next
+    /// reset on; every new config is validated before any env changes.
+    pub fn set_options(
+        &mut self,
+        pairs: &[(String, crate::env::ConfigValue)],
+        mask: Option<&[bool]>,
+    ) -> Result<()> {
+        let n = self.len();
+        if let Some(m) = mask {
+            check_len("indices mask", m.len(), n, &format!("{n} flags"))?;
+        }
+        let chosen: Vec<usize> = (0..n).filter(|&i| mask.is_none_or(|m| m[i])).collect();
+        let configs = chosen
+            .iter()
+            .map(|&i| self.envs[i].config().with_options(pairs))
+            .collect::<Result<Vec<_>>>()?;
+        for (i, config) in chosen.into_iter().zip(configs) {
+            self.envs[i].set_config(config);
+        }
+        Ok(())
+    }
+
     /// Resets the envs where `mask` is true (all when `mask` is None), with per-env seeds.
     /// Inputs are checked before any env is reset.
     pub fn reset(

@@ -21,6 +21,8 @@ pub enum Error {
     UnknownName { name: String, known: String },
     /// An operation in a state that does not allow it (for example stepping before reset).
     InvalidState(String),
+    /// An option fixed at construction, given where only per-episode options may change.
+    Fixed { name: String, changeable: String },
 }
 
 pub type Result<T> = std::result::Result<T, Error>;
@@ -65,6 +67,11 @@ impl fmt::Display for Error {
                 write!(f, "unknown name '{name}'; valid names are: {known}")
             }
             Error::InvalidState(msg) => write!(f, "{msg}"),
+            Error::Fixed { name, changeable } => write!(
+                f,
+                "option {name} is fixed at construction (pass it when making the env); \
+                 options that may change between episodes: {changeable}"
+            ),
         }
     }
 }

@@ -89,6 +89,19 @@ impl SensorNoise {
         Ok(())
     }
 
+    /// The std devs in [`SensorNoise::NAMES`] order.
+    pub fn words(&self) -> [f64; 7] {
+        [
+            self.x_s,
+            self.rear,
+            self.prox,
+            self.heading,
+            self.wheel_speed,
+            self.slider_position,
+            self.slider_speed,
+        ]
+    }
+
     pub fn is_zero(&self) -> bool {
         *self == Self::default()
     }

@@ -271,3 +271,120 @@ fn config_errors_name_the_option_and_range() {
     assert!(bad("action_mode", ConfigValue::Str("fast".into())).contains("computed_torque"));
     assert!(bad("bogus", ConfigValue::Num(1.0)).contains("control_dt"));
 }
+
+fn trajectory(env: &mut Env, seed: u64, steps: usize) -> Vec<u64> {
+    let (obs, _) = env.reset(Some(seed)).unwrap();
+    let mut out: Vec<u64> = obs.iter().map(|v| v.to_bits() as u64).collect();
+    for a in random_actions(seed, steps).chunks(ACT_DIM) {
+        let r = env.step(a).unwrap();
+        out.extend(r.obs.iter().map(|v| v.to_bits() as u64));
+        out.push(r.reward.to_bits());
+        if r.terminated || r.truncated {
+            break;
+        }
+    }
+    out
+}
+
+fn pairs(items: &[(&str, ConfigValue)]) -> Vec<(String, ConfigValue)> {
+    items
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.clone()))
+        .collect()
+}
+
+#[test]
+fn set_options_then_reset_equals_an_env_built_with_them() {
+    let opts = pairs(&[
+        ("noise", ConfigValue::Num(1.0)),
+        ("mismatch", ConfigValue::Num(0.2)),
+        ("v_ref_range", ConfigValue::Range(0.006, 0.009)),
+        ("turn_offset", ConfigValue::Num(0.24)),
+        ("max_episode_steps", ConfigValue::Num(30.0)),
+    ]);
+    let mut changed = Env::new(EnvConfig::new(&CORNER_TURN_V0)).unwrap();
+    let before = trajectory(&mut changed, 3, 50);
+    changed.set_options(&opts).unwrap();
+    let mut built = Env::new(EnvConfig::from_pairs(&CORNER_TURN_V0, &opts).unwrap()).unwrap();
+    let after = trajectory(&mut changed, 5, 50);
+    assert_eq!(after, trajectory(&mut built, 5, 50));
+    assert_ne!(before, after);
+    // A value ends the option's draw.
+    changed
+        .set_options(&pairs(&[("v_ref", ConfigValue::Num(0.007))]))
+        .unwrap();
+    assert!(changed.config().draws.iter().all(|d| d.0 != "v_ref"));
+}
+
+#[test]
+fn set_options_refuses_fixed_or_invalid_options_and_changes_nothing() {
+    let mut env = Env::new(EnvConfig::new(&CORNER_TURN_V0)).unwrap();
+    let reference = trajectory(&mut env.clone(), 1, 40);
+    for (name, value) in [
+        ("control_dt", ConfigValue::Num(0.05)),
+        ("action_mode", ConfigValue::Str("computed_torque".into())),
+        ("params.m_c", ConfigValue::Num(10.0)),
+        ("residual", ConfigValue::Str("paper".into())),
+        ("noise", ConfigValue::Num(-1.0)),
+        ("turn_offset", ConfigValue::Num(0.9)),
+    ] {
+        // Valid options before the bad one must not be applied either.
+        let batch = pairs(&[("noise", ConfigValue::Num(1.0)), (name, value)]);
+        let err = env.set_options(&batch).unwrap_err().to_string();
+        assert!(
+            err.contains(name.split('.').next().unwrap()),
+            "{name}: {err}"
+        );
+    }
+    assert_eq!(trajectory(&mut env, 1, 40), reference);
+}
+
+#[test]
+fn a_snapshot_restores_its_episode_after_set_options() {
+    let opts = pairs(&[
+        ("noise", ConfigValue::Num(1.0)),
+        ("v_ref", ConfigValue::Num(0.008)),
+    ]);
+    let mut env = Env::new(EnvConfig::new(&CORNER_TURN_V0)).unwrap();
+    env.set_options(&opts).unwrap();
+    env.reset(Some(9)).unwrap();
+    let actions = random_actions(9, 40);
+    for a in actions[..20 * ACT_DIM].chunks(ACT_DIM) {
+        env.step(a).unwrap();
+    }
+    let snap = env.snapshot();
+    // Later options do not change the running episode, nor its restored copy.
+    env.set_options(&pairs(&[("noise", ConfigValue::Num(0.0))]))
+        .unwrap();
+    let mut copy = env.clone();
+    copy.restore(&snap).unwrap();
+    for a in actions[20 * ACT_DIM..].chunks(ACT_DIM) {
+        let (x, y) = (env.step(a).unwrap(), copy.step(a).unwrap());
+        assert_eq!(x.obs, y.obs);
+        assert_eq!(x.reward.to_bits(), y.reward.to_bits());
+    }
+}
+
+#[test]
+fn batch_set_options_changes_only_the_masked_envs() {
+    let mut batch = BatchEnv::new(
+        EnvConfig::new(&CORNER_TURN_V0),
+        3,
+        2,
+        AutoresetMode::NextStep,
+    )
+    .unwrap();
+    let mask = [false, true, false];
+    let bad = pairs(&[
+        ("noise", ConfigValue::Num(1.0)),
+        ("physics_dt", ConfigValue::Num(0.005)),
+    ]);
+    assert!(batch.set_options(&bad, Some(&mask)).is_err());
+    assert!(batch.envs.iter().all(|e| e.config().noise_scale == 0.0));
+    batch
+        .set_options(&pairs(&[("noise", ConfigValue::Num(1.0))]), Some(&mask))
+        .unwrap();
+    let scales: Vec<f64> = batch.envs.iter().map(|e| e.config().noise_scale).collect();
+    assert_eq!(scales, [0.0, 1.0, 0.0]);
+    assert!(batch.set_options(&[], Some(&[true])).is_err());
+}

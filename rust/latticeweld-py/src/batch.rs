@@ -9,10 +9,10 @@ use core::env::{EpisodeMetrics, Outcome, StepInfo, ACT_DIM};
 use latticeweld_core as core;
 
 use crate::conversions::{
-    batch_args, config_from, f32_matrix, index_arg, info_arrays, metric_arrays,
+    batch_args, config_from, config_pairs, f32_matrix, index_arg, info_arrays, metric_arrays,
 };
 use crate::env::{PyCoreEnv, PyEnvSpec};
-use crate::error::{guarded, IntoPy};
+use crate::error::{exclusive, guarded, IntoPy};
 
 #[pyclass(name = "BatchEnv", module = "latticeweld._core")]
 pub struct PyBatchEnv {
@@ -71,20 +71,34 @@ impl PyBatchEnv {
         self.batch.set_threads(n).py()
     }
 
+    /// Changes options of the envs where `mask` is true (all when None) from their next
+    /// reset on; ValueError, changing nothing, for an option fixed at construction.
+    #[pyo3(signature = (mask=None, **kwargs))]
+    fn set_options(
+        &mut self,
+        mask: Option<Vec<bool>>,
+        kwargs: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<()> {
+        let pairs = config_pairs(kwargs)?;
+        guarded(|| self.batch.set_options(&pairs, mask.as_deref()))
+    }
+
     /// Resets envs (all, or where `mask` is true); `seeds` gives one seed per env.
     #[pyo3(signature = (seeds=None, mask=None))]
     fn reset<'py>(
-        &mut self,
-        py: Python<'py>,
+        slf: &Bound<'py, Self>,
         seeds: Option<Vec<u64>>,
         mask: Option<Vec<bool>>,
     ) -> PyResult<(Bound<'py, PyArray2<f32>>, Bound<'py, PyDict>)> {
-        let (n, d) = (self.batch.len(), self.batch.obs_dim());
+        let py = slf.py();
+        let mut this = exclusive(slf, "BatchEnv")?;
+        let this = &mut *this;
+        let (n, d) = (this.batch.len(), this.batch.obs_dim());
         let mut obs = vec![0f32; n * d];
-        let (batch, infos) = (&mut self.batch, &mut self.infos);
+        let (batch, infos) = (&mut this.batch, &mut this.infos);
         py.detach(|| guarded(|| batch.reset(seeds.as_deref(), mask.as_deref(), &mut obs, infos)))?;
         let info = PyDict::new(py);
-        info_arrays(py, &self.infos, &info)?;
+        info_arrays(py, &this.infos, &info)?;
         Ok((PyArray1::from_vec(py, obs).reshape([n, d])?, info))
     }
 
@@ -92,11 +106,13 @@ impl PyBatchEnv {
     /// `info` holds per-step arrays and, under the `_metrics` mask, the episode metrics.
     /// On an input error nothing is stepped.
     fn step<'py>(
-        &mut self,
-        py: Python<'py>,
+        slf: &Bound<'py, Self>,
         actions: PyReadonlyArray2<'py, f32>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let (n, d) = (self.batch.len(), self.batch.obs_dim());
+        let py = slf.py();
+        let mut this = exclusive(slf, "BatchEnv")?;
+        let this = &mut *this;
+        let (n, d) = (this.batch.len(), this.batch.obs_dim());
         let a = f32_matrix("actions", &actions, n, ACT_DIM)?;
         let obs = PyArray2::<f32>::zeros(py, [n, d], false);
         let final_obs = PyArray2::<f32>::zeros(py, [n, d], false);
@@ -116,7 +132,7 @@ impl PyBatchEnv {
                     was_reset.as_slice_mut()?,
                 )
             };
-            let (batch, infos, metrics) = (&mut self.batch, &mut self.infos, &mut self.metrics);
+            let (batch, infos, metrics) = (&mut this.batch, &mut this.infos, &mut this.metrics);
             py.detach(|| {
                 guarded(|| {
                     batch.step(
@@ -136,11 +152,11 @@ impl PyBatchEnv {
             })?;
         }
         let info = PyDict::new(py);
-        info_arrays(py, &self.infos, &info)?;
-        let mask: Vec<bool> = self.metrics.iter().map(|m| m.is_some()).collect();
+        info_arrays(py, &this.infos, &info)?;
+        let mask: Vec<bool> = this.metrics.iter().map(|m| m.is_some()).collect();
         if mask.iter().any(|m| *m) {
-            metric_arrays(py, &self.metrics, &info)?;
-            let blowup: Vec<bool> = self
+            metric_arrays(py, &this.metrics, &info)?;
+            let blowup: Vec<bool> = this
                 .metrics
                 .iter()
                 .map(|m| m.is_some_and(|m| m.outcome == Outcome::NumericalBlowup))

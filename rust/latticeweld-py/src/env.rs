@@ -8,8 +8,8 @@ use core::env::observation::obs_bounds;
 use core::env::{check_action, Env, Outcome, ACT_DIM};
 use latticeweld_core as core;
 
-use crate::conversions::{config_from, f32_slice, info_dict, metrics_dict};
-use crate::error::{guarded, IntoPy};
+use crate::conversions::{config_from, config_pairs, f32_slice, info_dict, metrics_dict};
+use crate::error::{exclusive, guarded, IntoPy};
 use crate::params::PyRobotParams;
 
 #[pyclass(name = "CoreEnv", module = "latticeweld._core")]
@@ -87,6 +87,9 @@ impl PyEnvSpec {
                 _ => d.set_item(o.name, v)?,
             }
         }
+        for (name, r) in &self.config.draws {
+            d.set_item(format!("{name}_range"), (r.low, r.high))?;
+        }
         Ok(d)
     }
 }
@@ -106,16 +109,25 @@ impl PyCoreEnv {
         PyEnvSpec::of(&self.env.config)
     }
 
+    /// Changes options from the next reset on; only options that may change between
+    /// episodes (ValueError, changing nothing, otherwise).
+    #[pyo3(signature = (**kwargs))]
+    fn set_options(&mut self, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
+        let pairs = config_pairs(kwargs)?;
+        guarded(|| self.env.set_options(&pairs))
+    }
+
     #[pyo3(signature = (seed=None))]
     fn reset<'py>(
-        &mut self,
-        py: Python<'py>,
+        slf: &Bound<'py, Self>,
         seed: Option<u64>,
     ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyDict>)> {
-        let env = &mut self.env;
+        let py = slf.py();
+        let mut this = exclusive(slf, "CoreEnv")?;
+        let env = &mut this.env;
         let (obs, info) = py.detach(|| guarded(|| env.reset(seed)))?;
         Ok((
-            PyArray1::from_slice(py, &obs[..self.env.obs_dim()]),
+            PyArray1::from_slice(py, &obs[..this.env.obs_dim()]),
             info_dict(py, &info)?,
         ))
     }
@@ -123,14 +135,15 @@ impl PyCoreEnv {
     /// Returns (obs, reward, terminated, truncated, info). Invalid actions raise ValueError
     /// and leave the env unchanged.
     fn step<'py>(
-        &mut self,
-        py: Python<'py>,
+        slf: &Bound<'py, Self>,
         action: PyReadonlyArray1<'py, f32>,
     ) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let mut this = exclusive(slf, "CoreEnv")?;
         let a = f32_slice("action", &action)?;
         check_action(a).py()?;
         let a: [f32; ACT_DIM] = [a[0], a[1], a[2]];
-        let env = &mut self.env;
+        let env = &mut this.env;
         let r = py.detach(|| guarded(|| env.step(&a)))?;
         let info = info_dict(py, &r.info)?;
         if let Some(m) = &r.metrics {
@@ -139,7 +152,7 @@ impl PyCoreEnv {
             info.set_item("termination_code", m.outcome.code())?;
             info.set_item("numerical_blowup", m.outcome == Outcome::NumericalBlowup)?;
         }
-        let obs = PyArray1::from_slice(py, &r.obs[..self.env.obs_dim()]);
+        let obs = PyArray1::from_slice(py, &r.obs[..this.env.obs_dim()]);
         PyTuple::new(
             py,
             [

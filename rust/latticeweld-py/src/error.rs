@@ -3,7 +3,9 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
-use pyo3::PyErr;
+use pyo3::prelude::*;
+use pyo3::pyclass::boolean_struct::False;
+use pyo3::{PyClass, PyErr};
 
 use latticeweld_core as core;
 
@@ -41,4 +43,18 @@ impl<T> IntoPy<T> for core::Result<T> {
     fn py(self) -> pyo3::PyResult<T> {
         self.map_err(to_py)
     }
+}
+
+/// Exclusive access to `slf` for a call that releases the GIL. A second thread calling in
+/// meanwhile gets this RuntimeError instead of pyo3's bare "Already borrowed".
+pub fn exclusive<'py, T: PyClass<Frozen = False>>(
+    slf: &Bound<'py, T>,
+    class: &str,
+) -> PyResult<PyRefMut<'py, T>> {
+    slf.try_borrow_mut().map_err(|_| {
+        PyRuntimeError::new_err(format!(
+            "this {class} is in use by another thread (a step or reset is running): \
+             use one env per thread, or guard it with a lock"
+        ))
+    })
 }

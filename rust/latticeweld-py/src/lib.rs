@@ -80,9 +80,18 @@ fn add_tables(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let outcomes: Vec<(&str, &str)> = OUTCOMES.iter().map(|o| (o.1, o.2)).collect();
     m.add("OUTCOMES", outcomes)?;
     m.add("STEP_INFO", STEP_INFO.to_vec())?;
-    let options: Vec<(&str, &str, String, &str, bool)> = OPTIONS
+    let options: Vec<(&str, &str, String, &str, bool, bool)> = OPTIONS
         .iter()
-        .map(|o| (o.name, o.unit, o.valid.to_string(), o.doc, o.drawable))
+        .map(|o| {
+            (
+                o.name,
+                o.unit,
+                o.valid.to_string(),
+                o.doc,
+                o.drawable,
+                o.fixed,
+            )
+        })
         .collect();
     m.add("OPTIONS", options)?;
     m.add("NOISE_CHANNELS", core::sensors::SensorNoise::NAMES.to_vec())?;

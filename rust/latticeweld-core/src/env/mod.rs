@@ -195,6 +195,23 @@ impl Env {
         &self.last_obs[..self.obs_dim()]
     }
 
+    /// Changes options from the next reset on (see [`EnvConfig::with_options`]); on error
+    /// nothing changes.
+    pub fn set_options(&mut self, pairs: &[(String, ConfigValue)]) -> Result<()> {
+        self.config = self.config.with_options(pairs)?;
+        Ok(())
+    }
+
+    /// Replaces the config by one from [`EnvConfig::with_options`] on this env's config.
+    pub(crate) fn set_config(&mut self, config: EnvConfig) {
+        self.config = config;
+    }
+
+    /// The options in effect for the next episode (before per-episode draws).
+    pub fn config(&self) -> &EnvConfig {
+        &self.config
+    }
+
     /// Resets; `seed` re-seeds the env's RNG, otherwise its stream continues.
     /// Fails (changing nothing) only if the drawn plant parameters are invalid.
     pub fn reset(&mut self, seed: Option<u64>) -> Result<(Obs, StepInfo)> {
@@ -429,7 +446,7 @@ impl Env {
         let prev_progress = self.progress;
         let mut summary = StepSummary {
             effort: (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) / 3.0,
-            max_episode_steps: self.config.max_episode_steps,
+            max_episode_steps: self.episode.max_episode_steps,
             ..Default::default()
         };
         let outcome = self.integrate(&tau, &mut summary);
@@ -468,7 +485,7 @@ impl Env {
     /// Ends the episode on a terminal outcome or the time limit.
     fn finish(&mut self, outcome: Outcome, obs: Obs, reward: f64) -> StepResult {
         let terminated = outcome != Outcome::Running;
-        let truncated = !terminated && self.steps >= self.config.max_episode_steps;
+        let truncated = !terminated && self.steps >= self.episode.max_episode_steps;
         let outcome = if truncated {
             Outcome::TimeLimit
         } else {

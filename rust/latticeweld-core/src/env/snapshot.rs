@@ -1,6 +1,7 @@
 //! Exact snapshot of an env's mutable state (for pickle and deepcopy), as f64 words
 //! (integers and RNG words are bit-cast, so the round trip is exact).
 
+use super::config::{EnvConfig, OPTIONS};
 use super::metrics::Accumulator;
 use super::observation::{Odometry, ACT_DIM, MAX_OBS_DIM};
 use super::outcome::Outcome;
@@ -11,6 +12,54 @@ use crate::rng::Xoshiro256PlusPlus;
 
 /// Words before the variable part: state, RNG, plant fields, steps, progress, accumulator,
 /// observation, torque, action, odometry, flags, outcome, and the three variable lengths.
+/// Words of the episode's options: every option not fixed at construction, then the noise
+/// std devs (so a snapshot restores its episode even after `set_options`).
+const EPISODE_WORDS: usize = OPTIONS.len() - FIXED_OPTIONS + 7;
+const FIXED_OPTIONS: usize = {
+    let mut n = 0;
+    let mut i = 0;
+    while i < OPTIONS.len() {
+        if OPTIONS[i].fixed {
+            n += 1;
+        }
+        i += 1;
+    }
+    n
+};
+
+fn episode_words(episode: &EnvConfig) -> Vec<f64> {
+    let mut out: Vec<f64> = OPTIONS
+        .iter()
+        .filter(|o| !o.fixed)
+        .map(|o| (o.get)(episode))
+        .collect();
+    out.extend_from_slice(&episode.noise.words());
+    out
+}
+
+/// `config` with the episode's option values from `words`; validated, so a corrupted
+/// snapshot is refused.
+fn episode_from_words(config: &EnvConfig, words: &[f64]) -> Result<EnvConfig> {
+    let mut episode = config.clone();
+    let settable = OPTIONS.iter().filter(|o| !o.fixed);
+    for (spec, v) in settable.zip(words) {
+        if !spec.valid.holds(*v) {
+            return Err(Error::invalid(
+                &format!("snapshot {}", spec.name),
+                v,
+                &spec.valid.to_string(),
+            ));
+        }
+        (spec.set)(&mut episode, *v);
+    }
+    let noise = &words[words.len() - 7..];
+    for (name, v) in crate::sensors::SensorNoise::NAMES.iter().zip(noise) {
+        episode.noise.set(name, *v)?;
+    }
+    episode.validate()?;
+    Ok(episode)
+}
+
 const FIXED: usize = 9 + 4 + 9 + 3 + 9 + MAX_OBS_DIM + 3 + ACT_DIM + 3 + 3 + 1 + 3;
 
 impl Env {
@@ -37,29 +86,18 @@ impl Env {
             self.keep_bead as u8 as f64,
         ]);
         out.push(self.outcome.code() as f64);
-        let drawn: Vec<f64> = self
-            .config
-            .draws
-            .iter()
-            .map(|(name, _)| {
-                let spec = super::config::OPTIONS
-                    .iter()
-                    .find(|o| o.name == *name)
-                    .expect("draws name options");
-                (spec.get)(&self.episode)
-            })
-            .collect();
+        let episode = episode_words(&self.episode);
         let prior = self
             .prior
             .as_ref()
             .map(|p| p.state_words())
             .unwrap_or_default();
         out.extend_from_slice(&[
-            drawn.len() as f64,
+            episode.len() as f64,
             prior.len() as f64,
             self.bead.len() as f64,
         ]);
-        out.extend_from_slice(&drawn);
+        out.extend_from_slice(&episode);
         out.extend_from_slice(&prior);
         for b in &self.bead {
             out.extend_from_slice(b);
@@ -108,22 +146,15 @@ impl Env {
         };
         let (done, needs_reset, keep_bead) = (next() != 0.0, next() != 0.0, next() != 0.0);
         let outcome = Outcome::from_code(next() as u8)?;
-        let (n_drawn, n_prior, n_bead) = (next() as usize, next() as usize, next() as usize);
-        if n_drawn != self.config.draws.len() || s.len() != FIXED + n_drawn + n_prior + 2 * n_bead {
+        let (n_episode, n_prior, n_bead) = (next() as usize, next() as usize, next() as usize);
+        if n_episode != EPISODE_WORDS || s.len() != FIXED + n_episode + n_prior + 2 * n_bead {
             return Err(bad("lengths disagree"));
         }
         let var = &s[FIXED..];
-        let mut episode = self.config.clone();
-        for ((name, _), v) in self.config.draws.iter().zip(&var[..n_drawn]) {
-            let spec = super::config::OPTIONS
-                .iter()
-                .find(|o| o.name == *name)
-                .expect("draws name options");
-            (spec.set)(&mut episode, *v);
-        }
+        let episode = episode_from_words(&self.config, &var[..n_episode])?;
         let mut prior = self.prior.clone();
         match prior.as_mut() {
-            Some(p) => p.set_state_words(&var[n_drawn..n_drawn + n_prior])?,
+            Some(p) => p.set_state_words(&var[n_episode..n_episode + n_prior])?,
             None if n_prior > 0 => {
                 return Err(bad("a residual prior's state for an env without one"))
             }
@@ -138,7 +169,7 @@ impl Env {
         }
         let plant = Plant::new(p)?;
         let layout = (episode.task.layout)(&episode);
-        self.bead = var[n_drawn + n_prior..]
+        self.bead = var[n_episode + n_prior..]
             .chunks(2)
             .map(|c| [c[0], c[1]])
             .collect();
