@@ -11,6 +11,10 @@ pub use crate::pool::default_threads;
 /// The largest batch.
 pub const MAX_ENVS: usize = 1 << 20;
 
+/// The most RK4 substeps one batched step may run (num_envs × control_dt / physics_dt),
+/// so that one call, which cannot be interrupted, stays within seconds.
+pub const MAX_SUBSTEPS_PER_CALL: usize = 1 << 25;
+
 pub fn check_num_envs(num_envs: usize) -> Result<()> {
     if num_envs == 0 || num_envs > MAX_ENVS {
         return Err(Error::invalid("num_envs", num_envs, "[1, 1048576]"));
@@ -72,6 +76,17 @@ impl BatchEnv {
         mode: AutoresetMode,
     ) -> Result<Self> {
         check_num_envs(num_envs)?;
+        if num_envs * config.substeps() > MAX_SUBSTEPS_PER_CALL {
+            return Err(Error::invalid(
+                "num_envs",
+                num_envs,
+                &format!(
+                    "[1, {}] at {} substeps per control step (at most 2^25 RK4 substeps per batched step)",
+                    MAX_SUBSTEPS_PER_CALL / config.substeps(),
+                    config.substeps()
+                ),
+            ));
+        }
         let workers = Workers::new(threads)?;
         let env = make_env(config)?;
         Ok(Self {

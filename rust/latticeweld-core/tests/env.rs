@@ -388,3 +388,17 @@ fn batch_set_options_changes_only_the_masked_envs() {
     assert_eq!(scales, [0.0, 1.0, 0.0]);
     assert!(batch.set_options(&[], Some(&[true])).is_err());
 }
+
+#[test]
+fn a_batch_step_is_bounded_in_work() {
+    let fine = EnvConfig::from_pairs(
+        &CORNER_TURN_V0,
+        &pairs(&[("physics_dt", ConfigValue::Num(1e-4))]),
+    )
+    .unwrap();
+    let err = BatchEnv::new(fine.clone(), 33555, 1, AutoresetMode::NextStep)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("num_envs") && err.contains("[1, 33554]"), "{err}");
+    assert!(BatchEnv::new(fine, 33554, 1, AutoresetMode::NextStep).is_ok());
+}
