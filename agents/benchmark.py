@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.common import AGENTS, DEFAULT_ENV, PRETRAINED, short_env_name
+from agents.common import AGENTS, DEFAULT_ENV, env_name, pretrained_dir, run_files
 from agents.evaluate import GENERALISATION, SCENARIOS, SEED_BASE, evaluate, load_policy, summarize
 
 COLUMNS = [
@@ -38,7 +38,7 @@ COLUMNS = [
 
 
 def available_policies(env_id: str) -> list[str]:
-    learned = [a for a in AGENTS if (PRETRAINED / a / short_env_name(env_id) / "model.zip").exists()]
+    learned = [a for a in AGENTS if run_files(pretrained_dir(a, env_id))[0].exists()]
     return ["paper", "tuned", *learned]
 
 
@@ -114,7 +114,7 @@ def plot_timeseries(series: dict[str, dict[str, np.ndarray]], path: Path) -> Non
         a.set(title=title, ylabel=unit, xlabel="t (s)")
         a.grid(alpha=0.3)
         a.legend(fontsize=7)
-    fig.suptitle(f"{short_env_name(DEFAULT_ENV)}, nominal, seed {SEED_BASE}: one episode per policy")
+    fig.suptitle(f"{env_name(DEFAULT_ENV)}, nominal, seed {SEED_BASE}: one episode per policy")
     fig.savefig(path, dpi=100)
     plt.close(fig)
 

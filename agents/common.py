@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -12,39 +13,106 @@ import yaml
 ROOT = Path(__file__).resolve().parent
 CONFIGS = ROOT / "configs"
 PRETRAINED = ROOT / "pretrained"
-#: Agents: name -> SB3 algorithm. An agent's config is agents/configs/<agent>.yml.
-AGENTS = {"ppo": "ppo", "ppo_dr": "ppo", "sac": "sac", "residual_ppo": "ppo"}
 DEFAULT_ENV = "LatticeWeld/CornerTurn-v1"
 
 
+@dataclass(frozen=True)
+class Agent:
+    """A trainable agent: its config is agents/configs/<name>.yml; its shipped model is RL
+    Zoo's run ``agents/pretrained/<algo>/<EnvName>_<exp_id>``."""
+
+    name: str
+    algo: str
+    exp_id: int
+    summary: str
+
+
+AGENTS: dict[str, Agent] = {
+    a.name: a
+    for a in (
+        Agent("ppo", "ppo", 1, "PPO, computed-torque actions"),
+        Agent("ppo_dr", "ppo", 2, "PPO trained on weld speeds and turning offsets drawn per episode"),
+        Agent("residual_ppo", "ppo", 3, "PPO residual on the paper's controller, trained under mismatch"),
+        Agent("sac", "sac", 1, "SAC, computed-torque actions"),
+    )
+}
+
+#: Keys of an RL Zoo config section that are not the algorithm's keyword arguments.
+ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "env_wrapper", "frame_stack")
+
+
+def env_name(env_id: str) -> str:
+    """RL Zoo's file name of an env id (huggingface_sb3.EnvironmentName): "/" becomes "-"."""
+    return env_id.replace("/", "-")
+
+
+def run_dir(folder: Path, algo: str, env_id: str, exp_id: int) -> Path:
+    """RL Zoo's run directory: <folder>/<algo>/<EnvName>_<exp_id>."""
+    return Path(folder) / algo / f"{env_name(env_id)}_{exp_id}"
+
+
+def next_run_dir(folder: Path, algo: str, env_id: str) -> Path:
+    """The next free run directory, numbered as RL Zoo numbers them."""
+    ids = [
+        int(p.name.rsplit("_", 1)[1])
+        for p in (Path(folder) / algo).glob(f"{env_name(env_id)}_*")
+        if p.name.rsplit("_", 1)[1].isdigit()
+    ]
+    return run_dir(folder, algo, env_id, max(ids, default=0) + 1)
+
+
+def pretrained_dir(agent: str, env_id: str = DEFAULT_ENV) -> Path:
+    a = AGENTS[agent]
+    return run_dir(PRETRAINED, a.algo, env_id, a.exp_id)
+
+
+def run_files(run: Path) -> tuple[Path, Path]:
+    """(model file, params directory) of an RL Zoo run directory: <EnvName>.zip and <EnvName>/."""
+    name = Path(run).name.rsplit("_", 1)[0]
+    return Path(run) / f"{name}.zip", Path(run) / name
+
+
 def load_config(agent: str, env_id: str = DEFAULT_ENV, path: Path | None = None) -> dict[str, Any]:
-    """The config of `agent` for `env_id` (agents/configs/<agent>.yml)."""
+    """The RL Zoo config section of `agent` for `env_id` (agents/configs/<agent>.yml), with
+    this project's own keys for it (under ``latticeweld:``) merged in."""
     if agent not in AGENTS:
         raise ValueError(f"invalid agent = {agent!r}: valid values are {sorted(AGENTS)}")
     path = path or CONFIGS / f"{agent}.yml"
     with open(path) as f:
         all_cfg = yaml.safe_load(f)
     if env_id not in all_cfg:
-        raise ValueError(f"no config for {env_id!r} in {path}; available: {sorted(all_cfg)}")
-    return all_cfg[env_id]
+        envs = sorted(k for k in all_cfg if k != "latticeweld")
+        raise ValueError(f"no config for {env_id!r} in {path}; available: {envs}")
+    return {**all_cfg[env_id], **all_cfg.get("latticeweld", {}).get(env_id, {})}
+
+
+def split_env_kwargs(env_kwargs: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """(interface, distribution) of a training env's options: the options fixed at construction
+    (action mode, residual; the policy needs them wherever it runs) and the per-episode ones
+    (disturbances, draws; the training distribution, also the validation scenario)."""
+    from latticeweld.spec import EPISODE_OPTIONS
+
+    def per_episode(k: str) -> bool:
+        return k in EPISODE_OPTIONS or k.startswith("noise")
+
+    interface = {k: v for k, v in env_kwargs.items() if not per_episode(k)}
+    return interface, {k: v for k, v in env_kwargs.items() if per_episode(k)}
 
 
 def algo_class(algo: str):
-    from stable_baselines3 import PPO, SAC, TD3
+    from stable_baselines3 import PPO, SAC
 
-    return {"ppo": PPO, "sac": SAC, "td3": TD3}[algo]
-
-
-def short_env_name(env_id: str) -> str:
-    return env_id.split("/")[-1]
+    return {"ppo": PPO, "sac": SAC}[algo]
 
 
 class LearnedPolicy:
     """A trained SB3 model plus its VecNormalize statistics, with SB3's ``predict`` signature,
     acting on raw env observations (the statistics are applied here, frozen).
 
-    ``env_kwargs`` are the env options the policy was trained with (action mode, residual):
-    an evaluation builds its env with them, on top of the scenario's options.
+    ``model_dir`` is an RL Zoo run directory (``<EnvName>.zip`` and ``<EnvName>/`` with
+    meta.json and the statistics). ``env_kwargs`` are the options fixed at construction the
+    policy was trained with (action mode, residual): an evaluation builds its env with them,
+    on top of the scenario's options.
     """
 
     def __init__(
@@ -65,13 +133,12 @@ class LearnedPolicy:
             if obs_rms is not None:
                 self.obs_mean, self.obs_var = np.asarray(obs_rms.mean), np.asarray(obs_rms.var)
             return
-        model_dir = Path(model_dir)  # type: ignore[arg-type]
-        meta = json.loads((model_dir / "meta.json").read_text())
+        model_file, params = run_files(Path(model_dir))  # type: ignore[arg-type]
+        meta = json.loads((params / "meta.json").read_text())
         self.meta = meta
-        self.env_kwargs = dict(meta.get("config", {}).get("env_kwargs", {}))
-        algo = AGENTS.get(meta.get("agent", meta["algo"]), meta["algo"])
-        self.model = algo_class(algo).load(model_dir / "model.zip", device=device)
-        norm = model_dir / "vecnormalize.json"
+        self.env_kwargs = split_env_kwargs(meta["config"].get("env_kwargs", {}))[0]
+        self.model = algo_class(meta["algo"]).load(model_file, device=device)
+        norm = params / "vecnormalize.json"
         if norm.exists():
             stats = json.loads(norm.read_text())
             self.obs_mean = np.asarray(stats["mean"], np.float64)

@@ -1,9 +1,10 @@
 """Evaluate a policy on seeded episodes of the native batched env, with the env's own metrics.
 
     .venv/bin/python -m agents.evaluate --policy tuned [--episodes 100] [--scenario nominal]
-    .venv/bin/python -m agents.evaluate --policy agents/pretrained/ppo/CornerTurn-v1
+    .venv/bin/python -m agents.evaluate --policy agents/pretrained/ppo/LatticeWeld-CornerTurn-v1_1
 
-A policy is ``paper``, ``tuned``, an agent name (its pretrained model) or a model directory.
+A policy is ``paper``, ``tuned``, an agent name (its pretrained model) or an RL Zoo run
+directory (from ``agents.train``).
 Every policy sees the same observations and is scored on the same seeds and metrics; a
 learned policy's env also gets the options it was trained with (action mode, residual).
 """
@@ -17,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.common import AGENTS, DEFAULT_ENV, PRETRAINED, LearnedPolicy, short_env_name
+from agents.common import AGENTS, DEFAULT_ENV, LearnedPolicy, pretrained_dir, run_files
 
 #: Benchmark scenarios: name -> env options (on top of the env defaults).
 SCENARIOS: dict[str, dict[str, Any]] = {
@@ -47,8 +48,8 @@ def load_policy(name: str, env_id: str = DEFAULT_ENV, venv=None):
 
     if name in ("paper", "tuned"):
         return lw.AnalyticPolicy(name, venv if venv is not None else env_id)
-    path = PRETRAINED / name / short_env_name(env_id) if name in AGENTS else Path(name)
-    if not (path / "model.zip").exists():
+    path = pretrained_dir(name, env_id) if name in AGENTS else Path(name)
+    if not run_files(path)[0].exists():
         raise FileNotFoundError(
             f"no trained model at {path}: train one with `python -m agents.train --agent {name} --export`"
         )

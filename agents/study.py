@@ -19,11 +19,13 @@ import sys
 import time
 from pathlib import Path
 
-from agents.common import AGENTS, DEFAULT_ENV, short_env_name
+from agents import common
+from agents.common import AGENTS, DEFAULT_ENV, env_name
 
 
 def run_dir(out: Path, agent: str, env_id: str, seed: int) -> Path:
-    return out / f"{agent}-{short_env_name(env_id)}-s{seed}"
+    """Seed s's run, in RL Zoo's layout with exp id s + 1: out/<agent>/<algo>/<EnvName>_<s+1>."""
+    return common.run_dir(out / agent, AGENTS[agent].algo, env_id, seed + 1)
 
 
 def train_seeds(agent: str, env_id: str, seeds: list[int], out: Path, parallel: int) -> None:
@@ -34,7 +36,7 @@ def train_seeds(agent: str, env_id: str, seeds: list[int], out: Path, parallel: 
             s = pending.pop(0)
             d = run_dir(out, agent, env_id, s)
             d.mkdir(parents=True, exist_ok=True)
-            log = open(d / "train.log", "w")
+            log = open(d / "train.log", "w")  # noqa: SIM115  (closed with the process)
             cmd = [
                 sys.executable,
                 "-m",
@@ -60,7 +62,7 @@ def train_seeds(agent: str, env_id: str, seeds: list[int], out: Path, parallel: 
 
 
 def read_curve(d: Path) -> list[dict[str, float]]:
-    with open(d / "eval.csv") as f:
+    with open(common.run_files(d)[1] / "eval.csv") as f:
         return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
 
 
@@ -75,7 +77,7 @@ def report(agent: str, env_id: str, seeds: list[int], out: Path, parallel: int) 
     for s in seeds:
         d = run_dir(out, agent, env_id, s)
         curve = read_curve(d)
-        meta = json.loads((d / "meta.json").read_text())
+        meta = json.loads((common.run_files(d)[1] / "meta.json").read_text())
         steps = [r["timesteps"] for r in curve]
         ax[0].plot(steps, [100 * r["completion_rate"] for r in curve], marker=".", label=f"seed {s}")
         ax[1].plot(steps, [r["episode_return"] for r in curve], marker=".", label=f"seed {s}")
@@ -100,7 +102,7 @@ def report(agent: str, env_id: str, seeds: list[int], out: Path, parallel: int) 
     for a in ax:
         a.grid(alpha=0.3)
         a.legend(fontsize=8)
-    png = out / f"{agent}-{short_env_name(env_id)}-curves.png"
+    png = out / f"{agent}-{env_name(env_id)}-curves.png"
     fig.savefig(png, dpi=100)
     plt.close(fig)
 
@@ -131,9 +133,9 @@ def report(agent: str, env_id: str, seeds: list[int], out: Path, parallel: int) 
         )
     ok = sum(1 for r in rows if r["selected_completion"] >= 0.95)
     lines += ["", f"{ok} of {len(rows)} seeds reach ≥ 95% validation completion. Curves: `{png.name}`.", ""]
-    md = out / f"{agent}-{short_env_name(env_id)}-seeds.md"
+    md = out / f"{agent}-{env_name(env_id)}-seeds.md"
     md.write_text("\n".join(lines))
-    (out / f"{agent}-{short_env_name(env_id)}-seeds.json").write_text(json.dumps(rows, indent=1))
+    (out / f"{agent}-{env_name(env_id)}-seeds.json").write_text(json.dumps(rows, indent=1))
     print("\n".join(lines))
     return md
 

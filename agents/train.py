@@ -1,16 +1,21 @@
 """Train a corner-turning agent with stable-baselines3 on the native batched env.
 
     .venv/bin/python -m agents.train --agent ppo [--env LatticeWeld/CornerTurn-v1] [--seed 0]
-        [--timesteps N] [--out runs/ppo-CornerTurn-v1-s0] [--export]
+        [--timesteps N] [--out DIR] [--export]
 
 Agents: ppo, ppo_dr (PPO with per-episode weld-speed and turning-offset draws), sac,
 residual_ppo (PPO on the env's ``residual="paper"`` option).
-Hyperparameters come from agents/configs/<agent>.yml. Every ``eval_freq`` steps the current
-policy runs 100 seeded nominal validation episodes (seeds disjoint from the benchmark's) on
-the native batched env with the training VecNormalize statistics; the checkpoint with the
-best (completion, return) is kept in best/ and is what ``--export`` ships. The run directory
-gets eval.csv (the learning curve), TensorBoard logs, the final and best models with their
-VecNormalize statistics, and meta.json (budget, wall time, selected checkpoint).
+Hyperparameters come from agents/configs/<agent>.yml, in RL Zoo's format (``rl_zoo3.train``
+reads the same file). Every ``eval_freq`` steps the current policy runs 100 seeded validation
+episodes of the training distribution (seeds disjoint from the benchmark's) on the native
+batched env with the training VecNormalize statistics; the checkpoint with the best
+(completion, return) is the run's model. The run directory is laid out as RL Zoo's
+(``runs/<agent>/<algo>/<EnvName>_<N>``, so ``rl_zoo3.enjoy -f runs/<agent>`` plays it):
+``<EnvName>.zip`` and ``best_model.zip`` (the selected checkpoint), ``last_model.zip``, and
+``<EnvName>/`` with vecnormalize.pkl (and .json) of the selected checkpoint,
+last_vecnormalize.pkl, config.yml, args.yml, eval.csv (the learning curve) and meta.json
+(budget, wall time, selected checkpoint, versions). ``--export`` copies the run to
+agents/pretrained/<algo>/<EnvName>_<exp id of the agent>.
 """
 
 from __future__ import annotations
@@ -19,19 +24,23 @@ import argparse
 import json
 import platform
 import shutil
+import sys
 import time
 from pathlib import Path
 
-import numpy as np
+import yaml
 
 from agents.common import (
     AGENTS,
     DEFAULT_ENV,
-    PRETRAINED,
+    ZOO_KEYS,
     algo_class,
     load_config,
+    next_run_dir,
+    pretrained_dir,
+    run_files,
     save_vecnormalize_json,
-    short_env_name,
+    split_env_kwargs,
 )
 
 
@@ -118,12 +127,12 @@ def make_selection_callback(
             key = (s["completion_rate"], s["episode_return"])
             if self.best is None or key > self.best:
                 self.best, self.best_step = key, int(self.num_timesteps)
-                best = out / "best"
-                best.mkdir(parents=True, exist_ok=True)
-                self.model.save(best / "model.zip")
-                venv_norm.save(str(best / "vecnormalize.pkl"))
-                save_vecnormalize_json(venv_norm, best / "vecnormalize.json")
-            with open(out / "eval.csv", "w") as f:
+                model_file, params = run_files(out)
+                self.model.save(model_file)
+                shutil.copy(model_file, out / "best_model.zip")
+                venv_norm.save(str(params / "vecnormalize.pkl"))
+                save_vecnormalize_json(venv_norm, params / "vecnormalize.json")
+            with open(run_files(out)[1] / "eval.csv", "w") as f:
                 f.write(",".join(self.rows[0]) + "\n")
                 for r in self.rows:
                     f.write(",".join(str(v) for v in r.values()) + "\n")
@@ -154,28 +163,30 @@ def train(
     import latticeweld
     import torch
     from latticeweld.sb3 import LatticeWeldVecEnv
-    from stable_baselines3.common.noise import NormalActionNoise
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     cfg = load_config(agent, env_id, config)
-    algo = AGENTS[agent]
+    algo = AGENTS[agent].algo
     timesteps = int(timesteps or cfg["n_timesteps"])
-    out = Path(out or f"runs/{agent}-{short_env_name(env_id)}-s{seed}")
-    out.mkdir(parents=True, exist_ok=True)
+    out = Path(out or next_run_dir(Path("runs") / agent, algo, env_id))
+    model_file, params = run_files(out)
+    params.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(torch_threads)
-    # env_kwargs: the agent's interface (action mode, residual), also used when it is evaluated;
-    # train_env_kwargs: the training distribution (disturbances, draws), training only.
+    # The training env's options: the interface (action mode, residual) goes with the policy
+    # wherever it is evaluated; the per-episode rest is the training distribution, on which
+    # checkpoints are also validated.
     env_kwargs = dict(cfg.get("env_kwargs", {}))
-    train_env_kwargs = dict(cfg.get("train_env_kwargs", {}))
+    interface, distribution = split_env_kwargs(env_kwargs)
 
-    raw = LatticeWeldVecEnv(env_id, num_envs=int(cfg["n_envs"]), **env_kwargs, **train_env_kwargs)
+    raw = LatticeWeldVecEnv(env_id, num_envs=int(cfg["n_envs"]), **env_kwargs)
     raw.seed(seed)
     timed = make_timed_venv_class()(raw)
-    venv = VecNormalize(VecMonitor(timed), **cfg.get("normalize", {}))
-    kwargs = dict(cfg.get("hyperparams", {}))
-    if "action_noise" in cfg:
-        sigma = float(cfg["action_noise"]["sigma"])
-        kwargs["action_noise"] = NormalActionNoise(np.zeros(3), sigma * np.ones(3))
+    normalize = dict(cfg.get("normalize") or {})
+    if "gamma" in cfg:  # as RL Zoo does: the return is normalised with the agent's discount
+        normalize["gamma"] = cfg["gamma"]
+    venv = VecNormalize(VecMonitor(timed), **normalize)
+    own = ("eval_freq", "eval_episodes", "zero_init_actor")
+    kwargs = {k: v for k, v in cfg.items() if k not in ZOO_KEYS and k not in own}
     model = algo_class(algo)(
         cfg.get("policy", "MlpPolicy"),
         venv,
@@ -192,12 +203,12 @@ def train(
             model.policy.action_net.bias.zero_()
     selection = make_selection_callback(
         venv,
-        env_kwargs,
+        interface,
         out,
         int(cfg.get("eval_freq", 100_000)),
         int(cfg.get("eval_episodes", 100)),
         env_id,
-        train_env_kwargs,
+        distribution,
     )
     t0 = time.perf_counter()
     model.learn(total_timesteps=timesteps, callback=selection, progress_bar=progress_bar)
@@ -205,9 +216,8 @@ def train(
     if not selection.rows or selection.rows[-1]["timesteps"] != model.num_timesteps:
         selection.num_timesteps = model.num_timesteps
         selection.evaluate_now()
-    model.save(out / "model.zip")
-    venv.save(str(out / "vecnormalize.pkl"))
-    save_vecnormalize_json(venv, out / "vecnormalize.json")
+    model.save(out / "last_model.zip")
+    venv.save(str(params / "last_vecnormalize.pkl"))
     first_95 = next((r for r in selection.rows if r["completion_rate"] >= 0.95), None)
     meta = {
         "agent": agent,
@@ -225,6 +235,7 @@ def train(
         "first_95pct": first_95,
         "n_envs": int(cfg["n_envs"]),
         "torch_threads": torch_threads,
+        "command": " ".join(["python -m agents.train", *(sys.argv[1:] if __name__ == "__main__" else [])]),
         "config": cfg,
         "versions": {
             "latticeweld": latticeweld.__version__,
@@ -234,20 +245,40 @@ def train(
         },
         "machine": f"{platform.machine()}, {__import__('os').cpu_count()} cores",
     }
-    (out / "meta.json").write_text(json.dumps(meta, indent=1))
-    shutil.copy(out / "meta.json", out / "best" / "meta.json")
-    shutil.copy(out / "eval.csv", out / "best" / "eval.csv")
+    (params / "meta.json").write_text(json.dumps(meta, indent=1))
+    write_zoo_files(params, cfg, algo, env_id, seed, timesteps)
     print(
         f"{agent} on {env_id}: {meta['timesteps']} steps in {wall:.0f} s; selected the checkpoint at "
         f"{selection.best_step} steps (validation {selection.best}); saved to {out}"
     )
     if export:
-        dest = PRETRAINED / agent / short_env_name(env_id)
-        dest.mkdir(parents=True, exist_ok=True)
-        for name in ("model.zip", "vecnormalize.pkl", "vecnormalize.json", "meta.json", "eval.csv"):
-            shutil.copy(out / "best" / name, dest / name)
+        dest = pretrained_dir(agent, env_id)
+        if dest.exists():
+            shutil.rmtree(dest)
+        dest.mkdir(parents=True)
+        shutil.copy(model_file, dest / model_file.name)
+        shutil.copytree(params, dest / params.name)
         print(f"exported the selected checkpoint to {dest}")
     return out
+
+
+def write_zoo_files(params: Path, cfg: dict, algo: str, env_id: str, seed: int, timesteps: int) -> None:
+    """config.yml and args.yml as RL Zoo writes them, so that rl_zoo3.enjoy and record_video
+    rebuild the env (env_kwargs) and its normalisation."""
+    own = ("eval_freq", "eval_episodes", "zero_init_actor")
+    zoo = {k: v for k, v in sorted(cfg.items()) if k not in own}
+    (params / "config.yml").write_text(yaml.safe_dump(zoo, sort_keys=True))
+    args = {
+        "algo": algo,
+        "env": env_id,
+        "env_kwargs": cfg.get("env_kwargs", {}),
+        "eval_env_kwargs": None,
+        "gym_packages": ["latticeweld"],
+        "n_timesteps": timesteps,
+        "seed": seed,
+        "trained_with": "agents.train (native batched VecEnv)",
+    }
+    (params / "args.yml").write_text(yaml.safe_dump(args, sort_keys=True))
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -257,7 +288,9 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--timesteps", type=int, default=None, help="override the config's n_timesteps")
     ap.add_argument("--out", type=Path, default=None)
-    ap.add_argument("--export", action="store_true", help="copy the result to agents/pretrained/")
+    ap.add_argument(
+        "--export", action="store_true", help="copy the run to agents/pretrained/ (RL Zoo layout)"
+    )
     ap.add_argument("--torch-threads", type=int, default=1)
     ap.add_argument("--no-progress-bar", action="store_true")
     ap.add_argument(

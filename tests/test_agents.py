@@ -13,7 +13,8 @@ from agents import benchmark, common, evaluate, train  # noqa: E402
 @pytest.mark.parametrize("agent", common.AGENTS)
 def test_configs_load_and_name_their_budget(agent):
     cfg = common.load_config(agent)
-    assert cfg["n_timesteps"] > 0 and cfg["n_envs"] >= 1 and "hyperparams" in cfg
+    assert cfg["n_timesteps"] > 0 and cfg["n_envs"] >= 1 and "env_kwargs" in cfg
+    assert "hyperparams" not in cfg  # RL Zoo's flat format
 
 
 def test_unknown_agent_is_a_clear_error():
@@ -21,17 +22,27 @@ def test_unknown_agent_is_a_clear_error():
         common.load_config("dqn")
 
 
-def test_short_training_run_saves_everything_and_evaluates(tmp_path):
-    out = train.train("ppo", timesteps=2048, out=tmp_path / "run", progress_bar=False)
-    for name in ("model.zip", "vecnormalize.pkl", "vecnormalize.json", "meta.json", "eval.csv"):
-        assert (out / name).exists(), name
-        assert (out / "best" / name).exists(), name
-    meta = json.loads((out / "meta.json").read_text())
+def test_short_training_run_writes_rl_zoos_layout_and_evaluates(tmp_path):
+    out = train.train(
+        "ppo", timesteps=2048, out=tmp_path / "ppo" / "LatticeWeld-CornerTurn-v1_1", progress_bar=False
+    )
+    model, params = common.run_files(out)
+    assert model == out / "LatticeWeld-CornerTurn-v1.zip" and model.exists()
+    assert (out / "best_model.zip").exists() and (out / "last_model.zip").exists()
+    for name in ("vecnormalize.pkl", "vecnormalize.json", "meta.json", "eval.csv", "config.yml", "args.yml"):
+        assert (params / name).exists(), name
+    meta = json.loads((params / "meta.json").read_text())
     assert meta["timesteps"] >= 2048 and 0 < meta["env_share_of_wall_time"] < 1
     assert meta["selected_timesteps"] == meta["timesteps"]  # one evaluation, at the end
     assert list((out / "tb").rglob("events*"))
-    rows = evaluate.evaluate(str(out / "best"), "nominal", episodes=3)
+    rows = evaluate.evaluate(str(out), "nominal", episodes=3)
     assert len(rows) == 3 and all(np.isfinite(r["episode_return"]) for r in rows)
+
+
+def test_env_kwargs_split_into_interface_and_training_distribution():
+    interface, distribution = common.split_env_kwargs(common.load_config("residual_ppo")["env_kwargs"])
+    assert interface == {"action_mode": "computed_torque", "residual": "paper", "residual_scale": 0.1}
+    assert distribution == {"mismatch": 0.2, "wheel_friction": 0.001, "slider_friction": 2.0}
 
 
 def test_analytic_evaluation_uses_the_shared_seeds():

@@ -4,6 +4,7 @@ spaces, tables and docs come from the core's tables through :mod:`latticeweld.sp
 from __future__ import annotations
 
 import sys
+from types import FrameType
 from typing import Any, cast
 
 import gymnasium as gym
@@ -171,7 +172,7 @@ def _time_limit_of_caller(env: gym.Env) -> int | None:
     """The step limit of a Gymnasium ``TimeLimit`` whose ``reset`` is calling ``env.reset``
     (the smallest, if several), found on the call stack: the env itself never sees it."""
     limit = None
-    frame = sys._getframe(2)
+    frame: FrameType | None = sys._getframe(2)
     for _ in range(_WRAPPER_FRAMES):
         if frame is None:
             break

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Iterable, Sequence
 from typing import Any, cast
-
-import dataclasses
 
 import gymnasium
 import numpy as np
@@ -75,7 +74,10 @@ class LatticeWeldVecEnv(VecEnv):
         )
         # SB3 lists "human" for rgb_array envs (its tiling viewer); this VecEnv renders env 0
         # as an array only.
-        self.metadata = {"render_modes": ["rgb_array"] if render_mode else [], "render_fps": round(1.0 / spec.control_dt)}
+        self.metadata: dict[str, Any] = {
+            "render_modes": ["rgb_array"] if render_mode else [],
+            "render_fps": round(1.0 / spec.control_dt),
+        }
 
     # -- core VecEnv API ---------------------------------------------------------------
     def reset(self):

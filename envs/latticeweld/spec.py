@@ -99,7 +99,13 @@ def obs_table(obs_dim: int, indent: str = "    ") -> str:
 def options_table(indent: str = "    ") -> str:
     """Markdown table of every env option."""
     rows = [
-        (f"``{n}``" + (" (also ``_range``)" if draw else ""), unit, valid, "construction" if fixed else "any reset", doc)
+        (
+            f"``{n}``" + (" (also ``_range``)" if draw else ""),
+            unit,
+            valid,
+            "construction" if fixed else "any reset",
+            doc,
+        )
         for n, unit, valid, doc, draw, fixed in OPTIONS
     ]
     return _table(("Option", "Unit", "Valid", "Set at", "Meaning"), rows, indent)

@@ -273,7 +273,9 @@ def env_mask(indices: Any, num_envs: int) -> list[bool] | None:
     mask = [False] * num_envs
     for i in idx:
         if isinstance(i, (bool, np.bool_)) or not isinstance(i, (int, np.integer)) or not 0 <= i < num_envs:
-            raise ValueError(f"invalid indices = {indices!r}: valid values are whole numbers in [0, {num_envs - 1}]")
+            raise ValueError(
+                f"invalid indices = {indices!r}: valid values are whole numbers in [0, {num_envs - 1}]"
+            )
         mask[int(i)] = True
     return mask
 

@@ -1,0 +1,9 @@
+algo: ppo
+env: LatticeWeld/CornerTurn-v0
+env_kwargs: {}
+eval_env_kwargs: null
+gym_packages:
+- latticeweld
+n_timesteps: 3002368
+seed: 0
+trained_with: agents.train (native batched VecEnv)

@@ -1,0 +1,10 @@
+algo: ppo
+env: LatticeWeld/CornerTurn-v1
+env_kwargs:
+  action_mode: computed_torque
+eval_env_kwargs: null
+gym_packages:
+- latticeweld
+n_timesteps: 2002944
+seed: 0
+trained_with: agents.train (native batched VecEnv)

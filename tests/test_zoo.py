@@ -1,0 +1,60 @@
+"""RL Zoo: the configs train with rl_zoo3.train, the shipped models play with rl_zoo3.enjoy
+and record with record_video (tiny budgets; the scripts run as a user runs them)."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("rl_zoo3")
+
+from agents import common  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run(*args: str, cwd: Path = ROOT) -> str:
+    proc = subprocess.run([sys.executable, "-m", *args], cwd=cwd, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-4000:]
+    return proc.stdout
+
+
+@pytest.mark.parametrize("agent", common.AGENTS)
+def test_rl_zoo_trains_from_the_projects_configs(agent, tmp_path):
+    algo = common.AGENTS[agent].algo
+    cfg = common.load_config(agent)
+    steps = cfg.get("n_steps", 8) * cfg["n_envs"]  # one PPO rollout; SAC stays before learning_starts
+    run(
+        "rl_zoo3.train", "--algo", algo, "--env", common.DEFAULT_ENV, "--gym-packages", "latticeweld",
+        "-conf", str(ROOT / "agents/configs" / f"{agent}.yml"), "-n", str(steps), "-f", str(tmp_path),
+        "--eval-freq", "-1", "--vec-env", "dummy", "--seed", "0",
+    )  # fmt: skip
+    model, params = common.run_files(common.run_dir(tmp_path, algo, common.DEFAULT_ENV, 1))
+    assert model.exists() and (params / "config.yml").exists()
+
+
+def shipped():
+    for agent in common.AGENTS:
+        for env_id in ("LatticeWeld/CornerTurn-v0", common.DEFAULT_ENV):
+            if common.run_files(common.pretrained_dir(agent, env_id))[0].exists():
+                yield agent, env_id
+
+
+@pytest.mark.parametrize("agent, env_id", list(shipped()))
+def test_rl_zoo_enjoy_plays_every_shipped_model(agent, env_id):
+    a = common.AGENTS[agent]
+    out = run(
+        "rl_zoo3.enjoy", "--algo", a.algo, "--env", env_id, "-f", "agents/pretrained",
+        "--exp-id", str(a.exp_id), "--gym-packages", "latticeweld", "-n", "50", "--no-render",
+        "--deterministic",
+    )  # fmt: skip
+    assert f"Loading agents/pretrained/{a.algo}/" in out
+
+
+def test_record_video_through_the_shim(tmp_path):
+    run(
+        "agents.zoo", "record_video", "--algo", "ppo", "--env", common.DEFAULT_ENV, "-f", "agents/pretrained",
+        "--exp-id", "1", "-n", "10", "-o", str(tmp_path), "--deterministic",
+    )  # fmt: skip
+    assert list(tmp_path.glob("*.mp4"))
