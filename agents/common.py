@@ -126,7 +126,8 @@ class LearnedPolicy:
         epsilon: float = 1e-8,
         env_kwargs: dict[str, Any] | None = None,
     ):
-        self.obs_mean = self.obs_var = None
+        self.obs_mean: np.ndarray | None = None
+        self.obs_var: np.ndarray | None = None
         self.clip, self.eps = clip_obs, epsilon
         if model is not None:
             self.model, self.env_kwargs, self.meta = model, dict(env_kwargs or {}), {}
@@ -147,7 +148,7 @@ class LearnedPolicy:
             self.eps = float(stats["epsilon"])
 
     def normalize(self, obs: np.ndarray) -> np.ndarray:
-        if self.obs_mean is None:
+        if self.obs_mean is None or self.obs_var is None:
             return obs
         z = (obs - self.obs_mean) / np.sqrt(self.obs_var + self.eps)
         return np.clip(z, -self.clip, self.clip).astype(np.float32)

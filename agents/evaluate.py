@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, cast
 
 import numpy as np
 
@@ -47,7 +47,7 @@ def load_policy(name: str, env_id: str = DEFAULT_ENV, venv=None):
     import latticeweld as lw
 
     if name in ("paper", "tuned"):
-        return lw.AnalyticPolicy(name, venv if venv is not None else env_id)
+        return lw.AnalyticPolicy(cast(Literal["paper", "tuned"], name), venv if venv is not None else env_id)
     path = pretrained_dir(name, env_id) if name in AGENTS else Path(name)
     if not run_files(path)[0].exists():
         raise FileNotFoundError(
@@ -102,9 +102,10 @@ def evaluate(
             m = info["episode_metrics"]
             for i in np.flatnonzero(info["_episode_metrics"]):
                 if results[i] is None:
-                    results[i] = {k: m[k][i].item() for k in lw.spec.METRIC_NAMES}
-                    results[i]["termination_reason"] = info["termination_reason"][i]
-                    results[i]["seed"] = seed_base + int(i)
+                    row: dict[str, Any] = {k: m[k][i].item() for k in lw.spec.METRIC_NAMES}
+                    row["termination_reason"] = info["termination_reason"][i]
+                    row["seed"] = seed_base + int(i)
+                    results[i] = row
     venv.close()
     return [r for r in results if r is not None]
 

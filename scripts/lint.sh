@@ -7,3 +7,5 @@ PYO3_PYTHON="$PWD/.venv/bin/python" cargo clippy --workspace --all-targets --rel
 .venv/bin/ruff check .
 .venv/bin/ruff format --check .
 .venv/bin/python -m mypy envs/latticeweld
+# A user's script against SB3's types: the policies satisfy PolicyPredictor.
+.venv/bin/python -m mypy tests/typing/sb3_user_script.py examples

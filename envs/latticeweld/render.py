@@ -36,7 +36,7 @@ class TopViewRenderer:
         width = int(round((x_max - x_min) * scale))
         height = int(round((y_max - y_min) * scale))
         if self.mode == "human" and self.window is None:
-            pg.init()
+            # Only the display: pg.init() would also open audio (ALSA errors on headless machines).
             pg.display.init()
             self.window = pg.display.set_mode((width, height))
             pg.display.set_caption("latticeweld")
