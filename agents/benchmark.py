@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.common import AGENTS, DEFAULT_ENV, env_name, pretrained_dir, run_files
+from agents.common import AGENTS, DEFAULT_ENV, env_name, plain_doc, pretrained_dir, run_files
 from agents.evaluate import GENERALISATION, SCENARIOS, SEED_BASE, evaluate, load_policy, summarize
 
 COLUMNS = [
@@ -219,14 +219,26 @@ def run(
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--episodes", type=int, default=100)
-    ap.add_argument("--out", type=Path, default=Path("out/benchmark"))
-    ap.add_argument("--env", default=DEFAULT_ENV)
+    ap = argparse.ArgumentParser(
+        description=plain_doc(__doc__), formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument(
+        "--episodes", type=int, default=100, help="seeded episodes per policy and scenario (default 100)"
+    )
+    ap.add_argument(
+        "--out", type=Path, default=Path("out/benchmark"), help="output directory (default out/benchmark)"
+    )
+    ap.add_argument("--env", default=DEFAULT_ENV, help="env id (default LatticeWeld/CornerTurn-v1)")
     ap.add_argument(
         "--policies", nargs="*", default=None, help="default: paper, tuned and every pretrained algo"
     )
-    ap.add_argument("--scenarios", nargs="*", default=None, choices=list(SCENARIOS) + list(GENERALISATION))
+    ap.add_argument(
+        "--scenarios",
+        nargs="*",
+        default=None,
+        choices=list(SCENARIOS) + list(GENERALISATION),
+        help="scenarios to run (default: all)",
+    )
     ap.add_argument("--no-generalisation", action="store_true", help="skip the generalisation table")
     ap.add_argument("--train", action="store_true", help="retrain the shipped agents from the configs first")
     args = ap.parse_args(argv)

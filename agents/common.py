@@ -41,6 +41,11 @@ AGENTS: dict[str, Agent] = {
 ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "env_wrapper", "frame_stack")
 
 
+def plain_doc(doc: str | None) -> str:
+    """A module docstring for --help: reStructuredText's double backticks removed."""
+    return (doc or "").replace("``", "")
+
+
 def env_name(env_id: str) -> str:
     """RL Zoo's file name of an env id (huggingface_sb3.EnvironmentName): "/" becomes "-"."""
     return env_id.replace("/", "-")

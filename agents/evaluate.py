@@ -18,7 +18,7 @@ from typing import Any, Literal, cast
 
 import numpy as np
 
-from agents.common import AGENTS, DEFAULT_ENV, LearnedPolicy, pretrained_dir, run_files
+from agents.common import AGENTS, DEFAULT_ENV, LearnedPolicy, plain_doc, pretrained_dir, run_files
 
 #: Benchmark scenarios: name -> env options (on top of the env defaults).
 SCENARIOS: dict[str, dict[str, Any]] = {
@@ -149,11 +149,22 @@ def summarize(rows: list[dict[str, Any]]) -> dict[str, float]:
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--policy", required=True)
-    ap.add_argument("--scenario", choices=sorted(SCENARIOS | GENERALISATION), default="nominal")
-    ap.add_argument("--episodes", type=int, default=100)
-    ap.add_argument("--env", default=DEFAULT_ENV)
+    ap = argparse.ArgumentParser(
+        description=plain_doc(__doc__), formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument(
+        "--policy",
+        required=True,
+        help="paper, tuned, an agent name (its shipped model) or an RL Zoo run directory",
+    )
+    ap.add_argument(
+        "--scenario",
+        choices=sorted(SCENARIOS | GENERALISATION),
+        default="nominal",
+        help="scenario (default nominal)",
+    )
+    ap.add_argument("--episodes", type=int, default=100, help="seeded episodes (default 100)")
+    ap.add_argument("--env", default=DEFAULT_ENV, help="env id (default LatticeWeld/CornerTurn-v1)")
     args = ap.parse_args(argv)
     rows = evaluate(args.policy, args.scenario, args.episodes, args.env)
     print(json.dumps(summarize(rows), indent=1))

@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 
 from agents import common
-from agents.common import AGENTS, DEFAULT_ENV, env_name
+from agents.common import AGENTS, DEFAULT_ENV, env_name, plain_doc
 
 
 def run_dir(out: Path, agent: str, env_id: str, seed: int) -> Path:
@@ -141,13 +141,21 @@ def report(agent: str, env_id: str, seeds: list[int], out: Path, parallel: int) 
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--agent", choices=sorted(AGENTS), required=True)
-    ap.add_argument("--env", default=DEFAULT_ENV)
-    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
-    ap.add_argument("--parallel", type=int, default=1)
-    ap.add_argument("--out", type=Path, default=Path("out/study"))
-    ap.add_argument("--report-only", action="store_true")
+    ap = argparse.ArgumentParser(
+        description=plain_doc(__doc__), formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("--agent", choices=sorted(AGENTS), required=True, help="agent to train")
+    ap.add_argument("--env", default=DEFAULT_ENV, help="env id (default LatticeWeld/CornerTurn-v1)")
+    ap.add_argument(
+        "--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4], help="training seeds (default 0 1 2 3 4)"
+    )
+    ap.add_argument(
+        "--parallel", type=int, default=1, help="training runs at once (default 1; each uses one core)"
+    )
+    ap.add_argument(
+        "--out", type=Path, default=Path("out/study"), help="output directory (default out/study)"
+    )
+    ap.add_argument("--report-only", action="store_true", help="only rebuild the report from existing runs")
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     if not args.report_only:

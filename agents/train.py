@@ -37,6 +37,7 @@ from agents.common import (
     algo_class,
     load_config,
     next_run_dir,
+    plain_doc,
     pretrained_dir,
     run_files,
     save_vecnormalize_json,
@@ -282,17 +283,31 @@ def write_zoo_files(params: Path, cfg: dict, algo: str, env_id: str, seed: int, 
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--agent", choices=sorted(AGENTS), required=True)
-    ap.add_argument("--env", default=DEFAULT_ENV)
-    ap.add_argument("--seed", type=int, default=0)
+    ap = argparse.ArgumentParser(
+        description=plain_doc(__doc__), formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument(
+        "--agent",
+        choices=sorted(AGENTS),
+        required=True,
+        help="agent to train (its config is agents/configs/<agent>.yml)",
+    )
+    ap.add_argument("--env", default=DEFAULT_ENV, help="env id (default LatticeWeld/CornerTurn-v1)")
+    ap.add_argument("--seed", type=int, default=0, help="training seed (default 0)")
     ap.add_argument("--timesteps", type=int, default=None, help="override the config's n_timesteps")
-    ap.add_argument("--out", type=Path, default=None)
+    ap.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="run directory (default runs/<agent>/<algo>/<EnvName>_<next id>)",
+    )
     ap.add_argument(
         "--export", action="store_true", help="copy the run to agents/pretrained/ (RL Zoo layout)"
     )
-    ap.add_argument("--torch-threads", type=int, default=1)
-    ap.add_argument("--no-progress-bar", action="store_true")
+    ap.add_argument(
+        "--torch-threads", type=int, default=1, help="torch threads (default 1: the env uses the other core)"
+    )
+    ap.add_argument("--no-progress-bar", action="store_true", help="no progress bar (for logs)")
     ap.add_argument(
         "--config", type=Path, default=None, help="a config file other than agents/configs/<agent>.yml"
     )
