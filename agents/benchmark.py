@@ -20,21 +20,10 @@ from typing import Any
 import numpy as np
 
 from agents.common import AGENTS, DEFAULT_ENV, env_name, plain_doc, pretrained_dir, run_files
-from agents.evaluate import GENERALISATION, SCENARIOS, SEED_BASE, evaluate, load_policy, summarize
+from agents.evaluate import GENERALISATION, SCENARIOS, SEED_BASE, SUMMARY, evaluate, load_policy, summarize
 
-COLUMNS = [
-    ("completion_rate", "completion", "{:.0%}"),
-    ("seam_rms_mm", "seam RMS (mm)", "{:.3f}"),
-    ("seam_max_mm", "seam max (mm)", "{:.3f}"),
-    ("seam_rms_cvar10_mm", "seam RMS CVaR10 (mm)", "{:.3f}"),
-    ("speed_rmse_mm_s", "speed RMSE (mm/s)", "{:.3f}"),
-    ("speed_max_err_mm_s", "speed max err (mm/s)", "{:.3f}"),
-    ("speed_rmse_cvar10_mm_s", "speed RMSE CVaR10 (mm/s)", "{:.3f}"),
-    ("p0_drift_max_mm", "P0 drift max (mm)", "{:.2f}"),
-    ("episode_return", "return", "{:.1f}"),
-    ("energy_j", "energy (J)", "{:.2f}"),
-    ("constraint_violation_max_m_s", "constraint viol. (m/s)", "{:.1e}"),
-]
+#: The report's columns: every summary statistic but the duration.
+COLUMNS = [st for st in SUMMARY if st.name != "duration_s"]
 
 
 def available_policies(env_id: str) -> list[str]:
@@ -204,11 +193,13 @@ def run(
     for s in scenarios:
         kind = "generalisation, outside the training distribution" if s in GENERALISATION else "scenario"
         lines += [f"## {s} ({kind}): `{SCENARIOS.get(s, GENERALISATION.get(s))}`", ""]
-        lines.append("| policy | " + " | ".join(c[1] for c in COLUMNS) + " |")
+        lines.append("| policy | " + " | ".join(c.header for c in COLUMNS) + " |")
         lines.append("|---" * (len(COLUMNS) + 1) + "|")
         for r in summary_rows:
             if r["scenario"] == s:
-                lines.append(f"| {r['policy']} | " + " | ".join(c[2].format(r[c[0]]) for c in COLUMNS) + " |")
+                lines.append(
+                    f"| {r['policy']} | " + " | ".join(c.fmt.format(r[c.name]) for c in COLUMNS) + " |"
+                )
         lines.append("")
     (out / "summary.md").write_text("\n".join(lines))
     series = {p: timeseries(p, env_id, SEED_BASE) for p in policies}

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal, cast
 
@@ -110,42 +111,56 @@ def evaluate(
     return [r for r in results if r is not None]
 
 
+@dataclass(frozen=True)
+class Stat:
+    """One summary statistic over episodes: ``reduce`` ("mean", "max" or "cvar10", the mean
+    of the worst 10%) of the episode metric ``metric`` (a name of latticeweld.spec.METRICS)."""
+
+    name: str
+    metric: str
+    reduce: str
+    header: str
+    fmt: str
+
+
+#: Every summary statistic, in report order: the one table summarize(), the benchmark's
+#: columns and the learning curves read.
+SUMMARY: tuple[Stat, ...] = (
+    Stat("completion_rate", "completed", "mean", "completion", "{:.0%}"),
+    Stat("seam_rms_mm", "seam_rms_mm", "mean", "seam RMS (mm)", "{:.3f}"),
+    Stat("seam_max_mm", "seam_max_mm", "mean", "seam max (mm)", "{:.3f}"),
+    Stat("seam_rms_cvar10_mm", "seam_rms_mm", "cvar10", "seam RMS CVaR10 (mm)", "{:.3f}"),
+    Stat("speed_rmse_mm_s", "speed_rmse_mm_s", "mean", "speed RMSE (mm/s)", "{:.3f}"),
+    Stat("speed_max_err_mm_s", "speed_max_err_mm_s", "mean", "speed max err (mm/s)", "{:.3f}"),
+    Stat("speed_rmse_cvar10_mm_s", "speed_rmse_mm_s", "cvar10", "speed RMSE CVaR10 (mm/s)", "{:.3f}"),
+    Stat("p0_drift_max_mm", "p0_drift_max_mm", "max", "P0 drift max (mm)", "{:.2f}"),
+    Stat("episode_return", "episode_return", "mean", "return", "{:.1f}"),
+    Stat("energy_j", "energy_j", "mean", "energy (J)", "{:.2f}"),
+    Stat(
+        "constraint_violation_max_m_s", "constraint_violation_m_s", "max", "constraint viol. (m/s)", "{:.1e}"
+    ),
+    Stat("duration_s", "duration_s", "mean", "duration (s)", "{:.1f}"),
+)
+STAT_BY_NAME = {st.name: st for st in SUMMARY}
+#: The statistics of a learning-curve row (checkpoint selection ranks by the first two).
+CURVE_STATS = ("completion_rate", "episode_return", "seam_rms_mm", "speed_rmse_mm_s", "p0_drift_max_mm")
+
+
+def _reduce(values: np.ndarray, how: str) -> float:
+    if how == "mean":
+        return float(values.mean())
+    if how == "max":
+        return float(values.max())
+    worst = np.sort(values)[::-1]  # cvar10: larger is worse for every metric it is used on
+    return float(worst[: max(1, int(np.ceil(0.1 * len(worst))))].mean())
+
+
 def summarize(rows: list[dict[str, Any]]) -> dict[str, float]:
-    """Completion rate, means, and CVaR 10% (mean of the worst 10% of episodes)."""
-
-    def cvar(values):
-        v = np.sort(np.asarray(values))[::-1]
-        k = max(1, int(np.ceil(0.1 * len(v))))
-        return float(v[:k].mean())
-
-    keys = (
-        "completed",
-        "seam_rms_mm",
-        "seam_max_mm",
-        "speed_rmse_mm_s",
-        "speed_max_err_mm_s",
-        "episode_return",
-        "energy_j",
-        "constraint_violation_m_s",
-        "p0_drift_max_mm",
-        "duration_s",
-    )
-    col = {k: np.array([r[k] for r in rows], float) for k in keys}
-    return {
-        "episodes": len(rows),
-        "completion_rate": float(col["completed"].mean()),
-        "seam_rms_mm": float(col["seam_rms_mm"].mean()),
-        "seam_max_mm": float(col["seam_max_mm"].mean()),
-        "seam_rms_cvar10_mm": cvar(col["seam_rms_mm"]),
-        "speed_rmse_mm_s": float(col["speed_rmse_mm_s"].mean()),
-        "speed_max_err_mm_s": float(col["speed_max_err_mm_s"].mean()),
-        "speed_rmse_cvar10_mm_s": cvar(col["speed_rmse_mm_s"]),
-        "p0_drift_max_mm": float(col["p0_drift_max_mm"].max()),
-        "episode_return": float(col["episode_return"].mean()),
-        "energy_j": float(col["energy_j"].mean()),
-        "duration_s": float(col["duration_s"].mean()),
-        "constraint_violation_max_m_s": float(col["constraint_violation_m_s"].max()),
-    }
+    """Every statistic of SUMMARY over the episodes, plus their number."""
+    out: dict[str, float] = {"episodes": len(rows)}
+    for st in SUMMARY:
+        out[st.name] = _reduce(np.array([r[st.metric] for r in rows], float), st.reduce)
+    return out
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -83,7 +83,7 @@ def make_selection_callback(
     from stable_baselines3.common.callbacks import BaseCallback
 
     from agents.common import LearnedPolicy
-    from agents.evaluate import VALIDATION_SEED_BASE, evaluate, summarize
+    from agents.evaluate import CURVE_STATS, VALIDATION_SEED_BASE, evaluate, summarize
 
     class SelectByEvaluation(BaseCallback):
         def __init__(self):
@@ -113,16 +113,7 @@ def make_selection_callback(
                 "timesteps": int(self.num_timesteps),
                 "wall_s": round(time.perf_counter() - train_t0, 1),
                 "eval_s": round(time.perf_counter() - t0, 2),
-                **{
-                    k: s[k]
-                    for k in (
-                        "completion_rate",
-                        "episode_return",
-                        "seam_rms_mm",
-                        "speed_rmse_mm_s",
-                        "p0_drift_max_mm",
-                    )
-                },
+                **{k: s[k] for k in CURVE_STATS},
             }
             self.rows.append(row)
             key = (s["completion_rate"], s["episode_return"])

@@ -62,3 +62,27 @@ def test_benchmark_writes_the_report(tmp_path):
     assert "| tuned |" in text and "## sensor_noise" in text
     for name in ("summary.csv", "episodes.csv", "timeseries.png", "boxplots.png"):
         assert (out / name).stat().st_size > 0
+
+
+def test_summary_statistics_reduce_real_metrics():
+    import latticeweld as lw
+
+    assert {st.metric for st in evaluate.SUMMARY} <= set(lw.spec.METRIC_NAMES)
+    assert set(evaluate.CURVE_STATS) <= set(evaluate.STAT_BY_NAME)
+    rows = [{m: float(i) for m in lw.spec.METRIC_NAMES} for i in range(20)]
+    s = evaluate.summarize(rows)
+    assert s["seam_rms_mm"] == 9.5 and s["p0_drift_max_mm"] == 19.0
+    assert s["seam_rms_cvar10_mm"] == 18.5  # the worst two of twenty
+
+
+def test_model_card_reports_the_models_evaluation(tmp_path):
+    import shutil
+
+    from agents import model_card
+
+    src = common.pretrained_dir("residual_ppo")
+    run = tmp_path / "ppo" / src.name
+    shutil.copytree(src, run)
+    text = model_card.card(run, episodes=2).read_text()
+    assert "| param_mismatch | 100% |" in text and "learning_curve.png" in text
+    assert (run / "LatticeWeld-CornerTurn-v1" / "learning_curve.png").stat().st_size > 0
