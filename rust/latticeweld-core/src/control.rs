@@ -109,6 +109,10 @@ const TUNED_SLIDER_OMEGA: f64 = 3.0;
 const TUNED_YAW_RATE_GAIN: f64 = 3.0;
 const TUNED_SPEED_GAIN: f64 = 2.0;
 const SPEED_HOLD_GAIN: f64 = 1.0;
+/// After a turn the tuned straight law starts its line where Pc is and moves it to x0 with
+/// this time constant, s: at walking speed the decoupling law could only correct a P0 offset
+/// by spinning about P0 (Pc is d ahead of it), which sweeps the tip along the seam.
+const TUNED_LINE_TIME: f64 = 10.0;
 
 /// One control decision.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -137,6 +141,8 @@ pub struct AnalyticController {
     slider_integral: f64,
     prev_slider_error: Option<f64>,
     prev_turn_error: Option<f64>,
+    /// The tuned straight law's line (Pc's distance from the wall) after a turn; None: x0.
+    line_offset: Option<f64>,
 }
 
 impl AnalyticController {
@@ -161,6 +167,7 @@ impl AnalyticController {
             slider_integral: 0.0,
             prev_slider_error: None,
             prev_turn_error: None,
+            line_offset: None,
         })
     }
 
@@ -192,6 +199,7 @@ impl AnalyticController {
         self.slider_integral = 0.0;
         self.prev_slider_error = None;
         self.prev_turn_error = None;
+        self.line_offset = None;
     }
 
     pub fn phase(&self) -> Phase {
@@ -199,7 +207,7 @@ impl AnalyticController {
     }
 
     /// The controller's internal state as f64 words (`None` as NaN), for snapshots.
-    pub fn state_words(&self) -> [f64; 6] {
+    pub fn state_words(&self) -> [f64; 7] {
         [
             self.phase as u8 as f64,
             self.seam as f64,
@@ -207,14 +215,15 @@ impl AnalyticController {
             self.prev_slider_error.unwrap_or(f64::NAN),
             self.prev_turn_error.unwrap_or(f64::NAN),
             self.gains.x0,
+            self.line_offset.unwrap_or(f64::NAN),
         ]
     }
 
     pub fn set_state_words(&mut self, w: &[f64]) -> Result<()> {
-        if w.len() != 6 || !(w[0] == 0.0 || w[0] == 1.0) {
+        if w.len() != 7 || !(w[0] == 0.0 || w[0] == 1.0) {
             return Err(Error::shape(
                 "controller state",
-                "6 words",
+                "7 words",
                 format!("{} words", w.len()),
             ));
         }
@@ -229,6 +238,7 @@ impl AnalyticController {
         self.prev_slider_error = some(w[3]);
         self.prev_turn_error = some(w[4]);
         self.gains.x0 = w[5];
+        self.line_offset = some(w[6]);
         Ok(())
     }
 
@@ -251,6 +261,7 @@ impl AnalyticController {
             Phase::Turning if phi_p <= 0.0 => {
                 self.phase = Phase::Straight;
                 self.seam += 1;
+                self.line_offset = None;
                 phi_p += FRAC_PI_2;
             }
             _ => {}
@@ -325,7 +336,21 @@ impl AnalyticController {
         let c = self.model.c();
         let (s, co) = phi_p.sin_cos();
         let (b, d, r) = (p.b, p.d, p.r_w);
-        let y1 = wall_distance + d * co - self.gains.x0;
+        let line = match (self.variant, self.line_offset) {
+            (Variant::Tuned, Some(line)) => {
+                let next = line + (self.gains.x0 - line) * self.dt / TUNED_LINE_TIME;
+                self.line_offset = Some(next);
+                next
+            }
+            (Variant::Tuned, None) if self.seam > 0 => {
+                // The first straight step after a turn (the switch clears the line): start it at Pc.
+                let here = wall_distance + d * co;
+                self.line_offset = Some(here);
+                here
+            }
+            _ => self.gains.x0,
+        };
+        let y1 = wall_distance + d * co - line;
         // J_hp1 S and d/dt(J_hp1 S) η (eqs 35–37) with P = 1, Q = 0.
         let j1 = [c * (b * co - d * s), c * (b * co + d * s)];
         let y1_dot = j1[0] * eta[0] + j1[1] * eta[1];

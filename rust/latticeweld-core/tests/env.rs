@@ -399,6 +399,9 @@ fn a_batch_step_is_bounded_in_work() {
     let err = BatchEnv::new(fine.clone(), 33555, 1, AutoresetMode::NextStep)
         .unwrap_err()
         .to_string();
-    assert!(err.contains("num_envs") && err.contains("[1, 33554]"), "{err}");
+    assert!(
+        err.contains("num_envs") && err.contains("[1, 33554]"),
+        "{err}"
+    );
     assert!(BatchEnv::new(fine, 33554, 1, AutoresetMode::NextStep).is_ok());
 }

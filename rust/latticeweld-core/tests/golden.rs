@@ -186,11 +186,14 @@ const GOLDEN: &[&str] = &[
     "d921fd8072ea037589d7c8f48ef9453943fe992be705d4b57f59692a08c3ee9c",
     "32628178700e1a92d475bea8c6b3ce8214d40ab7d0598ee8bf4c012aa5a4c114",
     "7eb3738f16397fb78697184951f21f4a59c51e3cc77a8423f0dae37b43d39ebe",
-    "65befd66dd27da36e230116774e865bcfeec71e44ebfa92bb6a77e89546a20b8",
+    // Rollouts 6 and 10 re-recorded when the tuned controller's straight law got its
+    // post-turn line (LatticeCell's handover): in CornerTurn its turn can end a few steps
+    // before the section does. The env and every other rollout are unchanged.
+    "3c7151bcb0237b49bc7e3e83f2fbf1a2f32416f9fe8e99e2f109793860436e65",
     "1db60cc41ad86b61de59178d78852e0eaec8677cf4607a2db03414684684178e",
     "eba645ce85789c011706a0c14cd0e6ced4cf958d2631f60fec8e4f401e88b584",
     "5fb10a1eef9dbdba6c93679fefaa0761d4e66e8b10ce9e0de5cbd27f749030fb",
-    "ad730b836e7ecc23e4dba6cfcd6e8bd7126a26dbf299001b5e4dbf7d97903b8f",
+    "d4ed90284a55a69b798f4594a5421fec13a56593a60deec65e20d08c1f4199ec",
     "f91426b6a4ff22e9a5c5624bd415b8cf1f0de3e8e04c8eae57616631dd045230",
     "8b62c08521a3f50560f0674ed48fa0be4938234cb4676ec75abcff9b01628541",
     "7232f5303aea1d20cd2062e3aa676aacf4a6b886716f8f47c6a3f5dbd02c8cef",
@@ -210,7 +213,9 @@ const GOLDEN: &[&str] = &[
 fn seeded_rollouts_match_the_recorded_digests() {
     let got = all_digests();
     assert_eq!(got.len(), GOLDEN.len());
-    for (i, (g, want)) in got.iter().zip(GOLDEN).enumerate() {
-        assert_eq!(g, want, "rollout {i} changed");
-    }
+    let changed: Vec<String> = (0..got.len())
+        .filter(|&i| got[i] != GOLDEN[i])
+        .map(|i| format!("rollout {i}: {}", got[i]))
+        .collect();
+    assert!(changed.is_empty(), "changed: {changed:#?}");
 }

@@ -75,7 +75,7 @@ fn odometry_tracks_the_true_displacement_and_drifts_under_noise() {
         let mut env = Env::new(cfg).unwrap();
         env.reset(Some(2)).unwrap();
         let start = p0(&env.plant().params, &env.state);
-        let mut last = [0f32; 13];
+        let mut last = [0f32; latticeweld_core::env::MAX_OBS_DIM];
         for k in 0..40 {
             let a = match k {
                 0..10 => [0.05, 0.03, 0.0],

@@ -108,6 +108,9 @@ pub struct EnvConfig {
     pub turn_offset: f64,
     /// Episode end when the true P0 leaves the turning point by more than this, m (0: off).
     pub turn_point_tolerance: f64,
+    /// LatticeCell's inside width (West to East wall) and length (South to North), m.
+    pub cell_width: f64,
+    pub cell_length: f64,
     pub residual: Residual,
     pub residual_scale: f64,
     /// Per-episode draws: (option name, range), applied in this order at every reset.
@@ -195,7 +198,7 @@ const NON_NEGATIVE: Valid = Valid::Interval {
 };
 
 /// Every option, in docs order. Name-valued options store their index as the number.
-pub const OPTIONS: [OptionSpec; 19] = [
+pub const OPTIONS: [OptionSpec; 21] = [
     OptionSpec { name: "control_dt", unit: "s", valid: Valid::Interval { lo: 0.0, hi: 1.0, closed_low: false }, doc: "control period; a whole multiple of physics_dt (default 0.1)", fixed: true, drawable: false, get: |c| c.control_dt, set: |c, v| c.control_dt = v },
     OptionSpec { name: "physics_dt", unit: "s", valid: Valid::Interval { lo: 0.0, hi: 0.05, closed_low: false }, doc: "RK4 step (default 0.01, the paper's sampling time)", fixed: true, drawable: false, get: |c| c.physics_dt, set: |c, v| c.physics_dt = v },
     OptionSpec { name: "max_episode_steps", unit: "steps", valid: Valid::Whole { lo: 1.0, hi: 4.0e9 }, doc: "control steps before truncation (the task's registered limit)", fixed: false, drawable: false, get: |c| c.max_episode_steps as f64, set: |c, v| c.max_episode_steps = v as u32 },
@@ -213,6 +216,8 @@ pub const OPTIONS: [OptionSpec; 19] = [
     OptionSpec { name: "init_spread", unit: "-", valid: Valid::Interval { lo: 0.0, hi: 3.0, closed_low: true }, doc: "scale of the wide initial-state spread", fixed: false, drawable: true, get: |c| c.init_spread, set: |c, v| c.init_spread = v },
     OptionSpec { name: "turn_offset", unit: "m", valid: Valid::Interval { lo: 0.0, hi: 1.0, closed_low: false }, doc: "turning offset x0 from both walls (corner tasks; feasible range from the body radius and the slider's reach, see docs/model.md)", fixed: false, drawable: true, get: |c| c.turn_offset, set: |c, v| c.turn_offset = v },
     OptionSpec { name: "turn_point_tolerance", unit: "m", valid: Valid::Interval { lo: 0.0, hi: 0.2, closed_low: true }, doc: "episode end when the true P0 leaves the turning point by more than this (0 off; v1 default 0.02)", fixed: false, drawable: false, get: |c| c.turn_point_tolerance, set: |c, v| c.turn_point_tolerance = v },
+    OptionSpec { name: "cell_width", unit: "m", valid: Valid::Interval { lo: 0.5, hi: 1.5, closed_low: true }, doc: "LatticeCell: inside width, West to East wall (default 1; at least 2 x0 + 0.2 m)", fixed: false, drawable: true, get: |c| c.cell_width, set: |c, v| c.cell_width = v },
+    OptionSpec { name: "cell_length", unit: "m", valid: Valid::Interval { lo: 0.5, hi: 1.5, closed_low: true }, doc: "LatticeCell: inside length, South to North wall (default 1; at least 2 x0 + 0.38 m)", fixed: false, drawable: true, get: |c| c.cell_length, set: |c, v| c.cell_length = v },
     OptionSpec { name: "residual", unit: "-", valid: Valid::Name(&Residual::NAMES), doc: "analytic controller added to the policy's action: 'none', 'paper' or 'tuned'", fixed: true, drawable: false, get: |c| c.residual as u8 as f64, set: |c, v| c.residual = [Residual::None, Residual::Paper, Residual::Tuned][v as usize] },
     OptionSpec { name: "residual_scale", unit: "-", valid: Valid::Interval { lo: 0.0, hi: 2.0, closed_low: false }, doc: "action = clip(base + residual_scale * policy action) when residual is set (default 0.1)", fixed: true, drawable: false, get: |c| c.residual_scale, set: |c, v| c.residual_scale = v },
 ];
@@ -265,6 +270,8 @@ impl EnvConfig {
             init_spread: 0.0,
             turn_offset: super::tasks::TURN_OFFSET,
             turn_point_tolerance: 0.0,
+            cell_width: 1.0,
+            cell_length: 1.0,
             residual: Residual::None,
             residual_scale: 0.1,
             draws: Vec::new(),
@@ -399,13 +406,14 @@ impl EnvConfig {
                 "at least control_dt / 10000 (at most 10000 substeps per control step)",
             ));
         }
-        if self.magnet_hold > 0.0 && !self.task.turning_point {
+        if self.magnet_hold > 0.0 && (!self.task.turning_point || self.task.cell_loop) {
             return Err(Error::invalid(
                 "magnet_hold",
                 self.magnet_hold,
-                "0 for tasks without a turning point",
+                "0 for tasks without a turning point, and for LatticeCell (the magnet model holds P0 all episode)",
             ));
         }
+        self.validate_cell()?;
         let most = 1.0
             + self
                 .draws
@@ -450,6 +458,50 @@ impl EnvConfig {
                         &format!("[{low:.4}, {high:.4}] m (body clearance r_body + 10 mm to the slider's reach (l_ts + l_torch - 5 mm)/sqrt 2)"),
                     ));
                 }
+            }
+        }
+        Ok(())
+    }
+
+    /// The cell options: LatticeCell's sizes must leave a straight run between turning
+    /// zones (for every drawn size and offset); other tasks have no cell option.
+    fn validate_cell(&self) -> Result<()> {
+        let range = |name: &str, value: f64| {
+            self.draws
+                .iter()
+                .filter(|d| d.0 == name)
+                .fold((value, value), |(lo, hi), d| {
+                    (lo.min(d.1.low), hi.max(d.1.high))
+                })
+        };
+        let (width, length) = (
+            range("cell_width", self.cell_width),
+            range("cell_length", self.cell_length),
+        );
+        if !self.task.cell_loop {
+            for (name, (lo, hi)) in [("cell_width", width), ("cell_length", length)] {
+                if lo != 1.0 || hi != 1.0 {
+                    return Err(Error::invalid(
+                        name,
+                        lo,
+                        "1 (the option only applies to LatticeCell)",
+                    ));
+                }
+            }
+            return Ok(());
+        }
+        let x0_max = range("turn_offset", self.turn_offset).1;
+        let (w_min, l_min) = super::tasks::lattice_cell::min_size(x0_max);
+        for (name, lo, min) in [
+            ("cell_width", width.0, w_min),
+            ("cell_length", length.0, l_min),
+        ] {
+            if lo < min - 1e-12 {
+                return Err(Error::invalid(
+                    name,
+                    lo,
+                    &format!("[{min:.3}, 1.5] m for the turning offset {x0_max} m (a 0.2 m straight run between turning zones)"),
+                ));
             }
         }
         Ok(())

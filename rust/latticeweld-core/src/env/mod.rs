@@ -29,7 +29,8 @@ pub use reward::RewardVersion;
 pub use seam::SeamPath;
 pub use tasks::{Layout, TaskDef, TASKS};
 
-use metrics::Accumulator;
+use metrics::{Accumulator, SectionMetrics, Sections};
+use observation::CornerCounter;
 use outcome::{check_failure, Checks};
 use reward::{
     reward, seam_penalty_v1, speed_penalty_v1, RewardScales, StepSummary, CORNER_EXCLUSION,
@@ -83,7 +84,10 @@ pub struct Env {
     /// The bead front: the largest progress so far (the v1 reward pays only for advancing it).
     front: f64,
     odometry: Odometry,
+    /// The robot's own supervisor state (LatticeCell observes it).
+    counter: CornerCounter,
     acc: Accumulator,
+    sections: Sections,
     last_obs: Obs,
     last_torque: [f64; 3],
     last_action: [f32; ACT_DIM],
@@ -133,7 +137,9 @@ impl Env {
             progress: 0.0,
             front: 0.0,
             odometry: Odometry::default(),
+            counter: CornerCounter::default(),
             acc: Accumulator::default(),
+            sections: Sections::default(),
             last_obs: [0.0; MAX_OBS_DIM],
             last_torque: [0.0; 3],
             last_action: [0.0; ACT_DIM],
@@ -241,7 +247,9 @@ impl Env {
         self.rng = rng;
         self.steps = 0;
         self.acc = Accumulator::default();
+        self.sections = Sections::default();
         self.odometry = Odometry::default();
+        self.counter = CornerCounter::default();
         self.last_torque = [0.0; 3];
         self.last_action = [0.0; ACT_DIM];
         self.done = false;
@@ -252,7 +260,8 @@ impl Env {
             prior.reset();
         }
         let geo = tip_geometry(&self.plant.params, &self.layout.cell, &self.state);
-        self.progress = self.layout.path.progress(geo.tip);
+        self.progress = 0.0;
+        self.progress = self.progress_of(geo.tip);
         self.front = self.progress;
         let obs = self.observe();
         self.last_obs = obs;
@@ -278,13 +287,42 @@ impl Env {
 
     fn observe(&mut self) -> Obs {
         let m = self.measure();
-        observation::observation(&self.episode, &m, &self.odometry)
+        if self.config.task.cell_loop {
+            self.count_corners(&m);
+        }
+        observation::observation(&self.episode, &m, &self.odometry, &self.counter)
     }
 
+    /// The robot's supervisor on one measurement; its proximity trigger restarts the
+    /// odometry and clock, so a corner skill sees what CornerTurn-v1 shows it. True on a trigger.
+    fn count_corners(&mut self, m: &Measured) -> bool {
+        let trigger = self.episode.turn_offset - self.config.nominal.a;
+        let started = self.counter.update(m, trigger);
+        if started {
+            self.odometry = Odometry::default();
+        }
+        started
+    }
+
+    /// Progress of the tip along the seam: near the current progress on a closed seam.
+    fn progress_of(&self, tip: crate::geometry::Vec2) -> f64 {
+        if self.layout.closed {
+            self.layout.path.progress_near(tip, self.progress)
+        } else {
+            self.layout.path.progress(tip)
+        }
+    }
+
+    /// Distance of P0 from where it must be: CornerTurn's turning point all episode, or the
+    /// turning point of the corner whose zone the tip is in (0 elsewhere).
     fn p0_drift(&self, p0: crate::geometry::Vec2) -> f64 {
-        self.layout
-            .turning_point
-            .map_or(0.0, |tp| seam::dist(p0, tp))
+        match self.layout.turning_point {
+            Some(tp) => seam::dist(p0, tp),
+            None => self
+                .layout
+                .corner_at(self.progress)
+                .map_or(0.0, |(_, z)| seam::dist(p0, z.turning_point)),
+        }
     }
 
     fn info(&self) -> StepInfo {
@@ -294,7 +332,10 @@ impl Env {
             WeldPhase::Approach
         } else if self.progress >= len - 1e-9 {
             WeldPhase::Done
-        } else if self.config.task.turning_point && self.progress >= len / 2.0 {
+        } else if self.config.task.turning_point
+            && !self.config.task.cell_loop
+            && self.progress >= len / 2.0
+        {
             WeldPhase::SecondSeam
         } else {
             WeldPhase::FirstSeam
@@ -375,7 +416,7 @@ impl Env {
             self.acc.energy += power * dt;
             let sub: SubstepGeometry = substep_geometry(p, &self.layout.cell, x);
             let geo = sub.tip;
-            let s = self.layout.path.progress(geo.tip);
+            let s = self.progress_of(geo.tip);
             let front = self.front.max(s);
             if v1 {
                 summary.substeps += 1;
@@ -386,6 +427,7 @@ impl Env {
             self.front = front;
             self.progress = s;
             let welding = s >= self.layout.weld_start && s < len;
+            let drift = self.p0_drift(sub.p0);
             if welding {
                 let e = geo.seam_error;
                 // The seam turns by 90° at an inside corner, where the tangential speed is not
@@ -396,6 +438,7 @@ impl Env {
                     geo.weld_speed - self.episode.v_ref
                 };
                 self.acc.add_weld_sample(e, ev);
+                self.sections.add(self.layout.section_at(s), e, ev, drift);
                 if v1 {
                     summary.seam_log_sum += seam_penalty_v1(e, bound);
                 } else {
@@ -407,7 +450,6 @@ impl Env {
                     self.bead.push(geo.tip);
                 }
             }
-            let drift = self.p0_drift(sub.p0);
             self.acc.p0_drift_max = self.acc.p0_drift_max.max(drift);
             let outcome = check_failure(&Checks {
                 wall_gap: self.layout.cell.nearest_wall(sub.p0).0,
@@ -473,11 +515,17 @@ impl Env {
     /// Odometry advances with the measurement that ends the step, then the observation.
     fn observe_after_step(&mut self) -> Obs {
         let m = self.measure();
-        if self.config.obs_dim() > BASE_OBS_DIM {
-            self.odometry
-                .advance(self.config.nominal.r_w, &m, self.config.control_dt);
+        let (r_w, dt) = (self.config.nominal.r_w, self.config.control_dt);
+        if self.config.task.cell_loop {
+            if !self.count_corners(&m) {
+                // In the frame of the seam the last turn started from, as in CornerTurn-v1.
+                let heading = CornerCounter::heading_to(self.counter.frame, m.heading);
+                self.odometry.advance(r_w, &Measured { heading, ..m }, dt);
+            }
+        } else if self.config.obs_dim() > BASE_OBS_DIM {
+            self.odometry.advance(r_w, &m, dt);
         }
-        let obs = observation::observation(&self.episode, &m, &self.odometry);
+        let obs = observation::observation(&self.episode, &m, &self.odometry, &self.counter);
         self.last_obs = obs;
         obs
     }
@@ -511,7 +559,24 @@ impl Env {
 
     /// Metrics of the current (or just finished) episode, available at any step.
     pub fn episode_metrics(&self) -> EpisodeMetrics {
-        self.acc
-            .metrics(self.outcome, self.steps, self.config.control_dt)
+        let mut m = self
+            .acc
+            .metrics(self.outcome, self.steps, self.config.control_dt);
+        let (straight, apex) = self.sections.straight_rms_and_apex_max();
+        m.closure_gap_mm = if m.completed {
+            0.0
+        } else {
+            (self.path_length - self.front).max(0.0) * 1e3
+        };
+        m.straight_seam_rms_mm = straight * 1e3;
+        m.apex_seam_max_mm = apex * 1e3;
+        m.corners_done = self.layout.corners_behind(self.front);
+        m
+    }
+
+    /// Metrics of every section of the seam (straight runs and corners, in welding order).
+    pub fn section_metrics(&self) -> Vec<SectionMetrics> {
+        self.sections
+            .metrics(self.layout.corners.len(), self.config.physics_dt)
     }
 }

@@ -10,8 +10,12 @@ use crate::sensors::Measured;
 
 /// Channels of the v0 observation (sensors and encoders).
 pub const BASE_OBS_DIM: usize = 10;
+/// CornerTurn-v1's observation: the base channels, odometry and clock.
+pub const ODOMETRY_OBS_DIM: usize = 13;
+/// LatticeCell's: v1's, plus the robot's own supervisor state (corner counter, turning).
+pub const CELL_OBS_DIM: usize = 15;
 /// The largest observation over all tasks; buffers are this long, envs use `obs_dim()`.
-pub const MAX_OBS_DIM: usize = 13;
+pub const MAX_OBS_DIM: usize = 15;
 pub const ACT_DIM: usize = 3;
 
 pub type Obs = [f32; MAX_OBS_DIM];
@@ -60,7 +64,7 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
     },
     Channel {
         name: "heading",
-        meaning: "heading relative to the first seam",
+        meaning: "heading relative to the first seam (LatticeCell: to the current seam, by the robot's corner counter)",
         unit: "rad",
         scale_doc: "pi/2",
         scale: |_| FRAC_PI_2,
@@ -123,7 +127,7 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
     },
     Channel {
         name: "odo_forward",
-        meaning: "odometric P0 displacement from the start, along the first seam",
+        meaning: "odometric P0 displacement from the start, along the first seam (LatticeCell: since the robot's last proximity trigger, along the seam it turns from)",
         unit: "m",
         scale_doc: "0.01 m",
         scale: |_| 0.01,
@@ -132,7 +136,7 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
     },
     Channel {
         name: "odo_lateral",
-        meaning: "odometric P0 displacement from the start, towards the first wall",
+        meaning: "odometric P0 displacement from the start, towards the first wall (LatticeCell: since the last trigger, towards that seam's wall)",
         unit: "m",
         scale_doc: "0.01 m",
         scale: |_| 0.01,
@@ -141,14 +145,81 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
     },
     Channel {
         name: "elapsed",
-        meaning: "time since reset (the robot's clock)",
+        meaning: "time since reset (the robot's clock; LatticeCell: since the last proximity trigger)",
         unit: "s",
         scale_doc: "60 s",
         scale: |_| 60.0,
         low: 0.0,
         high: 10.0,
     },
+    Channel {
+        name: "corner_count",
+        meaning: "corners the robot has turned, by its own supervisor (proximity trigger, then heading)",
+        unit: "-",
+        scale_doc: "1",
+        scale: |_| 1.0,
+        low: 0.0,
+        high: 8.0,
+    },
+    Channel {
+        name: "turning",
+        meaning: "1 while the robot's supervisor is in its turning phase, else 0",
+        unit: "-",
+        scale_doc: "1",
+        scale: |_| 1.0,
+        low: 0.0,
+        high: 1.0,
+    },
 ];
+
+/// The robot's own Fig. 4 supervisor, from its measurements only (LatticeCell): the proximity
+/// trigger starts a turn, the heading reaching the next seam ends it and counts the corner.
+/// The analytic controllers keep the same state internally; a learned policy sees it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CornerCounter {
+    pub corners: u32,
+    pub turning: bool,
+    /// The seam the odometry's frame is aligned with: the one the last turn started from.
+    pub frame: u32,
+}
+
+impl CornerCounter {
+    /// A heading relative to the first seam, made relative to seam `k` (wrapped).
+    pub fn heading_to(k: u32, heading_first: f64) -> f64 {
+        crate::sensors::wrap_angle(heading_first + k as f64 * FRAC_PI_2)
+    }
+
+    /// Advances on one measurement; true when a turn starts (the proximity trigger, P0 at
+    /// `trigger` + a from the wall ahead: the turning point).
+    pub fn update(&mut self, m: &Measured, trigger: f64) -> bool {
+        if !self.turning && m.prox <= trigger {
+            self.turning = true;
+            self.frame = self.corners;
+            return true;
+        }
+        if self.turning && Self::heading_to(self.corners, m.heading) <= -FRAC_PI_2 {
+            self.turning = false;
+            self.corners += 1;
+        }
+        false
+    }
+
+    pub fn to_words(self) -> [f64; 3] {
+        [
+            self.corners as f64,
+            self.turning as u8 as f64,
+            self.frame as f64,
+        ]
+    }
+
+    pub fn from_words(w: [f64; 3]) -> Self {
+        Self {
+            corners: w[0] as u32,
+            turning: w[1] != 0.0,
+            frame: w[2] as u32,
+        }
+    }
+}
 
 /// Odometric estimate of P0's displacement since reset, in the first seam's frame, m.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -171,13 +242,19 @@ impl Odometry {
     }
 }
 
-/// Scales and clips measurements (and odometry, where observed) into the observation box.
-pub fn observation(c: &EnvConfig, m: &Measured, odo: &Odometry) -> Obs {
+/// Scales and clips measurements (and odometry and the supervisor state, where observed)
+/// into the observation box.
+pub fn observation(c: &EnvConfig, m: &Measured, odo: &Odometry, counter: &CornerCounter) -> Obs {
+    let heading = if c.task.cell_loop {
+        CornerCounter::heading_to(counter.corners, m.heading)
+    } else {
+        m.heading
+    };
     let raw = [
         m.x_s,
         m.rear,
         m.prox,
-        m.heading,
+        heading,
         m.dtheta_r,
         m.dtheta_l,
         m.x_ts,
@@ -187,6 +264,8 @@ pub fn observation(c: &EnvConfig, m: &Measured, odo: &Odometry) -> Obs {
         odo.forward,
         odo.lateral,
         odo.elapsed,
+        counter.corners as f64,
+        counter.turning as u8 as f64,
     ];
     let mut obs = [0f32; MAX_OBS_DIM];
     for i in 0..c.obs_dim() {
@@ -202,14 +281,20 @@ pub fn observation(c: &EnvConfig, m: &Measured, odo: &Odometry) -> Obs {
 }
 
 /// The sensor channels of an observation back in SI units (up to clipping and f32
-/// rounding): what an analytic controller reads.
+/// rounding): what an analytic controller reads. The heading is relative to the first seam
+/// (LatticeCell's current-seam heading plus its corner count), unwrapped.
 pub fn measured_from_obs(c: &EnvConfig, obs: &[f32]) -> Measured {
     let v = |i: usize| obs[i] as f64 * (CHANNELS[i].scale)(c);
+    let heading = if c.task.cell_loop {
+        v(3) - v(13) * FRAC_PI_2
+    } else {
+        v(3)
+    };
     Measured {
         x_s: v(0),
         rear: v(1),
         prox: v(2),
-        heading: v(3),
+        heading,
         dtheta_r: v(4),
         dtheta_l: v(5),
         x_ts: v(6),
@@ -248,7 +333,7 @@ mod tests {
             weld_speed: 0.007,
             v_ref: 0.0075,
         };
-        let obs = observation(&c, &m, &Odometry::default());
+        let obs = observation(&c, &m, &Odometry::default(), &CornerCounter::default());
         let back = measured_from_obs(&c, &obs);
         for (a, b) in [
             (m.x_s, back.x_s),

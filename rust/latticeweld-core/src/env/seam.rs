@@ -2,6 +2,10 @@
 
 use crate::geometry::Vec2;
 
+/// How far from the current progress a closed seam's progress is searched, m: the tip
+/// moves about 0.1 mm per substep.
+pub const PROGRESS_WINDOW: f64 = 0.05;
+
 #[derive(Clone, Debug)]
 pub struct SeamPath {
     pub points: Vec<Vec2>,
@@ -24,11 +28,26 @@ impl SeamPath {
 
     /// Arc length of the point of the path nearest `p` (clamped to the path).
     pub fn progress(&self, p: Vec2) -> f64 {
+        self.progress_within(p, f64::NEG_INFINITY, f64::INFINITY)
+    }
+
+    /// Arc length of the nearest point among the segments that overlap
+    /// [hint − PROGRESS_WINDOW, hint + PROGRESS_WINDOW]: on a closed seam, whose end lies on
+    /// its start, the nearest segment alone is ambiguous there.
+    pub fn progress_near(&self, p: Vec2, hint: f64) -> f64 {
+        self.progress_within(p, hint - PROGRESS_WINDOW, hint + PROGRESS_WINDOW)
+    }
+
+    fn progress_within(&self, p: Vec2, lo: f64, hi: f64) -> f64 {
         let mut best = (f64::INFINITY, 0.0);
         let mut start = 0.0;
         for w in self.points.windows(2) {
             let (a, b) = (w[0], w[1]);
             let len = dist(a, b);
+            if start + len < lo || start > hi {
+                start += len;
+                continue;
+            }
             let t = (((p[0] - a[0]) * (b[0] - a[0]) + (p[1] - a[1]) * (b[1] - a[1])) / (len * len))
                 .clamp(0.0, 1.0);
             let q = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
@@ -57,5 +76,24 @@ mod tests {
         assert!((path.progress([-1.0, -1.0]) - 0.0).abs() < 1e-12);
         assert!(path.near_vertex([0.001, 0.999], 0.002));
         assert!(!path.near_vertex([0.0, 0.5], 0.002));
+    }
+
+    #[test]
+    fn a_closed_seam_finds_progress_near_the_hint() {
+        // Round a unit square from (0, 0.2) back to (0, 0.3): the first and last segments overlap.
+        let path = SeamPath {
+            points: vec![
+                [0.0, 0.2],
+                [0.0, 1.0],
+                [1.0, 1.0],
+                [1.0, 0.0],
+                [0.0, 0.0],
+                [0.0, 0.3],
+            ],
+        };
+        let len = path.length();
+        assert!((path.progress_near([0.0, 0.25], 0.0) - 0.05).abs() < 1e-12);
+        assert!((path.progress_near([0.0, 0.25], len - 0.06) - (len - 0.05)).abs() < 1e-12);
+        assert!((path.progress_near([0.5, 1.0], 1.3) - 1.3).abs() < 1e-12);
     }
 }

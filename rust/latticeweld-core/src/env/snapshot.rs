@@ -2,7 +2,8 @@
 //! (integers and RNG words are bit-cast, so the round trip is exact).
 
 use super::config::{EnvConfig, OPTIONS};
-use super::metrics::Accumulator;
+use super::metrics::{Accumulator, Sections, MAX_SECTIONS};
+use super::observation::CornerCounter;
 use super::observation::{Odometry, ACT_DIM, MAX_OBS_DIM};
 use super::outcome::Outcome;
 use super::Env;
@@ -60,7 +61,9 @@ fn episode_from_words(config: &EnvConfig, words: &[f64]) -> Result<EnvConfig> {
     Ok(episode)
 }
 
-const FIXED: usize = 9 + 4 + 9 + 3 + 9 + MAX_OBS_DIM + 3 + ACT_DIM + 3 + 3 + 1 + 3;
+// Odometry (3), corner counter (3), sections (5 per section), flags (3), outcome, lengths (3).
+const FIXED: usize =
+    9 + 4 + 9 + 3 + 9 + MAX_OBS_DIM + 3 + ACT_DIM + 3 + 3 + 5 * MAX_SECTIONS + 3 + 1 + 3;
 
 impl Env {
     pub fn snapshot(&self) -> Vec<f64> {
@@ -80,6 +83,8 @@ impl Env {
             self.odometry.lateral,
             self.odometry.elapsed,
         ]);
+        out.extend_from_slice(&self.counter.to_words());
+        out.extend_from_slice(&self.sections.to_words());
         out.extend_from_slice(&[
             self.done as u8 as f64,
             self.needs_reset as u8 as f64,
@@ -144,6 +149,10 @@ impl Env {
             lateral: next(),
             elapsed: next(),
         };
+        let counter = CornerCounter::from_words([next(), next(), next()]);
+        let mut section_words = [0.0; 5 * MAX_SECTIONS];
+        section_words.iter_mut().for_each(|v| *v = next());
+        let sections = Sections::from_words(&section_words);
         let (done, needs_reset, keep_bead) = (next() != 0.0, next() != 0.0, next() != 0.0);
         let outcome = Outcome::from_code(next() as u8)?;
         let (n_episode, n_prior, n_bead) = (next() as usize, next() as usize, next() as usize);
@@ -188,6 +197,8 @@ impl Env {
         self.last_torque = last_torque;
         self.last_action = last_action;
         self.odometry = odometry;
+        self.counter = counter;
+        self.sections = sections;
         self.done = done;
         self.needs_reset = needs_reset;
         self.keep_bead = keep_bead;

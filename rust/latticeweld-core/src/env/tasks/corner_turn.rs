@@ -2,9 +2,9 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use super::{spread_draw, start_state, Layout, TaskDef};
+use super::{spread_draw, start_state, CornerZone, Layout, TaskDef};
 use crate::env::config::EnvConfig;
-use crate::env::observation::{BASE_OBS_DIM, MAX_OBS_DIM};
+use crate::env::observation::{BASE_OBS_DIM, ODOMETRY_OBS_DIM};
 use crate::env::reward::RewardVersion;
 use crate::env::seam::SeamPath;
 use crate::geometry::Cell;
@@ -22,6 +22,7 @@ pub const CORNER_TURN_V0: TaskDef = TaskDef {
     reward: RewardVersion::V0,
     turning_point: true,
     starts_turning: true,
+    cell_loop: false,
     defaults: &[],
     layout,
     initial_state,
@@ -33,7 +34,7 @@ pub const CORNER_TURN_V0: TaskDef = TaskDef {
 pub const CORNER_TURN_V1: TaskDef = TaskDef {
     name: "corner_turn_v1",
     id: "LatticeWeld/CornerTurn-v1",
-    obs_dim: MAX_OBS_DIM,
+    obs_dim: ODOMETRY_OBS_DIM,
     reward: RewardVersion::V1,
     defaults: &[("turn_point_tolerance", 0.02)],
     summary: "CornerTurn with the turning point as a constraint, odometry observed, fixed reward",
@@ -53,6 +54,12 @@ fn layout(c: &EnvConfig) -> Layout {
         weld_start: 0.0,
         first_seam_heading: FRAC_PI_2,
         turning_point: Some([x0, cell.y_max - x0]),
+        corners: vec![CornerZone {
+            vertex_arc: x0,
+            half_width: x0,
+            turning_point: [x0, cell.y_max - x0],
+        }],
+        closed: false,
     }
 }
 

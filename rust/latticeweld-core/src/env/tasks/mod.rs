@@ -3,9 +3,11 @@
 //! version and option defaults. Adding a task is one file here plus one line in [`TASKS`].
 
 mod corner_turn;
+pub mod lattice_cell;
 mod straight_seam;
 
 pub use corner_turn::{CORNER_TURN_V0, CORNER_TURN_V1};
+pub use lattice_cell::LATTICE_CELL_V0;
 pub use straight_seam::STRAIGHT_SEAM_V0;
 
 use crate::error::{Error, Result};
@@ -31,8 +33,57 @@ pub struct Layout {
     pub weld_start: f64,
     /// World heading of the first seam's welding direction, rad.
     pub first_seam_heading: f64,
-    /// Where P0 must stay while turning (corner tasks).
+    /// Where P0 must stay all episode (CornerTurn: it starts there).
     pub turning_point: Option<Vec2>,
+    /// The corners the seam turns through, in welding order (LatticeCell); while the tip is
+    /// in a corner's zone, P0 must stay at that corner's turning point.
+    pub corners: Vec<CornerZone>,
+    /// Whether the seam is a closed loop (its end is its start), so that progress is found
+    /// near the current one rather than on the nearest segment.
+    pub closed: bool,
+}
+
+/// One inside corner of a seam section.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CornerZone {
+    /// Arc length of the corner's vertex along the seam, m.
+    pub vertex_arc: f64,
+    /// The zone is [vertex_arc − half_width, vertex_arc + half_width] of arc: the tip sweeps
+    /// it while the robot turns in place (half_width = x0), m.
+    pub half_width: f64,
+    pub turning_point: Vec2,
+}
+
+impl Layout {
+    /// The section holding arc length `s`: 2k the straight run before corner k, 2k + 1
+    /// corner k's zone, 2n the run after the last corner (see `metrics::Sections`).
+    pub fn section_at(&self, s: f64) -> usize {
+        for (k, z) in self.corners.iter().enumerate() {
+            if s < z.vertex_arc - z.half_width {
+                return 2 * k;
+            }
+            if s <= z.vertex_arc + z.half_width {
+                return 2 * k + 1;
+            }
+        }
+        2 * self.corners.len()
+    }
+
+    /// Corners whose zone lies behind arc length `front`.
+    pub fn corners_behind(&self, front: f64) -> u32 {
+        self.corners
+            .iter()
+            .filter(|z| front >= z.vertex_arc + z.half_width - 1e-6)
+            .count() as u32
+    }
+
+    /// The corner whose zone holds arc length `s`, if any.
+    pub fn corner_at(&self, s: f64) -> Option<(usize, &CornerZone)> {
+        self.corners
+            .iter()
+            .enumerate()
+            .find(|(_, z)| (s - z.vertex_arc).abs() <= z.half_width)
+    }
 }
 
 /// One task.
@@ -52,6 +103,9 @@ pub struct TaskDef {
     pub turning_point: bool,
     /// Whether an analytic controller starts in its turning phase.
     pub starts_turning: bool,
+    /// Whether the task goes round a whole cell (several corners, a closed seam), with the
+    /// robot's own Fig. 4 supervisor state (corner counter, turning flag) observed.
+    pub cell_loop: bool,
     /// Option defaults over [`EnvConfig::new`]'s base values.
     pub defaults: &'static [(&'static str, f64)],
     pub layout: fn(&EnvConfig) -> Layout,
@@ -67,7 +121,12 @@ impl PartialEq for TaskDef {
 }
 
 /// Every registered task.
-pub const TASKS: [&TaskDef; 3] = [&CORNER_TURN_V0, &CORNER_TURN_V1, &STRAIGHT_SEAM_V0];
+pub const TASKS: [&TaskDef; 4] = [
+    &CORNER_TURN_V0,
+    &CORNER_TURN_V1,
+    &STRAIGHT_SEAM_V0,
+    &LATTICE_CELL_V0,
+];
 
 pub fn by_name(name: &str) -> Result<&'static TaskDef> {
     TASKS

@@ -19,6 +19,7 @@ pub const STRAIGHT_SEAM_V0: TaskDef = TaskDef {
     reward: RewardVersion::V0,
     turning_point: false,
     starts_turning: false,
+    cell_loop: false,
     defaults: &[],
     layout,
     initial_state,
@@ -37,6 +38,8 @@ fn layout(_: &EnvConfig) -> Layout {
         weld_start: 0.08,
         first_seam_heading: std::f64::consts::FRAC_PI_2,
         turning_point: None,
+        corners: Vec::new(),
+        closed: false,
     }
 }
 
