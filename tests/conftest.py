@@ -3,7 +3,8 @@ import warnings
 import latticeweld  # noqa: F401  (registers the envs)
 import pytest
 
-ENV_IDS = ["LatticeWeld/CornerTurn-v0", "LatticeWeld/CornerTurn-v1", "LatticeWeld/StraightSeam-v0"]
+#: Every registered env id, from the core's task table.
+ENV_IDS = [t.id for t in latticeweld.spec.TASKS]
 
 #: Option sets every env id must pass the checkers with.
 OPTION_SETS = {

@@ -124,8 +124,11 @@ def run_policy(env, policy, seed):
             return info
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
-@pytest.mark.parametrize("variant", ["paper", "tuned"])
+@pytest.mark.parametrize(
+    "env_id, variant",
+    # The paper's supervisor loses a cell's seam after its first corner (tests/test_cell.py).
+    [(i, v) for i in ENV_IDS for v in ("paper", "tuned") if not (v == "paper" and "LatticeCell" in i)],
+)
 def test_analytic_policies_complete_at_nominal(env_id, variant):
     env = gym.make(env_id)
     policy = lw.AnalyticPolicy(variant, env)

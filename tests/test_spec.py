@@ -9,7 +9,12 @@ from latticeweld import spec
 
 def test_every_registered_task_comes_from_the_core_table():
     ids = {t.id for t in spec.TASKS}
-    assert {"LatticeWeld/CornerTurn-v0", "LatticeWeld/CornerTurn-v1", "LatticeWeld/StraightSeam-v0"} <= ids
+    assert {
+        "LatticeWeld/CornerTurn-v0",
+        "LatticeWeld/CornerTurn-v1",
+        "LatticeWeld/StraightSeam-v0",
+        "LatticeWeld/LatticeCell-v0",
+    } <= ids
     for t in spec.TASKS:
         s = gym.spec(t.id)
         assert s.max_episode_steps == t.max_episode_steps and s.kwargs["task"] == t.name
@@ -45,8 +50,9 @@ def test_vector_env_reports_the_same_keys_and_reasons():
         assert info["termination_reason"][i] == spec.OUTCOME_NAMES[info["termination_code"][i]]
 
 
-def test_docstrings_list_every_option_channel_metric_and_outcome():
-    doc = lw.CornerTurnEnv.__doc__
+@pytest.mark.parametrize("task", spec.TASKS, ids=lambda t: t.name)
+def test_docstrings_list_every_option_channel_metric_and_outcome(task):
+    doc = getattr(lw, task.env_class).__doc__
     for section in (
         "## Description",
         "## Action Space",
@@ -60,7 +66,7 @@ def test_docstrings_list_every_option_channel_metric_and_outcome():
         assert section in doc
     for name, *_ in spec.OPTIONS:
         assert f"``{name}``" in doc, name
-    for name, *_ in spec.OBS_CHANNELS:
+    for name, *_ in spec.OBS_CHANNELS[: task.obs_dim]:
         assert f"``{name}``" in doc, name
     for name in spec.METRIC_NAMES:
         assert f"``{name}``" in doc, name
@@ -72,7 +78,7 @@ def test_env_spec_scales_decode_observations():
     env = gym.make("LatticeWeld/CornerTurn-v1").unwrapped
     obs, _ = env.reset(seed=3)
     m = env.measured(obs)
-    assert list(m) == [c[0] for c in spec.OBS_CHANNELS]
+    assert list(m) == [c[0] for c in spec.OBS_CHANNELS[: env.observation_space.shape[0]]]
     assert abs(m["x_s"] - 0.08) < 0.002 and abs(m["v_ref"] - 0.0075) < 1e-9
     assert env.options["turn_point_tolerance"] == 0.02 and env.options["residual"] == "none"
 

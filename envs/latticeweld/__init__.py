@@ -2,7 +2,8 @@
 Gymnasium environments, with a Rust core.
 
 Importing the package registers every task of the core's table (``latticeweld.spec.TASKS``):
-``LatticeWeld/CornerTurn-v0``, ``LatticeWeld/CornerTurn-v1`` and ``LatticeWeld/StraightSeam-v0``.
+``LatticeWeld/CornerTurn-v0``, ``LatticeWeld/CornerTurn-v1``, ``LatticeWeld/StraightSeam-v0`` and
+``LatticeWeld/LatticeCell-v0``.
 """
 
 from __future__ import annotations
@@ -21,9 +22,9 @@ from ._core import (
     __version__,
     paper_simulation,
 )
-from .envs import CornerTurnEnv, LatticeWeldEnv, StraightSeamEnv
+from .envs import CornerTurnEnv, LatticeCellEnv, LatticeWeldEnv, StraightSeamEnv
 from .policies import AnalyticPolicy, PaperPolicy, TunedPolicy
-from .vector import CornerTurnVectorEnv, LatticeWeldVectorEnv, StraightSeamVectorEnv
+from .vector import CornerTurnVectorEnv, LatticeCellVectorEnv, LatticeWeldVectorEnv, StraightSeamVectorEnv
 
 __all__ = [
     "ACT_DIM",
@@ -34,6 +35,8 @@ __all__ = [
     "CoreEnv",
     "CornerTurnEnv",
     "CornerTurnVectorEnv",
+    "LatticeCellEnv",
+    "LatticeCellVectorEnv",
     "LatticeWeldEnv",
     "LatticeWeldVectorEnv",
     "PaperPolicy",

@@ -29,6 +29,7 @@ __all__ = [
     "STEP_INFO",
     "OPTIONS",
     "NOISE_CHANNELS",
+    "SECTION_METRICS",
     "BASE_OBS_DIM",
     "MAX_OBS_DIM",
     "ACT_DIM",
@@ -39,6 +40,7 @@ from latticeweld.types import AutoresetModeName as _AutoresetModeName
 from latticeweld.types import BenchActions as _BenchActions
 from latticeweld.types import EpisodeMetrics as _EpisodeMetrics
 from latticeweld.types import PaperScenario as _Scenario
+from latticeweld.types import SectionMetrics as _SectionMetrics
 from latticeweld.types import StepInfo as _StepInfo
 from latticeweld.types import TaskName as _TaskName
 from latticeweld.types import TurnDerivative as _TurnDerivative
@@ -53,6 +55,7 @@ OUTCOMES: list[tuple[str, str]]
 STEP_INFO: list[tuple[str, str, str]]
 OPTIONS: list[tuple[str, str, str, str, bool, bool]]
 NOISE_CHANNELS: list[str]
+SECTION_METRICS: list[tuple[str, str, str]]
 BASE_OBS_DIM: int
 MAX_OBS_DIM: int
 ACT_DIM: int
@@ -208,6 +211,7 @@ class CoreEnv:
     @property
     def state(self) -> npt.NDArray[np.float64]: ...
     def episode_metrics(self) -> _EpisodeMetrics: ...
+    def section_metrics(self) -> list[_SectionMetrics]: ...
     @property
     def cell(self) -> tuple[float, float, float, float]: ...
     @property
@@ -263,6 +267,7 @@ class BatchEnv:
         npt.NDArray[np.bool_],
     ]: ...
     def env_state(self, i: int) -> npt.NDArray[np.float64]: ...
+    def section_metrics(self, i: int) -> list[_SectionMetrics]: ...
     def env_copy(self, i: int) -> CoreEnv: ...
     def set_keep_bead(self, i: int, on: bool) -> None: ...
     def snapshots(self) -> list[npt.NDArray[np.float64]]: ...

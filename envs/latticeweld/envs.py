@@ -14,9 +14,9 @@ from gymnasium.wrappers import TimeLimit
 
 from . import _core
 from .spec import OBS_CHANNELS, TASK_BY_NAME, metrics_table, obs_table, options_table, outcomes_table
-from .types import EpisodeMetrics, TaskName
+from .types import EpisodeMetrics, SectionMetrics, TaskName
 
-__all__ = ["LatticeWeldEnv", "CornerTurnEnv", "StraightSeamEnv", "check_action"]
+__all__ = ["LatticeWeldEnv", "CornerTurnEnv", "StraightSeamEnv", "LatticeCellEnv", "check_action"]
 
 
 def check_action(action: Any) -> np.ndarray:
@@ -133,6 +133,11 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
         """Metrics of the current (or just finished) episode, e.g. after Gymnasium's
         ``TimeLimit`` truncated it (which the env itself does not see)."""
         return self._core.episode_metrics()
+
+    @property
+    def cell(self) -> tuple[float, float, float, float]:
+        """This episode's cell (x_min, x_max, y_min, y_max), m: the walls' roots."""
+        return self._core.cell
 
     @property
     def plant_params(self) -> _core.RobotParams:
@@ -326,3 +331,52 @@ class StraightSeamEnv(LatticeWeldEnv):
         obs_dim=TASK_BY_NAME["straight_seam"].obs_dim,
     )
     _task = "straight_seam"
+
+
+class LatticeCellEnv(LatticeWeldEnv):
+    __doc__ = _docstring(
+        description="""
+    The robot welds a whole rectangular lattice cell (paper §1: the inside corners of a ship's
+    egg-box blocks): ``cell_width`` × ``cell_length`` (default 1 m × 1 m, each up to 1.5 m and
+    at least 2 x0 + 0.2 m and 2 x0 + 0.38 m), walls on all four sides. It starts as in the
+    paper's straight run (Fig. 5) near the South end of the West wall, acquires the seam,
+    welds the West wall, turns in place at the North-West corner (P0 at ``turn_offset`` = x0
+    from both walls), welds the North wall, and so on clockwise through all four corners,
+    until the bead closes where it started: about 4 m of seam and 530 s at 7.5 mm/s in the
+    default cell. While the tip is in a corner's turning zone (x0 before to x0 after the
+    vertex), the episode ends when the true P0 leaves that corner's turning point by more
+    than ``turn_point_tolerance`` (20 mm).
+
+    The observation adds what the robot itself knows from its own Fig. 4 supervisor: the
+    number of corners turned and whether it is turning (its proximity trigger starts a turn,
+    its heading reaching the next seam ends it). The heading is relative to the current seam
+    by that count, and the odometry and clock restart at each trigger, so that a CornerTurn-v1
+    corner skill sees at each corner what CornerTurn-v1 showed it.
+""",
+        starting_state="""
+    Fig. 5's start, 100 mm north of the South-West turning point: Pc 2 mm outside the line
+    x0 (257 mm for the default x0), heading 80°, slider 175 mm, at rest; the arc starts when
+    the tip passes 80 mm further north, which is also where the bead must close. The small
+    seeded spread of the other tasks (±1 mm, ±0.5°, ±1 mm slider, ±0.01 rad/s) always;
+    ``init_spread`` widens it.
+""",
+        episode_end="""
+    * ``terminated`` with ``success`` when the bead closes (the bead front reaches the start
+      of the bead); ``info["section_metrics"]`` then lists every straight run and corner
+      (``latticeweld.spec.SECTION_METRICS``) beside ``info["episode_metrics"]``.
+    * ``truncated``: the time limit. Registered as ``LatticeWeld/LatticeCell-v0`` with
+      ``max_episode_steps=9000`` (900 s: a 1.5 m × 1.5 m cell, 6 m of seam in 800 s, plus the
+      approach); raise it for slower welds.
+    * ``magnet_hold`` is refused: the magnet model holds P0 all episode, a cell needs it
+      switched per corner.
+""",
+        versions="""
+    * v0: initial release (the CornerTurn-v1 reward, constraint and option set).
+""",
+        obs_dim=TASK_BY_NAME["lattice_cell"].obs_dim,
+    )
+    _task = "lattice_cell"
+
+    def section_metrics(self) -> list[SectionMetrics]:
+        """Metrics of every straight run and corner of the current (or last) episode."""
+        return self._core.section_metrics()

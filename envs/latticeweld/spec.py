@@ -20,6 +20,7 @@ __all__ = [
     "METRICS",
     "OUTCOME_NAMES",
     "STEP_INFO_KEYS",
+    "SECTION_METRICS",
     "OPTIONS",
     "EPISODE_OPTIONS",
     "task_of",
@@ -41,6 +42,7 @@ class TaskSpec:
     max_episode_steps: int
     obs_dim: int
     turning_point: bool
+    cell_loop: bool
     summary: str
 
 
@@ -56,6 +58,8 @@ METRIC_NAMES: tuple[str, ...] = tuple(m[0] for m in METRICS)
 #: Termination reasons, indexed by ``termination_code``.
 OUTCOME_NAMES: tuple[str, ...] = tuple(o[0] for o in _core.OUTCOMES)
 STEP_INFO_KEYS: tuple[str, ...] = tuple(k for k, _, _ in _core.STEP_INFO)
+#: (name, unit, meaning) of every per-section metric (LatticeCell's straight runs and corners).
+SECTION_METRICS: tuple[tuple[str, str, str], ...] = tuple(_core.SECTION_METRICS)
 #: (name, unit, valid range, meaning, per-episode draw, fixed at construction) of every env option.
 OPTIONS: tuple[tuple[str, str, str, str, bool, bool], ...] = tuple(_core.OPTIONS)
 #: Options that ``reset(options=...)``, ``set_options`` and SB3's ``set_attr`` may change

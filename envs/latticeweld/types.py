@@ -12,6 +12,7 @@ import numpy.typing as npt
 
 __all__ = [
     "TaskName",
+    "SectionMetrics",
     "Variant",
     "AutoresetModeName",
     "PaperScenario",
@@ -25,7 +26,7 @@ __all__ = [
 ]
 
 #: Core task names (``CoreEnv(task, ...)``).
-TaskName = Literal["corner_turn", "corner_turn_v1", "straight_seam"]
+TaskName = Literal["corner_turn", "corner_turn_v1", "straight_seam", "lattice_cell"]
 Variant = Literal["paper", "tuned"]
 AutoresetModeName = Literal["next_step", "same_step", "disabled"]
 PaperScenario = Literal["straight", "turning"]
@@ -60,6 +61,17 @@ class StepInfo(TypedDict):
     applied_action: npt.NDArray[np.float32]
 
 
+class SectionMetrics(TypedDict):
+    """One entry of ``section_metrics()``: a straight run or a corner of the seam."""
+
+    section: str
+    seam_rms_mm: float
+    seam_max_mm: float
+    speed_rmse_mm_s: float
+    time_s: float
+    p0_drift_max_mm: float
+
+
 class EpisodeMetrics(TypedDict):
     """``info["episode_metrics"]`` of a single env."""
 
@@ -72,6 +84,10 @@ class EpisodeMetrics(TypedDict):
     energy_j: float
     constraint_violation_m_s: float
     p0_drift_max_mm: float
+    closure_gap_mm: float
+    straight_seam_rms_mm: float
+    apex_seam_max_mm: float
+    corners_done: int
     episode_return: float
     steps: int
     termination_code: int

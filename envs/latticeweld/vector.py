@@ -13,11 +13,12 @@ from gymnasium.vector.utils import batch_space
 from . import _core
 from .envs import as_float32_actions
 from .spec import METRIC_NAMES, OUTCOME_NAMES, STEP_INFO_KEYS, TASK_BY_NAME
-from .types import AutoresetModeName, TaskName
+from .types import AutoresetModeName, SectionMetrics, TaskName
 
 __all__ = [
     "LatticeWeldVectorEnv",
     "CornerTurnVectorEnv",
+    "LatticeCellVectorEnv",
     "StraightSeamVectorEnv",
     "check_actions",
     "env_mask",
@@ -234,6 +235,11 @@ class LatticeWeldVectorEnv(VectorEnv):
             self._renderer.close()
             self._renderer = None
 
+    def section_metrics(self, i: int) -> list[SectionMetrics]:
+        """Per-section metrics (straight runs and corners) of env ``i``'s current or just
+        finished episode: read them right after the step that ended it."""
+        return self._core.section_metrics(i)
+
     def env_state(self, i: int) -> np.ndarray:
         """True plant state of env ``i`` (for tests and analysis; not observed)."""
         return self._core.env_state(i)
@@ -299,6 +305,12 @@ class CornerTurnVectorEnv(LatticeWeldVectorEnv):
     """Batched ``LatticeWeld/CornerTurn-v0`` and ``-v1``; see :class:`LatticeWeldVectorEnv`."""
 
     _task = "corner_turn"
+
+
+class LatticeCellVectorEnv(LatticeWeldVectorEnv):
+    """Batched ``LatticeWeld/LatticeCell-v0``; see :class:`LatticeWeldVectorEnv`."""
+
+    _task = "lattice_cell"
 
 
 class StraightSeamVectorEnv(LatticeWeldVectorEnv):

@@ -10,6 +10,7 @@ use latticeweld_core as core;
 
 use crate::conversions::{
     batch_args, config_from, config_pairs, f32_matrix, index_arg, info_arrays, metric_arrays,
+    section_dicts,
 };
 use crate::env::{PyCoreEnv, PyEnvSpec};
 use crate::error::{exclusive, guarded, IntoPy};
@@ -188,6 +189,15 @@ impl PyBatchEnv {
     }
 
     /// A copy of env i as a CoreEnv (for rendering).
+    /// Per-section metrics of env `i`'s current (or just finished) episode.
+    fn section_metrics<'py>(
+        &self,
+        py: Python<'py>,
+        i: &Bound<'py, PyAny>,
+    ) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        section_dicts(py, &self.env(i)?.section_metrics())
+    }
+
     fn env_copy(&self, i: &Bound<'_, PyAny>) -> PyResult<PyCoreEnv> {
         Ok(PyCoreEnv {
             env: self.env(i)?.clone(),

@@ -169,6 +169,25 @@ pub fn metrics_dict<'py>(py: Python<'py>, m: &EpisodeMetrics) -> PyResult<Bound<
     Ok(d)
 }
 
+/// Per-section metrics as a list of dicts ("section": "straight 1", ...), from the
+/// `SECTION_METRICS` table.
+pub fn section_dicts<'py>(
+    py: Python<'py>,
+    sections: &[core::env::metrics::SectionMetrics],
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    sections
+        .iter()
+        .map(|s| {
+            let d = PyDict::new(py);
+            d.set_item("section", format!("{} {}", s.kind, s.number))?;
+            for (name, _, _, get) in &core::env::metrics::SECTION_METRICS {
+                d.set_item(*name, get(s))?;
+            }
+            Ok(d)
+        })
+        .collect()
+}
+
 /// Metric arrays of a batch (zeros where no episode ended), from the `METRICS` table.
 pub fn metric_arrays<'py>(
     py: Python<'py>,

@@ -8,7 +8,9 @@ use core::env::observation::obs_bounds;
 use core::env::{check_action, Env, Outcome, ACT_DIM};
 use latticeweld_core as core;
 
-use crate::conversions::{config_from, config_pairs, f32_slice, info_dict, metrics_dict};
+use crate::conversions::{
+    config_from, config_pairs, f32_slice, info_dict, metrics_dict, section_dicts,
+};
 use crate::error::{exclusive, guarded, IntoPy};
 use crate::params::PyRobotParams;
 
@@ -148,6 +150,12 @@ impl PyCoreEnv {
         let info = info_dict(py, &r.info)?;
         if let Some(m) = &r.metrics {
             info.set_item("episode_metrics", metrics_dict(py, m)?)?;
+            if this.env.config.task.cell_loop {
+                info.set_item(
+                    "section_metrics",
+                    section_dicts(py, &this.env.section_metrics())?,
+                )?;
+            }
             info.set_item("termination_reason", m.outcome.name())?;
             info.set_item("termination_code", m.outcome.code())?;
             info.set_item("numerical_blowup", m.outcome == Outcome::NumericalBlowup)?;
@@ -169,6 +177,12 @@ impl PyCoreEnv {
     #[getter]
     fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, &self.env.state)
+    }
+
+    /// Metrics of every section of the seam (straight runs and corners, in welding order)
+    /// of the current (or just finished) episode.
+    fn section_metrics<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        section_dicts(py, &self.env.section_metrics())
     }
 
     /// Metrics of the current (or just finished) episode.

@@ -56,6 +56,12 @@ fn add_tables(m: &Bound<'_, PyModule>) -> PyResult<()> {
                             .to_owned()
                             .into_any(),
                     ),
+                    (
+                        "cell_loop",
+                        pyo3::types::PyBool::new(py, t.cell_loop)
+                            .to_owned()
+                            .into_any(),
+                    ),
                     ("summary", t.summary.into_pyobject(py)?.into_any()),
                 ],
             )
@@ -95,6 +101,11 @@ fn add_tables(m: &Bound<'_, PyModule>) -> PyResult<()> {
         .collect();
     m.add("OPTIONS", options)?;
     m.add("NOISE_CHANNELS", core::sensors::SensorNoise::NAMES.to_vec())?;
+    let sections: Vec<(&str, &str, &str)> = core::env::metrics::SECTION_METRICS
+        .iter()
+        .map(|(n, u, d, _)| (*n, *u, *d))
+        .collect();
+    m.add("SECTION_METRICS", sections)?;
     m.add("BASE_OBS_DIM", BASE_OBS_DIM)?;
     m.add("MAX_OBS_DIM", MAX_OBS_DIM)?;
     m.add("ACT_DIM", ACT_DIM)?;
