@@ -20,10 +20,19 @@ from typing import Any
 import numpy as np
 
 from agents.common import AGENTS, DEFAULT_ENV, env_name, plain_doc, pretrained_dir, run_files
-from agents.evaluate import GENERALISATION, SCENARIOS, SEED_BASE, SUMMARY, evaluate, load_policy, summarize
+from agents.evaluate import (
+    CELL_STATS,
+    GENERALISATION,
+    SCENARIOS,
+    SEED_BASE,
+    SUMMARY,
+    evaluate,
+    load_policy,
+    summarize,
+)
 
-#: The report's columns: every summary statistic but the duration.
-COLUMNS = [st for st in SUMMARY if st.name != "duration_s"]
+#: The report's columns: every summary statistic but the duration and the cell's own.
+COLUMNS = [st for st in SUMMARY if st.name != "duration_s" and st.name not in CELL_STATS]
 
 
 def available_policies(env_id: str) -> list[str]:

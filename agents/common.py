@@ -190,3 +190,56 @@ def save_vecnormalize_json(vec_normalize, path: Path) -> None:
             indent=1,
         )
     )
+
+
+#: Hybrid LatticeCell policies: name -> the CornerTurn-v1 agent used as the corner skill.
+HYBRIDS = {"hybrid_ppo": "ppo", "hybrid_ppo_dr": "ppo_dr"}
+
+
+class HybridCellPolicy:
+    """LatticeCell with a learned corner skill: the analytic supervisor (``straight``, the
+    tuned one by default) runs every step, so its own Fig. 4 state stays current, and its
+    straight law and slider loop act on the straights; while the robot's supervisor is
+    turning (the observation's ``turning`` channel), the CornerTurn-v1 policy ``corner`` acts
+    on the first channels, which mean at each corner what CornerTurn-v1 meant (heading to the
+    seam being left, odometry and clock since the proximity trigger).
+
+    ``env_kwargs`` are the corner skill's construction options (its action mode): the cell
+    env is built with them, and :meth:`bind` configures the analytic part for it.
+    """
+
+    def __init__(self, corner: LearnedPolicy, straight: str = "tuned", env: Any = None):
+        import latticeweld as lw
+        from latticeweld.spec import OBS_CHANNELS, TASK_BY_NAME
+
+        self.corner = corner
+        self.straight_variant = straight
+        self.env_kwargs = dict(corner.env_kwargs)
+        self._straight = None if env is None else lw.AnalyticPolicy(straight, env)  # type: ignore[arg-type]
+        self._turning = [c[0] for c in OBS_CHANNELS].index("turning")
+        self._corner_dim = TASK_BY_NAME["corner_turn_v1"].obs_dim
+
+    def bind(self, env: Any) -> HybridCellPolicy:
+        return HybridCellPolicy(self.corner, self.straight_variant, env)
+
+    def reset(self) -> None:
+        if self._straight is not None:
+            self._straight.reset()
+
+    def predict(
+        self,
+        observation: np.ndarray | dict[str, np.ndarray],
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        if self._straight is None:
+            raise RuntimeError("HybridCellPolicy: call bind(env) first, with the LatticeCell env")
+        obs = np.asarray(observation, np.float32)
+        actions, _ = self._straight.predict(obs, episode_start=episode_start)
+        batch = obs.reshape(-1, obs.shape[-1])
+        out = np.array(actions, np.float32).reshape(-1, 3)
+        turning = batch[:, self._turning] > 0.5
+        if turning.any():
+            out[turning], _ = self.corner.predict(batch[turning, : self._corner_dim], deterministic=True)
+        return out.reshape(np.shape(actions)), None

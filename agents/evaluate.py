@@ -19,7 +19,19 @@ from typing import Any, Literal, cast
 
 import numpy as np
 
-from agents.common import AGENTS, DEFAULT_ENV, LearnedPolicy, plain_doc, pretrained_dir, run_files
+from agents.common import (
+    AGENTS,
+    DEFAULT_ENV,
+    HYBRIDS,
+    HybridCellPolicy,
+    LearnedPolicy,
+    plain_doc,
+    pretrained_dir,
+    run_files,
+)
+
+#: The env a hybrid's corner skill was trained on.
+CORNER_SKILL_ENV = DEFAULT_ENV
 
 #: Benchmark scenarios: name -> env options (on top of the env defaults).
 SCENARIOS: dict[str, dict[str, Any]] = {
@@ -49,6 +61,8 @@ def load_policy(name: str, env_id: str = DEFAULT_ENV, venv=None):
 
     if name in ("paper", "tuned"):
         return lw.AnalyticPolicy(cast(Literal["paper", "tuned"], name), venv if venv is not None else env_id)
+    if name in HYBRIDS:
+        return HybridCellPolicy(load_policy(HYBRIDS[name], CORNER_SKILL_ENV))
     path = pretrained_dir(name, env_id) if name in AGENTS else Path(name)
     if not run_files(path)[0].exists():
         raise FileNotFoundError(
@@ -72,9 +86,11 @@ def evaluate(
     env_id: str = DEFAULT_ENV,
     num_threads: int | None = None,
     seed_base: int = SEED_BASE,
+    sections: bool = False,
 ) -> list[dict[str, Any]]:
-    """Runs `episodes` seeded episodes in parallel; returns one metrics dict per episode.
-    `policy` is a name (see :func:`load_policy`) or a predictor with ``env_kwargs``."""
+    """Runs `episodes` seeded episodes in parallel; returns one metrics dict per episode
+    (with ``sections``, the per-section metrics too, under "sections"). `policy` is a name
+    (see :func:`load_policy`) or a predictor with ``env_kwargs``."""
     import gymnasium as gym
     import latticeweld as lw
 
@@ -90,8 +106,9 @@ def evaluate(
     venv = gym.make_vec(
         env_id, num_envs=episodes, vectorization_mode="vector_entry_point", num_threads=num_threads, **options
     )
-    if isinstance(predictor, lw.AnalyticPolicy):
-        predictor = lw.AnalyticPolicy(predictor.variant, venv)
+    bind = getattr(predictor, "bind", None)
+    if bind is not None:  # analytic (and hybrid) policies configure themselves for this env
+        predictor = bind(venv)
     obs, _ = venv.reset(seed=seed_base)
     results: list[dict[str, Any] | None] = [None] * episodes
     start = np.ones(episodes, bool)
@@ -106,6 +123,8 @@ def evaluate(
                     row: dict[str, Any] = {k: m[k][i].item() for k in lw.spec.METRIC_NAMES}
                     row["termination_reason"] = info["termination_reason"][i]
                     row["seed"] = seed_base + int(i)
+                    if sections:  # read before the next step resets env i
+                        row["sections"] = venv.unwrapped.section_metrics(int(i))
                     results[i] = row
     venv.close()
     return [r for r in results if r is not None]
@@ -139,8 +158,14 @@ SUMMARY: tuple[Stat, ...] = (
     Stat(
         "constraint_violation_max_m_s", "constraint_violation_m_s", "max", "constraint viol. (m/s)", "{:.1e}"
     ),
+    Stat("straight_seam_rms_mm", "straight_seam_rms_mm", "mean", "straight seam RMS (mm)", "{:.3f}"),
+    Stat("apex_seam_max_mm", "apex_seam_max_mm", "mean", "apex seam max (mm)", "{:.3f}"),
+    Stat("corners_done", "corners_done", "mean", "corners", "{:.2f}"),
+    Stat("closure_gap_mm", "closure_gap_mm", "mean", "closure gap (mm)", "{:.1f}"),
     Stat("duration_s", "duration_s", "mean", "duration (s)", "{:.1f}"),
 )
+#: The statistics that only a whole cell makes meaningful.
+CELL_STATS = ("corners_done", "closure_gap_mm")
 STAT_BY_NAME = {st.name: st for st in SUMMARY}
 #: The statistics of a learning-curve row (checkpoint selection ranks by the first two).
 CURVE_STATS = ("completion_rate", "episode_return", "seam_rms_mm", "speed_rmse_mm_s", "p0_drift_max_mm")

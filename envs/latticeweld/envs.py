@@ -135,6 +135,12 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
         return self._core.episode_metrics()
 
     @property
+    def bead(self) -> np.ndarray:
+        """The bead laid so far (recorded with a ``render_mode``): rows (tip x, tip y, seam
+        error), m, one per welding substep."""
+        return self._core.bead
+
+    @property
     def cell(self) -> tuple[float, float, float, float]:
         """This episode's cell (x_min, x_max, y_min, y_max), m: the walls' roots."""
         return self._core.cell

@@ -46,6 +46,10 @@ class AnalyticPolicy:
         self._batch: _core.BatchPolicy | None = None
         self._n = 0
 
+    def bind(self, env: Any) -> AnalyticPolicy:
+        """The same controller configured for another env (its action mode, limits, period)."""
+        return AnalyticPolicy(self.variant, env)
+
     def reset(self) -> None:
         """Forget the controllers' internal state (start of new episodes)."""
         self._batch = None

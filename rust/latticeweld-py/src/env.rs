@@ -226,10 +226,11 @@ impl PyCoreEnv {
         self.env.keep_bead = on;
     }
 
+    /// The bead laid so far: one row (tip x, tip y, seam error) per welding substep, m.
     #[getter]
     fn bead<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let flat: Vec<f64> = self.env.bead.iter().flat_map(|p| [p[0], p[1]]).collect();
-        PyArray1::from_vec(py, flat).reshape([self.env.bead.len(), 2])
+        let flat: Vec<f64> = self.env.bead.iter().flat_map(|p| *p).collect();
+        PyArray1::from_vec(py, flat).reshape([self.env.bead.len(), 3])
     }
 
     fn snapshot<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {

@@ -19,7 +19,7 @@ use crate::error::{Error, Result};
 use crate::geometry::{substep_geometry, tip_geometry, SubstepGeometry};
 use crate::plant::{idx, Plant, State};
 use crate::rng::Xoshiro256PlusPlus;
-use crate::sensors::{measure, read_sensors, Measured};
+use crate::sensors::{measure, measured_weld_speed, read_sensors, Measured};
 
 pub use config::{ActionMode, ConfigValue, EnvConfig, Residual, OPTIONS};
 pub use metrics::{EpisodeMetrics, StepInfo, WeldPhase, METRICS, STEP_INFO};
@@ -95,8 +95,9 @@ pub struct Env {
     needs_reset: bool,
     outcome: Outcome,
     prior: Option<Box<dyn ActionPrior>>,
-    /// Bead laid so far (tip positions while welding), for rendering.
-    pub bead: Vec<crate::geometry::Vec2>,
+    /// Bead laid so far, for rendering: the tip (x, y) and its seam error, m, per substep
+    /// while welding.
+    pub bead: Vec<[f64; 3]>,
     pub keep_bead: bool,
 }
 
@@ -277,12 +278,19 @@ impl Env {
             &self.episode.noise,
             &mut self.rng,
         );
-        measure(
+        let mut m = measure(
             &self.config.nominal,
             &r,
             self.layout.first_seam_heading,
             self.episode.v_ref,
-        )
+        );
+        if self.config.task.cell_loop {
+            // The weld speed along the current seam or the next, as the robot's corner count
+            // says, not by the heading alone (which cannot tell the seams of a cell apart).
+            let heading = CornerCounter::heading_to(self.counter.corners, m.heading);
+            m.weld_speed = measured_weld_speed(&self.config.nominal, heading, &r);
+        }
+        m
     }
 
     fn observe(&mut self) -> Obs {
@@ -447,7 +455,7 @@ impl Env {
                 }
                 summary.weld_samples += 1;
                 if self.keep_bead {
-                    self.bead.push(geo.tip);
+                    self.bead.push([geo.tip[0], geo.tip[1], e]);
                 }
             }
             self.acc.p0_drift_max = self.acc.p0_drift_max.max(drift);

@@ -67,7 +67,7 @@ const FIXED: usize =
 
 impl Env {
     pub fn snapshot(&self) -> Vec<f64> {
-        let mut out = Vec::with_capacity(FIXED + 2 * self.bead.len() + 16);
+        let mut out = Vec::with_capacity(FIXED + 3 * self.bead.len() + 16);
         out.extend_from_slice(&self.state);
         out.extend(self.rng.state().iter().map(|w| f64::from_bits(*w)));
         out.extend_from_slice(&self.plant.params.mismatch_fields());
@@ -156,7 +156,7 @@ impl Env {
         let (done, needs_reset, keep_bead) = (next() != 0.0, next() != 0.0, next() != 0.0);
         let outcome = Outcome::from_code(next() as u8)?;
         let (n_episode, n_prior, n_bead) = (next() as usize, next() as usize, next() as usize);
-        if n_episode != EPISODE_WORDS || s.len() != FIXED + n_episode + n_prior + 2 * n_bead {
+        if n_episode != EPISODE_WORDS || s.len() != FIXED + n_episode + n_prior + 3 * n_bead {
             return Err(bad("lengths disagree"));
         }
         let var = &s[FIXED..];
@@ -179,8 +179,8 @@ impl Env {
         let plant = Plant::new(p)?;
         let layout = (episode.task.layout)(&episode);
         self.bead = var[n_episode + n_prior..]
-            .chunks(2)
-            .map(|c| [c[0], c[1]])
+            .chunks(3)
+            .map(|c| [c[0], c[1], c[2]])
             .collect();
         self.path_length = layout.path.length();
         self.layout = layout;
