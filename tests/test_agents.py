@@ -86,3 +86,14 @@ def test_model_card_reports_the_models_evaluation(tmp_path):
     text = model_card.card(run, episodes=2).read_text()
     assert "| param_mismatch | 100% |" in text and "learning_curve.png" in text
     assert (run / "LatticeWeld-CornerTurn-v1" / "learning_curve.png").stat().st_size > 0
+
+
+def test_cell_benchmark_writes_the_report_the_top_view_and_the_gif(tmp_path):
+    from agents import cell_benchmark
+
+    out = cell_benchmark.run(2, tmp_path / "cell", ("tuned", "hybrid_ppo"), ("nominal",))
+    text = (out / "summary.md").read_text()
+    assert "| tuned | 100% |" in text and "| hybrid_ppo |" in text
+    assert "| corner 4 | 2 |" in (out / "sections.md").read_text()
+    for name in ("summary.csv", "episodes.csv", "topview.png", "cell.gif"):
+        assert (out / name).stat().st_size > 0

@@ -2,7 +2,7 @@
 
     latticeweld paper --out DIR          reproduce the paper's section 4 runs (CSV and plots)
     latticeweld envs                     list the registered envs and their options
-    latticeweld benchmark|train|evaluate|study|zoo ...
+    latticeweld benchmark|cell-benchmark|train|evaluate|study|zoo ...
                                          the agents' commands (from a clone of the repository,
                                          where agents/ sits beside the package)
 
@@ -20,6 +20,10 @@ from pathlib import Path
 #: Commands run by the agents package of a clone: name -> (module, help).
 AGENT_COMMANDS = {
     "benchmark": ("agents.benchmark", "learned vs analytic policies on seeded scenarios (the main job)"),
+    "cell-benchmark": (
+        "agents.cell_benchmark",
+        "the whole-cell benchmark on randomised LatticeCell-v0 cells",
+    ),
     "train": ("agents.train", "train an agent (PPO, SAC, residual PPO) on the native batched env"),
     "evaluate": ("agents.evaluate", "evaluate one policy on seeded episodes of a scenario"),
     "study": ("agents.study", "train several seeds of an agent and report their learning curves"),

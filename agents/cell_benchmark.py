@@ -1,0 +1,203 @@
+"""The whole-cell benchmark: the analytic supervisors and the hybrids (analytic straights,
+learned CornerTurn-v1 corner skill) on seeded randomised LatticeCell-v0 cells.
+
+    .venv/bin/python -m agents.cell_benchmark [--episodes 100] [--out out/cell_benchmark]
+
+Every policy welds the same seeded cells (widths 0.8-1.2 m, lengths 1.0-1.2 m drawn per
+episode) in the corner benchmark's scenarios, except ``magnet``: the magnet model holds P0
+all episode, which a cell cannot use. Writes summary.md and summary.csv (every scenario),
+sections.md (the nominal mean per straight run and corner), episodes.csv, topview.png (one
+nominal cell per policy, the bead coloured by its seam error) and cell.gif (one full cell).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from agents.common import plain_doc
+from agents.evaluate import SCENARIOS, SEED_BASE, SUMMARY, evaluate, load_policy, summarize
+
+ENV_ID = "LatticeWeld/LatticeCell-v0"
+POLICIES = ("paper", "tuned", "hybrid_ppo", "hybrid_ppo_dr")
+#: The randomised cells: sizes drawn per episode, from the env's seeded RNG.
+CELLS = {"cell_width_range": (0.8, 1.2), "cell_length_range": (1.0, 1.2)}
+#: The corner benchmark's scenarios a cell can take (not the magnet: see the docstring).
+CELL_SCENARIOS = {k: v for k, v in SCENARIOS.items() if "magnet_hold" not in v}
+COLUMNS = [st for st in SUMMARY if st.name != "duration_s"]
+
+
+def run(episodes: int, out: Path, policies=POLICIES, scenarios=tuple(CELL_SCENARIOS)) -> Path:
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    summary_rows, episode_rows = [], []
+    nominal_sections: dict[str, list[list[dict[str, Any]]]] = {}
+    for scenario in scenarios:
+        for policy in policies:
+            rows = evaluate(policy, {**CELL_SCENARIOS[scenario], **CELLS}, episodes, ENV_ID, sections=True)
+            s = summarize(rows)
+            summary_rows.append({"scenario": scenario, "policy": policy, **s})
+            for r in rows:
+                episode_rows.append(
+                    {
+                        "scenario": scenario,
+                        "policy": policy,
+                        **{k: v for k, v in r.items() if k != "sections"},
+                    }
+                )
+            if scenario == "nominal":
+                nominal_sections[policy] = [r["sections"] for r in rows]
+            print(f"{scenario:>15} {policy:>14}: completion {s['completion_rate']:.0%}", flush=True)
+    wall = time.perf_counter() - t0
+    write_csv(out / "summary.csv", summary_rows)
+    write_csv(out / "episodes.csv", episode_rows)
+    write_summary(out / "summary.md", summary_rows, episodes, wall)
+    write_sections(out / "sections.md", nominal_sections)
+    beads = {p: one_cell(p, SEED_BASE) for p in policies}
+    plot_topview(beads, out / "topview.png")
+    write_gif(out / "cell.gif", "hybrid_ppo" if "hybrid_ppo" in policies else policies[0], SEED_BASE)
+    print(f"wrote {out} in {time.perf_counter() - t0:.0f} s (benchmark {wall:.0f} s)")
+    return out
+
+
+def write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+
+
+def write_summary(path: Path, rows: list[dict[str, Any]], episodes: int, wall: float) -> None:
+    lines = [
+        "# Whole-cell benchmark (LatticeCell-v0)",
+        "",
+        f"{episodes} seeded cells per policy and scenario (seeds {SEED_BASE}+; widths and lengths drawn "
+        f"in {CELLS['cell_width_range']} x {CELLS['cell_length_range']} m), deterministic actions; "
+        f"`python -m agents.cell_benchmark --episodes {episodes}`, {wall:.0f} s on this machine. "
+        "Metrics are means over episodes (P0 drift and constraint violation: the largest), "
+        "failed episodes included.",
+    ]
+    for scenario in dict.fromkeys(r["scenario"] for r in rows):
+        lines += ["", f"## {scenario}", ""]
+        lines.append("| policy | " + " | ".join(c.header for c in COLUMNS) + " |")
+        lines.append("|---" * (len(COLUMNS) + 1) + "|")
+        for r in rows:
+            if r["scenario"] == scenario:
+                lines.append(
+                    f"| {r['policy']} | " + " | ".join(c.fmt.format(r[c.name]) for c in COLUMNS) + " |"
+                )
+    path.write_text("\n".join(lines) + "\n")
+
+
+def write_sections(path: Path, sections: dict[str, list[list[dict[str, Any]]]]) -> None:
+    """Mean of each section's metrics over the nominal cells that reached it."""
+    names = ("seam_rms_mm", "seam_max_mm", "speed_rmse_mm_s", "time_s", "p0_drift_max_mm")
+    lines = [
+        "# Nominal cells, section by section",
+        "",
+        "Means over the episodes whose tip welded the section.",
+    ]
+    for policy, episodes in sections.items():
+        lines += ["", f"## {policy}", "", "| section | episodes | " + " | ".join(names) + " |"]
+        lines.append("|---" * (len(names) + 2) + "|")
+        for k, first in enumerate(episodes[0]):
+            reached = [e[k] for e in episodes if e[k]["time_s"] > 0]
+            cells = [f"{np.mean([s[n] for s in reached]):.3f}" if reached else "—" for n in names]
+            lines.append(f"| {first['section']} | {len(reached)} | " + " | ".join(cells) + " |")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def one_cell(policy_name: str, seed: int, frames_every: int = 0) -> dict[str, Any]:
+    """One nominal cell (the benchmark's first seed and size draw) with the bead recorded."""
+    import gymnasium as gym
+
+    policy = load_policy(policy_name, ENV_ID)
+    env = gym.make(ENV_ID, render_mode="rgb_array", **CELLS, **getattr(policy, "env_kwargs", {}))
+    policy = policy.bind(env.unwrapped)
+    obs, _ = env.reset(seed=seed)
+    frames, k, done, info = [], 0, False, {}
+    while not done:
+        action, _ = policy.predict(obs[None], episode_start=np.array([k == 0]), deterministic=True)
+        obs, _, te, tr, info = env.step(action[0])
+        done = te or tr
+        if frames_every and k % frames_every == 0:
+            frames.append(env.render())
+        k += 1
+    frames.append(env.render())
+    return {
+        "bead": env.unwrapped.bead.copy(),
+        "cell": env.unwrapped.cell,
+        "reason": info["termination_reason"],
+        "metrics": info["episode_metrics"],
+        "frames": frames,
+    }
+
+
+def plot_topview(beads: dict[str, dict[str, Any]], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import LineCollection
+
+    fig, axes = plt.subplots(
+        1, len(beads), figsize=(4.2 * len(beads), 4.6), constrained_layout=True, squeeze=False
+    )
+    norm = plt.Normalize(0.0, 5.0)
+    for ax, (name, run) in zip(axes[0], beads.items(), strict=True):
+        x0, x1, y0, y1 = run["cell"]
+        ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], color="0.3", lw=3)
+        b = run["bead"][::10]
+        if len(b) > 1:
+            segments = np.stack([b[:-1, :2], b[1:, :2]], axis=1)
+            lc = LineCollection(segments, cmap="viridis", norm=norm, linewidths=3)
+            lc.set_array(np.abs(b[1:, 2]) * 1e3)
+            ax.add_collection(lc)
+        m = run["metrics"]
+        ax.set_title(
+            f"{name}: {run['reason']}\nseam RMS {m['seam_rms_mm']:.2f} mm, corners {m['corners_done']}",
+            fontsize=9,
+        )
+        ax.set_aspect("equal")
+        ax.set_xlim(x0 - 0.05, x1 + 0.05)
+        ax.set_ylim(y0 - 0.05, y1 + 0.05)
+        ax.set_xlabel("X (m)")
+    axes[0][0].set_ylabel("Y (m)")
+    sm = plt.cm.ScalarMappable(norm=norm, cmap="viridis")
+    fig.colorbar(sm, ax=axes[0].tolist(), label="|seam error| (mm)", shrink=0.8)
+    fig.suptitle(f"One nominal cell per policy (seed {SEED_BASE}); the bead coloured by its seam error")
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def write_gif(path: Path, policy: str, seed: int) -> None:
+    from PIL import Image
+
+    frames = one_cell(policy, seed, frames_every=50)["frames"]
+    images = [Image.fromarray(f).resize((300, int(300 * f.shape[0] / f.shape[1]))) for f in frames]
+    images[0].save(path, save_all=True, append_images=images[1:], duration=80, loop=0, optimize=True)
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(
+        description=plain_doc(__doc__), formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument(
+        "--episodes", type=int, default=100, help="seeded cells per policy and scenario (default 100)"
+    )
+    ap.add_argument("--out", type=Path, default=Path("out/cell_benchmark"), help="output directory")
+    ap.add_argument("--policies", nargs="*", default=list(POLICIES), help="policies (default: all)")
+    ap.add_argument(
+        "--scenarios", nargs="*", default=list(CELL_SCENARIOS), choices=list(CELL_SCENARIOS), help="scenarios"
+    )
+    args = ap.parse_args(argv)
+    run(args.episodes, args.out, tuple(args.policies), tuple(args.scenarios))
+
+
+if __name__ == "__main__":
+    main()
