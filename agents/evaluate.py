@@ -124,7 +124,7 @@ def evaluate(
                     row["termination_reason"] = info["termination_reason"][i]
                     row["seed"] = seed_base + int(i)
                     if sections:  # read before the next step resets env i
-                        row["sections"] = venv.unwrapped.section_metrics(int(i))
+                        row["sections"] = cast(Any, venv.unwrapped).section_metrics(int(i))
                     results[i] = row
     venv.close()
     return [r for r in results if r is not None]

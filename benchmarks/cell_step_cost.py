@@ -53,7 +53,9 @@ def main() -> None:
     large = step_times(1.5, 1.5, args.envs, args.repeats)
     print(f"{args.envs} envs, median seconds per batched step (env only), {args.repeats} episodes each")
     for name, (early, late) in (("0.8 m x 1.0 m", small), ("1.5 m x 1.5 m", large)):
-        print(f"  {name}: early {early * 1e3:.3f} ms, late {late * 1e3:.3f} ms, late/early {late / early:.3f}")
+        print(
+            f"  {name}: early {early * 1e3:.3f} ms, late {late * 1e3:.3f} ms, late/early {late / early:.3f}"
+        )
     print(f"  large/small: early {large[0] / small[0]:.3f}, late {large[1] / small[1]:.3f}")
     print(f"  {args.envs / np.mean([small[0], small[1]]):,.0f} env steps/s (small cell)")
 
