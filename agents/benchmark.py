@@ -158,7 +158,11 @@ def run(
     policies: list[str] | None,
     scenarios: list[str] | None,
     generalisation: bool = True,
+    ray_address: str | None = None,
+    ray_block: int = 25,
 ) -> Path:
+    """Runs the benchmark; with `ray_address` ("local" or a cluster's address) every
+    (policy, scenario, block of `ray_block` seeds) is a Ray task (agents.distributed)."""
     out.mkdir(parents=True, exist_ok=True)
     policies = policies or available_policies(env_id)
     scenarios = scenarios or list(SCENARIOS)
@@ -167,12 +171,18 @@ def run(
     per_episode: dict[tuple[str, str], list[dict[str, Any]]] = {}
     summary_rows = []
     t0 = time.perf_counter()
-    for s in scenarios:
-        for p in policies:
-            rows = evaluate(p, s, episodes, env_id)
-            per_episode[(p, s)] = rows
-            summary_rows.append({"scenario": s, "policy": p, **summarize(rows)})
-            print(f"{s:>15} {p:>6}: completion {summary_rows[-1]['completion_rate']:.0%}", flush=True)
+    work = [(p, s) for s in scenarios for p in policies]
+    if ray_address is not None:
+        from agents import distributed
+
+        distributed.init(ray_address)
+        results = distributed.evaluate_many(work, episodes, env_id, ray_block)
+    else:
+        results = (evaluate(p, s, episodes, env_id) for p, s in work)
+    for (p, s), rows in zip(work, results, strict=True):
+        per_episode[(p, s)] = rows
+        summary_rows.append({"scenario": s, "policy": p, **summarize(rows)})
+        print(f"{s:>15} {p:>6}: completion {summary_rows[-1]['completion_rate']:.0%}", flush=True)
     elapsed = time.perf_counter() - t0
 
     with open(out / "episodes.csv", "w", newline="") as f:
@@ -241,13 +251,31 @@ def main(argv: list[str] | None = None) -> None:
     )
     ap.add_argument("--no-generalisation", action="store_true", help="skip the generalisation table")
     ap.add_argument("--train", action="store_true", help="retrain the shipped agents from the configs first")
+    ap.add_argument(
+        "--ray",
+        nargs="?",
+        const="local",
+        default=None,
+        metavar="ADDRESS",
+        help="run the episodes as Ray tasks: on a local Ray instance, or on the cluster at ADDRESS",
+    )
+    ap.add_argument("--ray-block", type=int, default=25, help="seeds per Ray task (default 25)")
     args = ap.parse_args(argv)
     if args.train:
         from agents.train import train
 
         for agent in available_policies(args.env)[2:]:
             train(agent, args.env, seed=0, export=True, progress_bar=False)
-    run(args.episodes, args.out, args.env, args.policies, args.scenarios, not args.no_generalisation)
+    run(
+        args.episodes,
+        args.out,
+        args.env,
+        args.policies,
+        args.scenarios,
+        not args.no_generalisation,
+        args.ray,
+        args.ray_block,
+    )
 
 
 if __name__ == "__main__":

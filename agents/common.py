@@ -37,6 +37,9 @@ AGENTS: dict[str, Agent] = {
     )
 }
 
+#: Rows per forward pass of a learned policy's deterministic inference (see LearnedPolicy.predict).
+INFERENCE_CHUNK = 64
+
 #: Keys of an RL Zoo config section that are not the algorithm's keyword arguments.
 ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "env_wrapper", "frame_stack")
 
@@ -166,10 +169,23 @@ class LearnedPolicy:
         deterministic: bool = False,
     ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
         obs = np.asarray(observation, np.float32)
-        action, state = self.model.predict(
-            self.normalize(obs), state, episode_start, deterministic=deterministic
-        )
-        return np.clip(action, -1.0, 1.0).astype(np.float32), state
+        if not deterministic or obs.ndim != 2:
+            action, state = self.model.predict(
+                self.normalize(obs), state, episode_start, deterministic=deterministic
+            )
+            return np.clip(action, -1.0, 1.0).astype(np.float32), state
+        # Fixed-shape chunks, zero-padded: a row's action then depends on that row only, not
+        # on how many envs share the batch (torch picks other kernels for other shapes), so a
+        # benchmark split into blocks of seeds reproduces the single run bit for bit.
+        z = self.normalize(obs)
+        n = len(z)
+        padded = np.zeros((-(-n // INFERENCE_CHUNK) * INFERENCE_CHUNK, z.shape[1]), np.float32)
+        padded[:n] = z
+        chunks = [
+            self.model.predict(padded[i : i + INFERENCE_CHUNK], deterministic=True)[0]
+            for i in range(0, len(padded), INFERENCE_CHUNK)
+        ]
+        return np.clip(np.concatenate(chunks)[:n], -1.0, 1.0).astype(np.float32), None
 
     def reset(self) -> None:
         pass

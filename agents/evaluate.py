@@ -205,8 +205,25 @@ def main(argv: list[str] | None = None) -> None:
     )
     ap.add_argument("--episodes", type=int, default=100, help="seeded episodes (default 100)")
     ap.add_argument("--env", default=DEFAULT_ENV, help="env id (default LatticeWeld/CornerTurn-v1)")
+    ap.add_argument(
+        "--ray",
+        nargs="?",
+        const="local",
+        default=None,
+        metavar="ADDRESS",
+        help="run blocks of seeds as Ray tasks: on a local Ray instance, or on the cluster at ADDRESS",
+    )
+    ap.add_argument("--ray-block", type=int, default=25, help="seeds per Ray task (default 25)")
     args = ap.parse_args(argv)
-    rows = evaluate(args.policy, args.scenario, args.episodes, args.env)
+    if args.ray is not None:
+        from agents import distributed
+
+        distributed.init(args.ray)
+        rows = distributed.evaluate_many(
+            [(args.policy, args.scenario)], args.episodes, args.env, args.ray_block
+        )[0]
+    else:
+        rows = evaluate(args.policy, args.scenario, args.episodes, args.env)
     print(json.dumps(summarize(rows), indent=1))
 
 

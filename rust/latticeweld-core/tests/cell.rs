@@ -96,6 +96,7 @@ fn infeasible_cells_are_refused_naming_the_limit() {
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)] // k indexes the reference trace and the step
 fn a_batch_of_cells_is_bit_identical_to_single_envs_at_any_thread_count() {
     use latticeweld_core::batch::{AutoresetMode, BatchEnv, BatchOut};
     use latticeweld_core::env::StepInfo;

@@ -1,0 +1,203 @@
+"""PPO with RLlib (new API stack) on CornerTurn-v1, each env runner stepping the native
+batched env, and an SB3-style ``predict`` adapter so the RLlib policy goes through the same
+evaluation and benchmark as the SB3 ones.
+
+    .venv/bin/python -m agents.rllib_ppo [--timesteps 2000000] [--out runs/rllib_ppo] [--seed 0]
+
+The hyperparameters follow agents/configs/ppo.yml where RLlib has them: 16 envs, 256-step
+rollouts, batch 4096, minibatch 1024, 10 epochs, gamma 0.999, GAE lambda 0.98, lr 3e-4, clip
+0.2, no entropy bonus, [64, 64] MLPs, a state-independent log std started at -2. Rewards are
+normalised on the env side (Gymnasium's NormalizeReward, as SB3's VecNormalize does);
+observations are the env's own scaled ones. Every ``--eval-freq`` steps the policy runs the
+100 seeded validation episodes of agents.train (seeds 20000+) and the best checkpoint is kept.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from agents.common import plain_doc
+
+ENV_ID = "LatticeWeld/CornerTurn-v1"
+ENV_NAME = "latticeweld-cornerturn-v1"
+ENV_OPTIONS = {"action_mode": "computed_torque"}
+
+
+def make_env(ctx: dict[str, Any]):
+    """RLlib's env creator: the native batched env when RLlib asks for ``num_envs``."""
+    import gymnasium as gym
+    import latticeweld as lw
+
+    cfg = dict(ctx)
+    n = cfg.pop("num_envs", None)
+    gamma = cfg.pop("reward_gamma", None)
+    if n is None:
+        return lw.CornerTurnEnv(task="corner_turn_v1", **cfg)
+    venv = lw.CornerTurnVectorEnv(num_envs=n, task="corner_turn_v1", num_threads=1, **cfg)
+    if gamma is not None:
+        venv = gym.wrappers.vector.NormalizeReward(venv, gamma=gamma)
+    return venv
+
+
+def build(seed: int = 0, num_envs: int = 16, num_env_runners: int = 1):
+    from ray.rllib.algorithms.ppo import PPOConfig
+    from ray.rllib.core.rl_module.default_model_config import DefaultModelConfig
+    from ray.tune.registry import register_env
+
+    register_env(ENV_NAME, make_env)
+    config = (
+        PPOConfig()
+        .environment(ENV_NAME, env_config={**ENV_OPTIONS, "reward_gamma": 0.999})
+        .env_runners(
+            num_env_runners=num_env_runners,
+            num_envs_per_env_runner=num_envs,
+            gym_env_vectorize_mode="vector_entry_point",
+            rollout_fragment_length=256,
+            num_cpus_per_env_runner=1,
+        )
+        .learners(num_learners=0)
+        .training(
+            gamma=0.999,
+            lambda_=0.98,
+            lr=3e-4,
+            train_batch_size_per_learner=256 * num_envs * num_env_runners,
+            minibatch_size=1024,
+            num_epochs=10,
+            clip_param=0.2,
+            entropy_coeff=0.0,
+            vf_clip_param=1e6,
+        )
+        .rl_module(model_config=DefaultModelConfig(fcnet_hiddens=[64, 64], free_log_std=True))
+        .debugging(seed=seed)
+    )
+    algo = config.build_algo()
+    set_log_std(algo, -2.0)
+    return algo
+
+
+def set_log_std(algo, value: float) -> None:
+    """Starts the state-independent log std at `value` (SB3's log_std_init), then syncs."""
+    import torch
+
+    module = algo.get_module()
+    with torch.no_grad():
+        for name, p in module.named_parameters():
+            if "log_std" in name:
+                p.fill_(value)
+    algo.env_runner_group.sync_weights(from_worker_or_learner_group=algo.learner_group)
+
+
+class RLlibPolicy:
+    """An RLlib RLModule with SB3's ``predict``: deterministic actions are the Gaussian's
+    mean, clipped to the action box. ``env_kwargs`` are the training env's options."""
+
+    def __init__(self, module):
+        self.module = module
+        self.env_kwargs = dict(ENV_OPTIONS)
+
+    @classmethod
+    def load(cls, path: Path) -> RLlibPolicy:
+        from ray.rllib.core.rl_module.rl_module import RLModule
+
+        return cls(
+            RLModule.from_checkpoint(
+                Path(path).resolve() / "learner_group" / "learner" / "rl_module" / "default_policy"
+            )
+        )
+
+    def predict(
+        self,
+        observation: np.ndarray | dict[str, np.ndarray],
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        import torch
+
+        obs = np.asarray(observation, np.float32)
+        batch = torch.from_numpy(obs.reshape(-1, obs.shape[-1]))
+        with torch.no_grad():
+            out = self.module.forward_inference({"obs": batch})
+        inputs = out["action_dist_inputs"].numpy()
+        mean = inputs[:, : inputs.shape[1] // 2]
+        if not deterministic:
+            std = np.exp(inputs[:, inputs.shape[1] // 2 :])
+            mean = mean + std * np.random.default_rng().standard_normal(mean.shape)
+        actions = np.clip(mean, -1.0, 1.0).astype(np.float32)
+        return actions.reshape(*obs.shape[:-1], 3), None
+
+
+def train(
+    timesteps: int, out: Path, seed: int = 0, eval_freq: int = 200_000, episodes: int = 100
+) -> dict[str, Any]:
+    import ray
+
+    from agents.evaluate import CURVE_STATS, VALIDATION_SEED_BASE, evaluate, summarize
+
+    ray.init(ignore_reinit_error=True, include_dashboard=False, log_to_driver=False)
+    out.mkdir(parents=True, exist_ok=True)
+    algo = build(seed)
+    t0 = time.perf_counter()
+    rows, best, steps, next_eval = [], None, 0, eval_freq
+    while steps < timesteps:
+        result = algo.train()
+        steps = int(result["num_env_steps_sampled_lifetime"])
+        if steps >= next_eval or steps >= timesteps:
+            next_eval += eval_freq
+            policy = RLlibPolicy(algo.get_module())
+            s = summarize(evaluate(policy, {}, episodes, ENV_ID, seed_base=VALIDATION_SEED_BASE))
+            row = {
+                "timesteps": steps,
+                "wall_s": round(time.perf_counter() - t0, 1),
+                **{k: s[k] for k in CURVE_STATS},
+            }
+            rows.append(row)
+            print(
+                f"  {steps:>9} steps {row['wall_s']:>6.0f} s: completion {s['completion_rate']:.0%}",
+                flush=True,
+            )
+            key = (s["completion_rate"], s["episode_return"])
+            if best is None or key > best[0]:
+                best = (key, steps)
+                algo.save_to_path(str((out / "best").resolve()))
+    wall = time.perf_counter() - t0
+    with open(out / "eval.csv", "w") as f:
+        f.write(",".join(rows[0]) + "\n")
+        f.writelines(",".join(str(v) for v in r.values()) + "\n" for r in rows)
+    first = next((r for r in rows if r["completion_rate"] >= 0.95), None)
+    meta = {
+        "algo": "rllib_ppo",
+        "env_id": ENV_ID,
+        "seed": seed,
+        "timesteps": steps,
+        "wall_time_s": round(wall, 1),
+        "selected_timesteps": best[1] if best else None,
+        "first_95pct": first,
+        "ray": ray.__version__,
+    }
+    (out / "meta.json").write_text(json.dumps(meta, indent=1))
+    algo.stop()
+    return meta
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(
+        description=plain_doc(__doc__), formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("--timesteps", type=int, default=2_000_000, help="training steps (default 2M)")
+    ap.add_argument("--eval-freq", type=int, default=200_000, help="steps between validations (default 200k)")
+    ap.add_argument("--episodes", type=int, default=100, help="validation episodes (default 100)")
+    ap.add_argument("--seed", type=int, default=0, help="training seed (default 0)")
+    ap.add_argument("--out", type=Path, default=Path("runs/rllib_ppo"), help="output directory")
+    args = ap.parse_args(argv)
+    print(json.dumps(train(args.timesteps, args.out, args.seed, args.eval_freq, args.episodes), indent=1))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,59 @@
+"""Ray (the optional `ray` extra): the distributed evaluation equals the single-process one,
+the seed sweep runs as Tune trials, and RLlib's PPO trains on the native batched env and
+goes through the same evaluation. Tiny budgets, one local Ray instance for the module."""
+
+import pytest
+
+ray = pytest.importorskip("ray")
+
+from agents import distributed  # noqa: E402
+from agents.evaluate import evaluate, summarize  # noqa: E402
+
+
+@pytest.fixture(scope="module", autouse=True)
+def local_ray():
+    distributed.init("local", num_cpus=2)
+    yield
+    ray.shutdown()
+
+
+def test_distributed_evaluation_equals_the_single_process_run_metric_for_metric():
+    work = [("tuned", "nominal"), ("ppo", "sensor_noise"), ("residual_ppo", "param_mismatch")]
+    got = distributed.evaluate_many(work, 6, "LatticeWeld/CornerTurn-v1", block=4)
+    for (policy, scenario), rows in zip(work, got, strict=True):
+        ref = evaluate(policy, scenario, 6, "LatticeWeld/CornerTurn-v1")
+        assert rows == ref, (policy, scenario)
+        assert summarize(rows) == summarize(ref)
+
+
+def test_the_benchmark_takes_the_ray_option(tmp_path):
+    from agents import benchmark
+
+    a = benchmark.run(4, tmp_path / "a", "LatticeWeld/CornerTurn-v1", ["tuned"], ["nominal"], False)
+    b = benchmark.run(
+        4, tmp_path / "b", "LatticeWeld/CornerTurn-v1", ["tuned"], ["nominal"], False, "local", 3
+    )
+    assert (a / "episodes.csv").read_text() == (b / "episodes.csv").read_text()
+
+
+def test_the_seed_sweep_runs_as_tune_trials_and_reports(tmp_path):
+    from agents.sweep import sweep
+
+    md = sweep("ppo", [0, 1], tmp_path, timesteps=2048)
+    text = md.read_text()
+    assert "| 0 |" in text and "| 1 |" in text and "2 training seeds" in text
+
+
+def test_rllib_ppo_trains_on_the_native_batched_env_and_is_evaluated_like_the_others():
+    from agents.rllib_ppo import RLlibPolicy, build
+
+    algo = build(seed=0, num_envs=4)
+    try:
+        env = algo.env_runner_group.local_env_runner
+        result = algo.train()
+        assert result["num_env_steps_sampled_lifetime"] >= 1024
+        rows = evaluate(RLlibPolicy(algo.get_module()), "nominal", 2, "LatticeWeld/CornerTurn-v1")
+        assert len(rows) == 2 and all(r["steps"] > 0 for r in rows)
+        del env
+    finally:
+        algo.stop()
