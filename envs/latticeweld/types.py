@@ -70,6 +70,7 @@ class SectionMetrics(TypedDict):
     speed_rmse_mm_s: float
     time_s: float
     p0_drift_max_mm: float
+    energy_j: float
 
 
 class EpisodeMetrics(TypedDict):

@@ -318,6 +318,8 @@ impl Accumulator {
 
 /// The most sections of a seam: LatticeCell's five straight runs and four corners.
 pub const MAX_SECTIONS: usize = 9;
+/// Snapshot words per section.
+pub const SECTION_WORDS: usize = 6;
 
 /// Running sums of one section of the seam (a straight run or a corner's turning zone).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -327,6 +329,8 @@ pub struct SectionAcc {
     pub speed_sq: f64,
     pub samples: u64,
     pub p0_drift_max: f64,
+    /// Actuator energy spent while the tip was in the section, J.
+    pub energy: f64,
 }
 
 /// Per-section sums: section 2k is the straight run before corner k, 2k + 1 corner k's
@@ -348,6 +352,7 @@ pub struct SectionMetrics {
     pub speed_rmse_mm_s: f64,
     pub time_s: f64,
     pub p0_drift_max_mm: f64,
+    pub energy_j: f64,
 }
 
 /// (name, unit, meaning, accessor) of every per-section metric.
@@ -358,7 +363,7 @@ pub type SectionMetricSpec = (
     fn(&SectionMetrics) -> f64,
 );
 
-pub const SECTION_METRICS: [SectionMetricSpec; 5] = [
+pub const SECTION_METRICS: [SectionMetricSpec; 6] = [
     (
         "seam_rms_mm",
         "mm",
@@ -389,9 +394,19 @@ pub const SECTION_METRICS: [SectionMetricSpec; 5] = [
         "largest P0 distance from the turning point (corners)",
         |m| m.p0_drift_max_mm,
     ),
+    (
+        "energy_j",
+        "J",
+        "actuator energy while the tip was in the section",
+        |m| m.energy_j,
+    ),
 ];
 
 impl Sections {
+    pub fn add_energy(&mut self, section: usize, energy: f64) {
+        self.acc[section].energy += energy;
+    }
+
     pub fn add(&mut self, section: usize, seam_error: f64, speed_error: f64, drift: f64) {
         let a = &mut self.acc[section];
         a.seam_sq += seam_error * seam_error;
@@ -415,6 +430,7 @@ impl Sections {
                     speed_rmse_mm_s: (a.speed_sq / n).sqrt() * 1e3,
                     time_s: a.samples as f64 * physics_dt,
                     p0_drift_max_mm: a.p0_drift_max * 1e3,
+                    energy_j: a.energy,
                 }
             })
             .collect()
@@ -434,15 +450,16 @@ impl Sections {
         ((sq / n.max(1) as f64).sqrt(), apex)
     }
 
-    pub fn to_words(&self) -> [f64; 5 * MAX_SECTIONS] {
-        let mut w = [0.0; 5 * MAX_SECTIONS];
+    pub fn to_words(&self) -> [f64; SECTION_WORDS * MAX_SECTIONS] {
+        let mut w = [0.0; SECTION_WORDS * MAX_SECTIONS];
         for (i, a) in self.acc.iter().enumerate() {
-            w[5 * i..5 * i + 5].copy_from_slice(&[
+            w[SECTION_WORDS * i..SECTION_WORDS * (i + 1)].copy_from_slice(&[
                 a.seam_sq,
                 a.seam_max,
                 a.speed_sq,
                 f64::from_bits(a.samples),
                 a.p0_drift_max,
+                a.energy,
             ]);
         }
         w
@@ -451,12 +468,14 @@ impl Sections {
     pub fn from_words(w: &[f64]) -> Self {
         let mut s = Self::default();
         for (i, a) in s.acc.iter_mut().enumerate() {
+            let w = &w[SECTION_WORDS * i..SECTION_WORDS * (i + 1)];
             *a = SectionAcc {
-                seam_sq: w[5 * i],
-                seam_max: w[5 * i + 1],
-                speed_sq: w[5 * i + 2],
-                samples: w[5 * i + 3].to_bits(),
-                p0_drift_max: w[5 * i + 4],
+                seam_sq: w[0],
+                seam_max: w[1],
+                speed_sq: w[2],
+                samples: w[3].to_bits(),
+                p0_drift_max: w[4],
+                energy: w[5],
             };
         }
         s

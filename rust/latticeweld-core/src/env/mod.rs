@@ -422,6 +422,8 @@ impl Env {
                 + (tau[1] * x[idx::DTH_L]).abs()
                 + (tau[2] * x[idx::DX_TS] / p.r_p).abs();
             self.acc.energy += power * dt;
+            let section = self.layout.section_at(self.progress);
+            self.sections.add_energy(section, power * dt);
             let sub: SubstepGeometry = substep_geometry(p, &self.layout.cell, x);
             let geo = sub.tip;
             let s = self.progress_of(geo.tip);

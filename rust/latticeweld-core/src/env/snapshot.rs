@@ -2,7 +2,7 @@
 //! (integers and RNG words are bit-cast, so the round trip is exact).
 
 use super::config::{EnvConfig, OPTIONS};
-use super::metrics::{Accumulator, Sections, MAX_SECTIONS};
+use super::metrics::{Accumulator, Sections, MAX_SECTIONS, SECTION_WORDS};
 use super::observation::CornerCounter;
 use super::observation::{Odometry, ACT_DIM, MAX_OBS_DIM};
 use super::outcome::Outcome;
@@ -61,9 +61,21 @@ fn episode_from_words(config: &EnvConfig, words: &[f64]) -> Result<EnvConfig> {
     Ok(episode)
 }
 
-// Odometry (3), corner counter (3), sections (5 per section), flags (3), outcome, lengths (3).
-const FIXED: usize =
-    9 + 4 + 9 + 3 + 9 + MAX_OBS_DIM + 3 + ACT_DIM + 3 + 3 + 5 * MAX_SECTIONS + 3 + 1 + 3;
+// Odometry (3), corner counter (3), sections, flags (3), outcome, lengths (3).
+const FIXED: usize = 9
+    + 4
+    + 9
+    + 3
+    + 9
+    + MAX_OBS_DIM
+    + 3
+    + ACT_DIM
+    + 3
+    + 3
+    + SECTION_WORDS * MAX_SECTIONS
+    + 3
+    + 1
+    + 3;
 
 impl Env {
     pub fn snapshot(&self) -> Vec<f64> {
@@ -150,7 +162,7 @@ impl Env {
             elapsed: next(),
         };
         let counter = CornerCounter::from_words([next(), next(), next()]);
-        let mut section_words = [0.0; 5 * MAX_SECTIONS];
+        let mut section_words = [0.0; SECTION_WORDS * MAX_SECTIONS];
         section_words.iter_mut().for_each(|v| *v = next());
         let sections = Sections::from_words(&section_words);
         let (done, needs_reset, keep_bead) = (next() != 0.0, next() != 0.0, next() != 0.0);
