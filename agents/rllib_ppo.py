@@ -6,7 +6,8 @@ evaluation and benchmark as the SB3 ones.
 
 The hyperparameters follow agents/configs/ppo.yml where RLlib has them: 16 envs, 256-step
 rollouts, batch 4096, minibatch 1024, 10 epochs, gamma 0.999, GAE lambda 0.98, lr 3e-4, clip
-0.2, no entropy bonus, [64, 64] MLPs, a state-independent log std started at -2. Rewards are
+0.2, no entropy bonus, no KL penalty, value loss weight 0.5, gradient norm clip 0.5, [64, 64]
+MLPs, a state-independent log std started at -2. Rewards are
 normalised on the env side (Gymnasium's NormalizeReward, as SB3's VecNormalize does);
 observations are the env's own scaled ones. Every ``--eval-freq`` steps the policy runs the
 100 seeded validation episodes of agents.train (seeds 20000+) and the best checkpoint is kept.
@@ -72,6 +73,11 @@ def build(seed: int = 0, num_envs: int = 16, num_env_runners: int = 1):
             clip_param=0.2,
             entropy_coeff=0.0,
             vf_clip_param=1e6,
+            # SB3's PPO: no KL penalty, value loss weighted 0.5, gradients clipped at norm 0.5.
+            use_kl_loss=False,
+            vf_loss_coeff=0.5,
+            grad_clip=0.5,
+            grad_clip_by="global_norm",
         )
         .rl_module(model_config=DefaultModelConfig(fcnet_hiddens=[64, 64], free_log_std=True))
         .debugging(seed=seed)

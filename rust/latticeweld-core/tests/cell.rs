@@ -43,7 +43,11 @@ fn the_tuned_supervisor_welds_the_whole_cell() {
     let sections = env.section_metrics();
     assert_eq!(sections.len(), 9);
     let energy: f64 = sections.iter().map(|s| s.energy_j).sum();
-    assert!((energy - m.energy_j).abs() < 1e-9 * m.energy_j, "{energy} vs {}", m.energy_j);
+    assert!(
+        (energy - m.energy_j).abs() < 1e-9 * m.energy_j,
+        "{energy} vs {}",
+        m.energy_j
+    );
     for s in &sections {
         assert!(s.time_s > 20.0, "{s:?}");
         assert!(s.kind == "corner" || s.p0_drift_max_mm == 0.0, "{s:?}");

@@ -1,6 +1,7 @@
-//! Everything that configures an env, as one table of options: name, unit, valid range,
-//! meaning, getter and setter. Setting by name, validation, the error messages, the
-//! Python-side option list and the docs table all follow from [`OPTIONS`].
+//! Everything that configures an env: the config, setting options by name, validation and
+//! per-episode draws, all following from the one table of options in `super::options`
+//! (name, unit, valid range, meaning, getter and setter), as do the error messages, the
+//! Python-side option list and the docs table.
 
 use std::fmt;
 
@@ -9,6 +10,8 @@ use crate::params::RobotParams;
 use crate::sensors::SensorNoise;
 
 use super::tasks::{TaskDef, TurnGeometry};
+
+pub use super::options::{OptionSpec, Valid, OPTIONS};
 
 /// How the action in [-1, 1]^3 is interpreted.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -118,109 +121,6 @@ pub struct EnvConfig {
     /// Nominal model: what the analytic controllers and the computed-torque action believe.
     pub nominal: RobotParams,
 }
-
-/// How an option's valid range is written and checked.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Valid {
-    /// lo < v ≤ hi (or lo ≤ v ≤ hi when `closed_low`).
-    Interval { lo: f64, hi: f64, closed_low: bool },
-    /// A whole number in [lo, hi).
-    Whole { lo: f64, hi: f64 },
-    /// One of the names.
-    Name(&'static [&'static str]),
-}
-
-impl Valid {
-    pub fn holds(&self, v: f64) -> bool {
-        match *self {
-            Valid::Interval { lo, hi, closed_low } => {
-                v.is_finite() && (if closed_low { v >= lo } else { v > lo }) && v <= hi
-            }
-            Valid::Whole { lo, hi } => v.is_finite() && v >= lo && v < hi && v.fract() == 0.0,
-            Valid::Name(names) => v >= 0.0 && (v as usize) < names.len() && v.fract() == 0.0,
-        }
-    }
-}
-
-impl fmt::Display for Valid {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let num = |x: f64| {
-            if x.is_infinite() {
-                "inf".to_string()
-            } else {
-                format!("{x}")
-            }
-        };
-        match *self {
-            Valid::Interval { lo, hi, closed_low } => {
-                write!(
-                    f,
-                    "{}{}, {}]",
-                    if closed_low { "[" } else { "(" },
-                    num(lo),
-                    num(hi)
-                )
-            }
-            Valid::Whole { lo, hi } => write!(f, "whole numbers in [{}, {})", num(lo), num(hi)),
-            Valid::Name(names) => {
-                let quoted: Vec<String> = names.iter().map(|n| format!("'{n}'")).collect();
-                write!(f, "one of {}", quoted.join(", "))
-            }
-        }
-    }
-}
-
-/// One option of [`EnvConfig`].
-#[derive(Clone, Copy, Debug)]
-pub struct OptionSpec {
-    pub name: &'static str,
-    pub unit: &'static str,
-    pub valid: Valid,
-    pub doc: &'static str,
-    /// Fixed at construction: it defines the spaces, the timing or what an action means,
-    /// so `set_options` refuses it.
-    pub fixed: bool,
-    /// Whether a `<name>_range` per-episode draw exists.
-    pub drawable: bool,
-    pub get: fn(&EnvConfig) -> f64,
-    pub set: fn(&mut EnvConfig, f64),
-}
-
-const POSITIVE: Valid = Valid::Interval {
-    lo: 0.0,
-    hi: f64::INFINITY,
-    closed_low: false,
-};
-const NON_NEGATIVE: Valid = Valid::Interval {
-    lo: 0.0,
-    hi: f64::INFINITY,
-    closed_low: true,
-};
-
-/// Every option, in docs order. Name-valued options store their index as the number.
-pub const OPTIONS: [OptionSpec; 21] = [
-    OptionSpec { name: "control_dt", unit: "s", valid: Valid::Interval { lo: 0.0, hi: 1.0, closed_low: false }, doc: "control period; a whole multiple of physics_dt (default 0.1)", fixed: true, drawable: false, get: |c| c.control_dt, set: |c, v| c.control_dt = v },
-    OptionSpec { name: "physics_dt", unit: "s", valid: Valid::Interval { lo: 0.0, hi: 0.05, closed_low: false }, doc: "RK4 step (default 0.01, the paper's sampling time)", fixed: true, drawable: false, get: |c| c.physics_dt, set: |c, v| c.physics_dt = v },
-    OptionSpec { name: "max_episode_steps", unit: "steps", valid: Valid::Whole { lo: 1.0, hi: 4.0e9 }, doc: "control steps before truncation (the task's registered limit)", fixed: false, drawable: false, get: |c| c.max_episode_steps as f64, set: |c, v| c.max_episode_steps = v as u32 },
-    OptionSpec { name: "action_mode", unit: "-", valid: Valid::Name(&ActionMode::NAMES), doc: "'torque' or 'computed_torque' (eq 25)", fixed: true, drawable: false, get: |c| c.action_mode as u8 as f64, set: |c, v| c.action_mode = if v == 0.0 { ActionMode::Torque } else { ActionMode::ComputedTorque } },
-    OptionSpec { name: "tau_wheel_max", unit: "N m", valid: POSITIVE, doc: "wheel torque limit (default 0.1)", fixed: true, drawable: false, get: |c| c.tau_wheel_max, set: |c, v| c.tau_wheel_max = v },
-    OptionSpec { name: "tau_slider_max", unit: "N m", valid: POSITIVE, doc: "slider input limit, in the paper's units where J = 100 kg m^2 (default 400)", fixed: true, drawable: false, get: |c| c.tau_slider_max, set: |c, v| c.tau_slider_max = v },
-    OptionSpec { name: "u_p_max", unit: "rad/s^2", valid: POSITIVE, doc: "wheel acceleration limit in computed-torque mode (default 8)", fixed: true, drawable: false, get: |c| c.u_p_max, set: |c, v| c.u_p_max = v },
-    OptionSpec { name: "v_ref", unit: "m/s", valid: Valid::Interval { lo: 0.0, hi: 0.05, closed_low: false }, doc: "reference weld speed (default 0.0075)", fixed: false, drawable: true, get: |c| c.v_ref, set: |c, v| c.v_ref = v },
-    OptionSpec { name: "seam_lost_bound", unit: "m", valid: Valid::Interval { lo: 0.0, hi: 0.08, closed_low: false }, doc: "seam error beyond which the seam counts as lost (default 0.015; below l_torch)", fixed: false, drawable: false, get: |c| c.seam_lost_bound, set: |c, v| c.seam_lost_bound = v },
-    OptionSpec { name: "noise", unit: "-", valid: NON_NEGATIVE, doc: "scale of the typical sensor noise (0 off, 1 typical); noise.<channel> sets one std dev", fixed: false, drawable: true, get: |c| c.noise_scale, set: |c, v| { c.noise_scale = v; c.noise = SensorNoise::typical().scaled(v) } },
-    OptionSpec { name: "mismatch", unit: "-", valid: Valid::Interval { lo: 0.0, hi: 0.5, closed_low: true }, doc: "relative spread of the plant's masses, inertias and frictions around nominal, drawn per episode", fixed: false, drawable: true, get: |c| c.mismatch, set: |c, v| c.mismatch = v },
-    OptionSpec { name: "wheel_friction", unit: "N m s/rad", valid: Valid::Interval { lo: 0.0, hi: 1.0, closed_low: true }, doc: "viscous wheel-axle friction of the plant (a disturbance; default 0)", fixed: false, drawable: false, get: |c| c.wheel_friction, set: |c, v| c.wheel_friction = v },
-    OptionSpec { name: "slider_friction", unit: "N s/m", valid: Valid::Interval { lo: 0.0, hi: 1.0e4, closed_low: true }, doc: "viscous slider-rack friction of the plant (a disturbance; default 0)", fixed: false, drawable: false, get: |c| c.slider_friction, set: |c, v| c.slider_friction = v },
-    OptionSpec { name: "magnet_hold", unit: "N", valid: Valid::Interval { lo: 0.0, hi: 100.0, closed_low: true }, doc: "holding force of the paper's electric magnet on P0's forward motion while turning (0 off; the wheels' traction limit is 2 tau_wheel_max / r_w = 8 N)", fixed: false, drawable: false, get: |c| c.magnet_hold, set: |c, v| c.magnet_hold = v },
-    OptionSpec { name: "init_spread", unit: "-", valid: Valid::Interval { lo: 0.0, hi: 3.0, closed_low: true }, doc: "scale of the wide initial-state spread", fixed: false, drawable: true, get: |c| c.init_spread, set: |c, v| c.init_spread = v },
-    OptionSpec { name: "turn_offset", unit: "m", valid: Valid::Interval { lo: 0.0, hi: 1.0, closed_low: false }, doc: "turning offset x0 from both walls (corner tasks; feasible range from the body radius and the slider's reach, see docs/model.md)", fixed: false, drawable: true, get: |c| c.turn_offset, set: |c, v| c.turn_offset = v },
-    OptionSpec { name: "turn_point_tolerance", unit: "m", valid: Valid::Interval { lo: 0.0, hi: 0.2, closed_low: true }, doc: "episode end when the true P0 leaves the turning point by more than this (0 off; v1 default 0.02)", fixed: false, drawable: false, get: |c| c.turn_point_tolerance, set: |c, v| c.turn_point_tolerance = v },
-    OptionSpec { name: "cell_width", unit: "m", valid: Valid::Interval { lo: 0.5, hi: 1.5, closed_low: true }, doc: "LatticeCell: inside width, West to East wall (default 1; at least 2 x0 + 0.2 m)", fixed: false, drawable: true, get: |c| c.cell_width, set: |c, v| c.cell_width = v },
-    OptionSpec { name: "cell_length", unit: "m", valid: Valid::Interval { lo: 0.5, hi: 1.5, closed_low: true }, doc: "LatticeCell: inside length, South to North wall (default 1; at least 2 x0 + 0.38 m)", fixed: false, drawable: true, get: |c| c.cell_length, set: |c, v| c.cell_length = v },
-    OptionSpec { name: "residual", unit: "-", valid: Valid::Name(&Residual::NAMES), doc: "analytic controller added to the policy's action: 'none', 'paper' or 'tuned'", fixed: true, drawable: false, get: |c| c.residual as u8 as f64, set: |c, v| c.residual = [Residual::None, Residual::Paper, Residual::Tuned][v as usize] },
-    OptionSpec { name: "residual_scale", unit: "-", valid: Valid::Interval { lo: 0.0, hi: 2.0, closed_low: false }, doc: "action = clip(base + residual_scale * policy action) when residual is set (default 0.1)", fixed: true, drawable: false, get: |c| c.residual_scale, set: |c, v| c.residual_scale = v },
-];
 
 /// A configuration value from a caller.
 #[derive(Clone, Debug, PartialEq)]

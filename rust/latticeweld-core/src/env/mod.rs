@@ -5,6 +5,7 @@
 pub mod config;
 pub mod metrics;
 pub mod observation;
+mod options;
 pub mod outcome;
 pub mod reward;
 pub mod seam;
