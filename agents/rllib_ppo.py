@@ -7,9 +7,10 @@ evaluation and benchmark as the SB3 ones.
 The hyperparameters follow agents/configs/ppo.yml where RLlib has them: 16 envs, 256-step
 rollouts, batch 4096, minibatch 1024, 10 epochs, gamma 0.999, GAE lambda 0.98, lr 3e-4, clip
 0.2, no entropy bonus, no KL penalty, value loss weight 0.5, gradient norm clip 0.5, [64, 64]
-MLPs, a state-independent log std started at -2. Rewards are
-normalised on the env side (Gymnasium's NormalizeReward, as SB3's VecNormalize does);
-observations are the env's own scaled ones. Every ``--eval-freq`` steps the policy runs the
+MLPs, a state-independent log std started at -2. Rewards
+and observations normalised on the env side (Gymnasium's vector NormalizeReward and
+NormalizeObservation, as SB3's VecNormalize does); the evaluation applies the training envs'
+observation statistics, frozen. Every ``--eval-freq`` steps the policy runs the
 100 seeded validation episodes of agents.train (seeds 20000+) and the best checkpoint is kept.
 """
 
@@ -40,13 +41,34 @@ def make_env(ctx: dict[str, Any]):
     gamma = cfg.pop("reward_gamma", None)
     if n is None:
         return lw.CornerTurnEnv(task="corner_turn_v1", **cfg)
+    normalize_obs = cfg.pop("normalize_obs", False)
     venv = lw.CornerTurnVectorEnv(num_envs=n, task="corner_turn_v1", num_threads=1, **cfg)
+    if normalize_obs:
+        venv = gym.wrappers.vector.NormalizeObservation(venv)
     if gamma is not None:
         venv = gym.wrappers.vector.NormalizeReward(venv, gamma=gamma)
     return venv
 
 
-def build(seed: int = 0, num_envs: int = 16, num_env_runners: int = 1):
+def observation_stats(algo) -> tuple[np.ndarray, np.ndarray] | None:
+    """The (mean, var) of the training envs' observation normaliser (env runner 1), or None."""
+    import gymnasium as gym
+
+    def stats(runner):
+        w = getattr(runner, "env", None)
+        while w is not None:
+            if isinstance(w, gym.wrappers.vector.NormalizeObservation):
+                return np.asarray(w.obs_rms.mean), np.asarray(w.obs_rms.var)
+            w = getattr(w, "env", None)
+        return None
+
+    found = [
+        s for s in algo.env_runner_group.foreach_env_runner(stats, local_env_runner=False) if s is not None
+    ]
+    return found[0] if found else None
+
+
+def build(seed: int = 0, num_envs: int = 16, num_env_runners: int = 1, normalize_obs: bool = True):
     from ray.rllib.algorithms.ppo import PPOConfig
     from ray.rllib.core.rl_module.default_model_config import DefaultModelConfig
     from ray.tune.registry import register_env
@@ -54,7 +76,9 @@ def build(seed: int = 0, num_envs: int = 16, num_env_runners: int = 1):
     register_env(ENV_NAME, make_env)
     config = (
         PPOConfig()
-        .environment(ENV_NAME, env_config={**ENV_OPTIONS, "reward_gamma": 0.999})
+        .environment(
+            ENV_NAME, env_config={**ENV_OPTIONS, "reward_gamma": 0.999, "normalize_obs": normalize_obs}
+        )
         .env_runners(
             num_env_runners=num_env_runners,
             num_envs_per_env_runner=num_envs,
@@ -103,9 +127,10 @@ class RLlibPolicy:
     """An RLlib RLModule with SB3's ``predict``: deterministic actions are the Gaussian's
     mean, clipped to the action box. ``env_kwargs`` are the training env's options."""
 
-    def __init__(self, module):
+    def __init__(self, module, obs_stats: tuple[np.ndarray, np.ndarray] | None = None):
         self.module = module
         self.env_kwargs = dict(ENV_OPTIONS)
+        self.obs_stats = obs_stats
 
     @classmethod
     def load(cls, path: Path) -> RLlibPolicy:
@@ -127,7 +152,11 @@ class RLlibPolicy:
         import torch
 
         obs = np.asarray(observation, np.float32)
-        batch = torch.from_numpy(obs.reshape(-1, obs.shape[-1]))
+        x = obs.reshape(-1, obs.shape[-1])
+        if self.obs_stats is not None:  # the training envs' normaliser, frozen
+            mean, var = self.obs_stats
+            x = ((x - mean) / np.sqrt(var + 1e-8)).astype(np.float32)
+        batch = torch.from_numpy(np.ascontiguousarray(x))
         with torch.no_grad():
             out = self.module.forward_inference({"obs": batch})
         inputs = out["action_dist_inputs"].numpy()
@@ -156,7 +185,7 @@ def train(
         steps = int(result["num_env_steps_sampled_lifetime"])
         if steps >= next_eval or steps >= timesteps:
             next_eval += eval_freq
-            policy = RLlibPolicy(algo.get_module())
+            policy = RLlibPolicy(algo.get_module(), observation_stats(algo))
             s = summarize(evaluate(policy, {}, episodes, ENV_ID, seed_base=VALIDATION_SEED_BASE))
             row = {
                 "timesteps": steps,
@@ -172,6 +201,10 @@ def train(
             if best is None or key > best[0]:
                 best = (key, steps)
                 algo.save_to_path(str((out / "best").resolve()))
+                if policy.obs_stats is not None:
+                    np.savez(
+                        out / "best" / "obs_stats.npz", mean=policy.obs_stats[0], var=policy.obs_stats[1]
+                    )
     wall = time.perf_counter() - t0
     with open(out / "eval.csv", "w") as f:
         f.write(",".join(rows[0]) + "\n")

@@ -45,15 +45,15 @@ def test_the_seed_sweep_runs_as_tune_trials_and_reports(tmp_path):
 
 
 def test_rllib_ppo_trains_on_the_native_batched_env_and_is_evaluated_like_the_others():
-    from agents.rllib_ppo import RLlibPolicy, build
+    from agents.rllib_ppo import RLlibPolicy, build, observation_stats
 
     algo = build(seed=0, num_envs=4)
     try:
-        env = algo.env_runner_group.local_env_runner
         result = algo.train()
         assert result["num_env_steps_sampled_lifetime"] >= 1024
-        rows = evaluate(RLlibPolicy(algo.get_module()), "nominal", 2, "LatticeWeld/CornerTurn-v1")
+        stats = observation_stats(algo)
+        assert stats is not None and stats[0].shape == (13,) and (stats[1] > 0).all()
+        rows = evaluate(RLlibPolicy(algo.get_module(), stats), "nominal", 2, "LatticeWeld/CornerTurn-v1")
         assert len(rows) == 2 and all(r["steps"] > 0 for r in rows)
-        del env
     finally:
         algo.stop()
