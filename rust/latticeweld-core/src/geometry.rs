@@ -94,7 +94,12 @@ impl Cell {
     /// Distance along the ray from `origin` in unit direction `dir` to the first wall it meets;
     /// 0 if `origin` is not inside the cell.
     pub fn ray_distance(&self, origin: Vec2, dir: Vec2) -> f64 {
-        if self.nearest_wall(origin).0 <= 0.0 {
+        self.ray_distance_at(origin, dir, self.nearest_wall(origin).0)
+    }
+
+    /// [`Cell::ray_distance`] with `origin`'s nearest-wall distance `gap` already known.
+    fn ray_distance_at(&self, origin: Vec2, dir: Vec2, gap: f64) -> f64 {
+        if gap <= 0.0 {
             return 0.0;
         }
         let mut t = f64::INFINITY;
@@ -151,6 +156,8 @@ pub fn tip_geometry(p: &RobotParams, cell: &Cell, x: &State) -> TipGeometry {
 pub struct SubstepGeometry {
     pub tip: TipGeometry,
     pub p0: Vec2,
+    /// P0's distance from the nearest wall root (positive inside), m.
+    pub p0_wall_gap: f64,
     pub x_s_raw: f64,
 }
 
@@ -164,6 +171,7 @@ pub fn substep_geometry(p: &RobotParams, cell: &Cell, x: &State) -> SubstepGeome
     let reach = x[idx::X_TS] + p.l_torch;
     let tip = [o[0] + reach * u[0], o[1] + reach * u[1]];
     let (seam_error, wall) = cell.nearest_wall(tip);
+    let gap = cell.nearest_wall(o).0;
     let k = p.r_w / (2.0 * p.b);
     let v = 0.5 * p.r_w * (x[idx::DTH_R] + x[idx::DTH_L]);
     let phi_dot = k * (x[idx::DTH_R] - x[idx::DTH_L]);
@@ -179,7 +187,8 @@ pub fn substep_geometry(p: &RobotParams, cell: &Cell, x: &State) -> SubstepGeome
             wall,
         },
         p0: o,
-        x_s_raw: cell.ray_distance(o, u) - x[idx::X_TS],
+        p0_wall_gap: gap,
+        x_s_raw: cell.ray_distance_at(o, u, gap) - x[idx::X_TS],
     }
 }
 

@@ -57,6 +57,5 @@ pub fn _bench_parallel_reference(
 #[pyfunction]
 pub fn _env_size_bytes(task: &str) -> PyResult<usize> {
     let env = core::env::Env::new(config_from(task, None)?).py()?;
-    Ok(std::mem::size_of::<core::env::Env>()
-        + env.path().points.capacity() * std::mem::size_of::<[f64; 2]>())
+    Ok(std::mem::size_of::<core::env::Env>() + env.path().heap_bytes())
 }

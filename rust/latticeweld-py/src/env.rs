@@ -200,7 +200,7 @@ impl PyCoreEnv {
     fn seam_path(&self) -> Vec<(f64, f64)> {
         self.env
             .path()
-            .points
+            .points()
             .iter()
             .map(|p| (p[0], p[1]))
             .collect()

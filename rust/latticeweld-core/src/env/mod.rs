@@ -423,11 +423,11 @@ impl Env {
                 + (tau[1] * x[idx::DTH_L]).abs()
                 + (tau[2] * x[idx::DX_TS] / p.r_p).abs();
             self.acc.energy += power * dt;
-            let section = self.layout.section_at(self.progress);
-            self.sections.add_energy(section, power * dt);
             let sub: SubstepGeometry = substep_geometry(p, &self.layout.cell, x);
             let geo = sub.tip;
             let s = self.progress_of(geo.tip);
+            let section = self.layout.section_at(s);
+            self.sections.add_energy(section, power * dt);
             let front = self.front.max(s);
             if v1 {
                 summary.substeps += 1;
@@ -449,7 +449,7 @@ impl Env {
                     geo.weld_speed - self.episode.v_ref
                 };
                 self.acc.add_weld_sample(e, ev);
-                self.sections.add(self.layout.section_at(s), e, ev, drift);
+                self.sections.add(section, e, ev, drift);
                 if v1 {
                     summary.seam_log_sum += seam_penalty_v1(e, bound);
                 } else {
@@ -463,7 +463,7 @@ impl Env {
             }
             self.acc.p0_drift_max = self.acc.p0_drift_max.max(drift);
             let outcome = check_failure(&Checks {
-                wall_gap: self.layout.cell.nearest_wall(sub.p0).0,
+                wall_gap: sub.p0_wall_gap,
                 r_body: p.r_body,
                 x_s_raw: sub.x_s_raw,
                 l_s: p.l_s,

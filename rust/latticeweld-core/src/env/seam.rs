@@ -8,7 +8,9 @@ pub const PROGRESS_WINDOW: f64 = 0.05;
 
 #[derive(Clone, Debug)]
 pub struct SeamPath {
-    pub points: Vec<Vec2>,
+    points: Vec<Vec2>,
+    /// Each segment's length, computed once (progress is found every physics substep).
+    lengths: Vec<f64>,
 }
 
 pub fn dist(a: Vec2, b: Vec2) -> f64 {
@@ -16,8 +18,23 @@ pub fn dist(a: Vec2, b: Vec2) -> f64 {
 }
 
 impl SeamPath {
+    pub fn new(points: Vec<Vec2>) -> Self {
+        let lengths = points.windows(2).map(|w| dist(w[0], w[1])).collect();
+        Self { points, lengths }
+    }
+
+    pub fn points(&self) -> &[Vec2] {
+        &self.points
+    }
+
+    /// Heap bytes held (for the memory-per-env figure).
+    pub fn heap_bytes(&self) -> usize {
+        self.points.capacity() * std::mem::size_of::<Vec2>()
+            + self.lengths.capacity() * std::mem::size_of::<f64>()
+    }
+
     pub fn length(&self) -> f64 {
-        self.points.windows(2).map(|w| dist(w[0], w[1])).sum()
+        self.lengths.iter().sum()
     }
 
     /// Whether `p` is within `radius` of an interior vertex (a corner) of the path.
@@ -41,9 +58,8 @@ impl SeamPath {
     fn progress_within(&self, p: Vec2, lo: f64, hi: f64) -> f64 {
         let mut best = (f64::INFINITY, 0.0);
         let mut start = 0.0;
-        for w in self.points.windows(2) {
+        for (w, &len) in self.points.windows(2).zip(&self.lengths) {
             let (a, b) = (w[0], w[1]);
-            let len = dist(a, b);
             if start + len < lo || start > hi {
                 start += len;
                 continue;
@@ -67,9 +83,7 @@ mod tests {
 
     #[test]
     fn progress_is_arc_length_through_the_corner() {
-        let path = SeamPath {
-            points: vec![[0.0, 0.0], [0.0, 1.0], [1.0, 1.0]],
-        };
+        let path = SeamPath::new(vec![[0.0, 0.0], [0.0, 1.0], [1.0, 1.0]]);
         assert!((path.length() - 2.0).abs() < 1e-12);
         assert!((path.progress([0.1, 0.4]) - 0.4).abs() < 1e-12);
         assert!((path.progress([0.5, 0.9]) - 1.5).abs() < 1e-12);
@@ -81,16 +95,14 @@ mod tests {
     #[test]
     fn a_closed_seam_finds_progress_near_the_hint() {
         // Round a unit square from (0, 0.2) back to (0, 0.3): the first and last segments overlap.
-        let path = SeamPath {
-            points: vec![
-                [0.0, 0.2],
-                [0.0, 1.0],
-                [1.0, 1.0],
-                [1.0, 0.0],
-                [0.0, 0.0],
-                [0.0, 0.3],
-            ],
-        };
+        let path = SeamPath::new(vec![
+            [0.0, 0.2],
+            [0.0, 1.0],
+            [1.0, 1.0],
+            [1.0, 0.0],
+            [0.0, 0.0],
+            [0.0, 0.3],
+        ]);
         let len = path.length();
         assert!((path.progress_near([0.0, 0.25], 0.0) - 0.05).abs() < 1e-12);
         assert!((path.progress_near([0.0, 0.25], len - 0.06) - (len - 0.05)).abs() < 1e-12);

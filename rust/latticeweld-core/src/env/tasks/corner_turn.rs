@@ -45,9 +45,11 @@ pub const CORNER_TURN_V1: TaskDef = TaskDef {
 fn layout(c: &EnvConfig) -> Layout {
     let x0 = c.turn_offset;
     let cell = Cell::new(0.0, 1.0, -0.5, 0.5).expect("a valid cell");
-    let path = SeamPath {
-        points: vec![[0.0, cell.y_max - x0], [0.0, cell.y_max], [x0, cell.y_max]],
-    };
+    let path = SeamPath::new(vec![
+        [0.0, cell.y_max - x0],
+        [0.0, cell.y_max],
+        [x0, cell.y_max],
+    ]);
     Layout {
         cell,
         path,

@@ -57,7 +57,7 @@ fn layout(c: &EnvConfig) -> Layout {
     let mut points = vec![[0.0, y_start]];
     points.extend_from_slice(&vertices);
     points.push([0.0, y_start + ARC_START]);
-    let path = SeamPath { points };
+    let path = SeamPath::new(points);
     let mut arc = l - y_start;
     let sides = [w, l, w];
     let turning_points = [[x0, l - x0], [w - x0, l - x0], [w - x0, x0], [x0, x0]];

@@ -29,9 +29,7 @@ pub const STRAIGHT_SEAM_V0: TaskDef = TaskDef {
 /// Fig. 5 start; welding starts at Y = 80 mm and the section ends at Y = 380 mm.
 fn layout(_: &EnvConfig) -> Layout {
     let cell = Cell::new(0.0, 1.0, -0.5, 1.0).expect("a valid cell");
-    let path = SeamPath {
-        points: vec![[0.0, 0.0], [0.0, 0.38]],
-    };
+    let path = SeamPath::new(vec![[0.0, 0.0], [0.0, 0.38]]);
     Layout {
         cell,
         path,
