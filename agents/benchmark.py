@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from agents import distributed
 from agents.common import AGENTS, DEFAULT_ENV, env_name, plain_doc, pretrained_dir, run_files
 from agents.evaluate import (
     CELL_STATS,
@@ -29,6 +30,7 @@ from agents.evaluate import (
     evaluate,
     load_policy,
     summarize,
+    summary_table,
 )
 
 #: The report's columns: every summary statistic but the duration and the cell's own.
@@ -173,8 +175,6 @@ def run(
     t0 = time.perf_counter()
     work = [(p, s) for s in scenarios for p in policies]
     if ray_address is not None:
-        from agents import distributed
-
         distributed.init(ray_address)
         results = distributed.evaluate_many(work, episodes, env_id, ray_block)
     else:
@@ -212,13 +212,7 @@ def run(
     for s in scenarios:
         kind = "generalisation, outside the training distribution" if s in GENERALISATION else "scenario"
         lines += [f"## {s} ({kind}): `{SCENARIOS.get(s, GENERALISATION.get(s))}`", ""]
-        lines.append("| policy | " + " | ".join(c.header for c in COLUMNS) + " |")
-        lines.append("|---" * (len(COLUMNS) + 1) + "|")
-        for r in summary_rows:
-            if r["scenario"] == s:
-                lines.append(
-                    f"| {r['policy']} | " + " | ".join(c.fmt.format(r[c.name]) for c in COLUMNS) + " |"
-                )
+        lines += summary_table([r for r in summary_rows if r["scenario"] == s], COLUMNS)
         lines.append("")
     (out / "summary.md").write_text("\n".join(lines))
     series = {p: timeseries(p, env_id, SEED_BASE) for p in policies}
@@ -251,15 +245,7 @@ def main(argv: list[str] | None = None) -> None:
     )
     ap.add_argument("--no-generalisation", action="store_true", help="skip the generalisation table")
     ap.add_argument("--train", action="store_true", help="retrain the shipped agents from the configs first")
-    ap.add_argument(
-        "--ray",
-        nargs="?",
-        const="local",
-        default=None,
-        metavar="ADDRESS",
-        help="run the episodes as Ray tasks: on a local Ray instance, or on the cluster at ADDRESS",
-    )
-    ap.add_argument("--ray-block", type=int, default=25, help="seeds per Ray task (default 25)")
+    distributed.add_arguments(ap)
     args = ap.parse_args(argv)
     if args.train:
         from agents.train import train

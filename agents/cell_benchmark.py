@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from agents.common import plain_doc
-from agents.evaluate import SCENARIOS, SEED_BASE, SUMMARY, evaluate, load_policy, summarize
+from agents.evaluate import SCENARIOS, SEED_BASE, SUMMARY, evaluate, load_policy, summarize, summary_table
 
 ENV_ID = "LatticeWeld/LatticeCell-v0"
 POLICIES = ("paper", "tuned", "hybrid_ppo", "hybrid_ppo_dr")
@@ -84,13 +84,7 @@ def write_summary(path: Path, rows: list[dict[str, Any]], episodes: int, wall: f
     ]
     for scenario in dict.fromkeys(r["scenario"] for r in rows):
         lines += ["", f"## {scenario}", ""]
-        lines.append("| policy | " + " | ".join(c.header for c in COLUMNS) + " |")
-        lines.append("|---" * (len(COLUMNS) + 1) + "|")
-        for r in rows:
-            if r["scenario"] == scenario:
-                lines.append(
-                    f"| {r['policy']} | " + " | ".join(c.fmt.format(r[c.name]) for c in COLUMNS) + " |"
-                )
+        lines += summary_table([r for r in rows if r["scenario"] == scenario], COLUMNS)
     path.write_text("\n".join(lines) + "\n")
 
 

@@ -17,6 +17,19 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def add_arguments(ap) -> None:
+    """The `--ray [ADDRESS]` and `--ray-block` options of the evaluation commands."""
+    ap.add_argument(
+        "--ray",
+        nargs="?",
+        const="local",
+        default=None,
+        metavar="ADDRESS",
+        help="run blocks of seeds as Ray tasks: on a local Ray instance, or on the cluster at ADDRESS",
+    )
+    ap.add_argument("--ray-block", type=int, default=25, help="seeds per Ray task (default 25)")
+
+
 def init(address: str | None = None, num_cpus: int | None = None) -> None:
     """Connects to `address` (a cluster), or starts a local Ray instance when it is None or
     "local". Workers get this clone on their path."""

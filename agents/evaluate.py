@@ -19,6 +19,7 @@ from typing import Any, Literal, cast
 
 import numpy as np
 
+from agents import distributed
 from agents.common import (
     AGENTS,
     DEFAULT_ENV,
@@ -171,6 +172,15 @@ STAT_BY_NAME = {st.name: st for st in SUMMARY}
 CURVE_STATS = ("completion_rate", "episode_return", "seam_rms_mm", "speed_rmse_mm_s", "p0_drift_max_mm")
 
 
+def summary_table(rows: list[dict[str, Any]], columns: list[Stat]) -> list[str]:
+    """Markdown lines of a table of summaries (one row per policy) over `columns`."""
+    lines = ["| policy | " + " | ".join(c.header for c in columns) + " |", "|---" * (len(columns) + 1) + "|"]
+    lines += [
+        f"| {r['policy']} | " + " | ".join(c.fmt.format(r[c.name]) for c in columns) + " |" for r in rows
+    ]
+    return lines
+
+
 def _reduce(values: np.ndarray, how: str) -> float:
     if how == "mean":
         return float(values.mean())
@@ -205,19 +215,9 @@ def main(argv: list[str] | None = None) -> None:
     )
     ap.add_argument("--episodes", type=int, default=100, help="seeded episodes (default 100)")
     ap.add_argument("--env", default=DEFAULT_ENV, help="env id (default LatticeWeld/CornerTurn-v1)")
-    ap.add_argument(
-        "--ray",
-        nargs="?",
-        const="local",
-        default=None,
-        metavar="ADDRESS",
-        help="run blocks of seeds as Ray tasks: on a local Ray instance, or on the cluster at ADDRESS",
-    )
-    ap.add_argument("--ray-block", type=int, default=25, help="seeds per Ray task (default 25)")
+    distributed.add_arguments(ap)
     args = ap.parse_args(argv)
     if args.ray is not None:
-        from agents import distributed
-
         distributed.init(args.ray)
         rows = distributed.evaluate_many(
             [(args.policy, args.scenario)], args.episodes, args.env, args.ray_block

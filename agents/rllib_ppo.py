@@ -134,13 +134,16 @@ class RLlibPolicy:
 
     @classmethod
     def load(cls, path: Path) -> RLlibPolicy:
+        """The policy of a checkpoint `train` saved, with its observation statistics."""
         from ray.rllib.core.rl_module.rl_module import RLModule
 
-        return cls(
-            RLModule.from_checkpoint(
-                Path(path).resolve() / "learner_group" / "learner" / "rl_module" / "default_policy"
-            )
-        )
+        path = Path(path).resolve()
+        module = RLModule.from_checkpoint(path / "learner_group" / "learner" / "rl_module" / "default_policy")
+        stats = path / "obs_stats.npz"
+        if not stats.exists():
+            return cls(module)
+        with np.load(stats) as s:
+            return cls(module, (s["mean"], s["var"]))
 
     def predict(
         self,
