@@ -232,7 +232,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument(
         "--out", type=Path, default=Path("out/benchmark"), help="output directory (default out/benchmark)"
     )
-    ap.add_argument("--env", default=DEFAULT_ENV, help="env id (default LatticeWeld/CornerTurn-v1)")
+    ap.add_argument("--env", default=DEFAULT_ENV, help=f"env id (default {DEFAULT_ENV})")
     ap.add_argument(
         "--policies", nargs="*", default=None, help="default: paper, tuned and every pretrained algo"
     )

@@ -1,5 +1,5 @@
 """The whole-cell benchmark: the analytic supervisors and the hybrids (analytic straights,
-learned CornerTurn-v1 corner skill) on seeded randomised LatticeCell-v0 cells.
+learned CornerTurn corner skill) on seeded randomised LatticeCell-v0 cells.
 
     .venv/bin/python -m agents.cell_benchmark [--episodes 100] [--out out/cell_benchmark]
 

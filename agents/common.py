@@ -13,7 +13,7 @@ import yaml
 ROOT = Path(__file__).resolve().parent
 CONFIGS = ROOT / "configs"
 PRETRAINED = ROOT / "pretrained"
-DEFAULT_ENV = "LatticeWeld/CornerTurn-v1"
+DEFAULT_ENV = "LatticeWeld/CornerTurn-v2"
 
 
 @dataclass(frozen=True)
@@ -39,6 +39,12 @@ AGENTS: dict[str, Agent] = {
 
 #: Rows per forward pass of a learned policy's deterministic inference (see LearnedPolicy.predict).
 INFERENCE_CHUNK = 64
+
+#: This project's own keys of a config (under ``latticeweld:``, which RL Zoo ignores): checkpoint
+#: selection, the residual's zero start, and per-episode options of a share of the training envs
+#: only (a training aid such as a start-state curriculum; validation and the benchmark never see
+#: them).
+OWN_KEYS = ("eval_freq", "eval_episodes", "zero_init_actor", "train_only_env_kwargs", "train_only_share")
 
 #: Keys of an RL Zoo config section that are not the algorithm's keyword arguments.
 ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "env_wrapper", "frame_stack")
@@ -208,7 +214,7 @@ def save_vecnormalize_json(vec_normalize, path: Path) -> None:
     )
 
 
-#: Hybrid LatticeCell policies: name -> the CornerTurn-v1 agent used as the corner skill.
+#: Hybrid LatticeCell policies: name -> the CornerTurn agent (on DEFAULT_ENV) used as the corner skill.
 HYBRIDS = {"hybrid_ppo": "ppo", "hybrid_ppo_dr": "ppo_dr"}
 
 
@@ -216,8 +222,8 @@ class HybridCellPolicy:
     """LatticeCell with a learned corner skill: the analytic supervisor (``straight``, the
     tuned one by default) runs every step, so its own Fig. 4 state stays current, and its
     straight law and slider loop act on the straights; while the robot's supervisor is
-    turning (the observation's ``turning`` channel), the CornerTurn-v1 policy ``corner`` acts
-    on the first channels, which mean at each corner what CornerTurn-v1 meant (heading to the
+    turning (the observation's ``turning`` channel), the CornerTurn policy ``corner`` acts
+    on the first channels, which mean at each corner what CornerTurn-v1 and v2 meant (heading to the
     seam being left, odometry and clock since the proximity trigger).
 
     ``env_kwargs`` are the corner skill's construction options (its action mode): the cell
@@ -233,7 +239,7 @@ class HybridCellPolicy:
         self.env_kwargs = dict(corner.env_kwargs)
         self._straight = None if env is None else lw.AnalyticPolicy(straight, env)  # type: ignore[arg-type]
         self._turning = [c[0] for c in OBS_CHANNELS].index("turning")
-        self._corner_dim = TASK_BY_NAME["corner_turn_v1"].obs_dim
+        self._corner_dim = TASK_BY_NAME["corner_turn_v2"].obs_dim
 
     def bind(self, env: Any) -> HybridCellPolicy:
         return HybridCellPolicy(self.corner, self.straight_variant, env)

@@ -1,7 +1,7 @@
 """Evaluate a policy on seeded episodes of the native batched env, with the env's own metrics.
 
     .venv/bin/python -m agents.evaluate --policy tuned [--episodes 100] [--scenario nominal]
-    .venv/bin/python -m agents.evaluate --policy agents/pretrained/ppo/LatticeWeld-CornerTurn-v1_1
+    .venv/bin/python -m agents.evaluate --policy agents/pretrained/ppo/LatticeWeld-CornerTurn-v2_1
 
 A policy is ``paper``, ``tuned``, an agent name (its pretrained model) or an RL Zoo run
 directory (from ``agents.train``).
@@ -214,7 +214,7 @@ def main(argv: list[str] | None = None) -> None:
         help="scenario (default nominal)",
     )
     ap.add_argument("--episodes", type=int, default=100, help="seeded episodes (default 100)")
-    ap.add_argument("--env", default=DEFAULT_ENV, help="env id (default LatticeWeld/CornerTurn-v1)")
+    ap.add_argument("--env", default=DEFAULT_ENV, help=f"env id (default {DEFAULT_ENV})")
     distributed.add_arguments(ap)
     args = ap.parse_args(argv)
     if args.ray is not None:

@@ -1,13 +1,14 @@
-"""PPO with RLlib (new API stack) on CornerTurn-v1, each env runner stepping the native
-batched env, and an SB3-style ``predict`` adapter so the RLlib policy goes through the same
-evaluation and benchmark as the SB3 ones.
+"""PPO with RLlib (new API stack) on CornerTurn (agents.common.DEFAULT_ENV), each env runner
+stepping the native batched env, and an SB3-style ``predict`` adapter so the RLlib policy goes
+through the same evaluation and benchmark as the SB3 ones.
 
     .venv/bin/python -m agents.rllib_ppo [--timesteps 2000000] [--out runs/rllib_ppo] [--seed 0]
 
 The hyperparameters follow agents/configs/ppo.yml where RLlib has them: 16 envs, 256-step
 rollouts, batch 4096, minibatch 1024, 10 epochs, gamma 0.999, GAE lambda 0.98, lr 3e-4, clip
 0.2, no entropy bonus, no KL penalty, value loss weight 0.5, gradient norm clip 0.5, [64, 64]
-MLPs, a state-independent log std started at -2. Rewards
+MLPs, a state-independent log std started at -2, and the config's training-only start-state
+curriculum (``train_only_env_kwargs``) on every training env. Rewards
 and observations normalised on the env side (Gymnasium's vector NormalizeReward and
 NormalizeObservation, as SB3's VecNormalize does); the evaluation applies the training envs'
 observation statistics, frozen. Every ``--eval-freq`` steps the policy runs the
@@ -24,11 +25,17 @@ from typing import Any
 
 import numpy as np
 
-from agents.common import plain_doc
+from agents.common import DEFAULT_ENV, load_config, plain_doc
 
-ENV_ID = "LatticeWeld/CornerTurn-v1"
-ENV_NAME = "latticeweld-cornerturn-v1"
+ENV_ID = DEFAULT_ENV
+ENV_NAME = ENV_ID.replace("/", "-").lower()
 ENV_OPTIONS = {"action_mode": "computed_torque"}
+
+
+def task_name() -> str:
+    from latticeweld.spec import TASK_BY_ID
+
+    return TASK_BY_ID[ENV_ID].name
 
 
 def make_env(ctx: dict[str, Any]):
@@ -40,14 +47,20 @@ def make_env(ctx: dict[str, Any]):
     n = cfg.pop("num_envs", None)
     gamma = cfg.pop("reward_gamma", None)
     if n is None:
-        return lw.CornerTurnEnv(task="corner_turn_v1", **cfg)
+        return lw.CornerTurnEnv(task=task_name(), **cfg)
     normalize_obs = cfg.pop("normalize_obs", False)
-    venv = lw.CornerTurnVectorEnv(num_envs=n, task="corner_turn_v1", num_threads=1, **cfg)
+    venv = lw.CornerTurnVectorEnv(num_envs=n, task=task_name(), num_threads=1, **cfg)
     if normalize_obs:
         venv = gym.wrappers.vector.NormalizeObservation(venv)
     if gamma is not None:
         venv = gym.wrappers.vector.NormalizeReward(venv, gamma=gamma)
     return venv
+
+
+def training_only_options() -> dict[str, Any]:
+    """The SB3 PPO config's training-only per-episode options (its start-state curriculum)."""
+    extra = load_config("ppo", ENV_ID).get("train_only_env_kwargs") or {}
+    return {k: tuple(v) if isinstance(v, list) else v for k, v in extra.items()}
 
 
 def observation_stats(algo) -> tuple[np.ndarray, np.ndarray] | None:
@@ -77,7 +90,13 @@ def build(seed: int = 0, num_envs: int = 16, num_env_runners: int = 1, normalize
     config = (
         PPOConfig()
         .environment(
-            ENV_NAME, env_config={**ENV_OPTIONS, "reward_gamma": 0.999, "normalize_obs": normalize_obs}
+            ENV_NAME,
+            env_config={
+                **ENV_OPTIONS,
+                **training_only_options(),
+                "reward_gamma": 0.999,
+                "normalize_obs": normalize_obs,
+            },
         )
         .env_runners(
             num_env_runners=num_env_runners,

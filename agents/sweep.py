@@ -70,7 +70,7 @@ def main(argv: list[str] | None = None) -> None:
         description=plain_doc(__doc__), formatter_class=argparse.RawDescriptionHelpFormatter
     )
     ap.add_argument("--agent", choices=sorted(AGENTS), required=True, help="agent to train")
-    ap.add_argument("--env", default=DEFAULT_ENV, help="env id (default LatticeWeld/CornerTurn-v1)")
+    ap.add_argument("--env", default=DEFAULT_ENV, help=f"env id (default {DEFAULT_ENV})")
     ap.add_argument(
         "--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4], help="training seeds (default 0-4)"
     )

@@ -1,6 +1,6 @@
 """Train a corner-turning agent with stable-baselines3 on the native batched env.
 
-    .venv/bin/python -m agents.train --agent ppo [--env LatticeWeld/CornerTurn-v1] [--seed 0]
+    .venv/bin/python -m agents.train --agent ppo [--env LatticeWeld/CornerTurn-v2] [--seed 0]
         [--timesteps N] [--out DIR] [--export]
 
 Agents: ppo, ppo_dr (PPO with per-episode weld-speed and turning-offset draws), sac,
@@ -33,6 +33,7 @@ import yaml
 from agents.common import (
     AGENTS,
     DEFAULT_ENV,
+    OWN_KEYS,
     ZOO_KEYS,
     algo_class,
     load_config,
@@ -169,16 +170,30 @@ def train(
     # checkpoints are also validated.
     env_kwargs = dict(cfg.get("env_kwargs", {}))
     interface, distribution = split_env_kwargs(env_kwargs)
+    train_only = dict(cfg.get("train_only_env_kwargs") or {})
+    if split_env_kwargs(train_only)[0]:
+        raise ValueError(
+            f"invalid train_only_env_kwargs = {sorted(split_env_kwargs(train_only)[0])}: "
+            "only per-episode options (latticeweld.spec.EPISODE_OPTIONS) may differ between "
+            "training and validation"
+        )
 
     raw = LatticeWeldVecEnv(env_id, num_envs=int(cfg["n_envs"]), **env_kwargs)
+    # The training-only options go to the first train_only_share of the envs; the others keep
+    # the validation distribution.
+    share = float(cfg.get("train_only_share", 1.0))
+    if not 0.0 < share <= 1.0:
+        raise ValueError(f"invalid train_only_share = {share}: valid range is (0, 1]")
+    curriculum_envs = list(range(max(1, round(share * raw.num_envs))))
+    for name, value in train_only.items():
+        raw.set_attr(name, tuple(value) if isinstance(value, list) else value, indices=curriculum_envs)
     raw.seed(seed)
     timed = make_timed_venv_class()(raw)
     normalize = dict(cfg.get("normalize") or {})
     if "gamma" in cfg:  # as RL Zoo does: the return is normalised with the agent's discount
         normalize["gamma"] = cfg["gamma"]
     venv = VecNormalize(VecMonitor(timed), **normalize)
-    own = ("eval_freq", "eval_episodes", "zero_init_actor")
-    kwargs = {k: v for k, v in cfg.items() if k not in ZOO_KEYS and k not in own}
+    kwargs = {k: v for k, v in cfg.items() if k not in ZOO_KEYS and k not in OWN_KEYS}
     model = algo_class(algo)(
         cfg.get("policy", "MlpPolicy"),
         venv,
@@ -257,8 +272,7 @@ def train(
 def write_zoo_files(params: Path, cfg: dict, algo: str, env_id: str, seed: int, timesteps: int) -> None:
     """config.yml and args.yml as RL Zoo writes them, so that rl_zoo3.enjoy and record_video
     rebuild the env (env_kwargs) and its normalisation."""
-    own = ("eval_freq", "eval_episodes", "zero_init_actor")
-    zoo = {k: v for k, v in sorted(cfg.items()) if k not in own}
+    zoo = {k: v for k, v in sorted(cfg.items()) if k not in OWN_KEYS}
     (params / "config.yml").write_text(yaml.safe_dump(zoo, sort_keys=True))
     args = {
         "algo": algo,
@@ -283,7 +297,7 @@ def main(argv: list[str] | None = None) -> None:
         required=True,
         help="agent to train (its config is agents/configs/<agent>.yml)",
     )
-    ap.add_argument("--env", default=DEFAULT_ENV, help="env id (default LatticeWeld/CornerTurn-v1)")
+    ap.add_argument("--env", default=DEFAULT_ENV, help=f"env id (default {DEFAULT_ENV})")
     ap.add_argument("--seed", type=int, default=0, help="training seed (default 0)")
     ap.add_argument("--timesteps", type=int, default=None, help="override the config's n_timesteps")
     ap.add_argument(

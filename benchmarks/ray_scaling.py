@@ -3,7 +3,7 @@ overhead per Ray task, and the data each task returns (for docs/performance.md's
 
     .venv/bin/python benchmarks/ray_scaling.py [--episodes 100] [--block 25]
 
-Work: the paper and tuned controllers and the shipped PPO on CornerTurn-v1, nominal and
+Work: the paper and tuned controllers and the shipped PPO on CornerTurn-v2, nominal and
 sensor-noise scenarios, `--episodes` seeded episodes each, split into blocks of `--block`
 seeds (one Ray task each). Prints medians of 3 repeats, measured in this run.
 """
@@ -20,7 +20,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 WORK = [(p, s) for p in ("paper", "tuned", "ppo") for s in ("nominal", "sensor_noise")]
-ENV_ID = "LatticeWeld/CornerTurn-v1"
+ENV_ID = "LatticeWeld/CornerTurn-v2"
 
 
 def _noop() -> None:

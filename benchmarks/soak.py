@@ -27,7 +27,7 @@ def main() -> None:
     ap.add_argument("--envs", type=int, default=1024)
     ap.add_argument("--steps", type=float, default=1e8, help="total env-steps")
     ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--task", default="LatticeWeld/CornerTurn-v1")
+    ap.add_argument("--task", default="LatticeWeld/CornerTurn-v2")
     args = ap.parse_args()
     import gymnasium as gym
 

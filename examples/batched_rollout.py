@@ -24,7 +24,7 @@ def main(argv: list[str] | None = None) -> None:
     # episode and episode_start tells the controller to reset. autoreset_mode is a keyword of
     # make_vec (passed to the vector env), not part of vector_kwargs.
     venv = gym.make_vec(
-        "LatticeWeld/CornerTurn-v1",
+        "LatticeWeld/CornerTurn-v2",
         num_envs=args.num_envs,
         vectorization_mode="vector_entry_point",
         autoreset_mode=AutoresetMode.SAME_STEP,

@@ -20,7 +20,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--max-steps", type=int, default=None, help="stop early (default: the whole episode)")
     args = ap.parse_args(argv)
     env = RecordVideo(
-        gym.make("LatticeWeld/CornerTurn-v1", render_mode="rgb_array"),
+        gym.make("LatticeWeld/CornerTurn-v2", render_mode="rgb_array"),
         str(args.out),
         name_prefix="tuned-corner",
         episode_trigger=lambda _: True,

@@ -21,7 +21,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import EvalCallback
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-ENV_ID = "LatticeWeld/CornerTurn-v1"
+ENV_ID = "LatticeWeld/CornerTurn-v2"
 OPTIONS: dict[str, Any] = {"action_mode": "computed_torque"}
 
 

@@ -38,6 +38,29 @@ LatticeWeld/CornerTurn-v1:
   policy_kwargs:
     log_std_init: -2.0
     net_arch: [128, 128]
+# v2: the same, on the v2 reward, with the start-state curriculum of ppo.yml.
+LatticeWeld/CornerTurn-v2:
+  n_envs: 8
+  n_timesteps: 300000
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: false}
+  env_kwargs: {action_mode: computed_torque}
+  learning_rate: 0.0003
+  buffer_size: 300000
+  learning_starts: 5000
+  batch_size: 256
+  gamma: 0.995
+  tau: 0.005
+  train_freq: 1
+  gradient_steps: 2
+  ent_coef: auto
+  policy_kwargs:
+    log_std_init: -2.0
+    net_arch: [128, 128]
 # agents.train only: validation every eval_freq steps, the best checkpoint kept.
 latticeweld:
   LatticeWeld/CornerTurn-v1: {eval_freq: 25000, eval_episodes: 100}
+  LatticeWeld/CornerTurn-v2:
+    eval_freq: 25000
+    eval_episodes: 100
+    train_only_env_kwargs: {start_rotation_range: [0.0, 1.4]}

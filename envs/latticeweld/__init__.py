@@ -2,7 +2,7 @@
 Gymnasium environments, with a Rust core.
 
 Importing the package registers every task of the core's table (``latticeweld.spec.TASKS``):
-``LatticeWeld/CornerTurn-v0``, ``LatticeWeld/CornerTurn-v1``, ``LatticeWeld/StraightSeam-v0`` and
+``LatticeWeld/CornerTurn-v0``, ``-v1``, ``-v2``, ``LatticeWeld/StraightSeam-v0`` and
 ``LatticeWeld/LatticeCell-v0``.
 """
 

@@ -231,7 +231,7 @@ def _docstring(description: str, starting_state: str, episode_end: str, versions
 
     ## Rewards
 
-    Per control step, identical for every policy; docs/envs.md derives both versions.
+    Per control step, identical for every policy; docs/envs.md derives every version.
 
     * v0: ``progress - 0.5 min((v_weld - v_ref)²/v_ref², 4) - 0.5 min(e²/(1 mm)², 4)
       - 0.05 |a|²/3``, failure ``50 + 0.5 × (steps left − 1)``; weld-speed errors within
@@ -242,7 +242,10 @@ def _docstring(description: str, starting_state: str, episode_end: str, versions
       back and re-welding all pay 0.5, the corner included) and ``p(e) = ln(1 + e²/(0.5
       mm)²) / ln(1 + e_lost²/(0.5 mm)²)`` in [0, 1]. Every step scores in [-1, 1]; a failure
       costs 50 + 1 per step left (ending early never beats continuing), a success earns 0.5
-      per step left (finishing at v_ref beats welding slowly or racing).
+      per step left (finishing at v_ref beats welding slowly or racing, but only with a clean
+      seam: with a few mm of seam error racing scores as well or better).
+    * v2: v1 with a success reward of 50, once: welding at v_ref is the best return for every
+      seam error and discount (unit tests on the pure function).
 
     ## Starting State
 {starting_state}
@@ -288,7 +291,7 @@ class CornerTurnEnv(LatticeWeldEnv):
     tip on its seam. The task is to turn in place so that the tip sweeps the first seam, the
     corner, and the second (North) seam (2 × 255 mm of seam, about 68 s at the reference
     weld speed of 7.5 mm/s), keeping the tip on the seam and the weld speed at the reference.
-    v1 makes turning in place a constraint: the episode ends when the true P0 leaves the
+    v1 and v2 make turning in place a constraint: the episode ends when the true P0 leaves the
     turning point by more than ``turn_point_tolerance`` (20 mm), and the robot observes its own
     odometric estimate of that displacement (dead-reckoned from its noisy encoders and
     heading) and its clock.
@@ -297,12 +300,20 @@ class CornerTurnEnv(LatticeWeldEnv):
     Nominal: P0 at the turning point (x0, x0 from the North wall), heading 90°,
     x_ts = x0 − l_torch, at rest. Always a small uniform seeded spread: ±1 mm on each P0
     coordinate, ±0.5° heading, ±1 mm slider, ±0.01 rad/s wheel speeds; ``init_spread`` widens it.
+    ``start_rotation`` = θ (rad, < 1.5; drawable per episode with ``start_rotation_range``)
+    starts the robot θ into its turn instead, at rest at the turning point with the slider
+    reaching the seam (x_ts = x0 / max(cos θ, sin θ) − l_torch): a start-state curriculum for
+    training; the benchmark and validation start at θ = 0.
 """,
         episode_end="""
-    * ``truncated``: the time limit. Registered as ``LatticeWeld/CornerTurn-v0`` and
-      ``LatticeWeld/CornerTurn-v1``, both with ``max_episode_steps=1200`` (120 s).
+    * ``truncated``: the time limit. Registered as ``LatticeWeld/CornerTurn-v0``,
+      ``LatticeWeld/CornerTurn-v1`` and ``LatticeWeld/CornerTurn-v2``, all with
+      ``max_episode_steps=1200`` (120 s).
 """,
         versions="""
+    * v2: the v2 reward (a success earns 50 once instead of 0.5 per step left, which paid for
+      racing once the seam error reached a few mm); everything else as v1. The
+      ``start_rotation`` option (all versions; 0 by default) is new.
     * v1: ``turn_point_tolerance = 0.02`` m by default (failure ``left_turning_point``, on the
       true P0); observation channels 10–12 (odometric P0 displacement along and across the
       first seam, elapsed time); the v1 reward (the v0 reward's five faults fixed, see

@@ -13,7 +13,7 @@ from agents.common import LearnedPolicy, pretrained_dir
 
 
 def main() -> None:
-    venv = VecMonitor(LatticeWeldVecEnv("LatticeWeld/CornerTurn-v1", num_envs=4))
+    venv = VecMonitor(LatticeWeldVecEnv("LatticeWeld/CornerTurn-v2", num_envs=4))
     paper: PolicyPredictor = lw.PaperPolicy(venv)
     tuned: PolicyPredictor = lw.TunedPolicy(venv)
     learned: PolicyPredictor = LearnedPolicy(pretrained_dir("ppo"))

@@ -109,6 +109,8 @@ pub struct EnvConfig {
     pub init_spread: f64,
     /// Turning offset x0: P0's distance from both walls at the turning point, m.
     pub turn_offset: f64,
+    /// CornerTurn: how far into the turn an episode starts, rad (0: the paper's start).
+    pub start_rotation: f64,
     /// Episode end when the true P0 leaves the turning point by more than this, m (0: off).
     pub turn_point_tolerance: f64,
     /// LatticeCell's inside width (West to East wall) and length (South to North), m.
@@ -169,6 +171,7 @@ impl EnvConfig {
             magnet_hold: 0.0,
             init_spread: 0.0,
             turn_offset: super::tasks::TURN_OFFSET,
+            start_rotation: 0.0,
             turn_point_tolerance: 0.0,
             cell_width: 1.0,
             cell_length: 1.0,
@@ -314,6 +317,7 @@ impl EnvConfig {
             ));
         }
         self.validate_cell()?;
+        self.validate_start_rotation()?;
         let most = 1.0
             + self
                 .draws
@@ -403,6 +407,21 @@ impl EnvConfig {
                     &format!("[{min:.3}, 1.5] m for the turning offset {x0_max} m (a 0.2 m straight run between turning zones)"),
                 ));
             }
+        }
+        Ok(())
+    }
+
+    /// `start_rotation` places the robot part-way through CornerTurn's one turn; other tasks
+    /// start on a straight run and have no such start.
+    fn validate_start_rotation(&self) -> Result<()> {
+        let corner_turn = self.task.turning_point && !self.task.cell_loop;
+        let drawn = self.draws.iter().any(|d| d.0 == "start_rotation");
+        if !corner_turn && (self.start_rotation != 0.0 || drawn) {
+            return Err(Error::invalid(
+                "start_rotation",
+                self.start_rotation,
+                "0 rad (the option only applies to CornerTurn)",
+            ));
         }
         Ok(())
     }

@@ -410,7 +410,7 @@ impl Env {
         let tolerance = self.episode.turn_point_tolerance;
         let p = &self.plant.params;
         // Each reward version's sums only: the other's would cost per substep for nothing.
-        let v1 = self.config.task.reward == RewardVersion::V1;
+        let v1 = self.config.task.reward.uses_front();
         for _ in 0..self.config.substeps() {
             let before = self.state;
             self.plant.rk4_step(&mut self.state, tau, dt);

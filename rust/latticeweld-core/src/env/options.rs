@@ -86,7 +86,7 @@ const NON_NEGATIVE: Valid = Valid::Interval {
 };
 
 /// Every option, in docs order. Name-valued options store their index as the number.
-pub const OPTIONS: [OptionSpec; 21] = [
+pub const OPTIONS: [OptionSpec; 22] = [
     OptionSpec { name: "control_dt", unit: "s", valid: Valid::Interval { lo: 0.0, hi: 1.0, closed_low: false }, doc: "control period; a whole multiple of physics_dt (default 0.1)", fixed: true, drawable: false, get: |c| c.control_dt, set: |c, v| c.control_dt = v },
     OptionSpec { name: "physics_dt", unit: "s", valid: Valid::Interval { lo: 0.0, hi: 0.05, closed_low: false }, doc: "RK4 step (default 0.01, the paper's sampling time)", fixed: true, drawable: false, get: |c| c.physics_dt, set: |c, v| c.physics_dt = v },
     OptionSpec { name: "max_episode_steps", unit: "steps", valid: Valid::Whole { lo: 1.0, hi: 4.0e9 }, doc: "control steps before truncation (the task's registered limit)", fixed: false, drawable: false, get: |c| c.max_episode_steps as f64, set: |c, v| c.max_episode_steps = v as u32 },
@@ -103,6 +103,7 @@ pub const OPTIONS: [OptionSpec; 21] = [
     OptionSpec { name: "magnet_hold", unit: "N", valid: Valid::Interval { lo: 0.0, hi: 100.0, closed_low: true }, doc: "holding force of the paper's electric magnet on P0's forward motion while turning (0 off; the wheels' traction limit is 2 tau_wheel_max / r_w = 8 N)", fixed: false, drawable: false, get: |c| c.magnet_hold, set: |c, v| c.magnet_hold = v },
     OptionSpec { name: "init_spread", unit: "-", valid: Valid::Interval { lo: 0.0, hi: 3.0, closed_low: true }, doc: "scale of the wide initial-state spread", fixed: false, drawable: true, get: |c| c.init_spread, set: |c, v| c.init_spread = v },
     OptionSpec { name: "turn_offset", unit: "m", valid: Valid::Interval { lo: 0.0, hi: 1.0, closed_low: false }, doc: "turning offset x0 from both walls (corner tasks; feasible range from the body radius and the slider's reach, see docs/model.md)", fixed: false, drawable: true, get: |c| c.turn_offset, set: |c, v| c.turn_offset = v },
+    OptionSpec { name: "start_rotation", unit: "rad", valid: Valid::Interval { lo: 0.0, hi: 1.5, closed_low: true }, doc: "CornerTurn: start this far into the turn, at rest at the turning point with the tip on the seam (0, the default: the paper's start); a training aid, drawn per episode with start_rotation_range", fixed: false, drawable: true, get: |c| c.start_rotation, set: |c, v| c.start_rotation = v },
     OptionSpec { name: "turn_point_tolerance", unit: "m", valid: Valid::Interval { lo: 0.0, hi: 0.2, closed_low: true }, doc: "episode end when the true P0 leaves the turning point by more than this (0 off; v1 default 0.02)", fixed: false, drawable: false, get: |c| c.turn_point_tolerance, set: |c, v| c.turn_point_tolerance = v },
     OptionSpec { name: "cell_width", unit: "m", valid: Valid::Interval { lo: 0.5, hi: 1.5, closed_low: true }, doc: "LatticeCell: inside width, West to East wall (default 1; at least 2 x0 + 0.2 m)", fixed: false, drawable: true, get: |c| c.cell_width, set: |c, v| c.cell_width = v },
     OptionSpec { name: "cell_length", unit: "m", valid: Valid::Interval { lo: 0.5, hi: 1.5, closed_low: true }, doc: "LatticeCell: inside length, South to North wall (default 1; at least 2 x0 + 0.38 m)", fixed: false, drawable: true, get: |c| c.cell_length, set: |c, v| c.cell_length = v },

@@ -1,7 +1,9 @@
-//! The reward as a pure function of what one control step did. Two versions: v0 as first
-//! released (kept so that old results reproduce) and v1, which fixes the faults policies
-//! found in v0 (docs/envs.md, "Rewards"). The properties the v1 reward promises are unit
-//! tests below, on this function alone.
+//! The reward as a pure function of what one control step did. Three versions: v0 as first
+//! released (kept so that old results reproduce); v1, which fixes the faults policies found
+//! in v0; v2, which fixes the one they found in v1: its success term (0.5 per step left)
+//! makes the weld speed almost free once the seam error is a few mm, so PPO drifted into
+//! racing (docs/envs.md, "Rewards"). The properties each version promises are unit tests
+//! below, on this function alone.
 
 use super::outcome::Outcome;
 
@@ -18,6 +20,9 @@ pub const FAILURE_PENALTY: f64 = 50.0;
 pub const SUCCESS_PER_STEP_LEFT: f64 = 0.5;
 /// v0 only: radius around an inside corner where weld-speed errors are not scored, m (2 mm).
 pub const CORNER_EXCLUSION: f64 = 0.002;
+/// v2: what a success earns, once: as much as a failure costs, and independent of when it
+/// comes, so that finishing sooner pays nothing beyond the discount.
+pub const SUCCESS_REWARD_V2: f64 = 50.0;
 /// Seam-error scale of the v0 reward, m (1 mm).
 pub const SEAM_SCALE: f64 = 0.001;
 /// Seam-error scale of the v1 reward, m (0.5 mm): the log penalty is steep below it.
@@ -27,6 +32,14 @@ pub const SEAM_SCALE_V1: f64 = 0.0005;
 pub enum RewardVersion {
     V0,
     V1,
+    V2,
+}
+
+impl RewardVersion {
+    /// Whether the reward reads the bead-front sums (v1 and v2) rather than v0's.
+    pub fn uses_front(self) -> bool {
+        self != RewardVersion::V0
+    }
 }
 
 /// What the reward reads of one control step.
@@ -87,8 +100,13 @@ pub fn max_step_loss_v1() -> f64 {
 pub fn reward(version: RewardVersion, k: &RewardScales, s: &StepSummary) -> f64 {
     match version {
         RewardVersion::V0 => reward_v0(k, s),
-        RewardVersion::V1 => reward_v1(k, s),
+        RewardVersion::V1 => reward_v1(k, s, SUCCESS_PER_STEP_LEFT * steps_left(s)),
+        RewardVersion::V2 => reward_v1(k, s, SUCCESS_REWARD_V2),
     }
+}
+
+fn steps_left(s: &StepSummary) -> f64 {
+    s.max_episode_steps.saturating_sub(s.steps) as f64
 }
 
 /// v0: progress − 0.5 min(ev²/v_ref², 4) − 0.5 min(e²/(1 mm)², 4) − 0.05 |a|²/3, failure
@@ -124,8 +142,8 @@ fn reward_v0(k: &RewardScales, s: &StepSummary) -> f64 {
 /// and re-welding all pay the full speed term, everywhere (the corner included); failure 50 + the largest step loss × every step left; success
 /// earns the best step reward for every step left, so that finishing at the reference speed
 /// beats welding slowly until the time limit. Every step scores in [−1, 1], so a failure
-/// costs 50 + 1 × steps left.
-fn reward_v1(k: &RewardScales, s: &StepSummary) -> f64 {
+/// costs 50 + 1 × steps left. v2 is the same with `success` = 50 once.
+fn reward_v1(k: &RewardScales, s: &StepSummary, success: f64) -> f64 {
     let progress_term = (s.front_delta / (k.v_ref * k.control_dt)).clamp(0.0, 1.0);
     let speed_term = if s.substeps > 0 {
         s.front_rate_err_sum / s.substeps as f64
@@ -137,10 +155,9 @@ fn reward_v1(k: &RewardScales, s: &StepSummary) -> f64 {
     } else {
         0.0
     };
-    let remaining = s.max_episode_steps.saturating_sub(s.steps) as f64;
     let end_term = match s.outcome {
-        o if o.is_failure() => -(FAILURE_PENALTY + max_step_loss_v1() * remaining),
-        Outcome::Success => SUCCESS_PER_STEP_LEFT * remaining,
+        o if o.is_failure() => -(FAILURE_PENALTY + max_step_loss_v1() * steps_left(s)),
+        Outcome::Success => success,
         _ => 0.0,
     };
     W_PROGRESS * progress_term - W_SPEED * speed_term - W_SEAM * seam_term + end_term
@@ -315,5 +332,66 @@ mod tests {
         // Truncation is not a failure.
         s.outcome = Outcome::TimeLimit;
         assert!((reward(RewardVersion::V1, &K, &s) + W_SPEED).abs() < 1e-12);
+    }
+
+    /// Discounted return of welding 510 mm at a constant `v_over_ref` × v_ref with a constant
+    /// seam error, 1200 steps allowed.
+    fn discounted(version: RewardVersion, v_over_ref: f64, seam_error: f64, gamma: f64) -> f64 {
+        let ds = v_over_ref * K.v_ref * K.control_dt;
+        let (mut s_done, mut ret, mut w) = (0.0, 0.0, 1.0);
+        for k in 1..=1200u32 {
+            s_done += ds;
+            let mut st = step(ds, seam_error);
+            st.steps = k;
+            st.outcome = if s_done >= 0.51 - 1e-12 {
+                Outcome::Success
+            } else {
+                Outcome::Running
+            };
+            ret += w * reward(version, &K, &st);
+            w *= gamma;
+            if st.outcome == Outcome::Success {
+                break;
+            }
+        }
+        ret
+    }
+
+    #[test]
+    fn v2_welding_at_the_reference_speed_is_best_for_any_seam_error_and_discount() {
+        for e_mm in [0.0, 1.0, 3.0, 6.0, 14.0] {
+            for gamma in [1.0, 0.999, 0.995] {
+                let at_ref = discounted(RewardVersion::V2, 1.0, e_mm * 1e-3, gamma);
+                for v in [0.5, 0.8, 0.95, 1.05, 1.2, 1.5, 2.0, 4.0] {
+                    let other = discounted(RewardVersion::V2, v, e_mm * 1e-3, gamma);
+                    assert!(
+                        other < at_ref,
+                        "e = {e_mm} mm, gamma {gamma}, v = {v} v_ref: {other} >= {at_ref}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn v1_pays_for_racing_once_the_seam_error_is_a_few_mm() {
+        // The fault v2 fixes: with PPO's discount, 0.5 per step left makes finishing sooner
+        // worth about as much as welding well: at 3 mm of seam error 10% too fast scores within
+        // 0.5% of the reference speed, and at 6 mm racing pays.
+        let gamma = 0.999;
+        let at_ref = discounted(RewardVersion::V1, 1.0, 0.003, gamma);
+        let racing = discounted(RewardVersion::V1, 1.1, 0.003, gamma);
+        assert!(
+            (at_ref - racing).abs() < 0.005 * at_ref,
+            "{racing} vs {at_ref}"
+        );
+        let at_ref = discounted(RewardVersion::V1, 1.0, 0.006, gamma);
+        let racing = discounted(RewardVersion::V1, 1.1, 0.006, gamma);
+        assert!(racing > at_ref, "{racing} <= {at_ref}");
+        // With a clean seam v1 still prefers the reference speed.
+        assert!(
+            discounted(RewardVersion::V1, 1.2, 0.0, gamma)
+                < discounted(RewardVersion::V1, 1.0, 0.0, gamma)
+        );
     }
 }

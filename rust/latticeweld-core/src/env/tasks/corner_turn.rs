@@ -41,6 +41,16 @@ pub const CORNER_TURN_V1: TaskDef = TaskDef {
     ..CORNER_TURN_V0
 };
 
+/// v2: v1 with a success reward of 50 once instead of 0.5 per step left, which paid for
+/// racing once the seam error reached a few mm (`reward::SUCCESS_REWARD_V2`).
+pub const CORNER_TURN_V2: TaskDef = TaskDef {
+    name: "corner_turn_v2",
+    id: "LatticeWeld/CornerTurn-v2",
+    reward: RewardVersion::V2,
+    summary: "CornerTurn-v1 with a success reward that does not pay for finishing early",
+    ..CORNER_TURN_V1
+};
+
 /// The turning point sits x0 from both walls of the North-West corner.
 fn layout(c: &EnvConfig) -> Layout {
     let x0 = c.turn_offset;
@@ -65,8 +75,9 @@ fn layout(c: &EnvConfig) -> Layout {
     }
 }
 
-/// At rest at the turning point, heading along the West wall, tip on the seam; a small
-/// uniform spread always, the wide one scaled by `init_spread`.
+/// At rest at the turning point, turned `start_rotation` clockwise from the West wall's
+/// heading (0: along it), with the slider reaching the seam; a small uniform spread always,
+/// the wide one scaled by `init_spread`.
 fn initial_state(c: &EnvConfig, l: &Layout, rng: &mut Xoshiro256PlusPlus) -> State {
     let tp = l
         .turning_point
@@ -76,7 +87,41 @@ fn initial_state(c: &EnvConfig, l: &Layout, rng: &mut Xoshiro256PlusPlus) -> Sta
         tp[0] + spread_draw(c, rng, 0),
         tp[1] + spread_draw(c, rng, 0),
     ];
-    let phi = FRAC_PI_2 + spread_draw(c, rng, 1);
-    let x_ts = c.turn_offset - c.nominal.l_torch + spread_draw(c, rng, 2);
+    let theta = c.start_rotation;
+    let phi = FRAC_PI_2 - theta + spread_draw(c, rng, 1);
+    let x_ts = start_reach(c.turn_offset, theta) - c.nominal.l_torch + spread_draw(c, rng, 2);
     start_state(c, rng, p0, phi, x_ts)
+}
+
+/// Distance from the turning point to the seam along the slider when the robot has turned
+/// θ of the 90°: the West wall up to the apex (x0 / cos θ), the North wall after it
+/// (x0 / sin θ). Exactly x0 at θ = 0, so the paper's start is unchanged.
+pub(crate) fn start_reach(x0: f64, theta: f64) -> f64 {
+    x0 / theta.cos().max(theta.sin())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::env::tasks::by_name;
+    use crate::geometry::tip_geometry;
+    use rand::SeedableRng as _;
+
+    #[test]
+    fn a_start_part_way_through_the_turn_has_the_tip_on_the_seam() {
+        let task = by_name("corner_turn_v1").unwrap();
+        for theta in [0.0, 0.3, 0.785, 1.0, 1.5] {
+            let mut c = EnvConfig::new(task);
+            c.start_rotation = theta;
+            c.validate().unwrap();
+            let l = layout(&c);
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
+            let x = initial_state(&c, &l, &mut rng);
+            let geo = tip_geometry(&c.nominal, &l.cell, &x);
+            let dist = geo.tip[0].abs().min((geo.tip[1] - l.cell.y_max).abs());
+            // The small start spread (1 mm on P0 and on the slider) is the only error.
+            assert!(dist < 0.003, "theta {theta}: tip {dist} m off the seam");
+        }
+        assert_eq!(start_reach(0.255, 0.0), 0.255);
+    }
 }

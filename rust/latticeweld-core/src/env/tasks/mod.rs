@@ -6,7 +6,7 @@ mod corner_turn;
 pub mod lattice_cell;
 mod straight_seam;
 
-pub use corner_turn::{CORNER_TURN_V0, CORNER_TURN_V1};
+pub use corner_turn::{CORNER_TURN_V0, CORNER_TURN_V1, CORNER_TURN_V2};
 pub use lattice_cell::LATTICE_CELL_V0;
 pub use straight_seam::STRAIGHT_SEAM_V0;
 
@@ -121,9 +121,10 @@ impl PartialEq for TaskDef {
 }
 
 /// Every registered task.
-pub const TASKS: [&TaskDef; 4] = [
+pub const TASKS: [&TaskDef; 5] = [
     &CORNER_TURN_V0,
     &CORNER_TURN_V1,
+    &CORNER_TURN_V2,
     &STRAIGHT_SEAM_V0,
     &LATTICE_CELL_V0,
 ];

@@ -1,0 +1,79 @@
+"""CornerTurn-v2's reward against v1's on the same episode, and the start-state curriculum
+(``start_rotation``) with the trainer's training-only options."""
+
+import gymnasium as gym
+import latticeweld as lw
+import numpy as np
+import pytest
+from latticeweld.spec import EPISODE_OPTIONS
+
+
+def tuned_episode(env_id, seed=3):
+    env = gym.make(env_id)
+    policy = lw.TunedPolicy(env)
+    obs, _ = env.reset(seed=seed)
+    observations, rewards = [obs], []
+    while True:
+        obs, r, terminated, truncated, info = env.step(policy.predict(obs)[0])
+        observations.append(obs)
+        rewards.append(r)
+        if terminated or truncated:
+            return np.array(observations), np.array(rewards), info
+
+
+def test_v2_differs_from_v1_only_in_the_success_reward():
+    obs1, r1, info1 = tuned_episode("LatticeWeld/CornerTurn-v1")
+    obs2, r2, info2 = tuned_episode("LatticeWeld/CornerTurn-v2")
+    assert info1["termination_reason"] == info2["termination_reason"] == "success"
+    np.testing.assert_array_equal(obs1, obs2)
+    np.testing.assert_array_equal(r1[:-1], r2[:-1])
+    steps_left = 1200 - len(r1)
+    assert r1[-1] - r2[-1] == pytest.approx(0.5 * steps_left - 50.0, abs=1e-9)
+
+
+def test_start_rotation_zero_is_the_paper_start_bit_for_bit():
+    a = gym.make("LatticeWeld/CornerTurn-v2")
+    b = gym.make("LatticeWeld/CornerTurn-v2", start_rotation=0.0)
+    np.testing.assert_array_equal(a.reset(seed=5)[0], b.reset(seed=5)[0])
+    step = np.array([0.2, -0.1, 0.3], np.float32)
+    np.testing.assert_array_equal(a.step(step)[0], b.step(step)[0])
+
+
+@pytest.mark.parametrize("theta", [0.3, 0.785, 1.2, 1.45])
+def test_a_start_into_the_turn_has_the_tip_on_the_seam_and_the_robot_turned(theta):
+    env = gym.make("LatticeWeld/CornerTurn-v2", start_rotation=theta)
+    obs, _ = env.reset(seed=1)
+    heading = obs[3] * np.pi / 2  # scale pi/2 (spec.OBS_CHANNELS)
+    assert heading == pytest.approx(-theta, abs=np.radians(0.6))
+    _, _, terminated, _, info = env.step(np.zeros(3, np.float32))
+    assert not terminated
+    assert abs(info["seam_error_mm"]) < 3.0  # the 1 mm start spread on P0 and the slider
+    # The bead starts where the tip is: past the first seam's share of the turn.
+    assert info["progress_m"] > 0.25 * np.tan(min(theta, np.pi / 4)) - 0.005
+
+
+def test_start_rotation_draws_per_episode_and_is_refused_where_there_is_no_single_turn():
+    assert "start_rotation" in EPISODE_OPTIONS and "start_rotation_range" in EPISODE_OPTIONS
+    env = gym.make("LatticeWeld/CornerTurn-v2", start_rotation_range=(0.0, 1.4))
+    headings = {round(float(env.reset(seed=s)[0][3]), 4) for s in range(6)}
+    assert len(headings) == 6
+    for env_id in ("LatticeWeld/StraightSeam-v0", "LatticeWeld/LatticeCell-v0"):
+        with pytest.raises(ValueError, match=r"start_rotation .*only applies to CornerTurn"):
+            gym.make(env_id, start_rotation=0.5)
+        with pytest.raises(ValueError, match="start_rotation"):
+            gym.make(env_id, start_rotation_range=(0.0, 0.5))
+    with pytest.raises(ValueError, match=r"start_rotation = 1.6: valid range is \[0, 1.5\] rad"):
+        gym.make("LatticeWeld/CornerTurn-v2", start_rotation=1.6)
+
+
+def test_the_trainer_refuses_an_interface_option_as_training_only(tmp_path):
+    import yaml
+    from agents.common import CONFIGS
+    from agents.train import train
+
+    cfg = yaml.safe_load((CONFIGS / "ppo.yml").read_text())
+    cfg["latticeweld"]["LatticeWeld/CornerTurn-v2"]["train_only_env_kwargs"] = {"residual": "paper"}
+    path = tmp_path / "bad.yml"
+    path.write_text(yaml.safe_dump(cfg))
+    with pytest.raises(ValueError, match=r"train_only_env_kwargs = \['residual'\]"):
+        train("ppo", seed=0, timesteps=10, out=tmp_path / "run", config=path, progress_bar=False)
