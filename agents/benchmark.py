@@ -26,6 +26,7 @@ from agents.evaluate import (
     GENERALISATION,
     SCENARIOS,
     SEED_BASE,
+    STAT_BY_NAME,
     SUMMARY,
     evaluate,
     load_policy,
@@ -35,6 +36,48 @@ from agents.evaluate import (
 
 #: The report's columns: every summary statistic but the duration and the cell's own.
 COLUMNS = [st for st in SUMMARY if st.name != "duration_s" and st.name not in CELL_STATS]
+#: What "learned ≥ the paper's controller on every metric" and "ahead of tuned" compare.
+COMPARED = (
+    "completion_rate",
+    "seam_rms_mm",
+    "seam_max_mm",
+    "speed_rmse_mm_s",
+    "speed_max_err_mm_s",
+    "p0_drift_max_mm",
+    "energy_j",
+    "episode_return",
+)
+ANALYTIC = ("paper", "tuned")
+
+
+def better(stat: str, a: float, b: float) -> bool:
+    """Whether value `a` of statistic `stat` is strictly better than `b` (beyond rounding)."""
+    tol = 1e-9 * max(abs(a), abs(b), 1.0)
+    return a > b + tol if STAT_BY_NAME[stat].higher_is_better else a < b - tol
+
+
+def comparison_lines(rows: list[dict[str, Any]], scenarios: list[str]) -> list[str]:
+    """Per learned policy and scenario: the statistics on which it is worse than the paper's
+    controller, and those on which it is ahead of the tuned one."""
+    at = {(r["policy"], r["scenario"]): r for r in rows}
+    learned = [p for p in dict.fromkeys(r["policy"] for r in rows) if p not in ANALYTIC]
+    lines = [
+        "## Learned against analytic, statistic by statistic",
+        "",
+        "Compared: " + ", ".join(STAT_BY_NAME[s].header for s in COMPARED) + ".",
+        "",
+        "| policy | scenario | worse than the paper's controller on | ahead of the tuned controller on |",
+        "|---|---|---|---|",
+    ]
+    for p in learned:
+        for s in scenarios:
+            mine, paper, tuned = at.get((p, s)), at.get(("paper", s)), at.get(("tuned", s))
+            if mine is None or paper is None or tuned is None:
+                continue
+            worse = [STAT_BY_NAME[k].header for k in COMPARED if better(k, paper[k], mine[k])]
+            ahead = [STAT_BY_NAME[k].header for k in COMPARED if better(k, mine[k], tuned[k])]
+            lines.append(f"| {p} | {s} | {', '.join(worse) or '—'} | {', '.join(ahead) or '—'} |")
+    return lines
 
 
 def available_policies(env_id: str) -> list[str]:
@@ -214,6 +257,7 @@ def run(
         lines += [f"## {s} ({kind}): `{SCENARIOS.get(s, GENERALISATION.get(s))}`", ""]
         lines += summary_table([r for r in summary_rows if r["scenario"] == s], COLUMNS)
         lines.append("")
+    lines += comparison_lines(summary_rows, scenarios) + [""]
     (out / "summary.md").write_text("\n".join(lines))
     series = {p: timeseries(p, env_id, SEED_BASE) for p in policies}
     plot_timeseries(series, out / "timeseries.png")

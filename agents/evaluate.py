@@ -141,12 +141,14 @@ class Stat:
     reduce: str
     header: str
     fmt: str
+    #: Whether a larger value is better (completion, return); otherwise a smaller one is.
+    higher_is_better: bool = False
 
 
 #: Every summary statistic, in report order: the one table summarize(), the benchmark's
 #: columns and the learning curves read.
 SUMMARY: tuple[Stat, ...] = (
-    Stat("completion_rate", "completed", "mean", "completion", "{:.0%}"),
+    Stat("completion_rate", "completed", "mean", "completion", "{:.0%}", higher_is_better=True),
     Stat("seam_rms_mm", "seam_rms_mm", "mean", "seam RMS (mm)", "{:.3f}"),
     Stat("seam_max_mm", "seam_max_mm", "mean", "seam max (mm)", "{:.3f}"),
     Stat("seam_rms_cvar10_mm", "seam_rms_mm", "cvar10", "seam RMS CVaR10 (mm)", "{:.3f}"),
@@ -154,7 +156,7 @@ SUMMARY: tuple[Stat, ...] = (
     Stat("speed_max_err_mm_s", "speed_max_err_mm_s", "mean", "speed max err (mm/s)", "{:.3f}"),
     Stat("speed_rmse_cvar10_mm_s", "speed_rmse_mm_s", "cvar10", "speed RMSE CVaR10 (mm/s)", "{:.3f}"),
     Stat("p0_drift_max_mm", "p0_drift_max_mm", "max", "P0 drift max (mm)", "{:.2f}"),
-    Stat("episode_return", "episode_return", "mean", "return", "{:.1f}"),
+    Stat("episode_return", "episode_return", "mean", "return", "{:.1f}", higher_is_better=True),
     Stat("energy_j", "energy_j", "mean", "energy (J)", "{:.2f}"),
     Stat(
         "constraint_violation_max_m_s", "constraint_violation_m_s", "max", "constraint viol. (m/s)", "{:.1e}"

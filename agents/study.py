@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 
 from agents import common
-from agents.common import AGENTS, DEFAULT_ENV, env_name, plain_doc
+from agents.common import AGENTS, DEFAULT_ENV, env_name, plain_doc, run_files
 
 
 def run_dir(out: Path, agent: str, env_id: str, seed: int) -> Path:
@@ -28,7 +28,9 @@ def run_dir(out: Path, agent: str, env_id: str, seed: int) -> Path:
     return common.run_dir(out / agent, AGENTS[agent].algo, env_id, seed + 1)
 
 
-def train_seeds(agent: str, env_id: str, seeds: list[int], out: Path, parallel: int) -> None:
+def train_seeds(
+    agent: str, env_id: str, seeds: list[int], out: Path, parallel: int, config: Path | None = None
+) -> None:
     pending = list(seeds)
     running: list[subprocess.Popen] = []
     while pending or running:
@@ -50,6 +52,7 @@ def train_seeds(agent: str, env_id: str, seeds: list[int], out: Path, parallel: 
                 "--out",
                 str(d),
                 "--no-progress-bar",
+                *(["--config", str(config)] if config else []),
             ]
             running.append(subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT))
             print(f"started seed {s}: {' '.join(cmd)}", flush=True)
@@ -140,6 +143,25 @@ def report(agent: str, env_id: str, seeds: list[int], out: Path, parallel: int) 
     return md
 
 
+def curve_table(run: Path, every: int = 1) -> str:
+    """One run's learning curve (its eval.csv: every ``every``-th validation, and the last) as
+    a Markdown table."""
+    with open(run_files(run)[1] / "eval.csv") as f:
+        rows = list(csv.DictReader(f))
+    rows = [r for i, r in enumerate(rows) if i % every == every - 1 or i == len(rows) - 1]
+    lines = [
+        "| steps | wall s | completion | return | seam RMS (mm) | speed RMSE (mm/s) | P0 drift max (mm) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    lines += [
+        f"| {int(r['timesteps']):,} | {float(r['wall_s']):.0f} | {float(r['completion_rate']):.0%} "
+        f"| {float(r['episode_return']):.0f} | {float(r['seam_rms_mm']):.3f} "
+        f"| {float(r['speed_rmse_mm_s']):.3f} | {float(r['p0_drift_max_mm']):.1f} |"
+        for r in rows
+    ]
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(
         description=plain_doc(__doc__), formatter_class=argparse.RawDescriptionHelpFormatter
@@ -156,10 +178,23 @@ def main(argv: list[str] | None = None) -> None:
         "--out", type=Path, default=Path("out/study"), help="output directory (default out/study)"
     )
     ap.add_argument("--report-only", action="store_true", help="only rebuild the report from existing runs")
+    ap.add_argument(
+        "--config", type=Path, default=None, help="a config file other than agents/configs/<agent>.yml"
+    )
+    ap.add_argument(
+        "--curve-table",
+        type=Path,
+        metavar="RUN",
+        help="only print the learning curve of one run directory as a Markdown table",
+    )
+    ap.add_argument("--every", type=int, default=1, help="with --curve-table: every k-th validation")
     args = ap.parse_args(argv)
+    if args.curve_table:
+        print(curve_table(args.curve_table, args.every))
+        return
     args.out.mkdir(parents=True, exist_ok=True)
     if not args.report_only:
-        train_seeds(args.agent, args.env, args.seeds, args.out, args.parallel)
+        train_seeds(args.agent, args.env, args.seeds, args.out, args.parallel, args.config)
     report(args.agent, args.env, args.seeds, args.out, args.parallel)
 
 

@@ -264,7 +264,8 @@ def train(
             shutil.rmtree(dest)
         dest.mkdir(parents=True)
         shutil.copy(model_file, dest / model_file.name)
-        shutil.copytree(params, dest / params.name)
+        # The selected checkpoint only: the last one's statistics stay with the run.
+        shutil.copytree(params, dest / params.name, ignore=shutil.ignore_patterns("last_*"))
         print(f"exported the selected checkpoint to {dest}")
     return out
 

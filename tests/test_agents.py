@@ -24,10 +24,10 @@ def test_unknown_agent_is_a_clear_error():
 
 def test_short_training_run_writes_rl_zoos_layout_and_evaluates(tmp_path):
     out = train.train(
-        "ppo", timesteps=2048, out=tmp_path / "ppo" / "LatticeWeld-CornerTurn-v1_1", progress_bar=False
+        "ppo", timesteps=2048, out=tmp_path / "ppo" / "LatticeWeld-CornerTurn-v2_1", progress_bar=False
     )
     model, params = common.run_files(out)
-    assert model == out / "LatticeWeld-CornerTurn-v1.zip" and model.exists()
+    assert model == out / "LatticeWeld-CornerTurn-v2.zip" and model.exists()
     assert (out / "best_model.zip").exists() and (out / "last_model.zip").exists()
     for name in ("vecnormalize.pkl", "vecnormalize.json", "meta.json", "eval.csv", "config.yml", "args.yml"):
         assert (params / name).exists(), name
@@ -85,7 +85,7 @@ def test_model_card_reports_the_models_evaluation(tmp_path):
     shutil.copytree(src, run)
     text = model_card.card(run, episodes=2).read_text()
     assert "| param_mismatch | 100% |" in text and "learning_curve.png" in text
-    assert (run / "LatticeWeld-CornerTurn-v1" / "learning_curve.png").stat().st_size > 0
+    assert (run / "LatticeWeld-CornerTurn-v2" / "learning_curve.png").stat().st_size > 0
 
 
 def test_cell_benchmark_writes_the_report_the_top_view_and_the_gif(tmp_path):

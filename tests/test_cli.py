@@ -28,7 +28,7 @@ def test_the_console_script_is_the_same_command():
     exe = shutil.which("latticeweld", path=str(Path(sys.executable).parent))
     assert exe is not None
     out = subprocess.run([exe, "envs"], capture_output=True, text=True, cwd="/")
-    assert out.returncode == 0 and "LatticeWeld/CornerTurn-v1" in out.stdout
+    assert out.returncode == 0 and "LatticeWeld/CornerTurn-v2" in out.stdout
 
 
 @pytest.mark.parametrize("command", ["train", "evaluate", "benchmark", "study"])

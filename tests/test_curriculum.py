@@ -68,6 +68,7 @@ def test_start_rotation_draws_per_episode_and_is_refused_where_there_is_no_singl
 
 def test_the_trainer_refuses_an_interface_option_as_training_only(tmp_path):
     import yaml
+
     from agents.common import CONFIGS
     from agents.train import train
 

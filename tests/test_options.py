@@ -12,7 +12,7 @@ import pytest
 from gymnasium.vector import AutoresetMode
 from latticeweld.sb3 import LatticeWeldVecEnv
 
-ENV_ID = "LatticeWeld/CornerTurn-v1"
+ENV_ID = "LatticeWeld/CornerTurn-v2"
 CURRICULUM = {"noise": 1.0, "mismatch": 0.2, "v_ref_range": (0.006, 0.009), "turn_offset": 0.24}
 
 

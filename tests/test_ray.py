@@ -19,9 +19,9 @@ def local_ray():
 
 def test_distributed_evaluation_equals_the_single_process_run_metric_for_metric():
     work = [("tuned", "nominal"), ("ppo", "sensor_noise"), ("residual_ppo", "param_mismatch")]
-    got = distributed.evaluate_many(work, 6, "LatticeWeld/CornerTurn-v1", block=4)
+    got = distributed.evaluate_many(work, 6, "LatticeWeld/CornerTurn-v2", block=4)
     for (policy, scenario), rows in zip(work, got, strict=True):
-        ref = evaluate(policy, scenario, 6, "LatticeWeld/CornerTurn-v1")
+        ref = evaluate(policy, scenario, 6, "LatticeWeld/CornerTurn-v2")
         assert rows == ref, (policy, scenario)
         assert summarize(rows) == summarize(ref)
 
@@ -29,9 +29,9 @@ def test_distributed_evaluation_equals_the_single_process_run_metric_for_metric(
 def test_the_benchmark_takes_the_ray_option(tmp_path):
     from agents import benchmark
 
-    a = benchmark.run(4, tmp_path / "a", "LatticeWeld/CornerTurn-v1", ["tuned"], ["nominal"], False)
+    a = benchmark.run(4, tmp_path / "a", "LatticeWeld/CornerTurn-v2", ["tuned"], ["nominal"], False)
     b = benchmark.run(
-        4, tmp_path / "b", "LatticeWeld/CornerTurn-v1", ["tuned"], ["nominal"], False, "local", 3
+        4, tmp_path / "b", "LatticeWeld/CornerTurn-v2", ["tuned"], ["nominal"], False, "local", 3
     )
     assert (a / "episodes.csv").read_text() == (b / "episodes.csv").read_text()
 
@@ -53,7 +53,7 @@ def test_rllib_ppo_trains_on_the_native_batched_env_and_is_evaluated_like_the_ot
         assert result["num_env_steps_sampled_lifetime"] >= 1024
         stats = observation_stats(algo)
         assert stats is not None and stats[0].shape == (13,) and (stats[1] > 0).all()
-        rows = evaluate(RLlibPolicy(algo.get_module(), stats), "nominal", 2, "LatticeWeld/CornerTurn-v1")
+        rows = evaluate(RLlibPolicy(algo.get_module(), stats), "nominal", 2, "LatticeWeld/CornerTurn-v2")
         assert len(rows) == 2 and all(r["steps"] > 0 for r in rows)
     finally:
         algo.stop()

@@ -12,6 +12,7 @@ def test_every_registered_task_comes_from_the_core_table():
     assert {
         "LatticeWeld/CornerTurn-v0",
         "LatticeWeld/CornerTurn-v1",
+        "LatticeWeld/CornerTurn-v2",
         "LatticeWeld/StraightSeam-v0",
         "LatticeWeld/LatticeCell-v0",
     } <= ids

@@ -38,12 +38,13 @@ LatticeWeld/CornerTurn-v1:
   policy_kwargs:
     log_std_init: -2.0
     net_arch: [128, 128]
-# v2: the same, on the v2 reward, with the start-state curriculum of ppo.yml.
+# v2: on the v2 reward, with the start-state curriculum of ppo.yml, rewards normalised (a
+# failure costs up to 1250 in one step) and a 60-minute budget (1.5M steps on this machine).
 LatticeWeld/CornerTurn-v2:
   n_envs: 8
-  n_timesteps: 300000
+  n_timesteps: 1500000
   policy: MlpPolicy
-  normalize: {norm_obs: true, norm_reward: false}
+  normalize: {norm_obs: true, norm_reward: true}
   env_kwargs: {action_mode: computed_torque}
   learning_rate: 0.0003
   buffer_size: 300000
@@ -61,6 +62,6 @@ LatticeWeld/CornerTurn-v2:
 latticeweld:
   LatticeWeld/CornerTurn-v1: {eval_freq: 25000, eval_episodes: 100}
   LatticeWeld/CornerTurn-v2:
-    eval_freq: 25000
+    eval_freq: 50000
     eval_episodes: 100
     train_only_env_kwargs: {start_rotation_range: [0.0, 1.4]}

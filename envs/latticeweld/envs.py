@@ -321,7 +321,7 @@ class CornerTurnEnv(LatticeWeldEnv):
       options (v0 accepts them too, all off by default there).
     * v0: initial release (unchanged, so that old results reproduce).
 """,
-        obs_dim=TASK_BY_NAME["corner_turn_v1"].obs_dim,
+        obs_dim=TASK_BY_NAME["corner_turn_v2"].obs_dim,
     )
     _task = "corner_turn"
 

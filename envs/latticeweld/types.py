@@ -26,7 +26,7 @@ __all__ = [
 ]
 
 #: Core task names (``CoreEnv(task, ...)``).
-TaskName = Literal["corner_turn", "corner_turn_v1", "straight_seam", "lattice_cell"]
+TaskName = Literal["corner_turn", "corner_turn_v1", "corner_turn_v2", "straight_seam", "lattice_cell"]
 Variant = Literal["paper", "tuned"]
 AutoresetModeName = Literal["next_step", "same_step", "disabled"]
 PaperScenario = Literal["straight", "turning"]

@@ -78,7 +78,7 @@ class LatticeWeldVectorEnv(VectorEnv):
             Other ``reset`` options change per-episode options of the envs reset, as
             :meth:`set_options` does.
         render_mode: ``"rgb_array"`` renders env 0.
-        task: the task version (e.g. ``"corner_turn_v1"``); the registered ids set it.
+        task: the task version (e.g. ``"corner_turn_v2"``); the registered ids set it.
         **config: the single env's keyword arguments.
     """
 

@@ -69,7 +69,7 @@ impl PyEnvSpec {
     fn max_episode_steps(&self) -> u32 {
         self.config.max_episode_steps
     }
-    /// The task's core name, e.g. "corner_turn_v1".
+    /// The task's core name, e.g. "corner_turn_v2".
     #[getter]
     fn task(&self) -> &'static str {
         self.config.task.name

@@ -9,7 +9,7 @@ learning_rate: 0.0003
 n_envs: 16
 n_epochs: 10
 n_steps: 256
-n_timesteps: 2000000
+n_timesteps: 1500000
 normalize:
   gamma: 0.999
   norm_obs: true
