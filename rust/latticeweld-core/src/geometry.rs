@@ -165,7 +165,16 @@ pub struct SubstepGeometry {
 /// moves at (v − (x_ts + l_torch) φ̇) h + ẋ_ts u; the weld speed is that velocity along the
 /// nearest seam.
 pub fn substep_geometry(p: &RobotParams, cell: &Cell, x: &State) -> SubstepGeometry {
-    let (s, c) = x[idx::PHI].sin_cos();
+    substep_geometry_at(p, cell, x, x[idx::PHI].sin_cos())
+}
+
+/// [`substep_geometry`] with (sin φ, cos φ) of `x` already known.
+pub fn substep_geometry_at(
+    p: &RobotParams,
+    cell: &Cell,
+    x: &State,
+    (s, c): (f64, f64),
+) -> SubstepGeometry {
     let (h, u) = ([c, s], [-s, c]);
     let o = [x[idx::X_C] - p.d * c, x[idx::Y_C] - p.d * s];
     let reach = x[idx::X_TS] + p.l_torch;

@@ -238,10 +238,14 @@ impl Plant {
 
     /// Time derivative of the augmented state (eq 24) under torques τ = [τ_r, τ_l, τ_s].
     pub fn derivative(&self, x: &State, tau: &[f64; 3]) -> State {
+        self.derivative_at(x, tau, x[idx::PHI].sin_cos())
+    }
+
+    /// [`Plant::derivative`] with (sin φ, cos φ) of `x` already known.
+    fn derivative_at(&self, x: &State, tau: &[f64; 3], (s, co): (f64, f64)) -> State {
         let phi = x[idx::PHI];
         let eta = [x[idx::DTH_R], x[idx::DTH_L]];
         // q̇ = S(q) η (eq 15), written out: Pc moves with v along h and d φ̇ across it.
-        let (s, co) = phi.sin_cos();
         let v = self.forward_speed(eta);
         let phi_dot = self.yaw_rate(eta);
         let d = self.params.d;
@@ -261,7 +265,13 @@ impl Plant {
 
     /// One classical RK4 step of length `dt` with τ held constant (zero-order hold).
     pub fn rk4_step(&self, x: &mut State, tau: &[f64; 3], dt: f64) {
-        let k1 = self.derivative(x, tau);
+        self.rk4_step_at(x, tau, dt, x[idx::PHI].sin_cos());
+    }
+
+    /// [`Plant::rk4_step`] with (sin φ, cos φ) of the start state already known: the env
+    /// computes them after every substep for its geometry, and the next substep starts there.
+    pub fn rk4_step_at(&self, x: &mut State, tau: &[f64; 3], dt: f64, sin_cos: (f64, f64)) {
+        let k1 = self.derivative_at(x, tau, sin_cos);
         let k2 = self.derivative(&axpy(x, 0.5 * dt, &k1), tau);
         let k3 = self.derivative(&axpy(x, 0.5 * dt, &k2), tau);
         let k4 = self.derivative(&axpy(x, dt, &k3), tau);

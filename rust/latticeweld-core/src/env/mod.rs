@@ -17,7 +17,7 @@ use std::fmt::Debug;
 use rand::{Rng as _, SeedableRng};
 
 use crate::error::{Error, Result};
-use crate::geometry::{substep_geometry, tip_geometry, SubstepGeometry};
+use crate::geometry::{substep_geometry, substep_geometry_at, tip_geometry, SubstepGeometry};
 use crate::plant::{idx, Plant, State};
 use crate::rng::Xoshiro256PlusPlus;
 use crate::sensors::{measure, measured_weld_speed, read_sensors, Measured};
@@ -411,19 +411,24 @@ impl Env {
         let p = &self.plant.params;
         // Each reward version's sums only: the other's would cost per substep for nothing.
         let v1 = self.config.task.reward.uses_front();
+        // sin φ, cos φ of the current state: the geometry needs them after each substep and
+        // the next substep's first RK4 stage starts from the same state.
+        let mut sin_cos = self.state[idx::PHI].sin_cos();
         for _ in 0..self.config.substeps() {
             let before = self.state;
-            self.plant.rk4_step(&mut self.state, tau, dt);
+            self.plant.rk4_step_at(&mut self.state, tau, dt, sin_cos);
             let x = &self.state;
-            if x.iter().any(|v| !v.is_finite() || v.abs() > 1e6) {
+            // Not finite, or beyond 1e6 (infinities are beyond it).
+            if x.iter().any(|v| v.is_nan() || v.abs() > 1e6) {
                 self.state = before;
                 return Outcome::NumericalBlowup;
             }
+            sin_cos = x[idx::PHI].sin_cos();
             let power = (tau[0] * x[idx::DTH_R]).abs()
                 + (tau[1] * x[idx::DTH_L]).abs()
                 + (tau[2] * x[idx::DX_TS] / p.r_p).abs();
             self.acc.energy += power * dt;
-            let sub: SubstepGeometry = substep_geometry(p, &self.layout.cell, x);
+            let sub: SubstepGeometry = substep_geometry_at(p, &self.layout.cell, x, sin_cos);
             let geo = sub.tip;
             let s = self.progress_of(geo.tip);
             let section = self.layout.section_at(s);

@@ -67,7 +67,9 @@ impl SeamPath {
             let t = (((p[0] - a[0]) * (b[0] - a[0]) + (p[1] - a[1]) * (b[1] - a[1])) / (len * len))
                 .clamp(0.0, 1.0);
             let q = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
-            let d = dist(p, q);
+            // Squared distance: the same order as the distance, without a square root per
+            // segment per substep.
+            let d = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
             if d < best.0 {
                 best = (d, start + t * len);
             }
