@@ -64,8 +64,17 @@ impl SeamPath {
                 start += len;
                 continue;
             }
-            let t = (((p[0] - a[0]) * (b[0] - a[0]) + (p[1] - a[1]) * (b[1] - a[1])) / (len * len))
-                .clamp(0.0, 1.0);
+            let dot = (p[0] - a[0]) * (b[0] - a[0]) + (p[1] - a[1]) * (b[1] - a[1]);
+            let len2 = len * len;
+            // (dot / len²).clamp(0, 1), dividing only inside the segment: the quotient is ≤ 0
+            // when dot ≤ 0 and ≥ 1 when dot ≥ len², so the clamp gives the same t.
+            let t = if dot <= 0.0 {
+                0.0
+            } else if dot >= len2 {
+                1.0
+            } else {
+                (dot / len2).clamp(0.0, 1.0)
+            };
             let q = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
             // Squared distance: the same order as the distance, without a square root per
             // segment per substep.
