@@ -65,6 +65,10 @@ def load_policy(name: str, env_id: str = DEFAULT_ENV, venv=None):
     if name in HYBRIDS:
         return HybridCellPolicy(load_policy(HYBRIDS[name], CORNER_SKILL_ENV))
     path = pretrained_dir(name, env_id) if name in AGENTS else Path(name)
+    if (path / "rllib_checkpoint.json").exists():  # a checkpoint of agents.rllib_ppo
+        from agents.rllib_ppo import RLlibPolicy
+
+        return RLlibPolicy.load(path)
     if not run_files(path)[0].exists():
         raise FileNotFoundError(
             f"no trained model at {path}: train one with `python -m agents.train --agent {name} --export`"

@@ -77,6 +77,12 @@ def card(run: Path, episodes: int) -> Path:
             "the checkpoint with the best (completion, return) is this model.\n\n"
             f"![learning curve]({params.name}/learning_curve.png)\n"
         )
+    extra = meta["config"].get("train_only_env_kwargs")
+    train_only = (
+        f"; training envs only: `{json.dumps(extra)}` (share {meta['config'].get('train_only_share', 1)})"
+        if extra
+        else ""
+    )
     selected = meta.get("selected_timesteps")
     first = meta.get("first_95pct")
     versions = ", ".join(f"{k} {v}" for k, v in meta.get("versions", {}).items())
@@ -88,7 +94,7 @@ def card(run: Path, episodes: int) -> Path:
 | | |
 |---|---|
 | algorithm | stable-baselines3 {meta["algo"].upper()}, `{meta["config"].get("policy", "MlpPolicy")}` |
-| env | `{env_id}` with `{json.dumps(meta["config"].get("env_kwargs", {}))}` (training env) |
+| env | `{env_id}` with `{json.dumps(meta["config"].get("env_kwargs", {}))}` (training env){train_only} |
 | command | `{meta.get("command", "python -m agents.train --agent " + agent)}` |
 | seed | {meta["seed"]} |
 | budget | {meta["timesteps"]:,} steps on {meta["n_envs"]} envs, {meta["wall_time_s"]:.0f} s wall time ({meta.get("machine", "")}) |

@@ -145,8 +145,9 @@ def report(agent: str, env_id: str, seeds: list[int], out: Path, parallel: int) 
 
 def curve_table(run: Path, every: int = 1) -> str:
     """One run's learning curve (its eval.csv: every ``every``-th validation, and the last) as
-    a Markdown table."""
-    with open(run_files(run)[1] / "eval.csv") as f:
+    a Markdown table. `run` is an agents.train run or a directory holding eval.csv (RLlib's)."""
+    csv_path = run / "eval.csv" if (run / "eval.csv").exists() else run_files(run)[1] / "eval.csv"
+    with open(csv_path) as f:
         rows = list(csv.DictReader(f))
     rows = [r for i, r in enumerate(rows) if i % every == every - 1 or i == len(rows) - 1]
     lines = [

@@ -2,12 +2,13 @@
 the seed sweep runs as Tune trials, and RLlib's PPO trains on the native batched env and
 goes through the same evaluation. Tiny budgets, one local Ray instance for the module."""
 
+import numpy as np
 import pytest
 
 ray = pytest.importorskip("ray")
 
 from agents import distributed  # noqa: E402
-from agents.evaluate import evaluate, summarize  # noqa: E402
+from agents.evaluate import evaluate, load_policy, summarize  # noqa: E402
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -44,7 +45,7 @@ def test_the_seed_sweep_runs_as_tune_trials_and_reports(tmp_path):
     assert "| 0 |" in text and "| 1 |" in text and "2 training seeds" in text
 
 
-def test_rllib_ppo_trains_on_the_native_batched_env_and_is_evaluated_like_the_others():
+def test_rllib_ppo_trains_on_the_native_batched_env_and_is_evaluated_like_the_others(tmp_path):
     from agents.rllib_ppo import RLlibPolicy, build, observation_stats
 
     algo = build(seed=0, num_envs=4)
@@ -55,5 +56,12 @@ def test_rllib_ppo_trains_on_the_native_batched_env_and_is_evaluated_like_the_ot
         assert stats is not None and stats[0].shape == (13,) and (stats[1] > 0).all()
         rows = evaluate(RLlibPolicy(algo.get_module(), stats), "nominal", 2, "LatticeWeld/CornerTurn-v2")
         assert len(rows) == 2 and all(r["steps"] > 0 for r in rows)
+        # A saved checkpoint goes through the benchmark by its path, with its statistics.
+        ckpt = tmp_path / "best"
+        algo.save_to_path(str(ckpt))
+        np.savez(ckpt / "obs_stats.npz", mean=stats[0], var=stats[1])
+        loaded = load_policy(str(ckpt))
+        assert isinstance(loaded, RLlibPolicy)
+        assert evaluate(loaded, "nominal", 2, "LatticeWeld/CornerTurn-v2") == rows
     finally:
         algo.stop()

@@ -40,7 +40,12 @@ impl SeamPath {
     /// Whether `p` is within `radius` of an interior vertex (a corner) of the path.
     pub fn near_vertex(&self, p: Vec2, radius: f64) -> bool {
         let n = self.points.len();
-        n > 2 && self.points[1..n - 1].iter().any(|v| dist(p, *v) < radius)
+        // Squared: no square root per welding substep.
+        let r2 = radius * radius;
+        n > 2
+            && self.points[1..n - 1]
+                .iter()
+                .any(|v| (p[0] - v[0]).powi(2) + (p[1] - v[1]).powi(2) < r2)
     }
 
     /// Arc length of the point of the path nearest `p` (clamped to the path).
