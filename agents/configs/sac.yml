@@ -39,7 +39,8 @@ LatticeWeld/CornerTurn-v1:
     log_std_init: -2.0
     net_arch: [128, 128]
 # v2: on the v2 reward, with the start-state curriculum of ppo.yml, rewards normalised (a
-# failure costs up to 1250 in one step) and a 60-minute budget (1.5M steps on this machine).
+# failure costs up to 1250 in one step) and about an hour's budget on this machine (3850 s for 1.5M
+# steps, the machine shared for most of it; 100% validation completion first at 1.0M, 2879 s).
 LatticeWeld/CornerTurn-v2:
   n_envs: 8
   n_timesteps: 1500000
