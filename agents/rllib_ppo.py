@@ -49,7 +49,7 @@ def make_env(ctx: dict[str, Any]):
     if n is None:
         return lw.CornerTurnEnv(task=task_name(), **cfg)
     normalize_obs = cfg.pop("normalize_obs", False)
-    venv = lw.CornerTurnVectorEnv(num_envs=n, task=task_name(), num_threads=1, **cfg)
+    venv: gym.vector.VectorEnv = lw.CornerTurnVectorEnv(num_envs=n, task=task_name(), num_threads=1, **cfg)
     if normalize_obs:
         venv = gym.wrappers.vector.NormalizeObservation(venv)
     if gamma is not None:

@@ -9,7 +9,9 @@ Hyperparameters come from agents/configs/<agent>.yml, in RL Zoo's format (``rl_z
 reads the same file). Every ``eval_freq`` steps the current policy runs 100 seeded validation
 episodes of the training distribution (seeds disjoint from the benchmark's) on the native
 batched env with the training VecNormalize statistics; the checkpoint with the best
-(completion, return) is the run's model. The run directory is laid out as RL Zoo's
+(completion, return) is the run's model. The config's ``train_only_env_kwargs`` (under
+``latticeweld:``; a start-state curriculum for PPO and SAC) go to the training envs only, never
+to validation. The run directory is laid out as RL Zoo's
 (``runs/<agent>/<algo>/<EnvName>_<N>``, so ``rl_zoo3.enjoy -f runs/<agent>`` plays it):
 ``<EnvName>.zip`` and ``best_model.zip`` (the selected checkpoint), ``last_model.zip``, and
 ``<EnvName>/`` with vecnormalize.pkl (and .json) of the selected checkpoint,
