@@ -183,6 +183,11 @@ def main(argv: list[str] | None = None) -> None:
         "--config", type=Path, default=None, help="a config file other than agents/configs/<agent>.yml"
     )
     ap.add_argument(
+        "--export-best",
+        action="store_true",
+        help="ship the seed whose selected checkpoint validated best (completion, then return)",
+    )
+    ap.add_argument(
         "--curve-table",
         type=Path,
         metavar="RUN",
@@ -197,6 +202,23 @@ def main(argv: list[str] | None = None) -> None:
     if not args.report_only:
         train_seeds(args.agent, args.env, args.seeds, args.out, args.parallel, args.config)
     report(args.agent, args.env, args.seeds, args.out, args.parallel)
+    if args.export_best:
+        from agents.train import export_run
+
+        seed = best_seed(args.agent, args.env, args.seeds, args.out)
+        print(f"the best seed is {seed}")
+        export_run(run_dir(args.out, args.agent, args.env, seed), args.agent, args.env)
+
+
+def best_seed(agent: str, env_id: str, seeds: list[int], out: Path) -> int:
+    """The seed whose selected checkpoint has the best validation (completion, return)."""
+
+    def key(s: int) -> tuple[float, float]:
+        v = json.loads((common.run_files(run_dir(out, agent, env_id, s))[1] / "meta.json").read_text())
+        best = v["selected_validation"] or {"completion_rate": 0.0, "episode_return": float("-inf")}
+        return best["completion_rate"], best["episode_return"]
+
+    return max(seeds, key=key)
 
 
 if __name__ == "__main__":

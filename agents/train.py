@@ -261,15 +261,23 @@ def train(
         f"{selection.best_step} steps (validation {selection.best}); saved to {out}"
     )
     if export:
-        dest = pretrained_dir(agent, env_id)
-        if dest.exists():
-            shutil.rmtree(dest)
-        dest.mkdir(parents=True)
-        shutil.copy(model_file, dest / model_file.name)
-        # The selected checkpoint only: the last one's statistics stay with the run.
-        shutil.copytree(params, dest / params.name, ignore=shutil.ignore_patterns("last_*"))
-        print(f"exported the selected checkpoint to {dest}")
+        export_run(out, agent, env_id)
     return out
+
+
+def export_run(run: Path, agent: str, env_id: str = DEFAULT_ENV) -> Path:
+    """Ships a run's selected checkpoint as the agent's model:
+    agents/pretrained/<algo>/<EnvName>_<exp id>/, replacing what was there."""
+    model_file, params = run_files(run)
+    dest = pretrained_dir(agent, env_id)
+    if dest.exists():
+        shutil.rmtree(dest)
+    dest.mkdir(parents=True)
+    shutil.copy(model_file, dest / model_file.name)
+    # The selected checkpoint only: the last one's statistics stay with the run.
+    shutil.copytree(params, dest / params.name, ignore=shutil.ignore_patterns("last_*"))
+    print(f"exported the selected checkpoint of {run} to {dest}")
+    return dest
 
 
 def write_zoo_files(params: Path, cfg: dict, algo: str, env_id: str, seed: int, timesteps: int) -> None:

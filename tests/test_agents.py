@@ -97,3 +97,19 @@ def test_cell_benchmark_writes_the_report_the_top_view_and_the_gif(tmp_path):
     assert "| corner 4 | 2 |" in (out / "sections.md").read_text()
     for name in ("summary.csv", "episodes.csv", "topview.png", "cell.gif"):
         assert (out / name).stat().st_size > 0
+
+
+def test_the_study_ships_the_seed_that_validated_best(tmp_path):
+    import json
+
+    from agents import common
+    from agents.study import best_seed, run_dir
+
+    env_id = "LatticeWeld/CornerTurn-v2"
+    for seed, validation in [(0, (1.0, 600.0)), (1, (1.0, 650.0)), (2, (0.9, 900.0)), (3, None)]:
+        params = common.run_files(run_dir(tmp_path, "ppo", env_id, seed))[1]
+        params.mkdir(parents=True)
+        v = {"completion_rate": validation[0], "episode_return": validation[1]} if validation else None
+        (params / "meta.json").write_text(json.dumps({"selected_validation": v}))
+    # Completion first, then return; a run with no validation never wins.
+    assert best_seed("ppo", env_id, [0, 1, 2, 3], tmp_path) == 1
