@@ -59,8 +59,7 @@ def make_env(ctx: dict[str, Any]):
 
 def training_only_options() -> dict[str, Any]:
     """The SB3 PPO config's training-only per-episode options (its start-state curriculum)."""
-    extra = load_config("ppo", ENV_ID).get("train_only_env_kwargs") or {}
-    return {k: tuple(v) if isinstance(v, list) else v for k, v in extra.items()}
+    return dict(load_config("ppo", ENV_ID).get("train_only_env_kwargs") or {})
 
 
 def observation_stats(algo) -> tuple[np.ndarray, np.ndarray] | None:

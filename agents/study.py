@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 
 from agents import common
-from agents.common import AGENTS, DEFAULT_ENV, env_name, plain_doc, run_files
+from agents.common import AGENTS, DEFAULT_ENV, env_name, plain_doc
 
 
 def run_dir(out: Path, agent: str, env_id: str, seed: int) -> Path:
@@ -65,7 +65,10 @@ def train_seeds(
 
 
 def read_curve(d: Path) -> list[dict[str, float]]:
-    with open(common.run_files(d)[1] / "eval.csv") as f:
+    """A run's validations (its eval.csv): an agents.train run, or a directory holding
+    eval.csv itself (agents.rllib_ppo's)."""
+    path = d / "eval.csv" if (d / "eval.csv").exists() else common.run_files(d)[1] / "eval.csv"
+    with open(path) as f:
         return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
 
 
@@ -145,19 +148,17 @@ def report(agent: str, env_id: str, seeds: list[int], out: Path, parallel: int) 
 
 def curve_table(run: Path, every: int = 1) -> str:
     """One run's learning curve (its eval.csv: every ``every``-th validation, and the last) as
-    a Markdown table. `run` is an agents.train run or a directory holding eval.csv (RLlib's)."""
-    csv_path = run / "eval.csv" if (run / "eval.csv").exists() else run_files(run)[1] / "eval.csv"
-    with open(csv_path) as f:
-        rows = list(csv.DictReader(f))
+    a Markdown table (`run` as :func:`read_curve` takes it)."""
+    rows = read_curve(run)
     rows = [r for i, r in enumerate(rows) if i % every == every - 1 or i == len(rows) - 1]
     lines = [
         "| steps | wall s | completion | return | seam RMS (mm) | speed RMSE (mm/s) | P0 drift max (mm) |",
         "|---|---|---|---|---|---|---|",
     ]
     lines += [
-        f"| {int(r['timesteps']):,} | {float(r['wall_s']):.0f} | {float(r['completion_rate']):.0%} "
-        f"| {float(r['episode_return']):.0f} | {float(r['seam_rms_mm']):.3f} "
-        f"| {float(r['speed_rmse_mm_s']):.3f} | {float(r['p0_drift_max_mm']):.1f} |"
+        f"| {int(r['timesteps']):,} | {r['wall_s']:.0f} | {r['completion_rate']:.0%} "
+        f"| {r['episode_return']:.0f} | {r['seam_rms_mm']:.3f} "
+        f"| {r['speed_rmse_mm_s']:.3f} | {r['p0_drift_max_mm']:.1f} |"
         for r in rows
     ]
     return "\n".join(lines)

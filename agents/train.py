@@ -173,9 +173,10 @@ def train(
     env_kwargs = dict(cfg.get("env_kwargs", {}))
     interface, distribution = split_env_kwargs(env_kwargs)
     train_only = dict(cfg.get("train_only_env_kwargs") or {})
-    if split_env_kwargs(train_only)[0]:
+    not_per_episode = split_env_kwargs(train_only)[0]
+    if not_per_episode:
         raise ValueError(
-            f"invalid train_only_env_kwargs = {sorted(split_env_kwargs(train_only)[0])}: "
+            f"invalid train_only_env_kwargs = {sorted(not_per_episode)}: "
             "only per-episode options (latticeweld.spec.EPISODE_OPTIONS) may differ between "
             "training and validation"
         )
@@ -188,7 +189,7 @@ def train(
         raise ValueError(f"invalid train_only_share = {share}: valid range is (0, 1]")
     curriculum_envs = list(range(max(1, round(share * raw.num_envs))))
     for name, value in train_only.items():
-        raw.set_attr(name, tuple(value) if isinstance(value, list) else value, indices=curriculum_envs)
+        raw.set_attr(name, value, indices=curriculum_envs)
     raw.seed(seed)
     timed = make_timed_venv_class()(raw)
     normalize = dict(cfg.get("normalize") or {})

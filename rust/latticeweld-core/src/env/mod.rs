@@ -82,7 +82,7 @@ pub struct Env {
     rng: Xoshiro256PlusPlus,
     steps: u32,
     progress: f64,
-    /// The bead front: the largest progress so far (the v1 reward pays only for advancing it).
+    /// The bead front: the largest progress so far (the v1 and v2 rewards pay only for advancing it).
     front: f64,
     odometry: Odometry,
     /// The robot's own supervisor state (LatticeCell observes it).
@@ -410,7 +410,7 @@ impl Env {
         let tolerance = self.episode.turn_point_tolerance;
         let p = &self.plant.params;
         // Each reward version's sums only: the other's would cost per substep for nothing.
-        let v1 = self.config.task.reward.uses_front();
+        let front_reward = self.config.task.reward.uses_front();
         // sin φ, cos φ of the current state: the geometry needs them after each substep and
         // the next substep's first RK4 stage starts from the same state.
         let mut sin_cos = self.state[idx::PHI].sin_cos();
@@ -434,7 +434,7 @@ impl Env {
             let section = self.layout.section_at(s);
             self.sections.add_energy(section, power * dt);
             let front = self.front.max(s);
-            if v1 {
+            if front_reward {
                 summary.substeps += 1;
                 summary.front_rate_err_sum +=
                     speed_penalty_v1((front - self.front) / dt, self.episode.v_ref);
@@ -455,7 +455,7 @@ impl Env {
                 };
                 self.acc.add_weld_sample(e, ev);
                 self.sections.add(section, e, ev, drift);
-                if v1 {
+                if front_reward {
                     summary.seam_log_sum += seam_penalty_v1(e, bound);
                 } else {
                     summary.seam_sq_sum += e * e;
