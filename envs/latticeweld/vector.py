@@ -15,6 +15,8 @@ from .envs import as_float32_actions
 from .spec import METRIC_NAMES, OUTCOME_NAMES, STEP_INFO_KEYS, TASK_BY_NAME
 from .types import AutoresetModeName, SectionMetrics, TaskName
 
+_OUTCOME_NAME_ARRAY = np.array(OUTCOME_NAMES, dtype=object)
+
 __all__ = [
     "LatticeWeldVectorEnv",
     "CornerTurnVectorEnv",
@@ -193,7 +195,7 @@ class LatticeWeldVectorEnv(VectorEnv):
         for k in METRIC_NAMES:
             metrics[k] = raw[k]
             metrics["_" + k] = mask.copy()
-        reasons = np.array([OUTCOME_NAMES[c] for c in raw["termination_code"]], dtype=object)
+        reasons = _OUTCOME_NAME_ARRAY[raw["termination_code"]]  # one take, not N lookups
         reasons[~mask] = None
         return {
             "episode_metrics": metrics,

@@ -165,12 +165,15 @@ pub struct SubstepGeometry {
 /// moves at (v − (x_ts + l_torch) φ̇) h + ẋ_ts u; the weld speed is that velocity along the
 /// nearest seam.
 pub fn substep_geometry(p: &RobotParams, cell: &Cell, x: &State) -> SubstepGeometry {
-    substep_geometry_at(p, cell, x, x[idx::PHI].sin_cos())
+    let k = p.r_w / (2.0 * p.b);
+    substep_geometry_at(p, k, cell, x, x[idx::PHI].sin_cos())
 }
 
-/// [`substep_geometry`] with (sin φ, cos φ) of `x` already known.
+/// [`substep_geometry`] with (sin φ, cos φ) of `x` and k = r_w/(2b) (eq 14, the plant's
+/// `c()`) already known: no division for them per substep.
 pub fn substep_geometry_at(
     p: &RobotParams,
+    k: f64,
     cell: &Cell,
     x: &State,
     (s, c): (f64, f64),
@@ -181,7 +184,6 @@ pub fn substep_geometry_at(
     let tip = [o[0] + reach * u[0], o[1] + reach * u[1]];
     let (seam_error, wall) = cell.nearest_wall(tip);
     let gap = cell.nearest_wall(o).0;
-    let k = p.r_w / (2.0 * p.b);
     let v = 0.5 * p.r_w * (x[idx::DTH_R] + x[idx::DTH_L]);
     let phi_dot = k * (x[idx::DTH_R] - x[idx::DTH_L]);
     let along = v - reach * phi_dot;

@@ -34,6 +34,7 @@ pub mod idx {
 /// The robot's equations of motion for one parameter set. Cheap to copy.
 #[derive(Clone, Debug)]
 pub struct Plant {
+    /// Read-only after [`Plant::new`]: the constants below are derived from it once.
     pub params: RobotParams,
     /// m = m_c + 2 m_w (eq 6).
     mass: f64,
@@ -43,6 +44,13 @@ pub struct Plant {
     c: f64,
     /// (S^T M S)^-1, which does not depend on q (checked in tests).
     reduced_inertia_inv: Matrix2<f64>,
+    /// c b (m_w d − m d) and c (m d − m_w d) of the closed-form bias, rounded as the
+    /// per-call expressions were (so trajectories are unchanged).
+    bias_yaw: f64,
+    bias_cross: f64,
+    /// D_m = (D + c_f r_p²)/J and C_m = r_p/J of eq (22): two divisions per RK4 stage saved.
+    slider_damping: f64,
+    slider_gain: f64,
 }
 
 /// Below this forward speed the magnet sticks, m/s (0.1 mm/s).
@@ -53,12 +61,19 @@ pub const MAGNET_STICK_TIME: f64 = 0.05;
 impl Plant {
     pub fn new(params: RobotParams) -> Result<Self> {
         params.validate()?;
+        let (mass, c) = (params.total_mass(), params.r_w / (2.0 * params.b));
+        let (k, md) = (params.m_w * params.d, mass * params.d);
+        let p = &params;
         let mut plant = Self {
-            mass: params.total_mass(),
+            mass,
             inertia: params.total_inertia(),
-            c: params.r_w / (2.0 * params.b),
-            params,
+            c,
+            bias_yaw: c * p.b * (k - md),
+            bias_cross: c * (md - k),
+            slider_damping: (p.d_slider + p.slider_friction * p.r_p * p.r_p) / p.j_slider,
+            slider_gain: p.r_p / p.j_slider,
             reduced_inertia_inv: Matrix2::identity(),
+            params,
         };
         plant.reduced_inertia_inv = plant.reduced_inertia(0.0).try_inverse().ok_or_else(|| {
             Error::invalid(
@@ -173,13 +188,10 @@ impl Plant {
     /// c b (m_w d − m d) φ̇² [1, 1] + c (m d − m_w d) φ̇ v [1, −1]. Equal to
     /// [`Plant::reduced_bias`] (tested); this is the form the integrator uses.
     pub fn reduced_bias_closed_form(&self, eta: [f64; 2]) -> [f64; 2] {
-        let p = &self.params;
         let phi_dot = self.yaw_rate(eta);
         let v = self.forward_speed(eta);
-        let k = p.m_w * p.d;
-        let md = self.mass * p.d;
-        let common = self.c * p.b * (k - md) * phi_dot * phi_dot;
-        let diff = self.c * (md - k) * phi_dot * v;
+        let common = self.bias_yaw * phi_dot * phi_dot;
+        let diff = self.bias_cross * phi_dot * v;
         [common + diff, common - diff]
     }
 
@@ -231,9 +243,7 @@ impl Plant {
     /// ẍ_ts of eq (22): ẍ_ts = −D_m ẋ_ts + C_m τ_s, D_m = D/J, C_m = r_p/J, with the optional
     /// rack friction (force c_f ẋ_ts at the pinion radius) of the disturbance option.
     pub fn slider_acceleration(&self, dx_ts: f64, tau_s: f64) -> f64 {
-        let p = &self.params;
-        let d_m = (p.d_slider + p.slider_friction * p.r_p * p.r_p) / p.j_slider;
-        -d_m * dx_ts + p.r_p / p.j_slider * tau_s
+        -self.slider_damping * dx_ts + self.slider_gain * tau_s
     }
 
     /// Time derivative of the augmented state (eq 24) under torques τ = [τ_r, τ_l, τ_s].

@@ -188,7 +188,8 @@ pub fn section_dicts<'py>(
         .collect()
 }
 
-/// Metric arrays of a batch (zeros where no episode ended), from the `METRICS` table.
+/// Metric arrays of a batch (zeros where no episode ended), from the `METRICS` table, and
+/// `termination_code` among them.
 pub fn metric_arrays<'py>(
     py: Python<'py>,
     metrics: &[Option<EpisodeMetrics>],
@@ -211,11 +212,8 @@ pub fn metric_arrays<'py>(
             )?,
         }
     }
-    let reasons: Vec<&str> = metrics
-        .iter()
-        .map(|m| m.map_or("", |m| m.outcome.name()))
-        .collect();
-    d.set_item("termination_reason", reasons)?;
+    // No `termination_reason` strings here: the Python layer maps `termination_code` through
+    // the outcome table, without N string objects per step.
     Ok(())
 }
 

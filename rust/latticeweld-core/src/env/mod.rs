@@ -409,6 +409,7 @@ impl Env {
         let bound = self.episode.seam_lost_bound;
         let tolerance = self.episode.turn_point_tolerance;
         let p = &self.plant.params;
+        let yaw_gain = self.plant.c();
         // Each reward version's sums only: the other's would cost per substep for nothing.
         let front_reward = self.config.task.reward.uses_front();
         // sin φ, cos φ of the current state: the geometry needs them after each substep and
@@ -418,8 +419,8 @@ impl Env {
             let before = self.state;
             self.plant.rk4_step_at(&mut self.state, tau, dt, sin_cos);
             let x = &self.state;
-            // Not finite, or beyond 1e6 (infinities are beyond it).
-            if x.iter().any(|v| v.is_nan() || v.abs() > 1e6) {
+            // Not finite, or beyond 1e6: `!(|v| <= 1e6)` is true for NaN and the infinities.
+            if x.iter().any(|v| !(v.abs() <= 1e6)) {
                 self.state = before;
                 return Outcome::NumericalBlowup;
             }
@@ -428,7 +429,8 @@ impl Env {
                 + (tau[1] * x[idx::DTH_L]).abs()
                 + (tau[2] * x[idx::DX_TS] / p.r_p).abs();
             self.acc.energy += power * dt;
-            let sub: SubstepGeometry = substep_geometry_at(p, &self.layout.cell, x, sin_cos);
+            let sub: SubstepGeometry =
+                substep_geometry_at(p, yaw_gain, &self.layout.cell, x, sin_cos);
             let geo = sub.tip;
             let s = self.progress_of(geo.tip);
             let section = self.layout.section_at(s);

@@ -9,8 +9,21 @@ pub const PROGRESS_WINDOW: f64 = 0.05;
 #[derive(Clone, Debug)]
 pub struct SeamPath {
     points: Vec<Vec2>,
-    /// Each segment's length, computed once (progress is found every physics substep).
-    lengths: Vec<f64>,
+    /// Each segment's constants, computed once (progress is found every physics substep).
+    segments: Vec<Segment>,
+}
+
+/// One segment a → b of the path.
+#[derive(Clone, Copy, Debug)]
+struct Segment {
+    a: Vec2,
+    /// b − a.
+    dir: Vec2,
+    len: f64,
+    /// len², rounded as `len * len`.
+    len2: f64,
+    /// Arc length at a: the running sum of the lengths before it, in order.
+    start: f64,
 }
 
 pub fn dist(a: Vec2, b: Vec2) -> f64 {
@@ -19,8 +32,24 @@ pub fn dist(a: Vec2, b: Vec2) -> f64 {
 
 impl SeamPath {
     pub fn new(points: Vec<Vec2>) -> Self {
-        let lengths = points.windows(2).map(|w| dist(w[0], w[1])).collect();
-        Self { points, lengths }
+        let mut start = 0.0;
+        let segments = points
+            .windows(2)
+            .map(|w| {
+                let (a, b) = (w[0], w[1]);
+                let len = dist(a, b);
+                let seg = Segment {
+                    a,
+                    dir: [b[0] - a[0], b[1] - a[1]],
+                    len,
+                    len2: len * len,
+                    start,
+                };
+                start += len;
+                seg
+            })
+            .collect();
+        Self { points, segments }
     }
 
     pub fn points(&self) -> &[Vec2] {
@@ -30,11 +59,11 @@ impl SeamPath {
     /// Heap bytes held (for the memory-per-env figure).
     pub fn heap_bytes(&self) -> usize {
         self.points.capacity() * std::mem::size_of::<Vec2>()
-            + self.lengths.capacity() * std::mem::size_of::<f64>()
+            + self.segments.capacity() * std::mem::size_of::<Segment>()
     }
 
     pub fn length(&self) -> f64 {
-        self.lengths.iter().sum()
+        self.segments.iter().map(|g| g.len).sum()
     }
 
     /// Whether `p` is within `radius` of an interior vertex (a corner) of the path.
@@ -62,32 +91,28 @@ impl SeamPath {
 
     fn progress_within(&self, p: Vec2, lo: f64, hi: f64) -> f64 {
         let mut best = (f64::INFINITY, 0.0);
-        let mut start = 0.0;
-        for (w, &len) in self.points.windows(2).zip(&self.lengths) {
-            let (a, b) = (w[0], w[1]);
-            if start + len < lo || start > hi {
-                start += len;
+        for g in &self.segments {
+            if g.start + g.len < lo || g.start > hi {
                 continue;
             }
-            let dot = (p[0] - a[0]) * (b[0] - a[0]) + (p[1] - a[1]) * (b[1] - a[1]);
-            let len2 = len * len;
+            let (a, dir) = (g.a, g.dir);
+            let dot = (p[0] - a[0]) * dir[0] + (p[1] - a[1]) * dir[1];
             // (dot / len²).clamp(0, 1), dividing only inside the segment: the quotient is ≤ 0
             // when dot ≤ 0 and ≥ 1 when dot ≥ len², so the clamp gives the same t.
             let t = if dot <= 0.0 {
                 0.0
-            } else if dot >= len2 {
+            } else if dot >= g.len2 {
                 1.0
             } else {
-                (dot / len2).clamp(0.0, 1.0)
+                (dot / g.len2).clamp(0.0, 1.0)
             };
-            let q = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+            let q = [a[0] + t * dir[0], a[1] + t * dir[1]];
             // Squared distance: the same order as the distance, without a square root per
             // segment per substep.
             let d = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
             if d < best.0 {
-                best = (d, start + t * len);
+                best = (d, g.start + t * g.len);
             }
-            start += len;
         }
         best.1
     }
