@@ -169,3 +169,24 @@ def test_a_second_thread_gets_a_clear_error_while_a_step_runs():
         batch.step(a)
     worker.join()
     batch.step(a)  # usable afterwards
+
+
+def test_control_step_sampling_keeps_the_observations_and_is_fixed():
+    fine = gym.make(ENV_ID).unwrapped
+    coarse = gym.make(ENV_ID, sampling="control_step").unwrapped
+    policy = lw.AnalyticPolicy("tuned", ENV_ID)
+    obs, _ = fine.reset(seed=5)
+    obs_c, _ = coarse.reset(seed=5)
+    for _ in range(200):
+        a = policy(obs)
+        obs, _, te, tr, info = fine.step(a)
+        obs_c, _, te_c, tr_c, info_c = coarse.step(a)
+        np.testing.assert_array_equal(obs, obs_c)
+        assert (te, tr) == (te_c, tr_c) == (False, False)
+        assert info["progress_m"] == info_c["progress_m"]
+    with pytest.raises(ValueError, match="sampling is fixed"):
+        coarse.reset(options={"sampling": "substep"})
+    with pytest.raises(ValueError, match="sampling.*'control_step'"):
+        gym.make(ENV_ID, sampling="sometimes")
+    venv = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point", sampling="control_step")
+    assert venv.reset(seed=0)[0].shape == (2, fine.observation_space.shape[0])

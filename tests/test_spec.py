@@ -92,7 +92,11 @@ def test_the_literal_types_list_the_core_names():
     assert set(get_args(types.TaskName)) == set(spec.TASK_BY_NAME)
     assert get_args(types.TerminationReason) == spec.OUTCOME_NAMES
     options = {name: valid for name, _, valid, *_ in spec.OPTIONS}
-    for name, literal in (("action_mode", types.ActionMode), ("residual", types.Residual)):
+    for name, literal in (
+        ("action_mode", types.ActionMode),
+        ("residual", types.Residual),
+        ("sampling", types.Sampling),
+    ):
         assert options[name] == "one of " + ", ".join(f"'{v}'" for v in get_args(literal))
     assert set(types.EpisodeMetrics.__annotations__) == set(spec.METRIC_NAMES) | {"termination_reason"}
     assert tuple(types.StepInfo.__annotations__) == spec.STEP_INFO_KEYS

@@ -20,6 +20,7 @@ __all__ = [
     "BenchActions",
     "ActionMode",
     "Residual",
+    "Sampling",
     "TerminationReason",
     "StepInfo",
     "EpisodeMetrics",
@@ -34,6 +35,7 @@ TurnDerivative = Literal["implicit", "backward_difference"]
 BenchActions = Literal["random", "paper"]
 ActionMode = Literal["torque", "computed_torque"]
 Residual = Literal["none", "paper", "tuned"]
+Sampling = Literal["substep", "control_step"]
 TerminationReason = Literal[
     "running",
     "success",

@@ -1,17 +1,23 @@
 //! The full env loop against the physics-only loop, alternated in one run (1 thread, N = 1024,
 //! random actions): `cargo run --release --features bench --example env_cost [repeats]`.
 //! A quick check of per-substep savings; benchmarks/vector_throughput.py is the reference.
-//! A second argument `env` times the env loop only (for a profiler).
+//! A second argument `env` times the env loop only (for a profiler); a third sets the
+//! `sampling` option (`substep`, the default, or `control_step`).
 use latticeweld_core::bench::{bench_physics_only, bench_rollout, BenchActions};
 use latticeweld_core::env::tasks::CORNER_TURN_V0;
-use latticeweld_core::env::EnvConfig;
+use latticeweld_core::env::{ConfigValue, EnvConfig};
 
 fn main() {
     let repeats: usize = std::env::args()
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(5);
-    let config = EnvConfig::new(&CORNER_TURN_V0);
+    let mut config = EnvConfig::new(&CORNER_TURN_V0);
+    if let Some(sampling) = std::env::args().nth(3) {
+        config
+            .set("sampling", &ConfigValue::Str(sampling))
+            .expect("sampling is 'substep' or 'control_step'");
+    }
     let (n, steps) = (1024, 400);
     if std::env::args().nth(2).as_deref() == Some("env") {
         for _ in 0..repeats {

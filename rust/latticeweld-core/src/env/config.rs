@@ -11,66 +11,8 @@ use crate::sensors::SensorNoise;
 
 use super::tasks::{TaskDef, TurnGeometry};
 
+pub use super::choices::{ActionMode, Residual, Sampling};
 pub use super::options::{OptionSpec, Valid, OPTIONS};
-
-/// How the action in [-1, 1]^3 is interpreted.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ActionMode {
-    /// [τ_r, τ_l, τ_s] = a ⊙ [τ_wheel_max, τ_wheel_max, τ_slider_max].
-    Torque,
-    /// The paper's computed-torque input (eq 25): wheel accelerations u_p = a[0..2] u_p_max,
-    /// turned into torques with the nominal model and the measured wheel speeds; τ_s = a[2] τ_slider_max.
-    ComputedTorque,
-}
-
-impl ActionMode {
-    pub const NAMES: [&'static str; 2] = ["torque", "computed_torque"];
-
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "torque" => Ok(Self::Torque),
-            "computed_torque" => Ok(Self::ComputedTorque),
-            _ => Err(Error::invalid(
-                "action_mode",
-                format!("'{name}'"),
-                "'torque' or 'computed_torque'",
-            )),
-        }
-    }
-
-    pub fn name(self) -> &'static str {
-        Self::NAMES[self as usize]
-    }
-}
-
-/// Which analytic controller the env adds to the policy's action (residual learning).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Residual {
-    None,
-    Paper,
-    Tuned,
-}
-
-impl Residual {
-    pub const NAMES: [&'static str; 3] = ["none", "paper", "tuned"];
-
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "none" => Ok(Self::None),
-            "paper" => Ok(Self::Paper),
-            "tuned" => Ok(Self::Tuned),
-            _ => Err(Error::invalid(
-                "residual",
-                format!("'{name}'"),
-                "'none', 'paper' or 'tuned'",
-            )),
-        }
-    }
-
-    pub fn name(self) -> &'static str {
-        Self::NAMES[self as usize]
-    }
-}
 
 /// A per-episode uniform draw range of a numeric option (domain randomisation).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -88,6 +30,7 @@ pub struct EnvConfig {
     pub physics_dt: f64,
     pub max_episode_steps: u32,
     pub action_mode: ActionMode,
+    pub sampling: Sampling,
     pub tau_wheel_max: f64,
     pub tau_slider_max: f64,
     pub u_p_max: f64,
@@ -157,6 +100,7 @@ impl EnvConfig {
             physics_dt: 0.01,
             max_episode_steps: task.max_episode_steps,
             action_mode: ActionMode::Torque,
+            sampling: Sampling::Substep,
             tau_wheel_max: 0.1,
             tau_slider_max: 400.0,
             u_p_max: 8.0,
@@ -192,6 +136,14 @@ impl EnvConfig {
 
     pub fn obs_dim(&self) -> usize {
         self.task.obs_dim
+    }
+
+    /// The period at which metrics and checks are sampled, s.
+    pub fn sample_dt(&self) -> f64 {
+        match self.sampling {
+            Sampling::Substep => self.physics_dt,
+            Sampling::ControlStep => self.control_dt,
+        }
     }
 
     /// Sets one option by name. `noise.<channel>` sets one std dev; `params.<field>`

@@ -2,6 +2,7 @@
 //! reads as: action → torques → integrate (accumulating metrics and checking the outcome
 //! per physics substep) → observe → reward → finish. The pieces live in their own modules.
 
+mod choices;
 pub mod config;
 pub mod metrics;
 pub mod observation;
@@ -10,6 +11,7 @@ pub mod outcome;
 pub mod reward;
 pub mod seam;
 mod snapshot;
+mod substep;
 pub mod tasks;
 
 use std::fmt::Debug;
@@ -17,12 +19,12 @@ use std::fmt::Debug;
 use rand::{Rng as _, SeedableRng};
 
 use crate::error::{Error, Result};
-use crate::geometry::{substep_geometry, substep_geometry_at, tip_geometry, SubstepGeometry};
-use crate::plant::{idx, Plant, State};
+use crate::geometry::{substep_geometry, tip_geometry};
+use crate::plant::{Plant, State};
 use crate::rng::Xoshiro256PlusPlus;
 use crate::sensors::{measure, measured_weld_speed, read_sensors, Measured};
 
-pub use config::{ActionMode, ConfigValue, EnvConfig, Residual, OPTIONS};
+pub use config::{ActionMode, ConfigValue, EnvConfig, Residual, Sampling, OPTIONS};
 pub use metrics::{EpisodeMetrics, StepInfo, WeldPhase, METRICS, STEP_INFO};
 pub use observation::{Obs, Odometry, ACT_DIM, BASE_OBS_DIM, CHANNELS, MAX_OBS_DIM};
 pub use outcome::{Outcome, OUTCOMES};
@@ -32,10 +34,7 @@ pub use tasks::{Layout, TaskDef, TASKS};
 
 use metrics::{Accumulator, SectionMetrics, Sections};
 use observation::CornerCounter;
-use outcome::{check_failure, Checks};
-use reward::{
-    reward, seam_penalty_v1, speed_penalty_v1, RewardScales, StepSummary, CORNER_EXCLUSION,
-};
+use reward::{reward, RewardScales, StepSummary};
 
 /// An action the env adds to the policy's (residual learning). Implemented by the analytic
 /// policies (`crate::policy`), so the env itself knows no controller.
@@ -401,96 +400,6 @@ impl Env {
         [tr.clamp(-lim, lim), tl.clamp(-lim, lim), tau_s]
     }
 
-    /// The physics substeps of one control step: integrate, accumulate the episode metrics
-    /// and the reward's sums, check the outcome after every substep.
-    fn integrate(&mut self, tau: &[f64; 3], summary: &mut StepSummary) -> Outcome {
-        let dt = self.config.physics_dt;
-        let len = self.path_length;
-        let bound = self.episode.seam_lost_bound;
-        let tolerance = self.episode.turn_point_tolerance;
-        let p = &self.plant.params;
-        let yaw_gain = self.plant.c();
-        // Each reward version's sums only: the other's would cost per substep for nothing.
-        let front_reward = self.config.task.reward.uses_front();
-        // sin φ, cos φ of the current state: the geometry needs them after each substep and
-        // the next substep's first RK4 stage starts from the same state.
-        let mut sin_cos = self.state[idx::PHI].sin_cos();
-        for _ in 0..self.config.substeps() {
-            let before = self.state;
-            self.plant.rk4_step_at(&mut self.state, tau, dt, sin_cos);
-            let x = &self.state;
-            // Not finite, or beyond 1e6: `!(|v| <= 1e6)` is true for NaN and the infinities.
-            if x.iter().any(|v| !(v.abs() <= 1e6)) {
-                self.state = before;
-                return Outcome::NumericalBlowup;
-            }
-            sin_cos = x[idx::PHI].sin_cos();
-            let power = (tau[0] * x[idx::DTH_R]).abs()
-                + (tau[1] * x[idx::DTH_L]).abs()
-                + (tau[2] * x[idx::DX_TS] / p.r_p).abs();
-            self.acc.energy += power * dt;
-            let sub: SubstepGeometry =
-                substep_geometry_at(p, yaw_gain, &self.layout.cell, x, sin_cos);
-            let geo = sub.tip;
-            let s = self.progress_of(geo.tip);
-            let section = self.layout.section_at(s);
-            self.sections.add_energy(section, power * dt);
-            let front = self.front.max(s);
-            if front_reward {
-                summary.substeps += 1;
-                summary.front_rate_err_sum +=
-                    speed_penalty_v1((front - self.front) / dt, self.episode.v_ref);
-                summary.front_delta += front - self.front;
-            }
-            self.front = front;
-            self.progress = s;
-            let welding = s >= self.layout.weld_start && s < len;
-            let drift = self.p0_drift(sub.p0);
-            if welding {
-                let e = geo.seam_error;
-                // The seam turns by 90° at an inside corner, where the tangential speed is not
-                // defined: weld-speed errors are not scored within CORNER_EXCLUSION of it.
-                let ev = if self.layout.path.near_vertex(geo.tip, CORNER_EXCLUSION) {
-                    0.0
-                } else {
-                    geo.weld_speed - self.episode.v_ref
-                };
-                self.acc.add_weld_sample(e, ev);
-                self.sections.add(section, e, ev, drift);
-                if front_reward {
-                    summary.seam_log_sum += seam_penalty_v1(e, bound);
-                } else {
-                    summary.seam_sq_sum += e * e;
-                    summary.speed_sq_sum += ev * ev;
-                }
-                summary.weld_samples += 1;
-                if self.keep_bead {
-                    self.bead.push([geo.tip[0], geo.tip[1], e]);
-                }
-            }
-            self.acc.p0_drift_max = self.acc.p0_drift_max.max(drift);
-            let outcome = check_failure(&Checks {
-                wall_gap: sub.p0_wall_gap,
-                r_body: p.r_body,
-                x_s_raw: sub.x_s_raw,
-                l_s: p.l_s,
-                x_ts: x[idx::X_TS],
-                l_ts: p.l_ts,
-                welding,
-                seam_error: geo.seam_error,
-                seam_lost_bound: bound,
-                turn_point: (tolerance > 0.0).then_some((drift, tolerance)),
-            });
-            if outcome != Outcome::Running {
-                return outcome;
-            }
-            if s >= len - 1e-6 {
-                return Outcome::Success;
-            }
-        }
-        Outcome::Running
-    }
-
     /// One control step. On an invalid action returns an error and changes nothing.
     pub fn step(&mut self, action: &[f32]) -> Result<StepResult> {
         check_action(action)?;
@@ -595,6 +504,6 @@ impl Env {
     /// Metrics of every section of the seam (straight runs and corners, in welding order).
     pub fn section_metrics(&self) -> Vec<SectionMetrics> {
         self.sections
-            .metrics(self.layout.corners.len(), self.config.physics_dt)
+            .metrics(self.layout.corners.len(), self.config.sample_dt())
     }
 }

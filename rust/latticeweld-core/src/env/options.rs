@@ -4,7 +4,7 @@
 
 use std::fmt;
 
-use super::config::{ActionMode, EnvConfig, Residual};
+use super::config::{ActionMode, EnvConfig, Residual, Sampling};
 use crate::sensors::SensorNoise;
 
 /// How an option's valid range is written and checked.
@@ -86,11 +86,12 @@ const NON_NEGATIVE: Valid = Valid::Interval {
 };
 
 /// Every option, in docs order. Name-valued options store their index as the number.
-pub const OPTIONS: [OptionSpec; 22] = [
+pub const OPTIONS: [OptionSpec; 23] = [
     OptionSpec { name: "control_dt", unit: "s", valid: Valid::Interval { lo: 0.0, hi: 1.0, closed_low: false }, doc: "control period; a whole multiple of physics_dt (default 0.1)", fixed: true, drawable: false, get: |c| c.control_dt, set: |c, v| c.control_dt = v },
     OptionSpec { name: "physics_dt", unit: "s", valid: Valid::Interval { lo: 0.0, hi: 0.05, closed_low: false }, doc: "RK4 step (default 0.01, the paper's sampling time)", fixed: true, drawable: false, get: |c| c.physics_dt, set: |c, v| c.physics_dt = v },
     OptionSpec { name: "max_episode_steps", unit: "steps", valid: Valid::Whole { lo: 1.0, hi: 4.0e9 }, doc: "control steps before truncation (the task's registered limit)", fixed: false, drawable: false, get: |c| c.max_episode_steps as f64, set: |c, v| c.max_episode_steps = v as u32 },
     OptionSpec { name: "action_mode", unit: "-", valid: Valid::Name(&ActionMode::NAMES), doc: "'torque' or 'computed_torque' (eq 25)", fixed: true, drawable: false, get: |c| c.action_mode as u8 as f64, set: |c, v| c.action_mode = if v == 0.0 { ActionMode::Torque } else { ActionMode::ComputedTorque } },
+    OptionSpec { name: "sampling", unit: "-", valid: Valid::Name(&Sampling::NAMES), doc: "'substep' (default) or 'control_step': where the seam metrics, the reward's sums and the episode-end checks are sampled", fixed: true, drawable: false, get: |c| c.sampling as u8 as f64, set: |c, v| c.sampling = if v == 0.0 { Sampling::Substep } else { Sampling::ControlStep } },
     OptionSpec { name: "tau_wheel_max", unit: "N m", valid: POSITIVE, doc: "wheel torque limit (default 0.1)", fixed: true, drawable: false, get: |c| c.tau_wheel_max, set: |c, v| c.tau_wheel_max = v },
     OptionSpec { name: "tau_slider_max", unit: "N m", valid: POSITIVE, doc: "slider input limit, in the paper's units where J = 100 kg m^2 (default 400)", fixed: true, drawable: false, get: |c| c.tau_slider_max, set: |c, v| c.tau_slider_max = v },
     OptionSpec { name: "u_p_max", unit: "rad/s^2", valid: POSITIVE, doc: "wheel acceleration limit in computed-torque mode (default 8)", fixed: true, drawable: false, get: |c| c.u_p_max, set: |c, v| c.u_p_max = v },

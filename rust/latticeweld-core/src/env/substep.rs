@@ -1,0 +1,122 @@
+//! The physics substeps of one control step and the samples taken of them: the seam
+//! geometry, progress and bead front, the episode metrics, the reward's sums and the
+//! outcome, after every substep or once per control step (the `sampling` option).
+
+use super::outcome::{check_failure, Checks, Outcome};
+use super::reward::{seam_penalty_v1, speed_penalty_v1, StepSummary, CORNER_EXCLUSION};
+use super::{Env, Sampling};
+use crate::geometry::{substep_geometry_at, SubstepGeometry};
+use crate::plant::idx;
+
+impl Env {
+    /// The physics substeps of one control step: integrate and accumulate the energy after
+    /// every substep; sample the episode metrics and the reward's sums and check the
+    /// outcome after every substep, or after the last one under `Sampling::ControlStep`.
+    pub(super) fn integrate(&mut self, tau: &[f64; 3], summary: &mut StepSummary) -> Outcome {
+        let dt = self.config.physics_dt;
+        let substeps = self.config.substeps();
+        let every_substep = self.config.sampling == Sampling::Substep;
+        let r_p = self.plant.params.r_p;
+        // sin φ, cos φ of the current state: the geometry needs them after each substep and
+        // the next substep's first RK4 stage starts from the same state.
+        let mut sin_cos = self.state[idx::PHI].sin_cos();
+        // Energy since the last sample, for the section it is booked to (0 + x is x, so
+        // per-substep sampling books each substep's energy exactly as before).
+        let mut energy_since_sample = 0.0;
+        for k in 0..substeps {
+            let before = self.state;
+            self.plant.rk4_step_at(&mut self.state, tau, dt, sin_cos);
+            let x = &self.state;
+            // Not finite, or beyond 1e6 (infinities are beyond it).
+            if x.iter().any(|v| v.is_nan() || v.abs() > 1e6) {
+                self.state = before;
+                return Outcome::NumericalBlowup;
+            }
+            sin_cos = x[idx::PHI].sin_cos();
+            let power = (tau[0] * x[idx::DTH_R]).abs()
+                + (tau[1] * x[idx::DTH_L]).abs()
+                + (tau[2] * x[idx::DX_TS] / r_p).abs();
+            self.acc.energy += power * dt;
+            energy_since_sample += power * dt;
+            if every_substep || k + 1 == substeps {
+                let outcome = self.sample(sin_cos, energy_since_sample, summary);
+                if outcome != Outcome::Running {
+                    return outcome;
+                }
+                energy_since_sample = 0.0;
+            }
+        }
+        Outcome::Running
+    }
+
+    /// One sample of the current state: the seam geometry, progress and bead front, the
+    /// episode metrics and the reward's sums, then the outcome.
+    fn sample(&mut self, sin_cos: (f64, f64), energy: f64, summary: &mut StepSummary) -> Outcome {
+        let sample_dt = self.config.sample_dt();
+        let len = self.path_length;
+        let bound = self.episode.seam_lost_bound;
+        let tolerance = self.episode.turn_point_tolerance;
+        let p = &self.plant.params;
+        let x = &self.state;
+        let sub: SubstepGeometry =
+            substep_geometry_at(p, self.plant.c(), &self.layout.cell, x, sin_cos);
+        let geo = sub.tip;
+        let s = self.progress_of(geo.tip);
+        let section = self.layout.section_at(s);
+        self.sections.add_energy(section, energy);
+        let front = self.front.max(s);
+        // Each reward version's sums only: the other's would cost per sample for nothing.
+        if self.config.task.reward.uses_front() {
+            summary.substeps += 1;
+            summary.front_rate_err_sum +=
+                speed_penalty_v1((front - self.front) / sample_dt, self.episode.v_ref);
+            summary.front_delta += front - self.front;
+        }
+        self.front = front;
+        self.progress = s;
+        let welding = s >= self.layout.weld_start && s < len;
+        let drift = self.p0_drift(sub.p0);
+        if welding {
+            let e = geo.seam_error;
+            // The seam turns by 90° at an inside corner, where the tangential speed is not
+            // defined: weld-speed errors are not scored within CORNER_EXCLUSION of it.
+            let ev = if self.layout.path.near_vertex(geo.tip, CORNER_EXCLUSION) {
+                0.0
+            } else {
+                geo.weld_speed - self.episode.v_ref
+            };
+            self.acc.add_weld_sample(e, ev);
+            self.sections.add(section, e, ev, drift);
+            if self.config.task.reward.uses_front() {
+                summary.seam_log_sum += seam_penalty_v1(e, bound);
+            } else {
+                summary.seam_sq_sum += e * e;
+                summary.speed_sq_sum += ev * ev;
+            }
+            summary.weld_samples += 1;
+            if self.keep_bead {
+                self.bead.push([geo.tip[0], geo.tip[1], e]);
+            }
+        }
+        self.acc.p0_drift_max = self.acc.p0_drift_max.max(drift);
+        let outcome = check_failure(&Checks {
+            wall_gap: sub.p0_wall_gap,
+            r_body: p.r_body,
+            x_s_raw: sub.x_s_raw,
+            l_s: p.l_s,
+            x_ts: x[idx::X_TS],
+            l_ts: p.l_ts,
+            welding,
+            seam_error: geo.seam_error,
+            seam_lost_bound: bound,
+            turn_point: (tolerance > 0.0).then_some((drift, tolerance)),
+        });
+        if outcome != Outcome::Running {
+            return outcome;
+        }
+        if s >= len - 1e-6 {
+            return Outcome::Success;
+        }
+        Outcome::Running
+    }
+}
