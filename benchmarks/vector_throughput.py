@@ -6,11 +6,13 @@
 (d) EnvPool's Pendulum-v1 at the same N and threads (benchmark-only dependency),
 (e) a JAX jit+vmap implementation of the same plant, physics only (benchmarks/jax_peer.py),
 (f) the same physics-only loop in pure Rust: our own limit,
+(g), (h) as (a) and (b) with the opt-in ``sampling="control_step"`` (metrics, reward sums and
+episode-end checks once per control step instead of after every substep),
 
 for random-action and paper-policy rollouts, N = 1..4096 and 1 or 2 threads.
 
     .venv/bin/pip install -r requirements-bench.txt
-    .venv/bin/python benchmarks/vector_throughput.py [--quick]
+    .venv/bin/python benchmarks/vector_throughput.py [--quick] [--sizes 1024]
 
 Prints a Markdown table of median env-steps/s, the target ratios at N = 1024, 2 threads,
 the machine's own 2-thread ceiling on a pure arithmetic loop, and memory per env.
@@ -33,15 +35,16 @@ from latticeweld import _core
 
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent))  # jax_peer
 TASK = "corner_turn"
+COARSE = {"sampling": "control_step"}
 
 
 def budget_steps(n: int, per_call_us: float, seconds: float) -> int:
     return int(max(5, min(2000, seconds * 1e6 / (per_call_us * max(n, 1)))))
 
 
-def rust_loop(n, threads, actions, seconds, task=TASK):
+def rust_loop(n, threads, actions, seconds, task=TASK, **options):
     steps = budget_steps(n, 2.5, seconds)
-    return n * steps / _core._bench_rust_rollout(task, n, threads, steps, actions)
+    return n * steps / _core._bench_rust_rollout(task, n, threads, steps, actions, **options)
 
 
 def v1_overhead(repeats: int, seconds: float) -> None:
@@ -55,8 +58,8 @@ def v1_overhead(repeats: int, seconds: float) -> None:
         )
 
 
-def vector_env(n, threads, actions, seconds):
-    venv = lw.CornerTurnVectorEnv(num_envs=n, num_threads=threads)
+def vector_env(n, threads, actions, seconds, **options):
+    venv = lw.CornerTurnVectorEnv(num_envs=n, num_threads=threads, **options)
     obs, _ = venv.reset(seed=0)
     steps = budget_steps(n, 3.0, seconds)
     rng = np.random.default_rng(0)
@@ -112,8 +115,8 @@ def envpool_pendulum(n, threads, seconds):
     return rate
 
 
-def median_of(repeats, fn, *args):
-    return statistics.median(fn(*args) for _ in range(repeats))
+def median_of(repeats, fn, *args, **kwargs):
+    return statistics.median(fn(*args, **kwargs) for _ in range(repeats))
 
 
 def rss_kib() -> int:
@@ -139,13 +142,14 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="fewer N values and shorter measurements")
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--sizes", type=int, nargs="+", help="only these N (default 1, 4, ..., 4096)")
     ap.add_argument("--v1-overhead", action="store_true", help="only CornerTurn-v1's step time against v0")
     args = ap.parse_args()
     if args.v1_overhead:
         v1_overhead(args.repeats, 1.0)
         return
     warnings.filterwarnings("ignore", message=".*precision lowered.*")  # EnvPool's Box dtypes
-    sizes = [1, 16, 256, 1024, 4096] if args.quick else [1, 4, 16, 64, 256, 1024, 4096]
+    sizes = args.sizes or ([1, 16, 256, 1024, 4096] if args.quick else [1, 4, 16, 64, 256, 1024, 4096])
     seconds = 0.15 if args.quick else 1.0
     try:
         import envpool  # noqa: F401
@@ -176,6 +180,8 @@ def main() -> None:
             if have_envpool:
                 r["d_random"] = median_of(args.repeats, envpool_pendulum, n, threads, seconds)
             r["f_physics"] = median_of(args.repeats, rust_physics_only, n, threads, seconds)
+            r["g_random"] = median_of(args.repeats, rust_loop, n, threads, "random", seconds, TASK, **COARSE)
+            r["h_random"] = median_of(args.repeats, vector_env, n, threads, "random", seconds, **COARSE)
             if have_jax and threads == 2:
                 # XLA's CPU backend uses every core by itself; measured once per N.
                 r["e_physics"] = median_of(args.repeats, jax_physics_only, n, seconds)
@@ -191,14 +197,16 @@ def main() -> None:
     print(
         "| N | threads | (a) Rust random | (a) Rust paper | (b) VectorEnv random | (b) VectorEnv paper "
         "| (c) SyncVectorEnv random | (c) SyncVectorEnv paper | (d) EnvPool Pendulum random "
-        "| (e) JAX physics only | (f) Rust physics only |"
+        "| (e) JAX physics only | (f) Rust physics only "
+        "| (g) Rust random, control_step | (h) VectorEnv random, control_step |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for n, threads, r in rows:
         print(
             f"| {n} | {threads} | {fmt(r['a_random'])} | {fmt(r['a_paper'])} | {fmt(r['b_random'])} "
             f"| {fmt(r['b_paper'])} | {fmt(r.get('c_random'))} | {fmt(r.get('c_paper'))} "
-            f"| {fmt(r.get('d_random'))} | {fmt(r.get('e_physics'))} | {fmt(r['f_physics'])} |"
+            f"| {fmt(r.get('d_random'))} | {fmt(r.get('e_physics'))} | {fmt(r['f_physics'])} "
+            f"| {fmt(r['g_random'])} | {fmt(r['h_random'])} |"
         )
     if (1024, 2) in results:
         r2, r1 = results[(1024, 2)], results[(1024, 1)]
@@ -208,9 +216,17 @@ def main() -> None:
                 "- (b)/(e), VectorEnv random / JAX physics only: "
                 f"{r2['b_random'] / r2['e_physics']:.2f}x (target >= 2x)"
             )
+            print(
+                "- (h)/(e), the same with sampling='control_step': "
+                f"{r2['h_random'] / r2['e_physics']:.2f}x (target >= 2x)"
+            )
         print(
             "- (a)/(f), full env / physics only, random: "
             f"{r2['a_random'] / r2['f_physics']:.2f} (target >= 0.7)"
+        )
+        print(
+            "- (g)/(f), the same with sampling='control_step': "
+            f"{r2['g_random'] / r2['f_physics']:.2f} (target >= 0.7)"
         )
         if "d_random" in r2:
             print(f"- (b)/(d), random actions: {r2['b_random'] / r2['d_random']:.2f}x (target >= 5x)")

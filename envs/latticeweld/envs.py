@@ -40,6 +40,9 @@ def as_float32_actions(a: np.ndarray) -> np.ndarray:
     """A numeric array as C-contiguous float32. Finite values beyond float32's range are
     clipped like any out-of-range value (the core clips to [-1, 1]) instead of being cast to
     inf; NaN and inf pass through, for the core to reject."""
+    if a.dtype == np.float32:
+        # Already float32: nothing to clip before the cast (the core clips), no copy.
+        return np.ascontiguousarray(a)
     a64 = a.astype(np.float64)
     a64 = np.where(np.isfinite(a64), np.clip(a64, -2.0, 2.0), a64)
     return np.ascontiguousarray(a64, dtype=np.float32)

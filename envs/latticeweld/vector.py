@@ -16,6 +16,9 @@ from .spec import METRIC_NAMES, OUTCOME_NAMES, STEP_INFO_KEYS, TASK_BY_NAME
 from .types import AutoresetModeName, SectionMetrics, TaskName
 
 _OUTCOME_NAME_ARRAY = np.array(OUTCOME_NAMES, dtype=object)
+# Each key with its Gymnasium mask key, built once rather than per step.
+_METRIC_KEYS = tuple((k, "_" + k) for k in METRIC_NAMES)
+_STEP_INFO_KEYS = tuple((k, "_" + k) for k in STEP_INFO_KEYS)
 
 __all__ = [
     "LatticeWeldVectorEnv",
@@ -124,6 +127,10 @@ class LatticeWeldVectorEnv(VectorEnv):
         self._option_log: list[tuple[list[bool] | None, dict[str, Any]]] = []
         self._seeded = False
         self._renderer: Any = None
+        # One read-only "every env" mask, shared by the per-step info keys: no array per key
+        # per step, and nobody can change it under another key.
+        self._every_env = np.ones(self.num_envs, dtype=bool)
+        self._every_env.flags.writeable = False
         if render_mode is not None:
             self._core.set_keep_bead(0, True)
 
@@ -174,7 +181,7 @@ class LatticeWeldVectorEnv(VectorEnv):
         self._check_open()
         a = check_actions(actions, self.num_envs)
         obs, rewards, terminated, truncated, raw, final_obs, _was_reset = self._core.step(a)
-        info = self._with_masks({k: raw[k] for k in STEP_INFO_KEYS})
+        info = self._with_masks(raw)
         done_mask = raw["_metrics"]
         if done_mask.any():
             end = self._episode_end_info(raw, done_mask)
@@ -191,29 +198,31 @@ class LatticeWeldVectorEnv(VectorEnv):
         return obs, rewards, terminated, truncated, info
 
     def _episode_end_info(self, raw: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:
+        # One read-only copy of the mask serves every "_<key>" (it must not alias `raw`'s).
+        mask = mask.copy()
+        mask.flags.writeable = False
         metrics: dict[str, Any] = {}
-        for k in METRIC_NAMES:
+        for k, masked in _METRIC_KEYS:
             metrics[k] = raw[k]
-            metrics["_" + k] = mask.copy()
+            metrics[masked] = mask
         reasons = _OUTCOME_NAME_ARRAY[raw["termination_code"]]  # one take, not N lookups
         reasons[~mask] = None
         return {
             "episode_metrics": metrics,
-            "_episode_metrics": mask.copy(),
+            "_episode_metrics": mask,
             "termination_reason": reasons,
-            "_termination_reason": mask.copy(),
+            "_termination_reason": mask,
             "termination_code": raw["termination_code"],
-            "_termination_code": mask.copy(),
+            "_termination_code": mask,
             "numerical_blowup": raw["numerical_blowup"],
-            "_numerical_blowup": mask.copy(),
+            "_numerical_blowup": mask,
         }
 
     def _with_masks(self, info: dict[str, np.ndarray]) -> dict[str, Any]:
         out: dict[str, Any] = {}
-        full = np.ones(self.num_envs, dtype=bool)
-        for k, v in info.items():
-            out[k] = v
-            out["_" + k] = full
+        for k, masked in _STEP_INFO_KEYS:
+            out[k] = info[k]
+            out[masked] = self._every_env
         return out
 
     def _check_open(self) -> None:
