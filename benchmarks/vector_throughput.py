@@ -171,20 +171,27 @@ def main() -> None:
     results = {}
     for n in sizes:
         for threads in (1, 2):
-            r = {}
+            # Every column of a row is measured once per round, rounds repeated: a noisy
+            # spell of this shared machine then hits all columns alike, not one of them.
+            columns: dict[str, tuple] = {}
             for actions in ("random", "paper"):
-                r[f"a_{actions}"] = median_of(args.repeats, rust_loop, n, threads, actions, seconds)
-                r[f"b_{actions}"] = median_of(args.repeats, vector_env, n, threads, actions, seconds)
+                columns[f"a_{actions}"] = (rust_loop, (n, threads, actions, seconds), {})
+                columns[f"b_{actions}"] = (vector_env, (n, threads, actions, seconds), {})
                 if threads == 1:
-                    r[f"c_{actions}"] = median_of(args.repeats, sync_vector_env, n, actions, seconds)
+                    columns[f"c_{actions}"] = (sync_vector_env, (n, actions, seconds), {})
             if have_envpool:
-                r["d_random"] = median_of(args.repeats, envpool_pendulum, n, threads, seconds)
-            r["f_physics"] = median_of(args.repeats, rust_physics_only, n, threads, seconds)
-            r["g_random"] = median_of(args.repeats, rust_loop, n, threads, "random", seconds, TASK, **COARSE)
-            r["h_random"] = median_of(args.repeats, vector_env, n, threads, "random", seconds, **COARSE)
+                columns["d_random"] = (envpool_pendulum, (n, threads, seconds), {})
+            columns["f_physics"] = (rust_physics_only, (n, threads, seconds), {})
+            columns["g_random"] = (rust_loop, (n, threads, "random", seconds, TASK), COARSE)
+            columns["h_random"] = (vector_env, (n, threads, "random", seconds), COARSE)
             if have_jax and threads == 2:
                 # XLA's CPU backend uses every core by itself; measured once per N.
-                r["e_physics"] = median_of(args.repeats, jax_physics_only, n, seconds)
+                columns["e_physics"] = (jax_physics_only, (n, seconds), {})
+            samples: dict[str, list[float]] = {k: [] for k in columns}
+            for _ in range(args.repeats):
+                for key, (fn, fn_args, fn_kwargs) in columns.items():
+                    samples[key].append(fn(*fn_args, **fn_kwargs))
+            r = {k: statistics.median(v) for k, v in samples.items()}
             results[(n, threads)] = r
             rows.append((n, threads, r))
             print(f"measured N={n} threads={threads}", flush=True)

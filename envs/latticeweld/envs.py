@@ -257,6 +257,10 @@ def _docstring(description: str, starting_state: str, episode_end: str, versions
     * ``terminated``: ``info["termination_reason"]`` (and ``info["termination_code"]``) say why;
       ``numerical_blowup`` also sets ``info["numerical_blowup"] = True`` and keeps the last
       finite observation.
+    * The checks run after every physics substep (0.01 s). With ``sampling="control_step"``
+      they, the seam metrics and the reward's sums run once per control step instead: about
+      1.3× faster, the same plant and observations, an episode ends at the same step or
+      later (a bound crossed and recrossed within one control period goes unseen).
 
 {outcomes_table()}
 
@@ -316,7 +320,8 @@ class CornerTurnEnv(LatticeWeldEnv):
         versions="""
     * v2: the v2 reward (a success earns 50 once instead of 0.5 per step left, which paid for
       racing once the seam error reached a few mm); everything else as v1. The
-      ``start_rotation`` option (all versions; 0 by default) is new.
+      ``start_rotation`` option (all versions; 0 by default) is new. Later, without a
+      version change (the defaults behave as before): the ``sampling`` option.
     * v1: ``turn_point_tolerance = 0.02`` m by default (failure ``left_turning_point``, on the
       true P0); observation channels 10–12 (odometric P0 displacement along and across the
       first seam, elapsed time); the v1 reward (the v0 reward's five faults fixed, see
