@@ -145,7 +145,8 @@ class LatticeWeldVecEnv(VecEnv):
 
     def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
         """An attribute of each env: ``render_mode``, an option's current value (e.g.
-        ``"noise"``), or any attribute of a copy of the single env (``spec``, ``state``...)."""
+        ``"noise"``; an ``<option>_range`` reads ``None`` while no draw is set), or any
+        attribute of a copy of the single env (``spec``, ``state``...)."""
         out = []
         for i in self._get_indices(indices):
             if attr_name == "render_mode":
@@ -155,7 +156,12 @@ class LatticeWeldVecEnv(VecEnv):
             else:
                 view = self._view(i)
                 options = view.options
-                out.append(options[attr_name] if attr_name in options else getattr(view, attr_name))
+                if attr_name in options:
+                    out.append(options[attr_name])
+                elif attr_name in EPISODE_OPTIONS:  # an `<option>_range` with no draw set
+                    out.append(None)
+                else:
+                    out.append(getattr(view, attr_name))
         return out
 
     def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:

@@ -1,8 +1,8 @@
-//! The full env loop against the physics-only loop, alternated in one run (1 thread, N = 1024,
-//! random actions): `cargo run --release --features bench --example env_cost [repeats]`.
+//! The full env loop against the physics-only loop, alternated in one run (N = 1024, random
+//! actions): `cargo run --release --features bench --example env_cost [repeats]`.
 //! A quick check of per-substep savings; benchmarks/vector_throughput.py is the reference.
 //! A second argument `env` times the env loop only (for a profiler); a third sets the
-//! `sampling` option (`substep`, the default, or `control_step`).
+//! `sampling` option (`substep`, the default, or `control_step`), a fourth the threads (1).
 use latticeweld_core::bench::{bench_physics_only, bench_rollout, BenchActions};
 use latticeweld_core::env::tasks::CORNER_TURN_V0;
 use latticeweld_core::env::{ConfigValue, EnvConfig};
@@ -18,18 +18,22 @@ fn main() {
             .set("sampling", &ConfigValue::Str(sampling))
             .expect("sampling is 'substep' or 'control_step'");
     }
+    let threads: usize = std::env::args()
+        .nth(4)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(1);
     let (n, steps) = (1024, 400);
     if std::env::args().nth(2).as_deref() == Some("env") {
         for _ in 0..repeats {
-            let env = bench_rollout(&config, n, 1, steps, BenchActions::Random, 7).unwrap();
+            let env = bench_rollout(&config, n, threads, steps, BenchActions::Random, 7).unwrap();
             println!("env {env:.3} s");
         }
         return;
     }
     let mut ratios = Vec::new();
     for _ in 0..repeats {
-        let env = bench_rollout(&config, n, 1, steps, BenchActions::Random, 7).unwrap();
-        let physics = bench_physics_only(&config, n, 1, steps, 7).unwrap();
+        let env = bench_rollout(&config, n, threads, steps, BenchActions::Random, 7).unwrap();
+        let physics = bench_physics_only(&config, n, threads, steps, 7).unwrap();
         ratios.push(physics / env);
         println!(
             "env {env:.3} s, physics {physics:.3} s, ratio {:.3}",
