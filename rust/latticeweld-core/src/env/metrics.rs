@@ -416,8 +416,9 @@ impl Sections {
         a.p0_drift_max = a.p0_drift_max.max(drift);
     }
 
-    /// The sections of a seam with `corners` corners, each with its metrics.
-    pub fn metrics(&self, corners: usize, physics_dt: f64) -> Vec<SectionMetrics> {
+    /// The sections of a seam with `corners` corners, each with its metrics; `sample_dt` is
+    /// the time one welding sample stands for (the physics or the control period).
+    pub fn metrics(&self, corners: usize, sample_dt: f64) -> Vec<SectionMetrics> {
         (0..=2 * corners)
             .map(|i| {
                 let a = &self.acc[i];
@@ -428,7 +429,7 @@ impl Sections {
                     seam_rms_mm: (a.seam_sq / n).sqrt() * 1e3,
                     seam_max_mm: a.seam_max * 1e3,
                     speed_rmse_mm_s: (a.speed_sq / n).sqrt() * 1e3,
-                    time_s: a.samples as f64 * physics_dt,
+                    time_s: a.samples as f64 * sample_dt,
                     p0_drift_max_mm: a.p0_drift_max * 1e3,
                     energy_j: a.energy,
                 }

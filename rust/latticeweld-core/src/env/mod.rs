@@ -1,6 +1,7 @@
 //! Environment logic shared by the single Gymnasium env and the batched env. `Env::step`
 //! reads as: action → torques → integrate (accumulating metrics and checking the outcome
-//! per physics substep) → observe → reward → finish. The pieces live in their own modules.
+//! per physics substep, or once per control step under `sampling = "control_step"`) →
+//! observe → reward → finish. The pieces live in their own modules.
 
 mod choices;
 pub mod config;
