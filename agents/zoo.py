@@ -3,18 +3,70 @@
     .venv/bin/python -m agents.zoo record_video --algo ppo --env LatticeWeld/CornerTurn-v1 \\
         -f agents/pretrained --exp-id 1 -n 1300 -o out/videos
 
-``rl_zoo3.train`` and ``rl_zoo3.enjoy`` take ``--gym-packages latticeweld`` and need no shim;
-``rl_zoo3.record_video`` (and ``record_training``) has no such option, so this imports
-latticeweld (registering the envs) and then runs the named RL Zoo script with the remaining
-arguments, unchanged.
+``rl_zoo3.record_video`` (and ``record_training``) has no ``--gym-packages`` option, so this
+imports latticeweld (registering the envs) and then runs the named RL Zoo script with the
+remaining arguments.
+
+``train`` through the shim also applies the config's training-only options
+(``train_only_env_kwargs`` under ``latticeweld:``, such as the start-state curriculum) as
+``agents.train`` does: to the training envs, not to RL Zoo's evaluation envs. It passes them
+as ``--env-kwargs`` (with the section's own ``env_kwargs``) and the section's ``env_kwargs``
+alone as ``--eval-env-kwargs``. A command line that sets either flag itself is run unchanged.
+
+    .venv/bin/python -m agents.zoo train --algo ppo --env LatticeWeld/CornerTurn-v2 \
+        --gym-packages latticeweld -conf agents/configs/ppo.yml
 """
 
 from __future__ import annotations
 
 import runpy
 import sys
+from typing import Any
 
 SCRIPTS = ("train", "enjoy", "record_video", "record_training")
+
+
+def _flag_value(args: list[str], names: tuple[str, ...]) -> str | None:
+    for i, a in enumerate(args):
+        if a in names and i + 1 < len(args):
+            return args[i + 1]
+        for n in names:
+            if a.startswith(n + "="):
+                return a[len(n) + 1 :]
+    return None
+
+
+def _kwargs_args(flag: str, kwargs: dict[str, Any]) -> list[str]:
+    # RL Zoo's StoreDict evaluates each "key:value" token, so values go in as Python literals.
+    return [flag, *(f"{k}:{v!r}" for k, v in kwargs.items())]
+
+
+def curriculum_args(args: list[str]) -> list[str]:
+    """RL Zoo ``train`` arguments that give the training envs the config's training-only
+    options and the evaluation envs the section's ``env_kwargs`` only (none when the config
+    has no training-only options, or the arguments set either kwargs flag)."""
+    import yaml
+    from latticeweld.spec import TASK_BY_ID
+
+    if any(a.split("=")[0] in ("--env-kwargs", "--eval-env-kwargs") for a in args):
+        return []
+    conf, env_id = _flag_value(args, ("-conf", "--conf-file")), _flag_value(args, ("--env",))
+    if conf is None or env_id is None:
+        return []
+    with open(conf) as f:
+        all_cfg = yaml.safe_load(f) or {}
+    own = (all_cfg.get("latticeweld") or {}).get(env_id) or {}
+    train_only = dict(own.get("train_only_env_kwargs") or {})
+    if not train_only:
+        return []
+    base = dict((all_cfg.get(env_id) or {}).get("env_kwargs") or {})
+    evaluation = dict(base)
+    if not evaluation and env_id in TASK_BY_ID:
+        # RL Zoo evaluates with the training kwargs when the evaluation's are empty; the
+        # registered time limit, given explicitly, changes nothing and keeps them apart.
+        evaluation = {"max_episode_steps": TASK_BY_ID[env_id].max_episode_steps}
+    training = _kwargs_args("--env-kwargs", {**base, **train_only})
+    return training + _kwargs_args("--eval-env-kwargs", evaluation)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -24,6 +76,8 @@ def main(argv: list[str] | None = None) -> None:
     import latticeweld  # noqa: F401  (registers the envs)
 
     script, rest = args[0], args[1:]
+    if script == "train":
+        rest = rest + curriculum_args(rest)
     sys.argv = [f"rl_zoo3.{script}", *rest]
     runpy.run_module(f"rl_zoo3.{script}", run_name="__main__", alter_sys=True)
 

@@ -34,6 +34,33 @@ def test_rl_zoo_trains_from_the_projects_configs(agent, tmp_path):
     assert model.exists() and (params / "config.yml").exists()
 
 
+def test_the_shim_trains_with_the_curriculum_and_evaluates_without(tmp_path):
+    import yaml
+
+    run(
+        "agents.zoo", "train", "--algo", "ppo", "--env", common.DEFAULT_ENV, "--gym-packages", "latticeweld",
+        "-conf", str(ROOT / "agents/configs/ppo.yml"), "-n", "256", "-f", str(tmp_path), "--eval-freq", "128",
+        "--eval-episodes", "1", "--vec-env", "dummy", "--seed", "0",
+    )  # fmt: skip
+    _, params = common.run_files(common.run_dir(tmp_path, "ppo", common.DEFAULT_ENV, 1))
+    args = dict(yaml.unsafe_load((params / "args.yml").read_text()))
+    cfg = common.load_config("ppo")
+    interface = cfg["env_kwargs"]
+    assert args["env_kwargs"] == {**interface, **cfg["train_only_env_kwargs"]}
+    assert args["eval_env_kwargs"] == interface
+    assert (params.parent / "evaluations.npz").exists()  # RL Zoo evaluated, on the nominal start
+
+
+def test_the_shim_leaves_explicit_kwargs_and_configs_without_a_curriculum_alone():
+    from agents.zoo import curriculum_args
+
+    base = ["--algo", "ppo", "-conf", str(ROOT / "agents/configs/ppo.yml"), "--env"]
+    assert curriculum_args([*base, common.DEFAULT_ENV, "--env-kwargs", "noise:1.0"]) == []
+    assert curriculum_args([*base, common.DEFAULT_ENV, "--eval-env-kwargs=noise:1.0"]) == []
+    assert curriculum_args([*base, "LatticeWeld/CornerTurn-v0"]) == []  # v0 has none
+    assert "--eval-env-kwargs" in curriculum_args([*base, common.DEFAULT_ENV])
+
+
 def shipped():
     for agent in common.AGENTS:
         for env_id in ("LatticeWeld/CornerTurn-v0", common.DEFAULT_ENV):
