@@ -121,6 +121,9 @@ def test_vector_env_pickles_bit_identically_after_set_options():
     for a in acts[10:]:
         x, y = venv.step(a)[0], copy.step(a)[0]
         assert np.array_equal(x, y)
+    # The info masks shared between keys stay read-only after the round trip.
+    info = copy.step(acts[0])[4]
+    assert info["_seam_error_mm"] is info["_progress_m"] and not info["_progress_m"].flags.writeable
 
 
 def test_sb3_set_attr_reaches_the_envs_and_get_attr_reads_it():

@@ -260,6 +260,7 @@ class LatticeWeldVectorEnv(VectorEnv):
 
     def __setstate__(self, state):
         batch_setstate(self, state, _MODES[state["autoreset_mode"]])
+        self._every_env.flags.writeable = False  # a pickle round trip makes arrays writeable
 
 
 def batch_getstate(venv: Any) -> dict[str, Any]:

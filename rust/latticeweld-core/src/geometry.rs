@@ -216,9 +216,14 @@ pub struct RayReadings {
 }
 
 pub fn ray_readings(p: &RobotParams, cell: &Cell, x: &State) -> RayReadings {
-    let phi = x[idx::PHI];
-    let (h, u) = (heading_dir(phi), slider_dir(phi));
-    let o = p0(p, x);
+    ray_readings_at(p, cell, x, x[idx::PHI].sin_cos())
+}
+
+/// [`ray_readings`] with (sin φ, cos φ) of `x` already known.
+pub fn ray_readings_at(p: &RobotParams, cell: &Cell, x: &State, (s, c): (f64, f64)) -> RayReadings {
+    // h(φ), u(φ) and P0 as `heading_dir`, `slider_dir` and `p0` compute them.
+    let (h, u) = ([c, s], [-s, c]);
+    let o = [x[idx::X_C] - p.d * h[0], x[idx::Y_C] - p.d * h[1]];
     let hit = cell.ray_distance(o, u);
     let rear = [o[0] - p.a * h[0], o[1] - p.a * h[1]];
     let front = [o[0] + p.a * h[0], o[1] + p.a * h[1]];

@@ -116,7 +116,10 @@ impl Plant {
     /// with the paper's sign (its printed last row is [−cos φ, −sin φ, −b, r_w]), which is
     /// the sign that gives the multiplier terms of eqs (8)–(12).
     pub fn constraint_matrix(&self, phi: f64) -> Matrix3x5 {
-        let (s, co) = phi.sin_cos();
+        self.constraint_matrix_of(phi.sin_cos())
+    }
+
+    fn constraint_matrix_of(&self, (s, co): (f64, f64)) -> Matrix3x5 {
         let RobotParams { b, d, r_w, .. } = self.params;
         #[rustfmt::skip]
         let a = Matrix3x5::new(
@@ -129,7 +132,10 @@ impl Plant {
 
     /// S(q) of eq (14), the null space of A(q), with η = [θ̇_r, θ̇_l].
     pub fn null_space(&self, phi: f64) -> Matrix5x2 {
-        let (s, co) = phi.sin_cos();
+        self.null_space_of(phi.sin_cos())
+    }
+
+    fn null_space_of(&self, (s, co): (f64, f64)) -> Matrix5x2 {
         let RobotParams { b, d, .. } = self.params;
         let c = self.c;
         #[rustfmt::skip]
@@ -313,7 +319,13 @@ impl Plant {
 
     /// Max |A(q) q̇| over the three constraints (2)–(4), in m/s.
     pub fn constraint_residual(&self, x: &State) -> f64 {
-        (self.constraint_matrix(x[idx::PHI]) * self.q_dot(x)).amax()
+        self.constraint_residual_at(x, x[idx::PHI].sin_cos())
+    }
+
+    /// [`Plant::constraint_residual`] with (sin φ, cos φ) of `x` already known.
+    pub fn constraint_residual_at(&self, x: &State, sin_cos: (f64, f64)) -> f64 {
+        let q_dot = self.null_space_of(sin_cos) * Vector2::new(x[idx::DTH_R], x[idx::DTH_L]);
+        (self.constraint_matrix_of(sin_cos) * q_dot).amax()
     }
 }
 

@@ -6,7 +6,7 @@ use crate::rng::Xoshiro256PlusPlus;
 use rand::Rng as _;
 
 use crate::error::{Error, Result};
-use crate::geometry::{ray_readings, Cell};
+use crate::geometry::{ray_readings_at, Cell};
 use crate::params::RobotParams;
 use crate::plant::{idx, State};
 
@@ -141,7 +141,19 @@ pub fn read_sensors(
     noise: &SensorNoise,
     rng: &mut Xoshiro256PlusPlus,
 ) -> SensorReadings {
-    let rays = ray_readings(p, cell, x);
+    read_sensors_at(p, cell, x, x[idx::PHI].sin_cos(), noise, rng)
+}
+
+/// [`read_sensors`] with (sin φ, cos φ) of `x` already known.
+pub fn read_sensors_at(
+    p: &RobotParams,
+    cell: &Cell,
+    x: &State,
+    sin_cos: (f64, f64),
+    noise: &SensorNoise,
+    rng: &mut Xoshiro256PlusPlus,
+) -> SensorReadings {
+    let rays = ray_readings_at(p, cell, x, sin_cos);
     let mut draw = |std: f64| {
         if std > 0.0 {
             std * standard_normal(rng)

@@ -20,10 +20,10 @@ use std::fmt::Debug;
 use rand::{Rng as _, SeedableRng};
 
 use crate::error::{Error, Result};
-use crate::geometry::{substep_geometry, tip_geometry};
-use crate::plant::{Plant, State};
+use crate::geometry::{substep_geometry_at, tip_geometry};
+use crate::plant::{idx, Plant, State};
 use crate::rng::Xoshiro256PlusPlus;
-use crate::sensors::{measure, measured_weld_speed, read_sensors, Measured};
+use crate::sensors::{measure, measured_weld_speed, read_sensors_at, Measured};
 
 pub use config::{ActionMode, ConfigValue, EnvConfig, Residual, Sampling, OPTIONS};
 pub use metrics::{EpisodeMetrics, StepInfo, WeldPhase, METRICS, STEP_INFO};
@@ -79,6 +79,9 @@ pub struct Env {
     layout: Layout,
     path_length: f64,
     pub state: State,
+    /// (bits of φ, (sin φ, cos φ)) of the state the last substep left: the step's sensors,
+    /// info and constraint residual reuse it while φ is unchanged.
+    phi_trig: (u64, (f64, f64)),
     rng: Xoshiro256PlusPlus,
     steps: u32,
     progress: f64,
@@ -134,6 +137,7 @@ impl Env {
             path_length: layout.path.length(),
             layout,
             state: [0.0; 9],
+            phi_trig: (f64::NAN.to_bits(), (f64::NAN, f64::NAN)),
             rng: Xoshiro256PlusPlus::seed_from_u64(0),
             steps: 0,
             progress: 0.0,
@@ -271,11 +275,23 @@ impl Env {
     }
 
     /// Measurements (with noise) of the current state.
+    /// (sin φ, cos φ) of the current state: the last substep's when φ is still its φ (the
+    /// same values, not recomputed), else computed.
+    fn phi_sin_cos(&self) -> (f64, f64) {
+        let phi = self.state[idx::PHI];
+        if phi.to_bits() == self.phi_trig.0 {
+            self.phi_trig.1
+        } else {
+            phi.sin_cos()
+        }
+    }
+
     fn measure(&mut self) -> Measured {
-        let r = read_sensors(
+        let r = read_sensors_at(
             &self.plant.params,
             &self.layout.cell,
             &self.state,
+            self.phi_sin_cos(),
             &self.episode.noise,
             &mut self.rng,
         );
@@ -335,7 +351,13 @@ impl Env {
     }
 
     fn info(&self) -> StepInfo {
-        let sub = substep_geometry(&self.plant.params, &self.layout.cell, &self.state);
+        let sub = substep_geometry_at(
+            &self.plant.params,
+            self.plant.c(),
+            &self.layout.cell,
+            &self.state,
+            self.phi_sin_cos(),
+        );
         let len = self.path_length;
         let phase = if self.progress < self.layout.weld_start {
             WeldPhase::Approach
@@ -421,10 +443,10 @@ impl Env {
         };
         let outcome = self.integrate(&tau, &mut summary);
         // Constraint residual |A(q) q̇| of (2)–(4), sampled once per control step.
-        self.acc.violation = self
-            .acc
-            .violation
-            .max(self.plant.constraint_residual(&self.state));
+        self.acc.violation = self.acc.violation.max(
+            self.plant
+                .constraint_residual_at(&self.state, self.phi_sin_cos()),
+        );
         self.steps += 1;
         let obs = self.observe_after_step();
         summary.progress_delta = self.progress - prev_progress;

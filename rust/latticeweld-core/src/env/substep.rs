@@ -30,9 +30,11 @@ impl Env {
             // Not finite, or beyond 1e6 (infinities are beyond it).
             if x.iter().any(|v| v.is_nan() || v.abs() > 1e6) {
                 self.state = before;
+                self.phi_trig = (before[idx::PHI].to_bits(), sin_cos);
                 return Outcome::NumericalBlowup;
             }
             sin_cos = x[idx::PHI].sin_cos();
+            self.phi_trig = (x[idx::PHI].to_bits(), sin_cos);
             let power = (tau[0] * x[idx::DTH_R]).abs()
                 + (tau[1] * x[idx::DTH_L]).abs()
                 + (tau[2] * x[idx::DX_TS] / r_p).abs();
