@@ -91,13 +91,18 @@ def load_config(agent: str, env_id: str = DEFAULT_ENV, path: Path | None = None)
     this project's own keys for it (under ``latticeweld:``) merged in."""
     if agent not in AGENTS:
         raise ValueError(f"invalid agent = {agent!r}: valid values are {sorted(AGENTS)}")
-    path = path or CONFIGS / f"{agent}.yml"
+    return config_section(path or CONFIGS / f"{agent}.yml", env_id)
+
+
+def config_section(path: Path, env_id: str) -> dict[str, Any]:
+    """The section for `env_id` of an RL Zoo config file, with this project's own keys for
+    it (under ``latticeweld:``) merged in."""
     with open(path) as f:
-        all_cfg = yaml.safe_load(f)
+        all_cfg = yaml.safe_load(f) or {}
     if env_id not in all_cfg:
         envs = sorted(k for k in all_cfg if k != "latticeweld")
         raise ValueError(f"no config for {env_id!r} in {path}; available: {envs}")
-    return {**all_cfg[env_id], **all_cfg.get("latticeweld", {}).get(env_id, {})}
+    return {**all_cfg[env_id], **(all_cfg.get("latticeweld") or {}).get(env_id, {})}
 
 
 def split_env_kwargs(env_kwargs: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:

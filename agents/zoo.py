@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import runpy
 import sys
+from pathlib import Path
 from typing import Any
 
 SCRIPTS = ("train", "enjoy", "record_video", "record_training")
@@ -45,21 +46,23 @@ def curriculum_args(args: list[str]) -> list[str]:
     """RL Zoo ``train`` arguments that give the training envs the config's training-only
     options and the evaluation envs the section's ``env_kwargs`` only (none when the config
     has no training-only options, or the arguments set either kwargs flag)."""
-    import yaml
     from latticeweld.spec import TASK_BY_ID
+
+    from agents.common import config_section
 
     if any(a.split("=")[0] in ("--env-kwargs", "--eval-env-kwargs") for a in args):
         return []
     conf, env_id = _flag_value(args, ("-conf", "--conf-file")), _flag_value(args, ("--env",))
     if conf is None or env_id is None:
         return []
-    with open(conf) as f:
-        all_cfg = yaml.safe_load(f) or {}
-    own = (all_cfg.get("latticeweld") or {}).get(env_id) or {}
-    train_only = dict(own.get("train_only_env_kwargs") or {})
+    try:
+        section = config_section(Path(conf), env_id)
+    except ValueError:  # no section for this env: RL Zoo reports that itself
+        return []
+    train_only = dict(section.get("train_only_env_kwargs") or {})
     if not train_only:
         return []
-    base = dict((all_cfg.get(env_id) or {}).get("env_kwargs") or {})
+    base = dict(section.get("env_kwargs") or {})
     evaluation = dict(base)
     if not evaluation and env_id in TASK_BY_ID:
         # RL Zoo evaluates with the training kwargs when the evaluation's are empty; the
