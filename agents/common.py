@@ -105,17 +105,25 @@ def config_section(path: Path, env_id: str) -> dict[str, Any]:
     return {**all_cfg[env_id], **(all_cfg.get("latticeweld") or {}).get(env_id, {})}
 
 
+#: Options fixed at construction that set how an env samples its metrics and checks, not
+#: what a policy sees or does: training envs are built with them, validation and evaluation
+#: never are (they use the default, as the benchmark does).
+TRAINING_SETTINGS = ("sampling",)
+
+
 def split_env_kwargs(env_kwargs: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
     """(interface, distribution) of a training env's options: the options fixed at construction
     (action mode, residual; the policy needs them wherever it runs) and the per-episode ones
-    (disturbances, draws; the training distribution, also the validation scenario)."""
+    (disturbances, draws; the training distribution, also the validation scenario). The
+    `TRAINING_SETTINGS` are in neither."""
     from latticeweld.spec import EPISODE_OPTIONS
 
     def per_episode(k: str) -> bool:
         return k in EPISODE_OPTIONS or k.startswith("noise")
 
-    interface = {k: v for k, v in env_kwargs.items() if not per_episode(k)}
-    return interface, {k: v for k, v in env_kwargs.items() if per_episode(k)}
+    kept = {k: v for k, v in env_kwargs.items() if k not in TRAINING_SETTINGS}
+    interface = {k: v for k, v in kept.items() if not per_episode(k)}
+    return interface, {k: v for k, v in kept.items() if per_episode(k)}
 
 
 def algo_class(algo: str):

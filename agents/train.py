@@ -6,17 +6,17 @@
 Agents: ppo, ppo_dr (PPO with per-episode weld-speed and turning-offset draws), sac,
 residual_ppo (PPO on the env's ``residual="paper"`` option).
 Hyperparameters come from agents/configs/<agent>.yml, in RL Zoo's format (``rl_zoo3.train``
-reads the same file). Every ``eval_freq`` steps the current policy runs 100 seeded validation
-episodes of the training distribution (seeds disjoint from the benchmark's) on the native
-batched env with the training VecNormalize statistics; the checkpoint with the best
-(completion, return) is the run's model. The config's ``train_only_env_kwargs`` (under
-``latticeweld:``; a start-state curriculum for PPO and SAC) go to the training envs only, never
-to validation. The run directory is laid out as RL Zoo's
-(``runs/<agent>/<algo>/<EnvName>_<N>``, so ``rl_zoo3.enjoy -f runs/<agent>`` plays it):
-``<EnvName>.zip`` and ``best_model.zip`` (the selected checkpoint), ``last_model.zip``, and
-``<EnvName>/`` with vecnormalize.pkl (and .json) of the selected checkpoint,
-last_vecnormalize.pkl, config.yml, args.yml, eval.csv (the learning curve) and meta.json
-(budget, wall time, selected checkpoint, versions). ``--export`` copies the run to
+reads the same file). Every ``eval_freq`` steps the current policy runs 100 seeded
+validation episodes of the training distribution (seeds disjoint from the benchmark's) on
+the native batched env with the training VecNormalize statistics; the checkpoint with the
+best (completion, return) is the run's model. The config's ``train_only_env_kwargs`` (under
+``latticeweld:``; a start-state curriculum for PPO and SAC, and optionally
+``sampling: control_step``) go to the training envs only, never to validation. The run directory is laid
+out as RL Zoo's (``runs/<agent>/<algo>/<EnvName>_<N>``, so ``rl_zoo3.enjoy -f runs/<agent>``
+plays it): ``<EnvName>.zip`` and ``best_model.zip`` (the selected checkpoint),
+``last_model.zip``, and ``<EnvName>/`` with vecnormalize.pkl (and .json) of the selected
+checkpoint, last_vecnormalize.pkl, config.yml, args.yml, eval.csv (the learning curve) and
+meta.json (budget, wall time, selected checkpoint, versions). ``--export`` copies the run to
 agents/pretrained/<algo>/<EnvName>_<exp id of the agent>.
 """
 
@@ -36,6 +36,7 @@ from agents.common import (
     AGENTS,
     DEFAULT_ENV,
     OWN_KEYS,
+    TRAINING_SETTINGS,
     ZOO_KEYS,
     algo_class,
     load_config,
@@ -173,15 +174,17 @@ def train(
     env_kwargs = dict(cfg.get("env_kwargs", {}))
     interface, distribution = split_env_kwargs(env_kwargs)
     train_only = dict(cfg.get("train_only_env_kwargs") or {})
+    # A training setting (sampling) is fixed at construction: every training env gets it.
+    settings = {k: train_only.pop(k) for k in list(train_only) if k in TRAINING_SETTINGS}
     not_per_episode = split_env_kwargs(train_only)[0]
     if not_per_episode:
         raise ValueError(
             f"invalid train_only_env_kwargs = {sorted(not_per_episode)}: "
-            "only per-episode options (latticeweld.spec.EPISODE_OPTIONS) may differ between "
-            "training and validation"
+            "only per-episode options (latticeweld.spec.EPISODE_OPTIONS) and "
+            f"{list(TRAINING_SETTINGS)} may differ between training and validation"
         )
 
-    raw = LatticeWeldVecEnv(env_id, num_envs=int(cfg["n_envs"]), **env_kwargs)
+    raw = LatticeWeldVecEnv(env_id, num_envs=int(cfg["n_envs"]), **{**env_kwargs, **settings})
     # The training-only options go to the first train_only_share of the envs; the others keep
     # the validation distribution.
     share = float(cfg.get("train_only_share", 1.0))

@@ -43,6 +43,8 @@ def test_env_kwargs_split_into_interface_and_training_distribution():
     interface, distribution = common.split_env_kwargs(common.load_config("residual_ppo")["env_kwargs"])
     assert interface == {"action_mode": "computed_torque", "residual": "paper", "residual_scale": 0.1}
     assert distribution == {"mismatch": 0.2, "wheel_friction": 0.001, "slider_friction": 2.0}
+    # A training setting is in neither: validation and evaluation keep the default sampling.
+    assert common.split_env_kwargs({"sampling": "control_step", "noise": 1.0}) == ({}, {"noise": 1.0})
 
 
 def test_analytic_evaluation_uses_the_shared_seeds():

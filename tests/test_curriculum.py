@@ -78,3 +78,25 @@ def test_the_trainer_refuses_an_interface_option_as_training_only(tmp_path):
     path.write_text(yaml.safe_dump(cfg))
     with pytest.raises(ValueError, match=r"train_only_env_kwargs = \['residual'\]"):
         train("ppo", seed=0, timesteps=10, out=tmp_path / "run", config=path, progress_bar=False)
+
+
+def test_the_trainer_builds_only_the_training_envs_with_a_training_setting(tmp_path):
+    import json
+
+    import yaml
+
+    from agents import evaluate
+    from agents.common import CONFIGS
+    from agents.train import train
+
+    cfg = yaml.safe_load((CONFIGS / "ppo.yml").read_text())
+    own = cfg["latticeweld"]["LatticeWeld/CornerTurn-v2"]
+    own["train_only_env_kwargs"] = {**own["train_only_env_kwargs"], "sampling": "control_step"}
+    own["eval_freq"], own["eval_episodes"] = 256, 2
+    path = tmp_path / "control_step.yml"
+    path.write_text(yaml.safe_dump(cfg))
+    run = train("ppo", seed=0, timesteps=512, out=tmp_path / "run", config=path, progress_bar=False)
+    meta = json.loads(next(run.rglob("meta.json")).read_text())
+    assert meta["config"]["train_only_env_kwargs"]["sampling"] == "control_step"
+    # The policy's interface, which evaluation builds its envs with, has no sampling in it.
+    assert "sampling" not in evaluate.load_policy(str(run)).env_kwargs
