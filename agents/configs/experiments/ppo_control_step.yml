@@ -1,7 +1,8 @@
 # Does PPO learn the corner as well when its training envs sample the metrics, the reward's
 # sums and the episode-end checks once per control step (sampling: control_step)?
 # ppo.yml's CornerTurn-v2 config with that training-only setting; validation and every
-# evaluation keep the default per-substep sampling (docs/envs.md, "Sampling").
+# evaluation keep the default per-substep sampling (docs/envs.md, "Sampling"). The answer
+# (docs/benchmark.md): completion and seam error alike, weld speed worse, no time saved.
 #   .venv/bin/python -m agents.study --agent ppo --parallel 2 \
 #       --config agents/configs/experiments/ppo_control_step.yml --out out/study-control-step
 LatticeWeld/CornerTurn-v2:
