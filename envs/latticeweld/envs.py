@@ -260,7 +260,8 @@ def _docstring(description: str, starting_state: str, episode_end: str, versions
     * The checks run after every physics substep (0.01 s). With ``sampling="control_step"``
       they, the seam metrics and the reward's sums run once per control step instead: about
       1.3× faster, the same plant and observations, an episode ends at the same step or
-      later (a bound crossed and recrossed within one control period goes unseen).
+      later (a bound crossed and recrossed within one control period goes unseen). Train
+      and report with the default (docs/envs.md, "Sampling").
 
 {outcomes_table()}
 
