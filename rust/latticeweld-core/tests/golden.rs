@@ -2,25 +2,13 @@
 //! (both v0 tasks, several option sets, both action modes, single and batch, random and
 //! analytic actions). A digest changes only if a trajectory changes in any bit.
 
-use latticeweld_core::batch::{AutoresetMode, BatchEnv, BatchOut};
+mod common;
+
+use common::{batch_rollout, config, single_rollout, Record};
 use latticeweld_core::control::Variant;
 use latticeweld_core::env::tasks::{CORNER_TURN_V0, STRAIGHT_SEAM_V0};
-use latticeweld_core::env::BASE_OBS_DIM as OBS_DIM;
-use latticeweld_core::env::{ConfigValue, Env, EnvConfig, EpisodeMetrics, StepInfo, ACT_DIM};
-use latticeweld_core::policy::AnalyticPolicy;
-use rand::{Rng, SeedableRng};
+use latticeweld_core::env::{ConfigValue, Env, EnvConfig, EpisodeMetrics, StepInfo};
 use sha2::{Digest, Sha256};
-
-fn config(
-    task: &'static latticeweld_core::env::TaskDef,
-    pairs: &[(&str, ConfigValue)],
-) -> EnvConfig {
-    let pairs: Vec<(String, ConfigValue)> = pairs
-        .iter()
-        .map(|(k, v)| (k.to_string(), v.clone()))
-        .collect();
-    EnvConfig::from_pairs(task, &pairs).unwrap()
-}
 
 fn option_sets() -> Vec<(&'static str, EnvConfig)> {
     use ConfigValue::{Num, Str};
@@ -48,123 +36,63 @@ fn option_sets() -> Vec<(&'static str, EnvConfig)> {
     out
 }
 
-fn hash_step(h: &mut Sha256, obs: &[f32], reward: f64, term: bool, trunc: bool, info: &StepInfo) {
-    for v in obs {
-        h.update(v.to_le_bytes());
+/// The v0 lock's record: the observation, reward, flags, phase, seam error, weld speed, tip
+/// and progress of every step; the metrics of every episode's end.
+struct V0Digest(Sha256);
+
+impl Record for V0Digest {
+    fn step(&mut self, obs: &[f32], reward: f64, term: bool, trunc: bool, info: &StepInfo) {
+        let h = &mut self.0;
+        for v in obs {
+            h.update(v.to_le_bytes());
+        }
+        h.update(reward.to_le_bytes());
+        h.update([term as u8, trunc as u8, info.phase as u8]);
+        for v in [
+            info.seam_error_mm,
+            info.weld_speed_mm_s,
+            info.tip[0],
+            info.tip[1],
+            info.progress,
+        ] {
+            h.update(v.to_le_bytes());
+        }
     }
-    h.update(reward.to_le_bytes());
-    h.update([term as u8, trunc as u8, info.phase as u8]);
-    for v in [
-        info.seam_error_mm,
-        info.weld_speed_mm_s,
-        info.tip[0],
-        info.tip[1],
-        info.progress,
-    ] {
-        h.update(v.to_le_bytes());
+
+    fn end(&mut self, m: &EpisodeMetrics, _env: &Env) {
+        let h = &mut self.0;
+        h.update([m.completed as u8, m.outcome as u8]);
+        h.update(m.steps.to_le_bytes());
+        for v in [
+            m.seam_rms_mm,
+            m.seam_max_mm,
+            m.speed_rmse_mm_s,
+            m.speed_max_err_mm_s,
+            m.duration_s,
+            m.energy_j,
+            m.constraint_violation,
+            m.episode_return,
+        ] {
+            h.update(v.to_le_bytes());
+        }
     }
 }
 
-fn hash_metrics(h: &mut Sha256, m: &EpisodeMetrics) {
-    h.update([m.completed as u8, m.outcome as u8]);
-    h.update(m.steps.to_le_bytes());
-    for v in [
-        m.seam_rms_mm,
-        m.seam_max_mm,
-        m.speed_rmse_mm_s,
-        m.speed_max_err_mm_s,
-        m.duration_s,
-        m.energy_j,
-        m.constraint_violation,
-        m.episode_return,
-    ] {
-        h.update(v.to_le_bytes());
-    }
-}
-
-/// One single-env digest: `episodes` seeded episodes, each up to `max_steps` steps.
 fn single_digest(
     cfg: &EnvConfig,
     analytic: Option<Variant>,
     seed: u64,
     max_steps: usize,
 ) -> String {
-    let mut h = Sha256::new();
-    let mut env = Env::new(cfg.clone()).unwrap();
-    let mut rng = latticeweld_core::rng::Xoshiro256PlusPlus::seed_from_u64(seed ^ 0x5eed);
-    for ep in 0..2u64 {
-        let (mut obs, info) = env.reset(Some(seed + ep)).unwrap();
-        hash_step(&mut h, &obs[..OBS_DIM], 0.0, false, false, &info);
-        let mut policy = analytic.map(|v| AnalyticPolicy::new(v, cfg).unwrap());
-        for _ in 0..max_steps {
-            let a: [f32; ACT_DIM] = match policy.as_mut() {
-                Some(p) => p.act(&obs[..OBS_DIM]),
-                None => [(); ACT_DIM].map(|_| rng.random_range(-0.3f32..0.3)),
-            };
-            let r = env.step(&a).unwrap();
-            hash_step(
-                &mut h,
-                &r.obs[..OBS_DIM],
-                r.reward,
-                r.terminated,
-                r.truncated,
-                &r.info,
-            );
-            obs = r.obs;
-            if let Some(m) = r.metrics {
-                hash_metrics(&mut h, &m);
-                break;
-            }
-        }
-    }
-    format!("{:x}", h.finalize())
+    let mut rec = V0Digest(Sha256::new());
+    single_rollout(&mut rec, cfg, analytic, seed, max_steps);
+    format!("{:x}", rec.0.finalize())
 }
 
 fn batch_digest(cfg: &EnvConfig, n: usize, steps: usize, seed: u64) -> String {
-    let mut h = Sha256::new();
-    let mut b = BatchEnv::new(cfg.clone(), n, 2, AutoresetMode::NextStep).unwrap();
-    let mut obs = vec![0f32; n * OBS_DIM];
-    let mut infos = vec![StepInfo::default(); n];
-    let seeds: Vec<u64> = (0..n as u64).map(|i| seed + i).collect();
-    b.reset(Some(&seeds), None, &mut obs, &mut infos).unwrap();
-    let mut rng = latticeweld_core::rng::Xoshiro256PlusPlus::seed_from_u64(seed);
-    let (mut rew, mut term, mut trunc) = (vec![0.0; n], vec![false; n], vec![false; n]);
-    let mut metrics = vec![None; n];
-    let mut final_obs = vec![0f32; n * OBS_DIM];
-    let mut was_reset = vec![false; n];
-    for _ in 0..steps {
-        let a: Vec<f32> = (0..n * ACT_DIM)
-            .map(|_| rng.random_range(-1.0f32..1.0))
-            .collect();
-        b.step(
-            &a,
-            BatchOut {
-                obs: &mut obs,
-                rewards: &mut rew,
-                terminated: &mut term,
-                truncated: &mut trunc,
-                infos: &mut infos,
-                metrics: &mut metrics,
-                final_obs: &mut final_obs,
-                was_reset: &mut was_reset,
-            },
-        )
-        .unwrap();
-        for i in 0..n {
-            hash_step(
-                &mut h,
-                &obs[i * OBS_DIM..(i + 1) * OBS_DIM],
-                rew[i],
-                term[i],
-                trunc[i],
-                &infos[i],
-            );
-            if let Some(m) = &metrics[i] {
-                hash_metrics(&mut h, m);
-            }
-        }
-    }
-    format!("{:x}", h.finalize())
+    let mut rec = V0Digest(Sha256::new());
+    batch_rollout(&mut rec, cfg, n, steps, seed);
+    format!("{:x}", rec.0.finalize())
 }
 
 fn all_digests() -> Vec<String> {

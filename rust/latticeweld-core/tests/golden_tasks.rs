@@ -4,24 +4,13 @@
 //! metrics and the per-section metrics, so any change of a trajectory in any bit shows.
 //! Recorded before the fifth session's per-substep savings (docs/performance.md).
 
-use latticeweld_core::batch::{AutoresetMode, BatchEnv, BatchOut};
+mod common;
+
+use common::{batch_rollout, config, single_rollout, Record};
 use latticeweld_core::control::Variant;
 use latticeweld_core::env::tasks::{CORNER_TURN_V2, LATTICE_CELL_V0};
-use latticeweld_core::env::{ConfigValue, Env, EnvConfig, EpisodeMetrics, StepInfo, ACT_DIM};
-use latticeweld_core::policy::AnalyticPolicy;
-use rand::{Rng, SeedableRng};
+use latticeweld_core::env::{ConfigValue, Env, EnvConfig, EpisodeMetrics, StepInfo};
 use sha2::{Digest, Sha256};
-
-fn config(
-    task: &'static latticeweld_core::env::TaskDef,
-    pairs: &[(&str, ConfigValue)],
-) -> EnvConfig {
-    let pairs: Vec<(String, ConfigValue)> = pairs
-        .iter()
-        .map(|(k, v)| (k.to_string(), v.clone()))
-        .collect();
-    EnvConfig::from_pairs(task, &pairs).unwrap()
-}
 
 /// (config, analytic controllers to run on it).
 fn option_sets() -> Vec<(EnvConfig, &'static [Variant])> {
@@ -71,131 +60,82 @@ fn option_sets() -> Vec<(EnvConfig, &'static [Variant])> {
     ]
 }
 
-fn hash_step(h: &mut Sha256, obs: &[f32], reward: f64, term: bool, trunc: bool, info: &StepInfo) {
-    for v in obs {
-        h.update(v.to_le_bytes());
-    }
-    h.update(reward.to_le_bytes());
-    h.update([term as u8, trunc as u8, info.phase as u8]);
-    let words = [
-        info.seam_error_mm,
-        info.weld_speed_mm_s,
-        info.tip[0],
-        info.tip[1],
-        info.progress,
-        info.p0_drift_mm,
-    ];
-    for v in words.iter().chain(&info.torque) {
-        h.update(v.to_le_bytes());
-    }
-}
+/// This lock's record: every observation channel, the reward, flags and all of the step info
+/// of every step; every episode metric and the per-section metrics at every episode's end.
+struct TaskDigest(Sha256);
 
-fn hash_episode_end(h: &mut Sha256, m: &EpisodeMetrics, env: &Env) {
-    h.update([m.completed as u8, m.outcome as u8]);
-    h.update(m.steps.to_le_bytes());
-    h.update(m.corners_done.to_le_bytes());
-    for v in [
-        m.seam_rms_mm,
-        m.seam_max_mm,
-        m.speed_rmse_mm_s,
-        m.speed_max_err_mm_s,
-        m.duration_s,
-        m.energy_j,
-        m.constraint_violation,
-        m.p0_drift_max_mm,
-        m.closure_gap_mm,
-        m.straight_seam_rms_mm,
-        m.apex_seam_max_mm,
-        m.episode_return,
-    ] {
-        h.update(v.to_le_bytes());
-    }
-    for s in env.section_metrics() {
-        for v in [
-            s.seam_rms_mm,
-            s.seam_max_mm,
-            s.speed_rmse_mm_s,
-            s.time_s,
-            s.p0_drift_max_mm,
-            s.energy_j,
-        ] {
+impl Record for TaskDigest {
+    fn step(&mut self, obs: &[f32], reward: f64, term: bool, trunc: bool, info: &StepInfo) {
+        let h = &mut self.0;
+        for v in obs {
+            h.update(v.to_le_bytes());
+        }
+        h.update(reward.to_le_bytes());
+        h.update([term as u8, trunc as u8, info.phase as u8]);
+        let words = [
+            info.seam_error_mm,
+            info.weld_speed_mm_s,
+            info.tip[0],
+            info.tip[1],
+            info.progress,
+            info.p0_drift_mm,
+        ];
+        for v in words.iter().chain(&info.torque) {
             h.update(v.to_le_bytes());
         }
     }
-}
 
-/// Two seeded episodes of one env, each up to `max_steps` steps.
-fn single_digest(cfg: &EnvConfig, analytic: Option<Variant>, seed: u64, max_steps: u32) -> String {
-    let mut h = Sha256::new();
-    let mut env = Env::new(cfg.clone()).unwrap();
-    let d = env.obs_dim();
-    let mut rng = latticeweld_core::rng::Xoshiro256PlusPlus::seed_from_u64(seed ^ 0x5eed);
-    for ep in 0..2u64 {
-        let (mut obs, info) = env.reset(Some(seed + ep)).unwrap();
-        hash_step(&mut h, &obs[..d], 0.0, false, false, &info);
-        let mut policy = analytic.map(|v| AnalyticPolicy::new(v, cfg).unwrap());
-        for _ in 0..max_steps {
-            let a: [f32; ACT_DIM] = match policy.as_mut() {
-                Some(p) => p.act(&obs[..d]),
-                None => [(); ACT_DIM].map(|_| rng.random_range(-0.3f32..0.3)),
-            };
-            let r = env.step(&a).unwrap();
-            hash_step(
-                &mut h,
-                &r.obs[..d],
-                r.reward,
-                r.terminated,
-                r.truncated,
-                &r.info,
-            );
-            obs = r.obs;
-            if let Some(m) = r.metrics {
-                hash_episode_end(&mut h, &m, &env);
-                break;
+    fn end(&mut self, m: &EpisodeMetrics, env: &Env) {
+        let h = &mut self.0;
+        h.update([m.completed as u8, m.outcome as u8]);
+        h.update(m.steps.to_le_bytes());
+        h.update(m.corners_done.to_le_bytes());
+        for v in [
+            m.seam_rms_mm,
+            m.seam_max_mm,
+            m.speed_rmse_mm_s,
+            m.speed_max_err_mm_s,
+            m.duration_s,
+            m.energy_j,
+            m.constraint_violation,
+            m.p0_drift_max_mm,
+            m.closure_gap_mm,
+            m.straight_seam_rms_mm,
+            m.apex_seam_max_mm,
+            m.episode_return,
+        ] {
+            h.update(v.to_le_bytes());
+        }
+        for s in env.section_metrics() {
+            for v in [
+                s.seam_rms_mm,
+                s.seam_max_mm,
+                s.speed_rmse_mm_s,
+                s.time_s,
+                s.p0_drift_max_mm,
+                s.energy_j,
+            ] {
+                h.update(v.to_le_bytes());
             }
         }
     }
-    format!("{:x}", h.finalize())
 }
 
-/// `n` envs on 2 threads, `steps` batched steps of random actions (NEXT_STEP autoreset).
+fn single_digest(
+    cfg: &EnvConfig,
+    analytic: Option<Variant>,
+    seed: u64,
+    max_steps: usize,
+) -> String {
+    let mut rec = TaskDigest(Sha256::new());
+    single_rollout(&mut rec, cfg, analytic, seed, max_steps);
+    format!("{:x}", rec.0.finalize())
+}
+
 fn batch_digest(cfg: &EnvConfig, n: usize, steps: usize, seed: u64) -> String {
-    let mut h = Sha256::new();
-    let mut b = BatchEnv::new(cfg.clone(), n, 2, AutoresetMode::NextStep).unwrap();
-    let d = b.obs_dim();
-    let mut obs = vec![0f32; n * d];
-    let mut infos = vec![StepInfo::default(); n];
-    let seeds: Vec<u64> = (0..n as u64).map(|i| seed + i).collect();
-    b.reset(Some(&seeds), None, &mut obs, &mut infos).unwrap();
-    let mut rng = latticeweld_core::rng::Xoshiro256PlusPlus::seed_from_u64(seed);
-    let (mut rew, mut term, mut trunc) = (vec![0.0; n], vec![false; n], vec![false; n]);
-    let mut metrics = vec![None; n];
-    let mut final_obs = vec![0f32; n * d];
-    let mut was_reset = vec![false; n];
-    for _ in 0..steps {
-        let a: Vec<f32> = (0..n * ACT_DIM)
-            .map(|_| rng.random_range(-1.0f32..1.0))
-            .collect();
-        let out = BatchOut {
-            obs: &mut obs,
-            rewards: &mut rew,
-            terminated: &mut term,
-            truncated: &mut trunc,
-            infos: &mut infos,
-            metrics: &mut metrics,
-            final_obs: &mut final_obs,
-            was_reset: &mut was_reset,
-        };
-        b.step(&a, out).unwrap();
-        for i in 0..n {
-            let o = &obs[i * d..(i + 1) * d];
-            hash_step(&mut h, o, rew[i], term[i], trunc[i], &infos[i]);
-            if let Some(m) = &metrics[i] {
-                hash_episode_end(&mut h, m, &b.envs[i]);
-            }
-        }
-    }
-    format!("{:x}", h.finalize())
+    let mut rec = TaskDigest(Sha256::new());
+    batch_rollout(&mut rec, cfg, n, steps, seed);
+    format!("{:x}", rec.0.finalize())
 }
 
 fn all_digests() -> Vec<String> {
@@ -204,7 +144,12 @@ fn all_digests() -> Vec<String> {
         let seed = 200 + k as u64;
         out.push(single_digest(cfg, None, seed, 300));
         for &v in *variants {
-            out.push(single_digest(cfg, Some(v), seed, cfg.max_episode_steps));
+            out.push(single_digest(
+                cfg,
+                Some(v),
+                seed,
+                cfg.max_episode_steps as usize,
+            ));
         }
         out.push(batch_digest(cfg, 8, 150, seed));
     }

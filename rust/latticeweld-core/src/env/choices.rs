@@ -1,8 +1,6 @@
 //! The name-valued options: what an action means, which analytic controller a residual
 //! agent adds to, and where the env samples its metrics and checks.
 
-use crate::error::{Error, Result};
-
 /// How the action in [-1, 1]^3 is interpreted.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ActionMode {
@@ -15,22 +13,6 @@ pub enum ActionMode {
 
 impl ActionMode {
     pub const NAMES: [&'static str; 2] = ["torque", "computed_torque"];
-
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "torque" => Ok(Self::Torque),
-            "computed_torque" => Ok(Self::ComputedTorque),
-            _ => Err(Error::invalid(
-                "action_mode",
-                format!("'{name}'"),
-                "'torque' or 'computed_torque'",
-            )),
-        }
-    }
-
-    pub fn name(self) -> &'static str {
-        Self::NAMES[self as usize]
-    }
 }
 
 /// Which analytic controller the env adds to the policy's action (residual learning).
@@ -43,23 +25,6 @@ pub enum Residual {
 
 impl Residual {
     pub const NAMES: [&'static str; 3] = ["none", "paper", "tuned"];
-
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "none" => Ok(Self::None),
-            "paper" => Ok(Self::Paper),
-            "tuned" => Ok(Self::Tuned),
-            _ => Err(Error::invalid(
-                "residual",
-                format!("'{name}'"),
-                "'none', 'paper' or 'tuned'",
-            )),
-        }
-    }
-
-    pub fn name(self) -> &'static str {
-        Self::NAMES[self as usize]
-    }
 }
 
 /// Where the env samples the seam metrics, the reward's sums and the episode-end checks.
@@ -76,8 +41,4 @@ pub enum Sampling {
 
 impl Sampling {
     pub const NAMES: [&'static str; 2] = ["substep", "control_step"];
-
-    pub fn name(self) -> &'static str {
-        Self::NAMES[self as usize]
-    }
 }

@@ -23,32 +23,34 @@ impl Env {
         // Energy since the last sample, for the section it is booked to (0 + x is x, so
         // per-substep sampling books each substep's energy exactly as before).
         let mut energy_since_sample = 0.0;
+        let mut outcome = Outcome::Running;
         for k in 0..substeps {
             let before = self.state;
             self.plant.rk4_step_at(&mut self.state, tau, dt, sin_cos);
             let x = &self.state;
             // Not finite, or beyond 1e6 (infinities are beyond it).
             if x.iter().any(|v| v.is_nan() || v.abs() > 1e6) {
-                self.state = before;
-                self.phi_trig = (before[idx::PHI].to_bits(), sin_cos);
-                return Outcome::NumericalBlowup;
+                self.state = before; // whose sin φ, cos φ `sin_cos` still holds
+                outcome = Outcome::NumericalBlowup;
+                break;
             }
             sin_cos = x[idx::PHI].sin_cos();
-            self.phi_trig = (x[idx::PHI].to_bits(), sin_cos);
             let power = (tau[0] * x[idx::DTH_R]).abs()
                 + (tau[1] * x[idx::DTH_L]).abs()
                 + (tau[2] * x[idx::DX_TS] / r_p).abs();
             self.acc.energy += power * dt;
             energy_since_sample += power * dt;
             if every_substep || k + 1 == substeps {
-                let outcome = self.sample(sin_cos, energy_since_sample, summary);
+                outcome = self.sample(sin_cos, energy_since_sample, summary);
                 if outcome != Outcome::Running {
-                    return outcome;
+                    break;
                 }
                 energy_since_sample = 0.0;
             }
         }
-        Outcome::Running
+        // For the step's sensors, info and constraint residual, on the state it ends in.
+        self.phi_trig = (self.state[idx::PHI].to_bits(), sin_cos);
+        outcome
     }
 
     /// One sample of the current state: the seam geometry, progress and bead front, the
