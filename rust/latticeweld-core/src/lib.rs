@@ -10,6 +10,7 @@
 //! - [`paper`]: the §4 simulations.
 //! - [`env`]: tasks, options, observation, reward, outcome, metrics: one env instance.
 //! - [`policy`]: the controllers as policies on observations, and residual envs.
+//! - [`mpc`]: the nonlinear model-predictive controller (PANOC) and its state estimator.
 //! - [`pool`], [`batch`]: the worker pool and N envs stepped in one call.
 
 pub mod batch;
@@ -19,6 +20,7 @@ pub mod control;
 pub mod env;
 pub mod error;
 pub mod geometry;
+pub mod mpc;
 pub mod paper;
 pub mod params;
 pub mod plant;

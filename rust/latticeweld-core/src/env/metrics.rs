@@ -80,10 +80,16 @@ pub const STEP_INFO: [(&str, &str, &str); 8] = [
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct EpisodeMetrics {
     pub completed: bool,
+    /// Completed, within the seam tolerance and the weld-speed band (`weld::acceptable`,
+    /// default tolerances).
+    pub acceptable_weld: bool,
     pub seam_rms_mm: f64,
     pub seam_max_mm: f64,
     pub speed_rmse_mm_s: f64,
     pub speed_max_err_mm_s: f64,
+    /// Largest |weld-speed error| after the start-up window (`weld::STARTUP_WINDOW_S` from the
+    /// start and from each corner handover), outside the corner exclusion, mm/s.
+    pub speed_max_err_settled_mm_s: f64,
     pub duration_s: f64,
     /// ∫ Σ |τ_i ω_i| dt over both wheels and the slider rotor, J.
     pub energy_j: f64,
@@ -98,6 +104,10 @@ pub struct EpisodeMetrics {
     pub straight_seam_rms_mm: f64,
     /// Largest |seam error| inside the corners' turning zones (the apex), mm.
     pub apex_seam_max_mm: f64,
+    /// `apex_seam_max_mm` over the apex bound v_ref² / (8 a_max) (`weld::apex_bound`).
+    pub apex_over_bound: f64,
+    /// The episode's reference weld speed, mm/s.
+    pub v_ref_mm_s: f64,
     /// Corners whose turning zone the bead front has passed.
     pub corners_done: u32,
     pub outcome: Outcome,
@@ -125,13 +135,20 @@ pub struct MetricSpec {
 
 /// Every episode metric, in report order. `termination_reason` (string) and
 /// `termination_code` (its [`Outcome`] code) come with them.
-pub const METRICS: [MetricSpec; 16] = [
+pub const METRICS: [MetricSpec; 20] = [
     MetricSpec {
         name: "completed",
         unit: "-",
         kind: MetricKind::Bool,
         doc: "the tip reached the end of the seam section",
         get: |m| m.completed as u8 as f64,
+    },
+    MetricSpec {
+        name: "acceptable_weld",
+        unit: "-",
+        kind: MetricKind::Bool,
+        doc: "completed, seam_max_mm within 1.5 mm and speed_max_err_settled_mm_s within 10% of v_ref (the default weld tolerances)",
+        get: |m| m.acceptable_weld as u8 as f64,
     },
     MetricSpec {
         name: "seam_rms_mm",
@@ -160,6 +177,13 @@ pub const METRICS: [MetricSpec; 16] = [
         kind: MetricKind::Float,
         doc: "largest |weld-speed error| while welding",
         get: |m| m.speed_max_err_mm_s,
+    },
+    MetricSpec {
+        name: "speed_max_err_settled_mm_s",
+        unit: "mm/s",
+        kind: MetricKind::Float,
+        doc: "largest |weld-speed error| after the start-up window (5 s from the start and from each corner handover; 2 mm corner exclusion)",
+        get: |m| m.speed_max_err_settled_mm_s,
     },
     MetricSpec {
         name: "duration_s",
@@ -211,6 +235,20 @@ pub const METRICS: [MetricSpec; 16] = [
         get: |m| m.apex_seam_max_mm,
     },
     MetricSpec {
+        name: "apex_over_bound",
+        unit: "-",
+        kind: MetricKind::Float,
+        doc: "apex_seam_max_mm over the apex lower bound v_ref^2 / (8 a_max) (docs/model.md 8.4)",
+        get: |m| m.apex_over_bound,
+    },
+    MetricSpec {
+        name: "v_ref_mm_s",
+        unit: "mm/s",
+        kind: MetricKind::Float,
+        doc: "the episode's reference weld speed",
+        get: |m| m.v_ref_mm_s,
+    },
+    MetricSpec {
         name: "corners_done",
         unit: "-",
         kind: MetricKind::Int,
@@ -252,7 +290,18 @@ pub struct Accumulator {
     pub violation: f64,
     pub ret: f64,
     pub p0_drift_max: f64,
+    /// Largest |weld-speed error| once the start-up window has passed.
+    pub speed_max_settled: f64,
+    /// Time of the samples so far, s.
+    pub time: f64,
+    /// When the current start-up window began (the start or the last corner handover), s.
+    pub window_start: f64,
+    /// The section of the last sample.
+    pub last_section: u64,
 }
+
+/// Snapshot words of an [`Accumulator`].
+pub const ACC_WORDS: usize = 13;
 
 impl Accumulator {
     /// One welding sample: seam error and scored weld-speed error, m and m/s.
@@ -264,14 +313,33 @@ impl Accumulator {
         self.samples += 1;
     }
 
+    /// Advances the clock by one sample of `dt` in `section`; a corner handover (a corner's
+    /// zone left for a straight run) starts a new start-up window.
+    pub fn tick(&mut self, dt: f64, section: usize) {
+        self.time += dt;
+        if section % 2 == 0 && self.last_section % 2 == 1 {
+            self.window_start = self.time;
+        }
+        self.last_section = section as u64;
+    }
+
+    /// A scored weld-speed error, held to the band once the start-up window is over.
+    pub fn add_settled_speed(&mut self, speed_error: f64) {
+        if self.time >= self.window_start + super::weld::STARTUP_WINDOW_S {
+            self.speed_max_settled = self.speed_max_settled.max(speed_error.abs());
+        }
+    }
+
     pub fn metrics(&self, outcome: Outcome, steps: u32, control_dt: f64) -> EpisodeMetrics {
         let n = self.samples.max(1) as f64;
         EpisodeMetrics {
             completed: outcome == Outcome::Success,
+            acceptable_weld: false,
             seam_rms_mm: (self.seam_sq / n).sqrt() * 1e3,
             seam_max_mm: self.seam_max * 1e3,
             speed_rmse_mm_s: (self.speed_sq / n).sqrt() * 1e3,
             speed_max_err_mm_s: self.speed_max * 1e3,
+            speed_max_err_settled_mm_s: self.speed_max_settled * 1e3,
             duration_s: steps as f64 * control_dt,
             energy_j: self.energy,
             constraint_violation: self.violation,
@@ -279,6 +347,8 @@ impl Accumulator {
             closure_gap_mm: 0.0,
             straight_seam_rms_mm: 0.0,
             apex_seam_max_mm: 0.0,
+            apex_over_bound: 0.0,
+            v_ref_mm_s: 0.0,
             corners_done: 0,
             outcome,
             episode_return: self.ret,
@@ -287,7 +357,7 @@ impl Accumulator {
     }
 
     /// The accumulator as f64 words (integers bit-cast), for snapshots.
-    pub fn to_words(&self) -> [f64; 9] {
+    pub fn to_words(&self) -> [f64; ACC_WORDS] {
         [
             self.seam_sq,
             self.seam_max,
@@ -298,10 +368,14 @@ impl Accumulator {
             self.violation,
             self.ret,
             self.p0_drift_max,
+            self.speed_max_settled,
+            self.time,
+            self.window_start,
+            f64::from_bits(self.last_section),
         ]
     }
 
-    pub fn from_words(w: [f64; 9]) -> Self {
+    pub fn from_words(w: [f64; ACC_WORDS]) -> Self {
         Self {
             seam_sq: w[0],
             seam_max: w[1],
@@ -312,6 +386,10 @@ impl Accumulator {
             violation: w[6],
             ret: w[7],
             p0_drift_max: w[8],
+            speed_max_settled: w[9],
+            time: w[10],
+            window_start: w[11],
+            last_section: w[12].to_bits(),
         }
     }
 }
@@ -504,6 +582,29 @@ mod tests {
         assert!((get("speed_rmse_mm_s") - (8.0f64).sqrt()).abs() < 1e-12);
         assert_eq!(get("steps"), 7.0);
         assert_eq!(get("termination_code"), 1.0);
+        assert_eq!(Accumulator::from_words(acc.to_words()), acc);
+    }
+
+    #[test]
+    fn the_settled_speed_error_waits_for_the_window_after_the_start_and_each_handover() {
+        let window = crate::env::weld::STARTUP_WINDOW_S;
+        let mut acc = Accumulator::default();
+        acc.tick(window - 0.5, 1);
+        acc.add_settled_speed(0.004);
+        assert_eq!(acc.speed_max_settled, 0.0, "inside the start-up window");
+        acc.tick(1.0, 1);
+        acc.add_settled_speed(-0.002);
+        assert_eq!(acc.speed_max_settled, 0.002);
+        // The tip leaves corner 1's zone (section 1) for the straight run after it.
+        acc.tick(0.01, 2);
+        acc.add_settled_speed(0.009);
+        assert_eq!(
+            acc.speed_max_settled, 0.002,
+            "a handover opens a new window"
+        );
+        acc.tick(window, 2);
+        acc.add_settled_speed(0.003);
+        assert_eq!(acc.speed_max_settled, 0.003);
         assert_eq!(Accumulator::from_words(acc.to_words()), acc);
     }
 

@@ -77,6 +77,21 @@ impl SeamPath {
                 .any(|v| (p[0] - v[0]).powi(2) + (p[1] - v[1]).powi(2) < r2)
     }
 
+    /// The point at arc length `s` and the unit tangent there; before the start and past the
+    /// end the first and last segments are extended.
+    pub fn point_at(&self, s: f64) -> (Vec2, Vec2) {
+        let last = self.segments.len() - 1;
+        let k = self
+            .segments
+            .iter()
+            .position(|g| s < g.start + g.len)
+            .unwrap_or(last);
+        let g = &self.segments[k];
+        let t = [g.dir[0] / g.len, g.dir[1] / g.len];
+        let along = s - g.start;
+        ([g.a[0] + along * t[0], g.a[1] + along * t[1]], t)
+    }
+
     /// Arc length of the point of the path nearest `p` (clamped to the path).
     pub fn progress(&self, p: Vec2) -> f64 {
         self.progress_within(p, f64::NEG_INFINITY, f64::INFINITY)
@@ -131,6 +146,11 @@ mod tests {
         assert!((path.progress([-1.0, -1.0]) - 0.0).abs() < 1e-12);
         assert!(path.near_vertex([0.001, 0.999], 0.002));
         assert!(!path.near_vertex([0.0, 0.5], 0.002));
+        assert_eq!(path.point_at(0.25), ([0.0, 0.25], [0.0, 1.0]));
+        assert_eq!(path.point_at(1.5), ([0.5, 1.0], [1.0, 0.0]));
+        // Extended past both ends.
+        assert_eq!(path.point_at(-0.5), ([0.0, -0.5], [0.0, 1.0]));
+        assert_eq!(path.point_at(2.5), ([1.5, 1.0], [1.0, 0.0]));
     }
 
     #[test]

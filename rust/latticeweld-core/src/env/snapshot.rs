@@ -2,7 +2,7 @@
 //! (integers and RNG words are bit-cast, so the round trip is exact).
 
 use super::config::{EnvConfig, OPTIONS};
-use super::metrics::{Accumulator, Sections, MAX_SECTIONS, SECTION_WORDS};
+use super::metrics::{Accumulator, Sections, ACC_WORDS, MAX_SECTIONS, SECTION_WORDS};
 use super::observation::CornerCounter;
 use super::observation::{Odometry, ACT_DIM, MAX_OBS_DIM};
 use super::outcome::Outcome;
@@ -66,7 +66,7 @@ const FIXED: usize = 9
     + 4
     + 9
     + 3
-    + 9
+    + ACC_WORDS
     + MAX_OBS_DIM
     + 3
     + ACT_DIM
@@ -150,7 +150,7 @@ impl Env {
         let steps = next() as u32;
         let progress = next();
         let front = next();
-        let mut acc = [0.0; 9];
+        let mut acc = [0.0; ACC_WORDS];
         acc.iter_mut().for_each(|v| *v = next());
         let mut last_obs = [0f32; MAX_OBS_DIM];
         last_obs.iter_mut().for_each(|v| *v = next() as f32);

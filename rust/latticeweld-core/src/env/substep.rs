@@ -67,6 +67,7 @@ impl Env {
         let geo = sub.tip;
         let s = self.progress_of(geo.tip);
         let section = self.layout.section_at(s);
+        self.acc.tick(sample_dt, section);
         self.sections.add_energy(section, energy);
         let front = self.front.max(s);
         // Each reward version's sums only: the other's would cost per sample for nothing.
@@ -90,6 +91,7 @@ impl Env {
                 geo.weld_speed - self.episode.v_ref
             };
             self.acc.add_weld_sample(e, ev);
+            self.acc.add_settled_speed(ev);
             self.sections.add(section, e, ev, drift);
             if self.config.task.reward.uses_front() {
                 summary.seam_log_sum += seam_penalty_v1(e, bound);

@@ -1,0 +1,122 @@
+//! The acceptable weld: the one table of welding tolerances and the rule that applies them,
+//! and the seam error's lower bound at an apex (docs/model.md §8.4). The env's
+//! `acceptable_weld` metric uses the default tolerances; a benchmark run may set its own
+//! through [`acceptable`].
+
+use crate::params::RobotParams;
+
+use super::metrics::EpisodeMetrics;
+
+/// Welding tolerances.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WeldTolerance {
+    /// Largest |seam error| over the whole weld, mm.
+    pub seam_mm: f64,
+    /// Largest |weld speed − v_ref| / v_ref after the start-up window.
+    pub speed_band: f64,
+}
+
+/// ±1.5 mm of torch error, the practical tolerance reported for welding mobile robots, and
+/// ±10% of the reference weld speed.
+pub const DEFAULT_TOLERANCE: WeldTolerance = WeldTolerance {
+    seam_mm: 1.5,
+    speed_band: 0.10,
+};
+
+/// The weld speed is held to the band only this long after the episode's start and after
+/// each corner handover (the tip leaving a corner's turning zone for a straight run), s:
+/// the start from rest reaches v_ref within it.
+pub const STARTUP_WINDOW_S: f64 = 5.0;
+
+/// (name, value, unit, meaning) of every tolerance, for Python and the docs.
+pub const TOLERANCES: [(&str, f64, &str, &str); 3] = [
+    (
+        "seam_mm",
+        DEFAULT_TOLERANCE.seam_mm,
+        "mm",
+        "largest |seam error| over the whole weld",
+    ),
+    (
+        "speed_band",
+        DEFAULT_TOLERANCE.speed_band,
+        "-",
+        "largest |weld speed - v_ref| / v_ref after the start-up window",
+    ),
+    (
+        "startup_window_s",
+        STARTUP_WINDOW_S,
+        "s",
+        "after the start and after each corner handover, the weld speed is not held to the band",
+    ),
+];
+
+impl WeldTolerance {
+    /// Refuses a non-positive or non-finite tolerance, naming it.
+    pub fn new(seam_mm: f64, speed_band: f64) -> crate::Result<Self> {
+        if !(seam_mm.is_finite() && seam_mm > 0.0) {
+            return Err(crate::Error::invalid("seam_mm", seam_mm, "(0, inf) mm"));
+        }
+        if !(speed_band.is_finite() && speed_band > 0.0) {
+            return Err(crate::Error::invalid("speed_band", speed_band, "(0, inf)"));
+        }
+        Ok(Self {
+            seam_mm,
+            speed_band,
+        })
+    }
+}
+
+/// Whether an episode is an acceptable weld: completed, its peak seam error within the
+/// tolerance, and its weld speed within the band after the start-up window.
+pub fn acceptable(
+    completed: bool,
+    seam_max_mm: f64,
+    speed_max_err_settled_mm_s: f64,
+    v_ref: f64,
+    tol: &WeldTolerance,
+) -> bool {
+    completed
+        && seam_max_mm <= tol.seam_mm
+        && speed_max_err_settled_mm_s <= tol.speed_band * v_ref * 1e3
+}
+
+/// [`acceptable`] on an episode's metrics with the default tolerances.
+pub fn acceptable_weld(m: &EpisodeMetrics, v_ref: f64) -> bool {
+    acceptable(
+        m.completed,
+        m.seam_max_mm,
+        m.speed_max_err_settled_mm_s,
+        v_ref,
+        &DEFAULT_TOLERANCE,
+    )
+}
+
+/// The seam error's lower bound at a 90° apex welded at v: v² / (8 a_max), a_max = C_m τ_s,max
+/// (eq 22; docs/model.md §8.4), m.
+pub fn apex_bound(p: &RobotParams, tau_slider_max: f64, v: f64) -> f64 {
+    let a_max = p.r_p / p.j_slider * tau_slider_max;
+    v * v / (8.0 * a_max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_rule_needs_completion_the_seam_tolerance_and_the_speed_band() {
+        let t = DEFAULT_TOLERANCE;
+        assert!(acceptable(true, 1.5, 0.75, 0.0075, &t));
+        assert!(!acceptable(false, 0.1, 0.1, 0.0075, &t));
+        assert!(!acceptable(true, 1.51, 0.1, 0.0075, &t));
+        assert!(!acceptable(true, 0.1, 0.76, 0.0075, &t));
+        // The band scales with v_ref: 0.9 mm/s is inside ±10% of 10 mm/s.
+        assert!(acceptable(true, 0.1, 0.9, 0.010, &t));
+        assert!(WeldTolerance::new(0.0, 0.1).is_err() && WeldTolerance::new(1.0, -0.1).is_err());
+    }
+
+    #[test]
+    fn the_apex_bound_at_the_nominal_speed_is_0_088_mm() {
+        let b = apex_bound(&RobotParams::default(), 400.0, 0.0075);
+        assert!((b * 1e3 - 0.087890625).abs() < 1e-12, "{b}");
+    }
+}

@@ -1,0 +1,789 @@
+//! A nonlinear model-predictive controller for the corner, solved by PANOC
+//! (`optimization_engine`, OpEn) with the exact gradient from an adjoint sweep.
+//!
+//! Every replanning period (`block_s`, default one 0.1 s control step) it plans
+//! `horizon_blocks` blocks of piecewise-constant inputs [u_r, u_l, τ_s] (wheel accelerations
+//! through the computed-torque law (25), and the slider input) on the nominal model
+//! ([`model`]) and applies the first block. The objective (docs/model.md §10) tracks a
+//! reference point moving along the seam at v_ref from the tip's present arc length, with
+//! the tip error split normal to the seam and along it, the tip's speed along the seam
+//! against v_ref, P0's distance from the turning point, effort and input changes; the box
+//! on the inputs is the torque and slider-input limits and the stroke is a penalty.
+//!
+//! Two variants: [`MpcVariant::Measured`] estimates the state from the observation
+//! ([`estimator`]): the fair comparison; [`MpcVariant::Oracle`] reads the env's true state:
+//! an upper reference only. The model is always the nominal robot, never the episode's.
+//!
+//! When PANOC fails or stops at its iteration limit with a plan costlier than the previous
+//! plan shifted by one block, the shifted plan is applied instead (before any plan exists,
+//! the tuned controller's action): a fallback, counted in [`MpcStats`].
+
+pub mod estimator;
+pub mod model;
+
+use std::time::Instant;
+
+use optimization_engine::{constraints::Rectangle, panoc::PANOCCache, panoc::PANOCOptimizer};
+
+use crate::control::Variant;
+use crate::env::observation::measured_from_obs;
+use crate::env::{ActionMode, Env, EnvConfig, Layout, ACT_DIM};
+use crate::error::{Error, Result};
+use crate::geometry::Vec2;
+use crate::plant::{idx, Plant};
+use crate::policy::{check_finite_obs, AnalyticPolicy};
+use crate::pool::Workers;
+use estimator::{Estimator, Reading};
+use model::{ModelConstants, Problem, Reference, Weights, A_DIM, SAMPLES_PER_BLOCK, Z};
+
+/// Which state the MPC plans from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MpcVariant {
+    /// From the robot's measurements, through the estimator: the fair comparison.
+    Measured,
+    /// From the env's true state: an upper reference, not a competitor.
+    Oracle,
+}
+
+impl MpcVariant {
+    pub fn parse(name: &str) -> Result<Self> {
+        match name {
+            "mpc" => Ok(Self::Measured),
+            "mpc_oracle" => Ok(Self::Oracle),
+            _ => Err(Error::invalid(
+                "variant",
+                format!("'{name}'"),
+                "'mpc' or 'mpc_oracle'",
+            )),
+        }
+    }
+}
+
+/// Every MPC setting, with its default.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MpcSettings {
+    pub horizon_blocks: usize,
+    pub block_s: f64,
+    pub weights: Weights,
+    pub max_iter: usize,
+    pub tolerance: f64,
+    pub lbfgs_memory: usize,
+    pub stroke_margin: f64,
+}
+
+impl Default for MpcSettings {
+    fn default() -> Self {
+        Self {
+            horizon_blocks: 10,
+            block_s: 0.1,
+            weights: Weights {
+                normal: 1.0,
+                along: 0.02,
+                speed: 3.0,
+                turning_point: 1e-3,
+                effort: 1e-4,
+                smoothness: 1e-3,
+                stroke: 10.0,
+            },
+            max_iter: 100,
+            tolerance: 1e-5,
+            lbfgs_memory: 10,
+            stroke_margin: 0.005,
+        }
+    }
+}
+
+/// One MPC setting: name, valid range (for the message and the docs), meaning, and how it
+/// is set. The one table the constructor, the binding and the docs read.
+pub struct MpcSettingSpec {
+    pub name: &'static str,
+    pub valid: &'static str,
+    pub doc: &'static str,
+    pub get: fn(&MpcSettings) -> f64,
+    set: fn(&mut MpcSettings, f64) -> bool,
+}
+
+fn weight(v: f64) -> bool {
+    v.is_finite() && v >= 0.0
+}
+
+pub const MPC_SETTINGS: [MpcSettingSpec; 13] = [
+    MpcSettingSpec {
+        name: "horizon_blocks",
+        valid: "integers in [1, 100]",
+        doc: "input blocks in the horizon",
+        get: |s| s.horizon_blocks as f64,
+        set: |s, v| {
+            let ok = v.fract() == 0.0 && (1.0..=100.0).contains(&v);
+            if ok {
+                s.horizon_blocks = v as usize;
+            }
+            ok
+        },
+    },
+    MpcSettingSpec {
+        name: "block_s",
+        valid: "(0, 1] s, a whole number of control periods",
+        doc: "length of one input block and the replanning period, s",
+        get: |s| s.block_s,
+        set: |s, v| {
+            let ok = v.is_finite() && v > 0.0 && v <= 1.0;
+            if ok {
+                s.block_s = v;
+            }
+            ok
+        },
+    },
+    MpcSettingSpec {
+        name: "w_normal",
+        valid: "[0, inf)",
+        doc: "weight of the tip error normal to the seam, per mm²",
+        get: |s| s.weights.normal,
+        set: |s, v| {
+            weight(v) && {
+                s.weights.normal = v;
+                true
+            }
+        },
+    },
+    MpcSettingSpec {
+        name: "w_along",
+        valid: "[0, inf)",
+        doc: "weight of the tip's lag or lead along the seam against the v_ref schedule, per mm²",
+        get: |s| s.weights.along,
+        set: |s, v| {
+            weight(v) && {
+                s.weights.along = v;
+                true
+            }
+        },
+    },
+    MpcSettingSpec {
+        name: "w_speed",
+        valid: "[0, inf)",
+        doc: "weight of the tip speed along the seam, per (v / v_ref - 1)²",
+        get: |s| s.weights.speed,
+        set: |s, v| {
+            weight(v) && {
+                s.weights.speed = v;
+                true
+            }
+        },
+    },
+    MpcSettingSpec {
+        name: "w_turning_point",
+        valid: "[0, inf)",
+        doc: "weight of P0's distance from the turning point, per mm²",
+        get: |s| s.weights.turning_point,
+        set: |s, v| {
+            weight(v) && {
+                s.weights.turning_point = v;
+                true
+            }
+        },
+    },
+    MpcSettingSpec {
+        name: "w_effort",
+        valid: "[0, inf)",
+        doc: "weight of the normalised inputs squared",
+        get: |s| s.weights.effort,
+        set: |s, v| {
+            weight(v) && {
+                s.weights.effort = v;
+                true
+            }
+        },
+    },
+    MpcSettingSpec {
+        name: "w_smoothness",
+        valid: "[0, inf)",
+        doc: "weight of the normalised input changes between blocks squared",
+        get: |s| s.weights.smoothness,
+        set: |s, v| {
+            weight(v) && {
+                s.weights.smoothness = v;
+                true
+            }
+        },
+    },
+    MpcSettingSpec {
+        name: "w_stroke",
+        valid: "[0, inf)",
+        doc: "penalty on the slider outside its stroke less the margin, per mm²",
+        get: |s| s.weights.stroke,
+        set: |s, v| {
+            weight(v) && {
+                s.weights.stroke = v;
+                true
+            }
+        },
+    },
+    MpcSettingSpec {
+        name: "max_iter",
+        valid: "integers in [1, 10000]",
+        doc: "PANOC iterations per solve",
+        get: |s| s.max_iter as f64,
+        set: |s, v| {
+            let ok = v.fract() == 0.0 && (1.0..=10000.0).contains(&v);
+            if ok {
+                s.max_iter = v as usize;
+            }
+            ok
+        },
+    },
+    MpcSettingSpec {
+        name: "tolerance",
+        valid: "(0, 1]",
+        doc: "PANOC's tolerance on the fixed-point residual (normalised inputs)",
+        get: |s| s.tolerance,
+        set: |s, v| {
+            let ok = v.is_finite() && v > 0.0 && v <= 1.0;
+            if ok {
+                s.tolerance = v;
+            }
+            ok
+        },
+    },
+    MpcSettingSpec {
+        name: "lbfgs_memory",
+        valid: "integers in [1, 100]",
+        doc: "L-BFGS memory of PANOC",
+        get: |s| s.lbfgs_memory as f64,
+        set: |s, v| {
+            let ok = v.fract() == 0.0 && (1.0..=100.0).contains(&v);
+            if ok {
+                s.lbfgs_memory = v as usize;
+            }
+            ok
+        },
+    },
+    MpcSettingSpec {
+        name: "stroke_margin",
+        valid: "[0, 0.05] m",
+        doc: "margin kept from both ends of the slider stroke, m",
+        get: |s| s.stroke_margin,
+        set: |s, v| {
+            let ok = v.is_finite() && (0.0..=0.05).contains(&v);
+            if ok {
+                s.stroke_margin = v;
+            }
+            ok
+        },
+    },
+];
+
+impl MpcSettings {
+    /// Sets one setting by name; an unknown name or a value out of range is refused with
+    /// the valid range, and nothing changes.
+    pub fn set(&mut self, name: &str, value: f64) -> Result<()> {
+        let spec = MPC_SETTINGS
+            .iter()
+            .find(|s| s.name == name)
+            .ok_or_else(|| {
+                let known: Vec<&str> = MPC_SETTINGS.iter().map(|s| s.name).collect();
+                Error::unknown(name, &known)
+            })?;
+        let mut next = self.clone();
+        if !(spec.set)(&mut next, value) {
+            return Err(Error::invalid(name, value, spec.valid));
+        }
+        *self = next;
+        Ok(())
+    }
+
+    pub fn from_pairs(pairs: &[(String, f64)]) -> Result<Self> {
+        let mut s = Self::default();
+        for (name, value) in pairs {
+            s.set(name, *value)?;
+        }
+        Ok(s)
+    }
+
+    /// Control steps per block for an env's control period; refused unless whole.
+    fn block_steps(&self, control_dt: f64) -> Result<usize> {
+        let k = (self.block_s / control_dt).round();
+        if k < 1.0 || (k * control_dt - self.block_s).abs() > 1e-9 * self.block_s.max(1.0) {
+            return Err(Error::invalid(
+                "block_s",
+                self.block_s,
+                &format!("(0, 1] s, a whole number of control periods ({control_dt} s)"),
+            ));
+        }
+        Ok(k as usize)
+    }
+}
+
+/// Solver counts and solve times of one policy (or a batch, merged).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MpcStats {
+    pub solves: u64,
+    /// Solves whose plan was not applied (the shifted previous plan or the tuned action was).
+    pub fallbacks: u64,
+    /// Solves that stopped at `max_iter` before the tolerance.
+    pub unconverged: u64,
+    pub iterations: u64,
+    /// Wall time of every solve, µs (for the median and p99; does not affect any action).
+    pub solve_us: Vec<f32>,
+}
+
+impl MpcStats {
+    pub fn merge(&mut self, other: &MpcStats) {
+        self.solves += other.solves;
+        self.fallbacks += other.fallbacks;
+        self.unconverged += other.unconverged;
+        self.iterations += other.iterations;
+        self.solve_us.extend_from_slice(&other.solve_us);
+    }
+}
+
+/// The MPC as a policy on one env.
+#[derive(Clone, Debug)]
+pub struct MpcPolicy {
+    pub variant: MpcVariant,
+    pub settings: MpcSettings,
+    config: EnvConfig,
+    nominal: Plant,
+    model: ModelConstants,
+    /// The job's layout as configured (the measured variant's map of the corner).
+    layout: Layout,
+    block_steps: usize,
+    tuned: AnalyticPolicy,
+    estimator: Option<Estimator>,
+    /// The current plan, `horizon_blocks` × [a_r, a_l, a_s], normalised.
+    plan: Vec<f64>,
+    have_plan: bool,
+    /// Control steps since the last solve (the block being applied).
+    since_solve: usize,
+    turning_point: Option<Vec2>,
+    pub stats: MpcStats,
+}
+
+/// What the MPC plans from: the state z, the measured wheel speeds (for the computed
+/// torque), the job's layout and v_ref.
+struct Situation<'a> {
+    z: Z,
+    eta: [f64; 2],
+    layout: &'a Layout,
+    v_ref: f64,
+    turning_point: Option<Vec2>,
+}
+
+impl MpcPolicy {
+    pub fn new(variant: MpcVariant, settings: MpcSettings, config: &EnvConfig) -> Result<Self> {
+        config.validate()?;
+        if !config.task.turning_point || config.task.cell_loop {
+            return Err(Error::invalid(
+                "task",
+                config.task.name,
+                "a CornerTurn task (the MPC welds one corner from its turning point)",
+            ));
+        }
+        let block_steps = settings.block_steps(config.control_dt)?;
+        let nominal = Plant::new(config.nominal.clone())?;
+        let p = &config.nominal;
+        // The largest wheel-acceleration box the torque limit allows for any sign
+        // combination, with 10% kept for the bias terms of (25).
+        let mr = nominal.reduced_inertia(0.0);
+        let mut wheel_accel_max =
+            0.9 * config.tau_wheel_max / (mr[(0, 0)].abs() + mr[(0, 1)].abs());
+        if config.action_mode == ActionMode::ComputedTorque {
+            wheel_accel_max = wheel_accel_max.min(config.u_p_max);
+        }
+        let model = ModelConstants {
+            c: nominal.c(),
+            r_w: p.r_w,
+            slider_gain: p.r_p / p.j_slider,
+            slider_damping: p.d_slider / p.j_slider,
+            l_torch: p.l_torch,
+            wheel_accel_max,
+            tau_slider_max: config.tau_slider_max,
+        };
+        let plan = vec![0.0; settings.horizon_blocks * A_DIM];
+        Ok(Self {
+            variant,
+            tuned: AnalyticPolicy::new(Variant::Tuned, config)?,
+            layout: (config.task.layout)(config),
+            config: config.clone(),
+            nominal,
+            model,
+            block_steps,
+            estimator: None,
+            plan,
+            have_plan: false,
+            since_solve: 0,
+            turning_point: None,
+            settings,
+            stats: MpcStats::default(),
+        })
+    }
+
+    pub fn reset(&mut self) {
+        self.tuned.reset();
+        self.estimator = None;
+        self.plan.iter_mut().for_each(|a| *a = 0.0);
+        self.have_plan = false;
+        self.since_solve = 0;
+        self.turning_point = None;
+    }
+
+    /// The action for an observation (the measured variant).
+    pub fn act(&mut self, obs: &[f32]) -> Result<[f32; ACT_DIM]> {
+        if self.variant != MpcVariant::Measured {
+            return Err(Error::InvalidState(
+                "mpc_oracle acts on the env's true state: use act_true(env)".into(),
+            ));
+        }
+        let tuned = self.tuned.act(obs);
+        let c = &self.config;
+        let m = measured_from_obs(c, obs);
+        let first = self.layout.first_seam_heading;
+        let est = self.estimator.get_or_insert_with(|| {
+            let prior = self.layout.turning_point.unwrap_or([0.0, 0.0]);
+            Estimator::new(prior, m.heading + first)
+        });
+        est.step(
+            &c.nominal,
+            &self.layout.cell,
+            &Reading {
+                m: &m,
+                first_seam_heading: first,
+            },
+            c.control_dt,
+        );
+        let eta = [m.dtheta_r, m.dtheta_l];
+        let z = [
+            est.mean[0],
+            est.mean[1],
+            est.mean[2],
+            self.nominal.yaw_rate(eta),
+            self.nominal.forward_speed(eta),
+            m.x_ts,
+            m.dx_ts,
+        ];
+        // Where the robot starts is its turning point (it is placed there).
+        let tp = *self.turning_point.get_or_insert([z[0], z[1]]);
+        let layout = self.layout.clone();
+        Ok(self.decide(
+            &Situation {
+                z,
+                eta,
+                layout: &layout,
+                v_ref: m.v_ref,
+                turning_point: Some(tp),
+            },
+            tuned,
+        ))
+    }
+
+    /// The action from the env's true state (the oracle variant); `obs` is the env's last
+    /// observation (the tuned fallback and the supervisor run on it).
+    pub fn act_true(&mut self, env: &Env) -> Result<[f32; ACT_DIM]> {
+        if self.variant != MpcVariant::Oracle {
+            return Err(Error::InvalidState(
+                "mpc acts on observations: use act(obs)".into(),
+            ));
+        }
+        let tuned = self.tuned.act(env.last_obs());
+        let x = &env.state;
+        let plant = env.plant();
+        let p0 = crate::geometry::p0(&plant.params, x);
+        let eta = [x[idx::DTH_R], x[idx::DTH_L]];
+        let z = [
+            p0[0],
+            p0[1],
+            x[idx::PHI],
+            plant.yaw_rate(eta),
+            plant.forward_speed(eta),
+            x[idx::X_TS],
+            x[idx::DX_TS],
+        ];
+        let layout = env.layout().clone();
+        let v_ref = env.episode_config().v_ref;
+        Ok(self.decide(
+            &Situation {
+                z,
+                eta,
+                turning_point: layout.turning_point,
+                layout: &layout,
+                v_ref,
+            },
+            tuned,
+        ))
+    }
+
+    /// Replans when the current block is over, then turns the current block into an action.
+    fn decide(&mut self, s: &Situation<'_>, tuned: [f32; ACT_DIM]) -> [f32; ACT_DIM] {
+        if self.since_solve == 0 || self.since_solve >= self.block_steps {
+            self.since_solve = 0;
+            if !self.solve(s) && !self.have_plan {
+                self.since_solve = 1;
+                return tuned;
+            }
+        }
+        self.since_solve += 1;
+        self.action_of(&self.plan[..A_DIM], s)
+    }
+
+    /// The env action for a normalised input block.
+    fn action_of(&self, a: &[f64], s: &Situation<'_>) -> [f32; ACT_DIM] {
+        let c = &self.config;
+        let u_max = self.model.wheel_accel_max;
+        let u_p = [a[0] * u_max, a[1] * u_max];
+        let tau_s = a[2] * self.model.tau_slider_max;
+        let out = match c.action_mode {
+            ActionMode::Torque => {
+                let t = self.nominal.computed_torque(s.z[2], s.eta, u_p);
+                [
+                    t[0] / c.tau_wheel_max,
+                    t[1] / c.tau_wheel_max,
+                    tau_s / c.tau_slider_max,
+                ]
+            }
+            ActionMode::ComputedTorque => [
+                u_p[0] / c.u_p_max,
+                u_p[1] / c.u_p_max,
+                tau_s / c.tau_slider_max,
+            ],
+        };
+        out.map(|v| v.clamp(-1.0, 1.0) as f32)
+    }
+
+    /// The reference along the seam at every cost sample, from the tip's present arc.
+    fn reference(&self, s: &Situation<'_>, h: f64) -> Reference {
+        let z = &s.z;
+        let reach = z[model::zi::XTS] + self.model.l_torch;
+        let (sn, cs) = z[model::zi::PHI].sin_cos();
+        let tip = [z[0] - reach * sn, z[1] + reach * cs];
+        let path = &s.layout.path;
+        let s0 = path.progress(tip);
+        let n = self.settings.horizon_blocks * SAMPLES_PER_BLOCK;
+        let mut r = Reference {
+            v_ref: s.v_ref,
+            turning_point: s.turning_point,
+            stroke: (
+                self.settings.stroke_margin,
+                self.config.nominal.l_ts - self.settings.stroke_margin,
+            ),
+            ..Default::default()
+        };
+        for j in 0..n {
+            let (p, t) = path.point_at(s0 + s.v_ref * h * (j + 1) as f64);
+            r.point.push(p);
+            r.tangent.push(t);
+            r.normal.push([-t[1], t[0]]);
+        }
+        r.previous_input.copy_from_slice(&self.plan[..A_DIM]);
+        r
+    }
+
+    /// One PANOC solve, warm-started from the previous plan shifted by one block. True when
+    /// a plan (new, or the shifted previous one) is in place.
+    fn solve(&mut self, s: &Situation<'_>) -> bool {
+        let h = self.settings.block_s / SAMPLES_PER_BLOCK as f64;
+        let reference = self.reference(s, h);
+        let problem = Problem {
+            model: &self.model,
+            weights: &self.settings.weights,
+            reference: &reference,
+            z0: s.z,
+            h,
+        };
+        // Shift: drop the block just applied, repeat the last one.
+        let mut shifted = self.plan.clone();
+        if self.have_plan {
+            shifted.rotate_left(A_DIM);
+            let n = shifted.len();
+            let last: Vec<f64> = shifted[n - 2 * A_DIM..n - A_DIM].to_vec();
+            shifted[n - A_DIM..].copy_from_slice(&last);
+        }
+        let dim = shifted.len();
+        let (lo, hi) = (vec![-1.0; dim], vec![1.0; dim]);
+        let bounds = Rectangle::new(Some(&lo), Some(&hi));
+        let traj = std::cell::RefCell::new(Vec::with_capacity(dim));
+        let cost = |a: &[f64], c: &mut f64| {
+            *c = problem.cost(a, &mut traj.borrow_mut());
+            Ok(())
+        };
+        let grad = |a: &[f64], g: &mut [f64]| {
+            problem.gradient(a, g, &mut traj.borrow_mut());
+            Ok(())
+        };
+        let mut cache = PANOCCache::new(dim, self.settings.tolerance, self.settings.lbfgs_memory);
+        let mut u = shifted.clone();
+        let started = Instant::now();
+        let result = {
+            let prob = optimization_engine::Problem::new(&bounds, grad, cost);
+            PANOCOptimizer::new(prob, &mut cache)
+                .with_max_iter(self.settings.max_iter)
+                .solve(&mut u)
+        };
+        self.stats
+            .solve_us
+            .push(started.elapsed().as_secs_f64() as f32 * 1e6);
+        self.stats.solves += 1;
+        let mut traj = traj.into_inner();
+        let accepted = match result {
+            Ok(status) => {
+                self.stats.iterations += status.iterations() as u64;
+                let converged = status.has_converged();
+                if !converged {
+                    self.stats.unconverged += 1;
+                }
+                let finite = u.iter().all(|v| v.is_finite());
+                finite
+                    && (converged
+                        || !self.have_plan
+                        || problem.cost(&u, &mut traj) <= problem.cost(&shifted, &mut traj))
+            }
+            Err(_) => false,
+        };
+        if accepted {
+            self.plan = u;
+            self.have_plan = true;
+        } else {
+            self.stats.fallbacks += 1;
+            if self.have_plan {
+                self.plan = shifted;
+            }
+        }
+        self.have_plan
+    }
+}
+
+/// The MPC for N envs, acting in parallel; each env's policy is independent, so the
+/// actions do not depend on the thread count.
+#[derive(Clone, Debug)]
+pub struct BatchMpc {
+    pub policies: Vec<MpcPolicy>,
+    obs_dim: usize,
+    workers: Workers,
+}
+
+impl BatchMpc {
+    pub fn new(
+        variant: MpcVariant,
+        settings: MpcSettings,
+        config: &EnvConfig,
+        num_envs: usize,
+        threads: usize,
+    ) -> Result<Self> {
+        crate::batch::check_num_envs(num_envs)?;
+        let p = MpcPolicy::new(variant, settings, config)?;
+        Ok(Self {
+            policies: vec![p; num_envs],
+            obs_dim: config.obs_dim(),
+            workers: Workers::new(threads)?,
+        })
+    }
+
+    pub fn obs_dim(&self) -> usize {
+        self.obs_dim
+    }
+
+    pub fn stats(&self) -> MpcStats {
+        let mut s = MpcStats::default();
+        for p in &self.policies {
+            s.merge(&p.stats);
+        }
+        s
+    }
+
+    fn check(&self, episode_start: Option<&[bool]>, actions: &[f32]) -> Result<()> {
+        let n = self.policies.len();
+        crate::error::check_len(
+            "actions",
+            actions.len(),
+            n * ACT_DIM,
+            &format!("shape ({n}, {ACT_DIM})"),
+        )?;
+        if let Some(s) = episode_start {
+            crate::error::check_len("episode_start", s.len(), n, &format!("{n} flags"))?;
+        }
+        Ok(())
+    }
+
+    /// Actions for a batch of observations (the measured variant).
+    pub fn predict(
+        &mut self,
+        obs: &[f32],
+        episode_start: Option<&[bool]>,
+        actions: &mut [f32],
+    ) -> Result<()> {
+        let n = self.policies.len();
+        let d = self.obs_dim;
+        crate::error::check_len(
+            "observation",
+            obs.len(),
+            n * d,
+            &format!("shape ({n}, {d})"),
+        )?;
+        self.check(episode_start, actions)?;
+        check_finite_obs(obs)?;
+        if self.policies[0].variant != MpcVariant::Measured {
+            return Err(Error::InvalidState(
+                "mpc_oracle acts on the env's true state: use predict_true(envs)".into(),
+            ));
+        }
+        let mut slots: Vec<(&mut MpcPolicy, &[f32], &mut [f32], bool)> = self
+            .policies
+            .iter_mut()
+            .zip(obs.chunks(d))
+            .zip(actions.chunks_mut(ACT_DIM))
+            .enumerate()
+            .map(|(i, ((p, o), a))| (p, o, a, episode_start.is_some_and(|s| s[i])))
+            .collect();
+        self.workers.for_chunks(&mut slots, |part| {
+            for (p, o, a, start) in part.iter_mut() {
+                if *start {
+                    p.reset();
+                }
+                // Measured policies on finite observations of the right length cannot fail.
+                if let Ok(act) = p.act(o) {
+                    a.copy_from_slice(&act);
+                }
+            }
+        });
+        Ok(())
+    }
+
+    /// Actions from the true states of `envs` (the oracle variant), one env per policy.
+    pub fn predict_true(
+        &mut self,
+        envs: &[Env],
+        episode_start: Option<&[bool]>,
+        actions: &mut [f32],
+    ) -> Result<()> {
+        let n = self.policies.len();
+        crate::error::check_len("envs", envs.len(), n, &format!("{n} envs"))?;
+        self.check(episode_start, actions)?;
+        if self.policies[0].variant != MpcVariant::Oracle {
+            return Err(Error::InvalidState(
+                "mpc acts on observations: use predict(obs)".into(),
+            ));
+        }
+        if let Some(i) = envs.iter().position(|e| !e.is_started()) {
+            return Err(Error::InvalidState(format!(
+                "env {i} has not been reset: call reset() before predicting"
+            )));
+        }
+        let mut slots: Vec<(&mut MpcPolicy, &Env, &mut [f32], bool)> = self
+            .policies
+            .iter_mut()
+            .zip(envs)
+            .zip(actions.chunks_mut(ACT_DIM))
+            .enumerate()
+            .map(|(i, ((p, e), a))| (p, e, a, episode_start.is_some_and(|s| s[i])))
+            .collect();
+        self.workers.for_chunks(&mut slots, |part| {
+            for (p, e, a, start) in part.iter_mut() {
+                if *start {
+                    p.reset();
+                }
+                if let Ok(act) = p.act_true(e) {
+                    a.copy_from_slice(&act);
+                }
+            }
+        });
+        Ok(())
+    }
+}
