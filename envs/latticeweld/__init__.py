@@ -23,7 +23,7 @@ from ._core import (
     paper_simulation,
 )
 from .envs import CornerTurnEnv, LatticeCellEnv, LatticeWeldEnv, StraightSeamEnv
-from .policies import AnalyticPolicy, PaperPolicy, TunedPolicy
+from .policies import AnalyticPolicy, MpcPolicy, PaperPolicy, TunedPolicy
 from .vector import CornerTurnVectorEnv, LatticeCellVectorEnv, LatticeWeldVectorEnv, StraightSeamVectorEnv
 
 __all__ = [
@@ -39,6 +39,7 @@ __all__ = [
     "LatticeCellVectorEnv",
     "LatticeWeldEnv",
     "LatticeWeldVectorEnv",
+    "MpcPolicy",
     "PaperPolicy",
     "Robot",
     "RobotParams",

@@ -14,6 +14,9 @@ __all__ = [
     "BatchEnv",
     "AnalyticPolicy",
     "BatchPolicy",
+    "MpcPolicy",
+    "acceptable_weld",
+    "apex_bound_mm",
     "paper_simulation",
     "paper_claims",
     "_params_from_dict",
@@ -30,6 +33,8 @@ __all__ = [
     "OPTIONS",
     "NOISE_CHANNELS",
     "SECTION_METRICS",
+    "MPC_SETTINGS",
+    "WELD_TOLERANCES",
     "BASE_OBS_DIM",
     "MAX_OBS_DIM",
     "ACT_DIM",
@@ -56,6 +61,10 @@ STEP_INFO: list[tuple[str, str, str]]
 OPTIONS: list[tuple[str, str, str, str, bool, bool]]
 NOISE_CHANNELS: list[str]
 SECTION_METRICS: list[tuple[str, str, str]]
+#: (name, default, valid range, meaning) of every MPC setting.
+MPC_SETTINGS: list[tuple[str, float, str, str]]
+#: (name, default, unit, meaning) of every acceptable-weld tolerance.
+WELD_TOLERANCES: list[tuple[str, float, str, str]]
 BASE_OBS_DIM: int
 MAX_OBS_DIM: int
 ACT_DIM: int
@@ -294,3 +303,37 @@ class BatchPolicy:
     def predict(
         self, obs: npt.NDArray[np.float32], episode_start: list[bool] | None = None
     ) -> npt.NDArray[np.float32]: ...
+
+class MpcPolicy:
+    """The nonlinear MPC for N envs, in Rust across threads: ``variant`` "mpc" acts on
+    observations, "mpc_oracle" on the true states of a ``BatchEnv`` or ``CoreEnv``."""
+
+    def __new__(
+        cls,
+        variant: str,
+        task: _TaskName,
+        num_envs: int,
+        num_threads: int | None = None,
+        settings: dict[str, float] | None = None,
+        **kwargs: Any,
+    ) -> MpcPolicy: ...
+    @property
+    def num_envs(self) -> int: ...
+    def settings(self) -> dict[str, float]: ...
+    def predict(
+        self, obs: npt.NDArray[np.float32], episode_start: list[bool] | None = None
+    ) -> npt.NDArray[np.float32]: ...
+    def predict_true(
+        self, env: BatchEnv | CoreEnv, episode_start: list[bool] | None = None
+    ) -> npt.NDArray[np.float32]: ...
+    def stats(self) -> dict[str, npt.NDArray[Any]]: ...
+
+def acceptable_weld(
+    completed: bool,
+    seam_max_mm: float,
+    speed_max_err_settled_mm_s: float,
+    v_ref: float,
+    seam_mm: float | None = None,
+    speed_band: float | None = None,
+) -> bool: ...
+def apex_bound_mm(task: _TaskName, **kwargs: Any) -> float: ...

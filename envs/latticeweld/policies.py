@@ -14,7 +14,7 @@ from . import _core
 from .spec import task_of
 from .types import TaskName, Variant
 
-__all__ = ["AnalyticPolicy", "PaperPolicy", "TunedPolicy"]
+__all__ = ["AnalyticPolicy", "MpcPolicy", "PaperPolicy", "TunedPolicy"]
 
 
 class AnalyticPolicy:
@@ -99,3 +99,104 @@ class TunedPolicy(AnalyticPolicy):
 
     def __init__(self, env: Any = "LatticeWeld/CornerTurn-v0", **config: Any):
         super().__init__("tuned", env, **config)
+
+
+class MpcPolicy:
+    """The nonlinear model-predictive controller (PANOC, in Rust) as an SB3-style policy.
+
+    Args:
+        env: an env id, task name, or env instance (a CornerTurn task); its keyword arguments
+            (action mode, limits, control period, nominal parameters) configure the policy.
+            The oracle needs the env itself: pass the instance, or call :meth:`bind`.
+        oracle: plan from the env's true state instead of the robot's measurements. An upper
+            reference only, never a fair competitor: it reads what no sensor gives.
+        settings: MPC settings by name (``latticeweld.spec.MPC_SETTINGS``: horizon, weights,
+            solver limits); unknown names and values out of range raise ``ValueError``.
+        **config: extra env keyword arguments (when ``env`` is an id).
+
+    ``predict(obs)`` takes one observation or a batch (N, obs_dim), as SB3's
+    ``PolicyPredictor``; pass ``episode_start`` at each new episode. The model is always the
+    nominal robot (the env's ``params`` and defaults), never an episode's perturbed plant.
+    :meth:`stats` gives the solver's counts per env (solves, fallbacks, unconverged) and
+    every solve's wall time.
+    """
+
+    def __init__(
+        self,
+        env: Any = "LatticeWeld/CornerTurn-v2",
+        oracle: bool = False,
+        settings: dict[str, float] | None = None,
+        **config: Any,
+    ):
+        task, env_config = task_of(env)
+        env_config.update(config)
+        env_config.pop("max_episode_steps", None)
+        self.variant = "mpc_oracle" if oracle else "mpc"
+        self.oracle = bool(oracle)
+        self.task = task.name
+        self.obs_dim = task.obs_dim
+        self.config = env_config
+        self.settings = dict(settings or {})
+        self._env = None if isinstance(env, str) else getattr(env, "unwrapped", env)
+        self._batch: _core.MpcPolicy | None = None
+        self._n = 0
+        # Build one policy now, so that bad settings or an unsupported task fail here.
+        self._make(1)
+
+    def _make(self, n: int) -> _core.MpcPolicy:
+        return _core.MpcPolicy(
+            self.variant, cast(TaskName, self.task), n, 1 if n < 64 else None, self.settings, **self.config
+        )
+
+    def bind(self, env: Any) -> MpcPolicy:
+        """The same MPC (variant and settings) configured for another env, bound to it."""
+        return MpcPolicy(env, self.oracle, self.settings)
+
+    def reset(self) -> None:
+        """Forget the plans and estimates (start of new episodes); the counts restart too."""
+        self._batch = None
+        self._n = 0
+
+    def stats(self) -> dict[str, np.ndarray]:
+        """Per env since the last (re)build: ``solves``, ``fallbacks``, ``unconverged`` and
+        ``iterations``; and ``solve_us``, the wall time of every solve (µs)."""
+        if self._batch is None:
+            raise RuntimeError("no solves yet: call predict first")
+        return self._batch.stats()
+
+    def predict(
+        self,
+        observation: np.ndarray | dict[str, np.ndarray],
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        """Actions for one observation or a batch (SB3's ``PolicyPredictor`` protocol)."""
+        if isinstance(observation, dict):
+            raise ValueError("invalid observation: latticeweld observations are arrays, not dicts")
+        obs = np.asarray(observation, dtype=np.float32)
+        d = self.obs_dim
+        if obs.shape != (d,) and not (obs.ndim == 2 and obs.shape[1] == d):
+            raise ValueError(f"invalid observation: expected shape ({d},) or (N, {d}), got {obs.shape}")
+        single = obs.ndim == 1
+        batch = np.ascontiguousarray(obs.reshape(-1, d))
+        n = batch.shape[0]
+        starts = None if episode_start is None else np.asarray(episode_start, dtype=bool).reshape(-1).tolist()
+        if self._batch is None or self._n != n:
+            self._batch = self._make(n)
+            self._n = n
+            starts = None
+        if self.oracle:
+            core = getattr(self._env, "_core", None)
+            if core is None:
+                raise ValueError(
+                    "invalid env: mpc_oracle reads the true state, so it needs the env instance: "
+                    "MpcPolicy(env, oracle=True) or policy.bind(env)"
+                )
+            actions = self._batch.predict_true(core, starts)
+        else:
+            actions = self._batch.predict(batch, starts)
+        return (actions[0] if single else actions), None
+
+    def __call__(self, observation: np.ndarray) -> np.ndarray:
+        return self.predict(observation)[0]

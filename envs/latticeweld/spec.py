@@ -23,11 +23,16 @@ __all__ = [
     "SECTION_METRICS",
     "OPTIONS",
     "EPISODE_OPTIONS",
+    "MPC_SETTINGS",
+    "MPC_DEFAULTS",
+    "WELD_TOLERANCES",
     "task_of",
     "obs_table",
     "options_table",
     "metrics_table",
     "outcomes_table",
+    "mpc_settings_table",
+    "tolerances_table",
 ]
 
 
@@ -68,6 +73,13 @@ OPTIONS: tuple[tuple[str, str, str, str, bool, bool], ...] = tuple(_core.OPTIONS
 EPISODE_OPTIONS: tuple[str, ...] = tuple(
     name for n, _, _, _, draw, fixed in OPTIONS if not fixed for name in ([n, n + "_range"] if draw else [n])
 )
+
+#: (name, default, valid range, meaning) of every MPC setting (``latticeweld.MpcPolicy``).
+MPC_SETTINGS: tuple[tuple[str, float, str, str], ...] = tuple(_core.MPC_SETTINGS)
+MPC_DEFAULTS: dict[str, float] = {n: d for n, d, _, _ in MPC_SETTINGS}
+#: name -> default of the acceptable-weld tolerances (``seam_mm``, ``speed_band``,
+#: ``startup_window_s``); the rule is ``_core.acceptable_weld``.
+WELD_TOLERANCES: dict[str, float] = {n: v for n, v, _, _ in _core.WELD_TOLERANCES}
 
 
 def task_of(env_or_id: Any) -> tuple[TaskSpec, dict[str, Any]]:
@@ -124,3 +136,15 @@ def outcomes_table(indent: str = "    ") -> str:
     """Markdown table of the termination reasons."""
     rows = [(i, f"``{n}``", d) for i, (n, d) in enumerate(_core.OUTCOMES)]
     return _table(("Code", "termination_reason", "Meaning"), rows, indent)
+
+
+def mpc_settings_table(indent: str = "    ") -> str:
+    """Markdown table of the MPC's settings."""
+    rows = [(f"``{n}``", f"{d:g}", valid, doc) for n, d, valid, doc in MPC_SETTINGS]
+    return _table(("Setting", "Default", "Valid", "Meaning"), rows, indent)
+
+
+def tolerances_table(indent: str = "    ") -> str:
+    """Markdown table of the acceptable-weld tolerances."""
+    rows = [(f"``{n}``", f"{v:g}", u, d) for n, v, u, d in _core.WELD_TOLERANCES]
+    return _table(("Tolerance", "Default", "Unit", "Meaning"), rows, indent)

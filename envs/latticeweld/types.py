@@ -79,10 +79,12 @@ class EpisodeMetrics(TypedDict):
     """``info["episode_metrics"]`` of a single env."""
 
     completed: bool
+    acceptable_weld: bool
     seam_rms_mm: float
     seam_max_mm: float
     speed_rmse_mm_s: float
     speed_max_err_mm_s: float
+    speed_max_err_settled_mm_s: float
     duration_s: float
     energy_j: float
     constraint_violation_m_s: float
@@ -90,6 +92,8 @@ class EpisodeMetrics(TypedDict):
     closure_gap_mm: float
     straight_seam_rms_mm: float
     apex_seam_max_mm: float
+    apex_over_bound: float
+    v_ref_mm_s: float
     corners_done: int
     episode_return: float
     steps: int

@@ -23,6 +23,10 @@ pub struct PyBatchEnv {
 }
 
 impl PyBatchEnv {
+    pub fn envs(&self) -> &[core::env::Env] {
+        &self.batch.envs
+    }
+
     fn env(&self, i: &Bound<'_, PyAny>) -> PyResult<&core::env::Env> {
         let i = index_arg("env index", i, 0, self.batch.len() as u64 - 1)?;
         Ok(&self.batch.envs[i as usize])

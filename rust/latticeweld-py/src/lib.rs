@@ -1,6 +1,6 @@
 //! Thin PyO3 bindings over latticeweld-core, one file per concern as in tokenizers'
 //! `bindings/python/src/`: error mapping (`error`), conversions, params, robot, env,
-//! batch, policy, paper, bench. The data model (tasks, options, observation channels,
+//! batch, policy, mpc, paper, bench. The data model (tasks, options, observation channels,
 //! metrics, outcomes, info keys) is exported from the core's tables, so Python spells it
 //! nowhere.
 
@@ -9,6 +9,7 @@ mod bench;
 mod conversions;
 mod env;
 mod error;
+mod mpc;
 mod paper;
 mod params;
 mod policy;
@@ -106,6 +107,8 @@ fn add_tables(m: &Bound<'_, PyModule>) -> PyResult<()> {
         .map(|(n, u, d, _)| (*n, *u, *d))
         .collect();
     m.add("SECTION_METRICS", sections)?;
+    m.add("MPC_SETTINGS", mpc::settings_table())?;
+    m.add("WELD_TOLERANCES", core::env::weld::TOLERANCES.to_vec())?;
     m.add("BASE_OBS_DIM", BASE_OBS_DIM)?;
     m.add("MAX_OBS_DIM", MAX_OBS_DIM)?;
     m.add("ACT_DIM", ACT_DIM)?;
@@ -122,6 +125,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<batch::PyBatchEnv>()?;
     m.add_class::<policy::PyAnalyticPolicy>()?;
     m.add_class::<policy::PyBatchPolicy>()?;
+    m.add_class::<mpc::PyMpcPolicy>()?;
+    m.add_function(wrap_pyfunction!(mpc::acceptable_weld, m)?)?;
+    m.add_function(wrap_pyfunction!(mpc::apex_bound_mm, m)?)?;
     m.add_function(wrap_pyfunction!(paper::paper_simulation, m)?)?;
     m.add_function(wrap_pyfunction!(paper::paper_claims, m)?)?;
     m.add_function(wrap_pyfunction!(bench::_bench_rust_rollout, m)?)?;

@@ -776,10 +776,13 @@ impl BatchMpc {
             .collect();
         self.workers.for_chunks(&mut slots, |part| {
             for (p, e, a, start) in part.iter_mut() {
-                if *start {
+                if *start || e.is_done() {
                     p.reset();
                 }
-                if let Ok(act) = p.act_true(e) {
+                // An ended episode waits for its autoreset, which ignores the action.
+                if e.is_done() {
+                    a.fill(0.0);
+                } else if let Ok(act) = p.act_true(e) {
                     a.copy_from_slice(&act);
                 }
             }

@@ -1,0 +1,191 @@
+//! `MpcPolicy`: the core's nonlinear MPC for a batch of envs, its settings table, and the
+//! acceptable-weld tolerances and rule.
+
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use core::env::weld::{self, WeldTolerance};
+use core::env::ACT_DIM;
+use core::mpc::{BatchMpc, MpcSettings, MpcVariant, MPC_SETTINGS};
+use latticeweld_core as core;
+
+use crate::batch::PyBatchEnv;
+use crate::conversions::{batch_args, config_from};
+use crate::env::PyCoreEnv;
+use crate::error::{guarded, IntoPy};
+
+#[pyclass(name = "MpcPolicy", module = "latticeweld._core")]
+pub struct PyMpcPolicy {
+    policy: BatchMpc,
+}
+
+/// MPC settings from a dict of name → number; unknown names and bad values name themselves.
+fn settings_from(settings: Option<&Bound<'_, PyDict>>) -> PyResult<MpcSettings> {
+    let mut pairs = Vec::new();
+    if let Some(d) = settings {
+        for (k, v) in d.iter() {
+            let name: String = k.extract()?;
+            let value: f64 = v
+                .extract()
+                .map_err(|_| core::Error::invalid(&name, v.to_string(), "a number"))
+                .py()?;
+            pairs.push((name, value));
+        }
+    }
+    MpcSettings::from_pairs(&pairs).py()
+}
+
+#[pymethods]
+impl PyMpcPolicy {
+    #[new]
+    #[pyo3(signature = (variant, task, num_envs, num_threads=None, settings=None, **kwargs))]
+    fn new(
+        variant: &str,
+        task: &str,
+        num_envs: &Bound<'_, PyAny>,
+        num_threads: Option<&Bound<'_, PyAny>>,
+        settings: Option<&Bound<'_, PyDict>>,
+        kwargs: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let (num_envs, threads) = batch_args(num_envs, num_threads)?;
+        let cfg = config_from(task, kwargs)?;
+        let variant = MpcVariant::parse(variant).py()?;
+        let settings = settings_from(settings)?;
+        Ok(Self {
+            policy: BatchMpc::new(variant, settings, &cfg, num_envs, threads).py()?,
+        })
+    }
+
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.policy.policies.len()
+    }
+
+    /// Every setting's value in effect.
+    fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let s = &self.policy.policies[0].settings;
+        for spec in &MPC_SETTINGS {
+            d.set_item(spec.name, (spec.get)(s))?;
+        }
+        Ok(d)
+    }
+
+    /// Actions for a batch of observations (variant "mpc").
+    #[pyo3(signature = (obs, episode_start=None))]
+    fn predict<'py>(
+        &mut self,
+        py: Python<'py>,
+        obs: PyReadonlyArray2<'py, f32>,
+        episode_start: Option<Vec<bool>>,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let n = self.policy.policies.len();
+        let o = crate::conversions::f32_matrix("observation", &obs, n, self.policy.obs_dim())?;
+        let out = PyArray2::<f32>::zeros(py, [n, ACT_DIM], false);
+        {
+            // SAFETY: freshly created, contiguous, unshared.
+            let a = unsafe { out.as_slice_mut()? };
+            let policy = &mut self.policy;
+            let starts = episode_start.as_deref();
+            py.detach(|| guarded(|| policy.predict(o, starts, a)))?;
+        }
+        Ok(out)
+    }
+
+    /// Actions from the true states of a `BatchEnv` or a `CoreEnv` (variant "mpc_oracle").
+    #[pyo3(signature = (env, episode_start=None))]
+    fn predict_true<'py>(
+        &mut self,
+        py: Python<'py>,
+        env: &Bound<'py, PyAny>,
+        episode_start: Option<Vec<bool>>,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let n = self.policy.policies.len();
+        let out = PyArray2::<f32>::zeros(py, [n, ACT_DIM], false);
+        // SAFETY: freshly created, contiguous, unshared.
+        let a = unsafe { out.as_slice_mut()? };
+        let policy = &mut self.policy;
+        let starts = episode_start.as_deref();
+        if let Ok(batch) = env.cast::<PyBatchEnv>() {
+            let b = batch.borrow();
+            let envs = b.envs();
+            py.detach(|| guarded(|| policy.predict_true(envs, starts, a)))?;
+        } else if let Ok(single) = env.cast::<PyCoreEnv>() {
+            let e = single.borrow();
+            let envs = std::slice::from_ref(&e.env);
+            py.detach(|| guarded(|| policy.predict_true(envs, starts, a)))?;
+        } else {
+            return Err(core::Error::invalid(
+                "env",
+                env.get_type().name()?,
+                "a latticeweld._core BatchEnv or CoreEnv",
+            ))
+            .py();
+        }
+        Ok(out)
+    }
+
+    /// Per env: solves, fallbacks, unconverged solves and iterations since the policy was
+    /// made (arrays of N), and the wall time of every solve of every env (µs).
+    fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let per = |f: fn(&core::mpc::MpcStats) -> u64| -> Vec<u64> {
+            self.policy.policies.iter().map(|p| f(&p.stats)).collect()
+        };
+        let d = PyDict::new(py);
+        d.set_item("solves", PyArray1::from_vec(py, per(|s| s.solves)))?;
+        d.set_item("fallbacks", PyArray1::from_vec(py, per(|s| s.fallbacks)))?;
+        d.set_item("unconverged", PyArray1::from_vec(py, per(|s| s.unconverged)))?;
+        d.set_item("iterations", PyArray1::from_vec(py, per(|s| s.iterations)))?;
+        d.set_item("solve_us", PyArray1::from_vec(py, self.policy.stats().solve_us))?;
+        Ok(d)
+    }
+}
+
+/// (name, default, valid range, meaning) of every MPC setting.
+pub fn settings_table() -> Vec<(&'static str, f64, &'static str, &'static str)> {
+    let d = MpcSettings::default();
+    MPC_SETTINGS
+        .iter()
+        .map(|s| (s.name, (s.get)(&d), s.valid, s.doc))
+        .collect()
+}
+
+/// Whether an episode is an acceptable weld under the given tolerances (defaults: the
+/// core's `WELD_TOLERANCES`).
+#[pyfunction]
+#[pyo3(signature = (completed, seam_max_mm, speed_max_err_settled_mm_s, v_ref, seam_mm=None, speed_band=None))]
+pub fn acceptable_weld(
+    completed: bool,
+    seam_max_mm: f64,
+    speed_max_err_settled_mm_s: f64,
+    v_ref: f64,
+    seam_mm: Option<f64>,
+    speed_band: Option<f64>,
+) -> PyResult<bool> {
+    let d = weld::DEFAULT_TOLERANCE;
+    let tol = WeldTolerance::new(
+        seam_mm.unwrap_or(d.seam_mm),
+        speed_band.unwrap_or(d.speed_band),
+    )
+    .py()?;
+    if !(v_ref.is_finite() && v_ref > 0.0) {
+        return Err(core::Error::invalid("v_ref", v_ref, "(0, inf) m/s")).py();
+    }
+    Ok(weld::acceptable(
+        completed,
+        seam_max_mm,
+        speed_max_err_settled_mm_s,
+        v_ref,
+        &tol,
+    ))
+}
+
+/// The apex lower bound v_ref² / (8 a_max) of a task's config (its v_ref, slider limit and
+/// nominal parameters, overridable by keyword), mm.
+#[pyfunction]
+#[pyo3(signature = (task, **kwargs))]
+pub fn apex_bound_mm(task: &str, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<f64> {
+    let c = config_from(task, kwargs)?;
+    Ok(weld::apex_bound(&c.nominal, c.tau_slider_max, c.v_ref) * 1e3)
+}
