@@ -92,6 +92,7 @@ class EpisodeMetrics(TypedDict):
     closure_gap_mm: float
     straight_seam_rms_mm: float
     apex_seam_max_mm: float
+    vertex_seam_max_mm: float
     apex_over_bound: float
     v_ref_mm_s: float
     corners_done: int

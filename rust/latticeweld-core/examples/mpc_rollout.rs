@@ -25,12 +25,17 @@ fn main() {
     }
     let cfg = EnvConfig::from_pairs(&CORNER_TURN_V2, &options).unwrap();
     let settings = MpcSettings::from_pairs(&settings).unwrap();
-    for name in ["tuned", "mpc", "mpc_oracle"] {
+    for name in ["tuned", "tuned_band", "mpc", "mpc_oracle"] {
         let mut env = Env::new(cfg.clone()).unwrap();
-        let mut mpc = (name != "tuned").then(|| {
+        let mut mpc = (!name.starts_with("tuned")).then(|| {
             MpcPolicy::new(MpcVariant::parse(name).unwrap(), settings.clone(), &cfg).unwrap()
         });
-        let mut tuned = AnalyticPolicy::new(Variant::Tuned, &cfg).unwrap();
+        let variant = if name == "tuned_band" {
+            Variant::TunedBand
+        } else {
+            Variant::Tuned
+        };
+        let mut tuned = AnalyticPolicy::new(variant, &cfg).unwrap();
         for ep in 0..episodes {
             let (mut obs, _) = env.reset(Some(10_000 + ep)).unwrap();
             tuned.reset();
@@ -58,8 +63,8 @@ fn main() {
                 obs = r.obs;
                 if let Some(m) = r.metrics {
                     println!(
-                        "{name:>10} seed {}: {} seam rms {:.3} max {:.3} apex {:.3} mm | speed rmse {:.3}, band err after 5 s {:.2} mm/s [{vmin:.2}, {vmax:.2}] | drift {:.1} mm, {:.1} s",
-                        10_000 + ep, m.outcome.name(), m.seam_rms_mm, m.seam_max_mm, m.apex_seam_max_mm,
+                        "{name:>10} seed {}: {} seam rms {:.3} max {:.3} vertex {:.3} mm | speed rmse {:.3}, band err after 5 s {:.2} mm/s [{vmin:.2}, {vmax:.2}] | drift {:.1} mm, {:.1} s",
+                        10_000 + ep, m.outcome.name(), m.seam_rms_mm, m.seam_max_mm, m.vertex_seam_max_mm,
                         m.speed_rmse_mm_s, band_err, m.p0_drift_max_mm, m.duration_s
                     );
                     break;

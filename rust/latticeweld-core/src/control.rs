@@ -52,6 +52,10 @@ pub enum Variant {
     Paper,
     /// Geometric slider feed-forward, measured turning radius, faster loops.
     Tuned,
+    /// Tuned, with the turning law on the turning offset measured at the start of the turn
+    /// instead of the radius measured every step: the yaw rate that keeps the weld speed at
+    /// v_ref (eq 44 and its second half), so the slider alone takes the apex.
+    TunedBand,
 }
 
 impl Variant {
@@ -59,10 +63,11 @@ impl Variant {
         match name {
             "paper" => Ok(Self::Paper),
             "tuned" => Ok(Self::Tuned),
+            "tuned_band" => Ok(Self::TunedBand),
             _ => Err(Error::invalid(
                 "variant",
                 format!("'{name}'"),
-                "'paper' or 'tuned'",
+                "'paper', 'tuned' or 'tuned_band'",
             )),
         }
     }
@@ -106,6 +111,9 @@ impl Default for Gains {
 /// Tuned-baseline constants: slider loop ω = 3 rad/s, ζ = 1; yaw-rate loop 3 s⁻¹;
 /// speed loop 2 s⁻¹; forward-speed hold in the turn 1 s⁻¹.
 const TUNED_SLIDER_OMEGA: f64 = 3.0;
+/// The share of the slider's acceleration limit C_m τ_s,max (eq 22) the band-holding
+/// variant plans its corner blend with; the rest is the feedback loop's.
+const APEX_BLEND_ACCEL_SHARE: f64 = 0.45;
 const TUNED_YAW_RATE_GAIN: f64 = 3.0;
 const TUNED_SPEED_GAIN: f64 = 2.0;
 const SPEED_HOLD_GAIN: f64 = 1.0;
@@ -113,6 +121,18 @@ const SPEED_HOLD_GAIN: f64 = 1.0;
 /// this time constant, s: at walking speed the decoupling law could only correct a P0 offset
 /// by spinning about P0 (Pc is d ahead of it), which sweeps the tip along the seam.
 const TUNED_LINE_TIME: f64 = 10.0;
+
+/// The slider's reference through the apex: how much shorter than the ray distance R, at
+/// what rate and acceleration (m, m/s, m/s²).
+#[derive(Clone, Copy, Debug)]
+struct ApexBlend {
+    offset: f64,
+    rate: f64,
+    accel: f64,
+}
+
+/// The slider input limit τ_s,max the envs apply by default (paper units of eq 21).
+pub const SLIDER_INPUT_MAX: f64 = 400.0;
 
 /// One control decision.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -143,6 +163,8 @@ pub struct AnalyticController {
     prev_turn_error: Option<f64>,
     /// The tuned straight law's line (Pc's distance from the wall) after a turn; None: x0.
     line_offset: Option<f64>,
+    /// τ_s,max, for the band-holding variant's apex blend.
+    pub slider_limit: f64,
 }
 
 impl AnalyticController {
@@ -168,6 +190,7 @@ impl AnalyticController {
             prev_slider_error: None,
             prev_turn_error: None,
             line_offset: None,
+            slider_limit: SLIDER_INPUT_MAX,
         })
     }
 
@@ -277,7 +300,11 @@ impl AnalyticController {
         let ray = m.x_ts + m.x_s;
         let wall_distance = ray * psi.cos();
 
-        let u_s = self.slider_input(m, psi, ray, phi_dot, v);
+        let blend = match (self.variant, self.phase) {
+            (Variant::TunedBand, Phase::Turning) => self.apex_blend(m.v_ref, phi_p, phi_dot),
+            _ => None,
+        };
+        let u_s = self.slider_input(m, psi, ray, phi_dot, v, blend);
         let (u_p, phi_dot_ref) = match self.phase {
             Phase::Straight => (self.straight(m, phi_p, wall_distance, eta, phi_dot, v), 0.0),
             Phase::Turning => self.turning(m, phi_p, wall_distance, phi_dot, v, c),
@@ -293,7 +320,15 @@ impl AnalyticController {
 
     /// Torch slider, eqs (29)–(31). The error is e_s = x_s − x_s^d: with the printed
     /// e_s = x_s^d − x_s and eqs (22)–(23) the loop has positive feedback.
-    fn slider_input(&mut self, m: &Measured, psi: f64, ray: f64, phi_dot: f64, v: f64) -> f64 {
+    fn slider_input(
+        &mut self,
+        m: &Measured,
+        psi: f64,
+        ray: f64,
+        phi_dot: f64,
+        v: f64,
+        blend: Option<ApexBlend>,
+    ) -> f64 {
         let g = &self.gains;
         let e = m.x_s - g.x_s_ref;
         let de = match self.prev_slider_error {
@@ -306,19 +341,49 @@ impl AnalyticController {
             Variant::Paper => {
                 g.slider_kp * e + g.slider_ki * self.slider_integral + g.slider_kd * de
             }
-            Variant::Tuned => {
+            Variant::Tuned | Variant::TunedBand => {
                 // Geometric feed-forward: the slider-axis wall distance R = D / cos ψ changes
                 // at Ṙ = tan ψ (R φ̇ − v); track it with a critically damped loop on the
                 // nominal slider model (22), inverted.
                 let p = &self.model.params;
                 let ray_rate = psi.tan() * (ray * phi_dot - v);
                 let w = TUNED_SLIDER_OMEGA;
-                let accel = w * w * e + 2.0 * w * (ray_rate - m.dx_ts);
+                let accel = match blend {
+                    // Track the blend instead of R: shorter by its offset, at its rate, with
+                    // its acceleration fed forward.
+                    Some(b) => w * w * (e - b.offset) + 2.0 * w * (b.rate - m.dx_ts) + b.accel,
+                    None => w * w * e + 2.0 * w * (ray_rate - m.dx_ts),
+                };
                 let d_m = p.d_slider / p.j_slider;
                 let c_m = p.r_p / p.j_slider;
                 (accel + d_m * m.dx_ts) / c_m
             }
         }
+    }
+
+    /// The band-holding variant's way through the apex (docs/model.md §8.4): with the yaw
+    /// rate of constant weld speed, R(φ) has a kink at the diagonal where Ṙ jumps from +v/√2
+    /// to −v/√2. Within ±T/2 of it (T = √2 v / a, a a share of the slider's acceleration
+    /// limit), the slider follows a parabola instead, R − (v/√2)(|τ| − T/2)² / T, with τ the
+    /// time to the diagonal from the measured heading and yaw rate: the bound's manoeuvre.
+    fn apex_blend(&self, v_ref: f64, phi_p: f64, phi_dot: f64) -> Option<ApexBlend> {
+        if phi_dot > -1e-4 {
+            return None;
+        }
+        let p = &self.model.params;
+        let a = APEX_BLEND_ACCEL_SHARE * p.r_p / p.j_slider * self.slider_limit;
+        let half = std::f64::consts::FRAC_1_SQRT_2 * v_ref / a;
+        let tau = (phi_p - std::f64::consts::FRAC_PI_4) / -phi_dot;
+        if tau.abs() >= half {
+            return None;
+        }
+        let k = std::f64::consts::FRAC_1_SQRT_2 * v_ref;
+        let t = 2.0 * half;
+        Some(ApexBlend {
+            offset: k * (tau.abs() - half).powi(2) / t,
+            rate: k * 2.0 * tau / t,
+            accel: -k * 2.0 / t,
+        })
     }
 
     /// Straight locomotion by input–output decoupling, eqs (32)–(42), in the paper frame:
@@ -337,12 +402,12 @@ impl AnalyticController {
         let (s, co) = phi_p.sin_cos();
         let (b, d, r) = (p.b, p.d, p.r_w);
         let line = match (self.variant, self.line_offset) {
-            (Variant::Tuned, Some(line)) => {
+            (Variant::Tuned | Variant::TunedBand, Some(line)) => {
                 let next = line + (self.gains.x0 - line) * self.dt / TUNED_LINE_TIME;
                 self.line_offset = Some(next);
                 next
             }
-            (Variant::Tuned, None) if self.seam > 0 => {
+            (Variant::Tuned | Variant::TunedBand, None) if self.seam > 0 => {
                 // The first straight step after a turn (the switch clears the line): start it at Pc.
                 let here = wall_distance + d * co;
                 self.line_offset = Some(here);
@@ -361,7 +426,7 @@ impl AnalyticController {
         let v1 = self.gains.straight_kp * e_p + self.gains.straight_kd * e_p_dot;
         let v2 = match self.variant {
             Variant::Paper => e_v,
-            Variant::Tuned => TUNED_SPEED_GAIN * e_v,
+            Variant::Tuned | Variant::TunedBand => TUNED_SPEED_GAIN * e_v,
         };
         // Φ of eq (40) and u_p = Φ⁻¹ (v_p − Φ̇ η), eq (41).
         let phi_m = [[j1[0], j1[1]], [0.5 * r, 0.5 * r]];
@@ -395,7 +460,7 @@ impl AnalyticController {
             -2.0 * s * co * phi_dot
         };
         let x0 = match self.variant {
-            Variant::Paper => self.gains.x0,
+            Variant::Paper | Variant::TunedBand => self.gains.x0,
             Variant::Tuned if m.x_s < self.model.params.l_s => wall_distance.max(0.05),
             Variant::Tuned => self.gains.x0,
         };
@@ -416,7 +481,9 @@ impl AnalyticController {
                     self.gains.turn_kp * e_a + self.gains.turn_kd * de
                 }
             },
-            Variant::Tuned => (phi_ddot_ref + TUNED_YAW_RATE_GAIN * e_a) / (2.0 * c),
+            Variant::Tuned | Variant::TunedBand => {
+                (phi_ddot_ref + TUNED_YAW_RATE_GAIN * e_a) / (2.0 * c)
+            }
         };
         self.prev_turn_error = Some(e_a);
         // Hold the turning point: the paper assumes v = 0 (the magnet); we add a common-mode

@@ -31,13 +31,14 @@ impl AnalyticPolicy {
         if config.task.turning_point {
             gains.x0 = config.turn_offset;
         }
-        let controller = AnalyticController::new(
+        let mut controller = AnalyticController::new(
             variant,
             gains,
             config.nominal.clone(),
             config.control_dt,
             phase,
         )?;
+        controller.slider_limit = config.tau_slider_max;
         let measure_turn_offset = config.draws.iter().any(|d| d.0 == "turn_offset");
         Ok(Self {
             controller,

@@ -135,9 +135,15 @@ impl PyMpcPolicy {
         let d = PyDict::new(py);
         d.set_item("solves", PyArray1::from_vec(py, per(|s| s.solves)))?;
         d.set_item("fallbacks", PyArray1::from_vec(py, per(|s| s.fallbacks)))?;
-        d.set_item("unconverged", PyArray1::from_vec(py, per(|s| s.unconverged)))?;
+        d.set_item(
+            "unconverged",
+            PyArray1::from_vec(py, per(|s| s.unconverged)),
+        )?;
         d.set_item("iterations", PyArray1::from_vec(py, per(|s| s.iterations)))?;
-        d.set_item("solve_us", PyArray1::from_vec(py, self.policy.stats().solve_us))?;
+        d.set_item(
+            "solve_us",
+            PyArray1::from_vec(py, self.policy.stats().solve_us),
+        )?;
         Ok(d)
     }
 }

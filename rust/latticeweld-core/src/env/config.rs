@@ -102,7 +102,7 @@ impl EnvConfig {
             action_mode: ActionMode::Torque,
             sampling: Sampling::Substep,
             tau_wheel_max: 0.1,
-            tau_slider_max: 400.0,
+            tau_slider_max: crate::control::SLIDER_INPUT_MAX,
             u_p_max: 8.0,
             v_ref: 0.0075,
             v_weld_scale: 0.0075,

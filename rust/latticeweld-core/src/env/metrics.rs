@@ -104,7 +104,11 @@ pub struct EpisodeMetrics {
     pub straight_seam_rms_mm: f64,
     /// Largest |seam error| inside the corners' turning zones (the apex), mm.
     pub apex_seam_max_mm: f64,
-    /// `apex_seam_max_mm` over the apex bound v_ref² / (8 a_max) (`weld::apex_bound`).
+    /// Largest |seam error| within `weld::VERTEX_RADIUS` of a corner's vertex: the apex
+    /// itself, without the rest of the turning zone (in CornerTurn, whose whole seam is the
+    /// zone, `apex_seam_max_mm` includes the start), mm.
+    pub vertex_seam_max_mm: f64,
+    /// `vertex_seam_max_mm` over the apex bound v_ref² / (8 a_max) (`weld::apex_bound`).
     pub apex_over_bound: f64,
     /// The episode's reference weld speed, mm/s.
     pub v_ref_mm_s: f64,
@@ -135,7 +139,7 @@ pub struct MetricSpec {
 
 /// Every episode metric, in report order. `termination_reason` (string) and
 /// `termination_code` (its [`Outcome`] code) come with them.
-pub const METRICS: [MetricSpec; 20] = [
+pub const METRICS: [MetricSpec; 21] = [
     MetricSpec {
         name: "completed",
         unit: "-",
@@ -235,10 +239,17 @@ pub const METRICS: [MetricSpec; 20] = [
         get: |m| m.apex_seam_max_mm,
     },
     MetricSpec {
+        name: "vertex_seam_max_mm",
+        unit: "mm",
+        kind: MetricKind::Float,
+        doc: "largest |seam error| within 10 mm of a corner's vertex (the apex alone)",
+        get: |m| m.vertex_seam_max_mm,
+    },
+    MetricSpec {
         name: "apex_over_bound",
         unit: "-",
         kind: MetricKind::Float,
-        doc: "apex_seam_max_mm over the apex lower bound v_ref^2 / (8 a_max) (docs/model.md 8.4)",
+        doc: "vertex_seam_max_mm over the apex lower bound v_ref^2 / (8 a_max) (docs/model.md 8.4)",
         get: |m| m.apex_over_bound,
     },
     MetricSpec {
@@ -298,10 +309,12 @@ pub struct Accumulator {
     pub window_start: f64,
     /// The section of the last sample.
     pub last_section: u64,
+    /// Largest |seam error| within `weld::VERTEX_RADIUS` of a corner's vertex.
+    pub vertex_max: f64,
 }
 
 /// Snapshot words of an [`Accumulator`].
-pub const ACC_WORDS: usize = 13;
+pub const ACC_WORDS: usize = 14;
 
 impl Accumulator {
     /// One welding sample: seam error and scored weld-speed error, m and m/s.
@@ -347,6 +360,7 @@ impl Accumulator {
             closure_gap_mm: 0.0,
             straight_seam_rms_mm: 0.0,
             apex_seam_max_mm: 0.0,
+            vertex_seam_max_mm: self.vertex_max * 1e3,
             apex_over_bound: 0.0,
             v_ref_mm_s: 0.0,
             corners_done: 0,
@@ -372,6 +386,7 @@ impl Accumulator {
             self.time,
             self.window_start,
             f64::from_bits(self.last_section),
+            self.vertex_max,
         ]
     }
 
@@ -390,6 +405,7 @@ impl Accumulator {
             time: w[10],
             window_start: w[11],
             last_section: w[12].to_bits(),
+            vertex_max: w[13],
         }
     }
 }

@@ -522,7 +522,8 @@ impl Env {
         m.straight_seam_rms_mm = straight * 1e3;
         m.apex_seam_max_mm = apex * 1e3;
         let e = &self.episode;
-        m.apex_over_bound = apex / weld::apex_bound(&e.nominal, e.tau_slider_max, e.v_ref);
+        m.apex_over_bound =
+            m.vertex_seam_max_mm * 1e-3 / weld::apex_bound(&e.nominal, e.tau_slider_max, e.v_ref);
         m.v_ref_mm_s = e.v_ref * 1e3;
         m.acceptable_weld = weld::acceptable_weld(&m, e.v_ref);
         m.corners_done = self.layout.corners_behind(self.front);

@@ -92,6 +92,13 @@ impl Env {
             };
             self.acc.add_weld_sample(e, ev);
             self.acc.add_settled_speed(ev);
+            if self
+                .layout
+                .path
+                .near_vertex(geo.tip, super::weld::VERTEX_RADIUS)
+            {
+                self.acc.vertex_max = self.acc.vertex_max.max(e.abs());
+            }
             self.sections.add(section, e, ev, drift);
             if self.config.task.reward.uses_front() {
                 summary.seam_log_sum += seam_penalty_v1(e, bound);
