@@ -3,10 +3,15 @@ scenario, scored by the env's own metrics. The project's main job.
 
     .venv/bin/python -m agents.benchmark [--episodes 100] [--out out/benchmark] [--train]
 
-Policies: the paper's controllers, the tuned analytic controller and each learned policy in
-agents/pretrained/ (``--train`` retrains them first from agents/configs/). Writes
-summary.md, summary.csv, episodes.csv, timeseries.png (one nominal episode per policy in the
-paper's Fig. 6 layout) and boxplots.png to the output directory.
+Policies: the paper's controllers, the tuned analytic controller and its band-holding
+variant, the MPC on measurements (``mpc``) and on the true state (``mpc_oracle``, an upper
+reference, never a fair competitor), and each learned policy in agents/pretrained/
+(``--train`` retrains them first from agents/configs/). The headline is the acceptable-weld
+rate (completed, peak seam error within ``--seam-tolerance-mm``, weld speed within
+``--speed-band`` of v_ref after the start-up window). Writes summary.md, summary.csv,
+episodes.csv, timeseries.png (one nominal episode per policy in the paper's Fig. 6 layout),
+boxplots.png and tradeoff.png (vertex seam error against the weld-speed error after start-up,
+with the MPC at several speed weights) to the output directory.
 """
 
 from __future__ import annotations
@@ -22,14 +27,18 @@ import numpy as np
 from agents import distributed
 from agents.common import AGENTS, DEFAULT_ENV, env_name, plain_doc, pretrained_dir, run_files
 from agents.evaluate import (
+    ANALYTIC,
     CELL_STATS,
     GENERALISATION,
+    ORACLES,
     SCENARIOS,
     SEED_BASE,
     STAT_BY_NAME,
     SUMMARY,
+    apply_tolerance,
     evaluate,
     load_policy,
+    parse_mpc,
     summarize,
     summary_table,
 )
@@ -47,7 +56,13 @@ COMPARED = (
     "energy_j",
     "episode_return",
 )
-ANALYTIC = ("paper", "tuned")
+#: The MPC's speed weights the trade-off picture sweeps (nominal episodes).
+TRADEOFF_MPC = ("mpc:w_speed=0.3", "mpc:w_speed=1", "mpc:w_speed=10")
+
+
+def label(policy: str) -> str:
+    """A policy's name in the tables: an oracle says that it reads the true state."""
+    return f"{policy} (true state: upper reference)" if policy in ORACLES else policy
 
 
 def better(stat: str, a: float, b: float) -> bool:
@@ -82,7 +97,7 @@ def comparison_lines(rows: list[dict[str, Any]], scenarios: list[str]) -> list[s
 
 def available_policies(env_id: str) -> list[str]:
     learned = [a for a in AGENTS if run_files(pretrained_dir(a, env_id))[0].exists()]
-    return ["paper", "tuned", *learned]
+    return [*ANALYTIC, *learned]
 
 
 def timeseries(policy_name: str, env_id: str, seed: int) -> dict[str, np.ndarray]:
@@ -93,7 +108,7 @@ def timeseries(policy_name: str, env_id: str, seed: int) -> dict[str, np.ndarray
 
     policy = load_policy(policy_name, env_id)
     env = gym.make(env_id, **getattr(policy, "env_kwargs", {})).unwrapped
-    if policy_name in ("paper", "tuned"):
+    if policy_name in ANALYTIC or parse_mpc(policy_name) is not None:
         policy = load_policy(policy_name, env_id, env)
     obs, info = env.reset(seed=seed)
     p = env.plant_params
@@ -187,13 +202,56 @@ def plot_boxes(per_episode: dict[tuple[str, str], list[dict[str, Any]]], path: P
     plt.close(fig)
 
 
-def apex_bound_mm(v_ref: float = 0.0075) -> float:
-    """The seam error's lower bound at the apex, v²/(8 a_max), a_max = C_m τ_s,max (docs/model.md §8.4)."""
+def apex_bound_mm(env_id: str, **options: Any) -> float:
+    """The seam error's lower bound at the apex, v²/(8 a_max), a_max = C_m τ_s,max
+    (docs/model.md §8.4), for an env's nominal config and `options`, mm."""
     import latticeweld as lw
 
-    p = lw.RobotParams()
-    a_max = p.r_p / p.j_slider * 400.0
-    return v_ref**2 / (8 * a_max) * 1e3
+    return lw._core.apex_bound_mm(lw.spec.task_of(env_id)[0].name, **options)
+
+
+def plot_tradeoff(
+    rows: dict[str, list[dict[str, Any]]], env_id: str, band_mm_s: float, tol_mm: float, path: Path
+):
+    """Vertex seam error against the weld-speed error after start-up, one marker per policy
+    (mean, with the 10th-90th percentile whiskers), nominal episodes; the apex bound, the
+    bound's achievable manoeuvre and the tolerances drawn."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    bound = apex_bound_mm(env_id)
+    fig, ax = plt.subplots(figsize=(8, 6), constrained_layout=True)
+    for name, episodes in rows.items():
+        x = np.array([r["speed_max_err_settled_mm_s"] for r in episodes])
+        y = np.array([r["vertex_seam_max_mm"] for r in episodes])
+        xm, ym = float(np.mean(x)), float(np.mean(y))
+        xe = [[xm - np.percentile(x, 10)], [np.percentile(x, 90) - xm]]
+        ye = [[ym - np.percentile(y, 10)], [np.percentile(y, 90) - ym]]
+        marker = "s" if name.startswith("mpc") else ("^" if name in ANALYTIC else "o")
+        ax.errorbar(xm, ym, xerr=xe, yerr=ye, fmt=marker, capsize=3, label=label(name))
+    ax.axhline(bound, color="k", ls=":", lw=1, label=f"apex lower bound {bound:.3f} mm")
+    ax.axhline(
+        bound * np.sqrt(2),
+        color="k",
+        ls="--",
+        lw=1,
+        label=f"achievable manoeuvre {bound * np.sqrt(2):.3f} mm",
+    )
+    ax.axhline(tol_mm, color="r", ls="-", lw=1, label=f"seam tolerance {tol_mm:g} mm")
+    ax.axvline(band_mm_s, color="r", ls="-.", lw=1, label=f"speed band {band_mm_s:.2f} mm/s")
+    ax.set(
+        xscale="log",
+        yscale="log",
+        xlabel="weld-speed max error after start-up (mm/s)",
+        ylabel="seam error max within 10 mm of the vertex (mm)",
+        title=f"{env_name(env_id)}, nominal: the apex against the weld speed",
+    )
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7, loc="upper left")
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
 
 
 def run(
@@ -205,9 +263,18 @@ def run(
     generalisation: bool = True,
     ray_address: str | None = None,
     ray_block: int = 25,
+    seam_tolerance_mm: float | None = None,
+    speed_band: float | None = None,
+    tradeoff: bool = True,
 ) -> Path:
     """Runs the benchmark; with `ray_address` ("local" or a cluster's address) every
-    (policy, scenario, block of `ray_block` seeds) is a Ray task (agents.distributed)."""
+    (policy, scenario, block of `ray_block` seeds) is a Ray task (agents.distributed).
+    The tolerances default to the core's (``latticeweld.spec.WELD_TOLERANCES``)."""
+    import latticeweld as lw
+
+    tol = lw.spec.WELD_TOLERANCES
+    seam_tol = tol["seam_mm"] if seam_tolerance_mm is None else seam_tolerance_mm
+    band = tol["speed_band"] if speed_band is None else speed_band
     out.mkdir(parents=True, exist_ok=True)
     policies = policies or available_policies(env_id)
     scenarios = scenarios or list(SCENARIOS)
@@ -217,26 +284,39 @@ def run(
     summary_rows = []
     t0 = time.perf_counter()
     work = [(p, s) for s in scenarios for p in policies]
+    solve_times: dict[tuple[str, str], list[float]] = {}
     if ray_address is not None:
         distributed.init(ray_address)
         results = distributed.evaluate_many(work, episodes, env_id, ray_block)
     else:
-        results = (evaluate(p, s, episodes, env_id) for p, s in work)
+        results = (
+            evaluate(p, s, episodes, env_id, solve_times=solve_times.setdefault((p, s), [])) for p, s in work
+        )
     for (p, s), rows in zip(work, results, strict=True):
+        apply_tolerance(rows, seam_tol, band)
         per_episode[(p, s)] = rows
         summary_rows.append({"scenario": s, "policy": p, **summarize(rows)})
-        print(f"{s:>15} {p:>6}: completion {summary_rows[-1]['completion_rate']:.0%}", flush=True)
+        r = summary_rows[-1]
+        print(
+            f"{s:>15} {p:>10}: acceptable {r['acceptable_rate']:.0%}, completion {r['completion_rate']:.0%}",
+            flush=True,
+        )
     elapsed = time.perf_counter() - t0
 
     with open(out / "episodes.csv", "w", newline="") as f:
-        keys = ["scenario", "policy", *per_episode[next(iter(per_episode))][0].keys()]
-        w = csv.DictWriter(f, fieldnames=keys)
+        # Every key of every row (the MPC's rows add its solver counts), blank where absent.
+        keys = list(
+            dict.fromkeys(
+                ["scenario", "policy", *(k for rows in per_episode.values() for r in rows for k in r)]
+            )
+        )
+        w = csv.DictWriter(f, fieldnames=keys, restval="")
         w.writeheader()
         for (p, s), rows in per_episode.items():
             for r in rows:
                 w.writerow({"scenario": s, "policy": p, **r})
     with open(out / "summary.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(summary_rows[0].keys()))
+        w = csv.DictWriter(f, fieldnames=list(dict.fromkeys(k for r in summary_rows for k in r)), restval="")
         w.writeheader()
         w.writerows(summary_rows)
     lines = [
@@ -247,23 +327,84 @@ def run(
         f" Weld-speed errors include the start from rest. Evaluation took {elapsed:.0f} s.",
         "",
     ]
+    startup = tol["startup_window_s"]
     lines += [
-        f"Apex lower bound v²/(8 a_max) at 7.5 mm/s: {apex_bound_mm():.3f} mm (docs/model.md §8.4);"
-        " `seam max` of a completed corner is its apex peak.",
+        f"**Acceptable weld**: completed, |seam error| ≤ {seam_tol:g} mm over the whole weld, and"
+        f" |weld speed − v_ref| ≤ {band:.0%} of v_ref after the first {startup:g} s"
+        " (outside 2 mm of the vertex).",
+        f"Apex lower bound v²/(8 a_max) at 7.5 mm/s: {apex_bound_mm(env_id):.3f} mm (docs/model.md §8.4);"
+        " `vertex seam max` is the largest |seam error| within 10 mm of the vertex, `vertex / bound` its"
+        " ratio to the bound. `mpc_oracle` reads the true state: an upper reference, not a competitor.",
         "",
     ]
     for s in scenarios:
         kind = "generalisation, outside the training distribution" if s in GENERALISATION else "scenario"
         lines += [f"## {s} ({kind}): `{SCENARIOS.get(s, GENERALISATION.get(s))}`", ""]
-        lines += summary_table([r for r in summary_rows if r["scenario"] == s], COLUMNS)
+        table_rows = [{**r, "policy": label(r["policy"])} for r in summary_rows if r["scenario"] == s]
+        lines += summary_table(table_rows, COLUMNS)
         lines.append("")
+    lines += solver_lines(summary_rows, solve_times) + [""]
     lines += comparison_lines(summary_rows, scenarios) + [""]
     (out / "summary.md").write_text("\n".join(lines))
     series = {p: timeseries(p, env_id, SEED_BASE) for p in policies}
     plot_timeseries(series, out / "timeseries.png")
     plot_boxes(per_episode, out / "boxplots.png")
-    print(f"wrote {out / 'summary.md'}, summary.csv, episodes.csv, timeseries.png, boxplots.png")
+    if tradeoff and "nominal" in scenarios:
+        picture = {p: per_episode[(p, "nominal")] for p in policies}
+        for name in TRADEOFF_MPC:
+            rows = evaluate(name, "nominal", episodes, env_id)
+            apply_tolerance(rows, seam_tol, band)
+            picture[name] = rows
+        v_ref_mm_s = picture[policies[0]][0]["v_ref_mm_s"]
+        plot_tradeoff(picture, env_id, band * v_ref_mm_s, seam_tol, out / "tradeoff.png")
+        lines += tradeoff_lines(picture)
+        (out / "summary.md").write_text("\n".join(lines))
+    print(
+        f"wrote {out / 'summary.md'}, summary.csv, episodes.csv, timeseries.png, boxplots.png, tradeoff.png"
+    )
     return out
+
+
+def solver_lines(
+    summary_rows: list[dict[str, Any]], solve_times: dict[tuple[str, str], list[float]]
+) -> list[str]:
+    """The MPC's solver table: solves, fallbacks, unconverged solves and solve times."""
+    lines = [
+        "## The MPC's solver, per scenario",
+        "",
+        "Wall time of one PANOC solve on one thread of the benchmark's pool (the other thread busy).",
+        "",
+        "| policy | scenario | solves | fallbacks | unconverged | solve median (µs) | solve p99 (µs) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in summary_rows:
+        if "mpc_solves" not in r:
+            continue
+        t = np.array(solve_times.get((r["policy"], r["scenario"]), []), float)
+        med, p99 = (f"{np.median(t):.0f}", f"{np.percentile(t, 99):.0f}") if t.size else ("—", "—")
+        lines.append(
+            f"| {label(r['policy'])} | {r['scenario']} | {r['mpc_solves']:.0f} | {r['mpc_fallbacks']:.0f}"
+            f" | {r['mpc_unconverged']:.0f} | {med} | {p99} |"
+        )
+    return lines
+
+
+def tradeoff_lines(picture: dict[str, list[dict[str, Any]]]) -> list[str]:
+    """The trade-off picture's numbers: per policy, the means it plots."""
+    lines = [
+        "",
+        "## The trade-off (tradeoff.png), nominal",
+        "",
+        "| policy | acceptable weld | vertex seam max (mm) | vertex / bound | speed max err after start-up (mm/s) |",
+        "|---|---|---|---|---|",
+    ]
+    for name, rows in picture.items():
+        s = summarize(rows)
+        lines.append(
+            f"| {label(name)} | {s['acceptable_rate']:.0%} | {s['vertex_seam_max_mm']:.3f} |"
+            f" {s['apex_over_bound']:.2f} | {s['speed_max_err_settled_mm_s']:.3f} |"
+        )
+    return lines
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -288,13 +429,28 @@ def main(argv: list[str] | None = None) -> None:
         help="scenarios to run (default: all)",
     )
     ap.add_argument("--no-generalisation", action="store_true", help="skip the generalisation table")
+    ap.add_argument(
+        "--no-tradeoff", action="store_true", help="skip the trade-off picture's MPC weight sweep"
+    )
+    ap.add_argument(
+        "--seam-tolerance-mm",
+        type=float,
+        default=None,
+        help="acceptable weld's seam tolerance (default 1.5 mm)",
+    )
+    ap.add_argument(
+        "--speed-band",
+        type=float,
+        default=None,
+        help="acceptable weld's weld-speed band, a share of v_ref (default 0.1)",
+    )
     ap.add_argument("--train", action="store_true", help="retrain the shipped agents from the configs first")
     distributed.add_arguments(ap)
     args = ap.parse_args(argv)
     if args.train:
         from agents.train import train
 
-        for agent in available_policies(args.env)[2:]:
+        for agent in available_policies(args.env)[len(ANALYTIC) :]:
             train(agent, args.env, seed=0, export=True, progress_bar=False)
     run(
         args.episodes,
@@ -305,6 +461,9 @@ def main(argv: list[str] | None = None) -> None:
         not args.no_generalisation,
         args.ray,
         args.ray_block,
+        args.seam_tolerance_mm,
+        args.speed_band,
+        not args.no_tradeoff,
     )
 
 

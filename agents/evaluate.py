@@ -3,7 +3,9 @@
     .venv/bin/python -m agents.evaluate --policy tuned [--episodes 100] [--scenario nominal]
     .venv/bin/python -m agents.evaluate --policy agents/pretrained/ppo/LatticeWeld-CornerTurn-v2_1
 
-A policy is ``paper``, ``tuned``, an agent name (its pretrained model) or an RL Zoo run
+A policy is ``paper``, ``tuned``, ``tuned_band``, ``mpc``, ``mpc_oracle`` (the MPC on the
+true state: an upper reference, not a fair competitor), an MPC with settings
+(``mpc:w_speed=1,horizon_blocks=20``), an agent name (its pretrained model) or an RL Zoo run
 directory (from ``agents.train``).
 Every policy sees the same observations and is scored on the same seeds and metrics; a
 learned policy's env also gets the options it was trained with (action mode, residual).
@@ -34,11 +36,15 @@ from agents.common import (
 #: The env a hybrid's corner skill was trained on.
 CORNER_SKILL_ENV = DEFAULT_ENV
 
-#: Benchmark scenarios: name -> env options (on top of the env defaults).
+#: Benchmark scenarios: name -> env options (on top of the env defaults). `model_mismatch`
+#: perturbs the plant's inertial and geometric parameters (±20%) against the controllers'
+#: nominal model; `friction` adds axle and rack friction that slows a robot whose controller
+#: does not integrate its speed error (docs/benchmark.md says why each controller fails where).
 SCENARIOS: dict[str, dict[str, Any]] = {
     "nominal": {},
     "sensor_noise": {"noise": 1.0},
-    "param_mismatch": {"mismatch": 0.2, "wheel_friction": 0.001, "slider_friction": 2.0},
+    "model_mismatch": {"mismatch": 0.2},
+    "friction": {"wheel_friction": 0.001, "slider_friction": 2.0},
     "init_spread": {"init_spread": 1.0},
     "paper_period": {"control_dt": 0.01},
     "magnet": {"magnet_hold": 5.0},
@@ -57,11 +63,40 @@ SEED_BASE = 10_000
 VALIDATION_SEED_BASE = 20_000
 
 
+#: The analytic policies (no training): the paper's controllers, the tuned controller, its
+#: band-holding variant, the MPC on measurements and the MPC on the true state (an upper
+#: reference, labelled as such in every table).
+ANALYTIC = ("paper", "tuned", "tuned_band", "mpc", "mpc_oracle")
+#: Policies that read the true state: never a fair competitor.
+ORACLES = ("mpc_oracle",)
+
+
+def parse_mpc(name: str) -> tuple[bool, dict[str, float]] | None:
+    """(oracle, settings) of an MPC policy name ("mpc", "mpc_oracle", "mpc:w_speed=1,..."), else None."""
+    base, _, args = name.partition(":")
+    if base not in ("mpc", "mpc_oracle"):
+        return None
+    settings: dict[str, float] = {}
+    for item in filter(None, args.split(",")):
+        key, eq, value = item.partition("=")
+        if not eq:
+            raise ValueError(f"invalid MPC setting {item!r} in {name!r}: expected name=value")
+        try:
+            settings[key] = float(value)
+        except ValueError:
+            raise ValueError(f"invalid MPC setting {item!r} in {name!r}: {value!r} is not a number") from None
+    return base == "mpc_oracle", settings
+
+
 def load_policy(name: str, env_id: str = DEFAULT_ENV, venv=None):
     import latticeweld as lw
 
-    if name in ("paper", "tuned"):
-        return lw.AnalyticPolicy(cast(Literal["paper", "tuned"], name), venv if venv is not None else env_id)
+    target = venv if venv is not None else env_id
+    if name in ("paper", "tuned", "tuned_band"):
+        return lw.AnalyticPolicy(cast(Literal["paper", "tuned", "tuned_band"], name), target)
+    mpc = parse_mpc(name)
+    if mpc is not None:
+        return lw.MpcPolicy(target, oracle=mpc[0], settings=mpc[1])
     if name in HYBRIDS:
         return HybridCellPolicy(load_policy(HYBRIDS[name], CORNER_SKILL_ENV))
     path = pretrained_dir(name, env_id) if name in AGENTS else Path(name)
@@ -92,10 +127,13 @@ def evaluate(
     num_threads: int | None = None,
     seed_base: int = SEED_BASE,
     sections: bool = False,
+    solve_times: list[float] | None = None,
 ) -> list[dict[str, Any]]:
     """Runs `episodes` seeded episodes in parallel; returns one metrics dict per episode
     (with ``sections``, the per-section metrics too, under "sections"). `policy` is a name
-    (see :func:`load_policy`) or a predictor with ``env_kwargs``."""
+    (see :func:`load_policy`) or a predictor with ``env_kwargs``. An MPC's rows carry its
+    solver counts (``mpc_solves``, ``mpc_fallbacks``, ``mpc_unconverged``); its solve times
+    (µs) are appended to `solve_times`."""
     import gymnasium as gym
     import latticeweld as lw
 
@@ -131,6 +169,16 @@ def evaluate(
                     if sections:  # read before the next step resets env i
                         row["sections"] = cast(Any, venv.unwrapped).section_metrics(int(i))
                     results[i] = row
+    stats = getattr(predictor, "stats", None)
+    if stats is not None:  # the MPC: solver counts per env's first episode
+        st = stats()
+        for i, row in enumerate(results):
+            if row is not None:
+                row["mpc_solves"] = int(st["solves"][i])
+                row["mpc_fallbacks"] = int(st["fallbacks"][i])
+                row["mpc_unconverged"] = int(st["unconverged"][i])
+        if solve_times is not None:
+            solve_times.extend(st["solve_us"].tolist())
     venv.close()
     return [r for r in results if r is not None]
 
@@ -152,12 +200,20 @@ class Stat:
 #: Every summary statistic, in report order: the one table summarize(), the benchmark's
 #: columns and the learning curves read.
 SUMMARY: tuple[Stat, ...] = (
+    Stat("acceptable_rate", "acceptable_weld", "mean", "acceptable weld", "{:.0%}", higher_is_better=True),
     Stat("completion_rate", "completed", "mean", "completion", "{:.0%}", higher_is_better=True),
     Stat("seam_rms_mm", "seam_rms_mm", "mean", "seam RMS (mm)", "{:.3f}"),
     Stat("seam_max_mm", "seam_max_mm", "mean", "seam max (mm)", "{:.3f}"),
     Stat("seam_rms_cvar10_mm", "seam_rms_mm", "cvar10", "seam RMS CVaR10 (mm)", "{:.3f}"),
     Stat("speed_rmse_mm_s", "speed_rmse_mm_s", "mean", "speed RMSE (mm/s)", "{:.3f}"),
     Stat("speed_max_err_mm_s", "speed_max_err_mm_s", "mean", "speed max err (mm/s)", "{:.3f}"),
+    Stat(
+        "speed_max_err_settled_mm_s",
+        "speed_max_err_settled_mm_s",
+        "mean",
+        "speed max err after start-up (mm/s)",
+        "{:.3f}",
+    ),
     Stat("speed_rmse_cvar10_mm_s", "speed_rmse_mm_s", "cvar10", "speed RMSE CVaR10 (mm/s)", "{:.3f}"),
     Stat("p0_drift_max_mm", "p0_drift_max_mm", "max", "P0 drift max (mm)", "{:.2f}"),
     Stat("episode_return", "episode_return", "mean", "return", "{:.1f}", higher_is_better=True),
@@ -167,6 +223,8 @@ SUMMARY: tuple[Stat, ...] = (
     ),
     Stat("straight_seam_rms_mm", "straight_seam_rms_mm", "mean", "straight seam RMS (mm)", "{:.3f}"),
     Stat("apex_seam_max_mm", "apex_seam_max_mm", "mean", "apex seam max (mm)", "{:.3f}"),
+    Stat("vertex_seam_max_mm", "vertex_seam_max_mm", "mean", "vertex seam max (mm)", "{:.3f}"),
+    Stat("apex_over_bound", "apex_over_bound", "mean", "vertex / bound", "{:.2f}"),
     Stat("corners_done", "corners_done", "mean", "corners", "{:.2f}"),
     Stat("closure_gap_mm", "closure_gap_mm", "mean", "closure gap (mm)", "{:.1f}"),
     Stat("duration_s", "duration_s", "mean", "duration (s)", "{:.1f}"),
@@ -197,11 +255,30 @@ def _reduce(values: np.ndarray, how: str) -> float:
 
 
 def summarize(rows: list[dict[str, Any]]) -> dict[str, float]:
-    """Every statistic of SUMMARY over the episodes, plus their number."""
+    """Every statistic of SUMMARY over the episodes, plus their number (and an MPC's solver
+    counts, summed)."""
     out: dict[str, float] = {"episodes": len(rows)}
     for st in SUMMARY:
         out[st.name] = _reduce(np.array([r[st.metric] for r in rows], float), st.reduce)
+    for key in ("mpc_solves", "mpc_fallbacks", "mpc_unconverged"):
+        if rows and key in rows[0]:
+            out[key] = float(sum(r[key] for r in rows))
     return out
+
+
+def apply_tolerance(rows: list[dict[str, Any]], seam_mm: float, speed_band: float) -> None:
+    """Re-scores ``acceptable_weld`` of every row under the given tolerances (the core's rule)."""
+    from latticeweld import _core
+
+    for r in rows:
+        r["acceptable_weld"] = _core.acceptable_weld(
+            bool(r["completed"]),
+            r["seam_max_mm"],
+            r["speed_max_err_settled_mm_s"],
+            r["v_ref_mm_s"] * 1e-3,
+            seam_mm,
+            speed_band,
+        )
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -211,7 +288,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument(
         "--policy",
         required=True,
-        help="paper, tuned, an agent name (its shipped model) or an RL Zoo run directory",
+        help="paper, tuned, tuned_band, mpc, mpc_oracle, mpc:<name>=<value>,..., an agent name "
+        "(its shipped model) or an RL Zoo run directory",
     )
     ap.add_argument(
         "--scenario",

@@ -18,11 +18,14 @@ __all__ = ["AnalyticPolicy", "MpcPolicy", "PaperPolicy", "TunedPolicy"]
 
 
 class AnalyticPolicy:
-    """An analytic controller (``variant="paper"`` or ``"tuned"``) as an SB3-style policy.
+    """An analytic controller (``variant="paper"``, ``"tuned"`` or ``"tuned_band"``) as an
+    SB3-style policy.
 
     Args:
-        variant: ``"paper"`` (the paper's laws and Table 2 gains, with documented sign fixes)
-            or ``"tuned"`` (geometric slider feed-forward, measured turning radius, faster loops).
+        variant: ``"paper"`` (the paper's laws and Table 2 gains, with documented sign fixes),
+            ``"tuned"`` (geometric slider feed-forward, measured turning radius, faster loops)
+            or ``"tuned_band"`` (tuned with the constant-weld-speed turning law and a parabolic
+            slider blend through the apex).
         env: an env id, task name, or env instance; its keyword arguments (action mode,
             limits, control period, nominal parameters) configure the policy so that its
             actions mean what the env expects.
@@ -34,8 +37,10 @@ class AnalyticPolicy:
     """
 
     def __init__(self, variant: Variant = "paper", env: Any = "LatticeWeld/CornerTurn-v0", **config: Any):
-        if variant not in ("paper", "tuned"):
-            raise ValueError(f"invalid variant = {variant!r}: valid values are 'paper', 'tuned'")
+        if variant not in ("paper", "tuned", "tuned_band"):
+            raise ValueError(
+                f"invalid variant = {variant!r}: valid values are 'paper', 'tuned', 'tuned_band'"
+            )
         task, env_config = task_of(env)
         env_config.update(config)
         env_config.pop("max_episode_steps", None)

@@ -28,7 +28,7 @@ __all__ = [
 
 #: Core task names (``CoreEnv(task, ...)``).
 TaskName = Literal["corner_turn", "corner_turn_v1", "corner_turn_v2", "straight_seam", "lattice_cell"]
-Variant = Literal["paper", "tuned"]
+Variant = Literal["paper", "tuned", "tuned_band"]
 AutoresetModeName = Literal["next_step", "same_step", "disabled"]
 PaperScenario = Literal["straight", "turning"]
 TurnDerivative = Literal["implicit", "backward_difference"]

@@ -104,7 +104,7 @@ pub struct EpisodeMetrics {
     pub straight_seam_rms_mm: f64,
     /// Largest |seam error| inside the corners' turning zones (the apex), mm.
     pub apex_seam_max_mm: f64,
-    /// Largest |seam error| within `weld::VERTEX_RADIUS` of a corner's vertex: the apex
+    /// Largest |seam error| within `weld::VERTEX_RADIUS` of arc of a corner's vertex: the apex
     /// itself, without the rest of the turning zone (in CornerTurn, whose whole seam is the
     /// zone, `apex_seam_max_mm` includes the start), mm.
     pub vertex_seam_max_mm: f64,
@@ -242,7 +242,7 @@ pub const METRICS: [MetricSpec; 21] = [
         name: "vertex_seam_max_mm",
         unit: "mm",
         kind: MetricKind::Float,
-        doc: "largest |seam error| within 10 mm of a corner's vertex (the apex alone)",
+        doc: "largest |seam error| while the tip is within 10 mm of arc of a corner's vertex (the apex alone)",
         get: |m| m.vertex_seam_max_mm,
     },
     MetricSpec {
@@ -309,7 +309,7 @@ pub struct Accumulator {
     pub window_start: f64,
     /// The section of the last sample.
     pub last_section: u64,
-    /// Largest |seam error| within `weld::VERTEX_RADIUS` of a corner's vertex.
+    /// Largest |seam error| within `weld::VERTEX_RADIUS` of arc of a corner's vertex.
     pub vertex_max: f64,
 }
 

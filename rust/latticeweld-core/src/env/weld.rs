@@ -28,7 +28,7 @@ pub const DEFAULT_TOLERANCE: WeldTolerance = WeldTolerance {
 /// the start from rest reaches v_ref within it.
 pub const STARTUP_WINDOW_S: f64 = 5.0;
 
-/// The apex is the seam within this distance of a corner's vertex (`vertex_seam_max_mm`), m:
+/// The apex is the seam within this arc length of a corner's vertex (`vertex_seam_max_mm`), m:
 /// about 1.3 s of welding either side at 7.5 mm/s, where the corner's transient lies.
 pub const VERTEX_RADIUS: f64 = 0.01;
 

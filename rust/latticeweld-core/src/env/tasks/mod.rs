@@ -77,6 +77,14 @@ impl Layout {
             .count() as u32
     }
 
+    /// Whether arc length `s` lies within `radius` of a corner's vertex (along the seam, so a
+    /// tip that cuts the corner far inside still counts by where it is along the seam).
+    pub fn near_vertex_arc(&self, s: f64, radius: f64) -> bool {
+        self.corners
+            .iter()
+            .any(|z| (s - z.vertex_arc).abs() <= radius)
+    }
+
     /// The corner whose zone holds arc length `s`, if any.
     pub fn corner_at(&self, s: f64) -> Option<(usize, &CornerZone)> {
         self.corners
