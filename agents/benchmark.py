@@ -395,7 +395,8 @@ def tradeoff_lines(picture: dict[str, list[dict[str, Any]]]) -> list[str]:
         "",
         "## The trade-off (tradeoff.png), nominal",
         "",
-        "| policy | acceptable weld | vertex seam max (mm) | vertex / bound | speed max err after start-up (mm/s) |",
+        "| policy | acceptable weld | vertex seam max (mm) | vertex / bound"
+        " | speed max err after start-up (mm/s) |",
         "|---|---|---|---|---|",
     ]
     for name, rows in picture.items():
