@@ -355,8 +355,18 @@ pub struct MpcPolicy {
     /// Control steps since the last solve (the block being applied).
     since_solve: usize,
     turning_point: Option<Vec2>,
+    /// The measured variant's filtered wheel speeds [θ̇_r, θ̇_l] and the wheel accelerations
+    /// it commanded last (the filter's prediction).
+    rates: Option<[f64; 2]>,
+    last_u_p: [f64; 2],
     pub stats: MpcStats,
 }
+
+/// The wheel-speed filter's gain per control step: predicted from the commanded wheel
+/// accelerations (exact on the nominal plant under (25)), corrected towards the encoders.
+/// Against encoder noise of 0.01 rad/s it removes most of the yaw-rate noise the plan would
+/// otherwise react to; under mismatch the correction keeps it unbiased.
+const RATE_FILTER_GAIN: f64 = 0.25;
 
 /// What the MPC plans from: the state z, the measured wheel speeds (for the computed
 /// torque), the job's layout and v_ref.
@@ -412,6 +422,8 @@ impl MpcPolicy {
             have_plan: false,
             since_solve: 0,
             turning_point: None,
+            rates: None,
+            last_u_p: [0.0; 2],
             settings,
             stats: MpcStats::default(),
         })
@@ -424,6 +436,8 @@ impl MpcPolicy {
         self.have_plan = false;
         self.since_solve = 0;
         self.turning_point = None;
+        self.rates = None;
+        self.last_u_p = [0.0; 2];
     }
 
     /// The action for an observation (the measured variant).
@@ -435,7 +449,17 @@ impl MpcPolicy {
         }
         let tuned = self.tuned.act(obs);
         let c = &self.config;
-        let m = measured_from_obs(c, obs);
+        let mut m = measured_from_obs(c, obs);
+        let measured = [m.dtheta_r, m.dtheta_l];
+        let eta = match self.rates {
+            Some(r) => std::array::from_fn(|i| {
+                let predicted = r[i] + self.last_u_p[i] * c.control_dt;
+                predicted + RATE_FILTER_GAIN * (measured[i] - predicted)
+            }),
+            None => measured,
+        };
+        self.rates = Some(eta);
+        (m.dtheta_r, m.dtheta_l) = (eta[0], eta[1]);
         let first = self.layout.first_seam_heading;
         let est = self.estimator.get_or_insert_with(|| {
             let prior = self.layout.turning_point.unwrap_or([0.0, 0.0]);
@@ -450,7 +474,6 @@ impl MpcPolicy {
             },
             c.control_dt,
         );
-        let eta = [m.dtheta_r, m.dtheta_l];
         let z = [
             est.mean[0],
             est.mean[1],
@@ -521,6 +544,8 @@ impl MpcPolicy {
             }
         }
         self.since_solve += 1;
+        let u_max = self.model.wheel_accel_max;
+        self.last_u_p = [self.plan[0] * u_max, self.plan[1] * u_max];
         self.action_of(&self.plan[..A_DIM], s)
     }
 

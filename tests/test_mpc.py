@@ -1,0 +1,111 @@
+"""The MPC policy and the acceptable-weld rule, from Python: SB3's predict, both variants,
+settings errors, the tables the core exports, and the agents' MPC names."""
+
+import gymnasium as gym
+import latticeweld as lw
+import numpy as np
+import pytest
+from latticeweld import _core
+
+
+def _episode(policy, env, seed=10_000):
+    obs, _ = env.reset(seed=seed)
+    start, done = True, False
+    while not done:
+        action, _ = policy.predict(obs, episode_start=np.array([start]))
+        start = False
+        obs, _, te, tr, info = env.step(action)
+        done = te or tr
+    return info["episode_metrics"]
+
+
+@pytest.mark.parametrize("oracle", [False, True])
+def test_the_mpc_welds_an_acceptable_corner_on_a_single_env(oracle):
+    env = gym.make("LatticeWeld/CornerTurn-v2")
+    policy = lw.MpcPolicy(env, oracle=oracle)
+    m = _episode(policy, env)
+    assert m["completed"] and m["acceptable_weld"], m
+    assert m["vertex_seam_max_mm"] < 0.3 and m["speed_max_err_settled_mm_s"] < 0.75
+    stats = policy.stats()
+    assert stats["solves"][0] >= m["steps"] - 1 and stats["fallbacks"][0] == 0
+    assert stats["solve_us"].size == stats["solves"][0] and np.all(stats["solve_us"] > 0)
+
+
+def test_batched_predictions_match_single_ones():
+    venv = gym.make_vec("LatticeWeld/CornerTurn-v2", num_envs=3, vectorization_mode="vector_entry_point")
+    obs, _ = venv.reset(seed=5)
+    batch, singles = lw.MpcPolicy(venv), [lw.MpcPolicy("LatticeWeld/CornerTurn-v2") for _ in range(3)]
+    for _ in range(20):
+        a, _ = batch.predict(obs)
+        assert a.shape == (3, 3) and a.dtype == np.float32
+        for i, p in enumerate(singles):
+            np.testing.assert_array_equal(a[i], p.predict(obs[i])[0])
+        obs, *_ = venv.step(a)
+
+
+def test_settings_are_applied_or_refused_by_name():
+    p = lw.MpcPolicy("LatticeWeld/CornerTurn-v2", settings={"w_speed": 1.5, "horizon_blocks": 12})
+    p.predict(np.zeros(13, np.float32) + 0.1)
+    assert p._batch is not None
+    applied = p._batch.settings()
+    assert applied["w_speed"] == 1.5 and applied["horizon_blocks"] == 12
+    assert set(applied) == set(lw.spec.MPC_DEFAULTS)
+    for bad, name in [
+        ({"horizon_blocks": 0}, "horizon_blocks"),
+        ({"w_normal": -1}, "w_normal"),
+        ({"nope": 1}, "nope"),
+    ]:
+        with pytest.raises(ValueError, match=name):
+            lw.MpcPolicy("LatticeWeld/CornerTurn-v2", settings=bad)
+    with pytest.raises(ValueError, match="task"):
+        lw.MpcPolicy("LatticeWeld/StraightSeam-v0")
+    with pytest.raises(ValueError, match="env instance"):
+        lw.MpcPolicy("LatticeWeld/CornerTurn-v2", oracle=True).predict(np.zeros(13, np.float32))
+    with pytest.raises(ValueError, match="observation"):
+        lw.MpcPolicy("LatticeWeld/CornerTurn-v2").predict(np.full(13, np.nan, np.float32))
+
+
+def test_the_tolerance_rule_and_tables_come_from_the_core():
+    tol = lw.spec.WELD_TOLERANCES
+    assert tol == {"seam_mm": 1.5, "speed_band": 0.1, "startup_window_s": 5.0}
+    assert _core.acceptable_weld(True, 1.5, 0.75, 0.0075)
+    assert not _core.acceptable_weld(True, 1.6, 0.1, 0.0075)
+    assert not _core.acceptable_weld(True, 0.1, 0.8, 0.0075)
+    assert _core.acceptable_weld(True, 1.6, 0.1, 0.0075, seam_mm=2.0)
+    assert not _core.acceptable_weld(False, 0.1, 0.1, 0.0075)
+    with pytest.raises(ValueError, match="seam_mm"):
+        _core.acceptable_weld(True, 0.1, 0.1, 0.0075, seam_mm=0.0)
+    assert _core.apex_bound_mm("corner_turn_v2") == pytest.approx(0.087890625)
+    assert _core.apex_bound_mm("corner_turn_v2", v_ref=0.015) == pytest.approx(4 * 0.087890625)
+    assert "``w_speed``" in lw.spec.mpc_settings_table() and "``seam_mm``" in lw.spec.tolerances_table()
+
+
+def test_the_tuned_band_variant_is_an_analytic_policy():
+    env = gym.make("LatticeWeld/CornerTurn-v2")
+    m = _episode(lw.AnalyticPolicy("tuned_band", env), env)
+    assert m["completed"]
+    with pytest.raises(ValueError, match="tuned_band"):
+        lw.AnalyticPolicy("tuned_fast", env)  # type: ignore[arg-type]
+
+
+agents = pytest.importorskip("agents.evaluate")
+
+
+def test_agents_name_the_mpc_and_its_settings():
+    assert agents.parse_mpc("mpc") == (False, {})
+    assert agents.parse_mpc("mpc_oracle:w_speed=2,horizon_blocks=20") == (
+        True,
+        {"w_speed": 2.0, "horizon_blocks": 20.0},
+    )
+    assert agents.parse_mpc("tuned") is None
+    with pytest.raises(ValueError, match="w_speed"):
+        agents.parse_mpc("mpc:w_speed")
+    with pytest.raises(ValueError, match="w_speed"):
+        agents.load_policy("mpc:w_speed=-1")
+    rows = agents.evaluate("mpc", "nominal", episodes=2)
+    assert all(r["acceptable_weld"] and r["mpc_solves"] > 600 and r["mpc_fallbacks"] == 0 for r in rows)
+    s = agents.summarize(rows)
+    assert s["acceptable_rate"] == 1.0 and s["mpc_solves"] == sum(r["mpc_solves"] for r in rows)
+    # Re-scored under a stricter band, by the core's rule.
+    agents.apply_tolerance(rows, seam_mm=1.5, speed_band=1e-3)
+    assert not any(r["acceptable_weld"] for r in rows)
