@@ -39,7 +39,8 @@ CORNER_SKILL_ENV = DEFAULT_ENV
 #: Benchmark scenarios: name -> env options (on top of the env defaults). `model_mismatch`
 #: perturbs the plant's inertial and geometric parameters (±20%) against the controllers'
 #: nominal model; `friction` adds axle and rack friction that slows a robot whose controller
-#: does not integrate its speed error (docs/benchmark.md says why each controller fails where).
+#: does not integrate its speed error; `realistic` adds a measurement delay, actuator lag and
+#: counting encoders (docs/benchmark.md says why each controller fails where).
 SCENARIOS: dict[str, dict[str, Any]] = {
     "nominal": {},
     "sensor_noise": {"noise": 1.0},
@@ -48,6 +49,9 @@ SCENARIOS: dict[str, dict[str, Any]] = {
     "init_spread": {"init_spread": 1.0},
     "paper_period": {"control_dt": 0.01},
     "magnet": {"magnet_hold": 5.0},
+    # A robot as built (docs/benchmark.md): the seam sensor's reading one control period
+    # late, 10 ms actuator lag, 20000-count wheel encoders (500 lines, x4, 10:1 gear).
+    "realistic": {"measurement_delay": 1, "actuator_lag": 0.01, "encoder_counts": 20000},
 }
 #: Generalisation: weld speeds and turning offsets outside the training distribution.
 GENERALISATION: dict[str, dict[str, Any]] = {

@@ -43,6 +43,13 @@ pub struct EnvConfig {
     /// Scale of [`SensorNoise::typical`] last set by the `noise` option (for draws).
     pub noise_scale: f64,
     pub mismatch: f64,
+    /// Control periods between a measurement and the observation that shows it (0: none).
+    pub measurement_delay: u32,
+    /// First-order time constant of the actuators on the commanded torques, s (0: none).
+    pub actuator_lag: f64,
+    /// Wheel-encoder resolution, counts per wheel revolution (0: ideal encoders); the wheel
+    /// speeds are then count differences over the control period.
+    pub encoder_counts: f64,
     /// The plant's viscous frictions: disturbances the nominal model does not know. Their one
     /// home; `params.wheel_friction` is refused.
     pub wheel_friction: f64,
@@ -110,6 +117,9 @@ impl EnvConfig {
             noise: SensorNoise::default(),
             noise_scale: 0.0,
             mismatch: 0.0,
+            measurement_delay: 0,
+            actuator_lag: 0.0,
+            encoder_counts: 0.0,
             wheel_friction: 0.0,
             slider_friction: 0.0,
             magnet_hold: 0.0,

@@ -9,6 +9,7 @@ pub mod metrics;
 pub mod observation;
 mod options;
 pub mod outcome;
+pub mod realism;
 pub mod reward;
 pub mod seam;
 mod snapshot;
@@ -96,6 +97,8 @@ pub struct Env {
     last_obs: Obs,
     last_torque: [f64; 3],
     last_action: [f32; ACT_DIM],
+    /// Measurement delay, actuator lag and counting encoders (all off by default).
+    realism: realism::Realism,
     done: bool,
     needs_reset: bool,
     outcome: Outcome,
@@ -150,6 +153,7 @@ impl Env {
             last_obs: [0.0; MAX_OBS_DIM],
             last_torque: [0.0; 3],
             last_action: [0.0; ACT_DIM],
+            realism: realism::Realism::default(),
             done: false,
             needs_reset: true,
             outcome: Outcome::Running,
@@ -259,6 +263,7 @@ impl Env {
         self.counter = CornerCounter::default();
         self.last_torque = [0.0; 3];
         self.last_action = [0.0; ACT_DIM];
+        self.realism.reset();
         self.done = false;
         self.needs_reset = false;
         self.outcome = Outcome::Running;
@@ -288,7 +293,7 @@ impl Env {
     }
 
     fn measure(&mut self) -> Measured {
-        let r = read_sensors_at(
+        let mut r = read_sensors_at(
             &self.plant.params,
             &self.layout.cell,
             &self.state,
@@ -296,6 +301,8 @@ impl Env {
             &self.episode.noise,
             &mut self.rng,
         );
+        let (counts, dt) = (self.episode.encoder_counts, self.config.control_dt);
+        self.realism.count_wheels(&mut r, &self.state, counts, dt);
         let mut m = measure(
             &self.config.nominal,
             &r,
@@ -316,7 +323,8 @@ impl Env {
         if self.config.task.cell_loop {
             self.count_corners(&m);
         }
-        observation::observation(&self.episode, &m, &self.odometry, &self.counter)
+        let obs = observation::observation(&self.episode, &m, &self.odometry, &self.counter);
+        self.realism.delay(obs, self.episode.measurement_delay)
     }
 
     /// The robot's supervisor on one measurement; its proximity trigger restarts the
@@ -477,6 +485,7 @@ impl Env {
             self.odometry.advance(r_w, &m, dt);
         }
         let obs = observation::observation(&self.episode, &m, &self.odometry, &self.counter);
+        let obs = self.realism.delay(obs, self.episode.measurement_delay);
         self.last_obs = obs;
         obs
     }

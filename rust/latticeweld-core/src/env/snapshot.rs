@@ -6,6 +6,7 @@ use super::metrics::{Accumulator, Sections, ACC_WORDS, MAX_SECTIONS, SECTION_WOR
 use super::observation::CornerCounter;
 use super::observation::{Odometry, ACT_DIM, MAX_OBS_DIM};
 use super::outcome::Outcome;
+use super::realism::{Realism, REALISM_WORDS};
 use super::Env;
 use crate::error::{Error, Result};
 use crate::plant::Plant;
@@ -73,6 +74,7 @@ const FIXED: usize = 9
     + 3
     + 3
     + SECTION_WORDS * MAX_SECTIONS
+    + REALISM_WORDS
     + 3
     + 1
     + 3;
@@ -97,6 +99,7 @@ impl Env {
         ]);
         out.extend_from_slice(&self.counter.to_words());
         out.extend_from_slice(&self.sections.to_words());
+        out.extend_from_slice(&self.realism.to_words());
         out.extend_from_slice(&[
             self.done as u8 as f64,
             self.needs_reset as u8 as f64,
@@ -119,6 +122,8 @@ impl Env {
         for b in &self.bead {
             out.extend_from_slice(b);
         }
+        // The observations a measurement delay holds back: their number is the episode's delay.
+        out.extend(self.realism.pending_words());
         out
     }
 
@@ -165,14 +170,23 @@ impl Env {
         let mut section_words = [0.0; SECTION_WORDS * MAX_SECTIONS];
         section_words.iter_mut().for_each(|v| *v = next());
         let sections = Sections::from_words(&section_words);
+        let mut realism_words = [0.0; REALISM_WORDS];
+        realism_words.iter_mut().for_each(|v| *v = next());
         let (done, needs_reset, keep_bead) = (next() != 0.0, next() != 0.0, next() != 0.0);
         let outcome = Outcome::from_code(next() as u8)?;
         let (n_episode, n_prior, n_bead) = (next() as usize, next() as usize, next() as usize);
-        if n_episode != EPISODE_WORDS || s.len() != FIXED + n_episode + n_prior + 3 * n_bead {
+        let var = &s[FIXED..];
+        if n_episode != EPISODE_WORDS || var.len() < n_episode + n_prior + 3 * n_bead {
             return Err(bad("lengths disagree"));
         }
-        let var = &s[FIXED..];
         let episode = episode_from_words(&self.config, &var[..n_episode])?;
+        // The delayed observations: none before the first reset, else the episode's delay.
+        let pending_len = var.len() - (n_episode + n_prior + 3 * n_bead);
+        if pending_len != 0 && pending_len != episode.measurement_delay as usize * MAX_OBS_DIM {
+            return Err(bad("lengths disagree"));
+        }
+        let bead_end = n_episode + n_prior + 3 * n_bead;
+        let realism = Realism::from_words(&realism_words, &var[bead_end..]);
         let mut prior = self.prior.clone();
         match prior.as_mut() {
             Some(p) => p.set_state_words(&var[n_episode..n_episode + n_prior])?,
@@ -190,7 +204,7 @@ impl Env {
         }
         let plant = Plant::new(p)?;
         let layout = (episode.task.layout)(&episode);
-        self.bead = var[n_episode + n_prior..]
+        self.bead = var[n_episode + n_prior..bead_end]
             .chunks(3)
             .map(|c| [c[0], c[1], c[2]])
             .collect();
@@ -211,6 +225,7 @@ impl Env {
         self.odometry = odometry;
         self.counter = counter;
         self.sections = sections;
+        self.realism = realism;
         self.done = done;
         self.needs_reset = needs_reset;
         self.keep_bead = keep_bead;

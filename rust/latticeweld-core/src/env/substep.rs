@@ -24,8 +24,14 @@ impl Env {
         // per-substep sampling books each substep's energy exactly as before).
         let mut energy_since_sample = 0.0;
         let mut outcome = Outcome::Running;
+        let lag = self.episode.actuator_lag;
         for k in 0..substeps {
             let before = self.state;
+            // The command itself without an actuator lag (the same array: the same bits).
+            let tau = &self.realism.actuate(tau, lag, dt);
+            if lag > 0.0 {
+                self.last_torque = *tau;
+            }
             self.plant.rk4_step_at(&mut self.state, tau, dt, sin_cos);
             let x = &self.state;
             // Not finite, or beyond 1e6 (infinities are beyond it).

@@ -358,7 +358,9 @@ pub struct MpcPolicy {
     /// The measured variant's filtered wheel speeds [θ̇_r, θ̇_l] and the wheel accelerations
     /// it commanded last (the filter's prediction).
     rates: Option<[f64; 2]>,
-    last_u_p: [f64; 2],
+    /// The input blocks applied at the last control steps, newest last: the measured variant
+    /// predicts the state over the configured measurement delay with them.
+    applied: std::collections::VecDeque<[f64; A_DIM]>,
     pub stats: MpcStats,
 }
 
@@ -423,7 +425,7 @@ impl MpcPolicy {
             since_solve: 0,
             turning_point: None,
             rates: None,
-            last_u_p: [0.0; 2],
+            applied: std::collections::VecDeque::new(),
             settings,
             stats: MpcStats::default(),
         })
@@ -437,7 +439,7 @@ impl MpcPolicy {
         self.since_solve = 0;
         self.turning_point = None;
         self.rates = None;
-        self.last_u_p = [0.0; 2];
+        self.applied.clear();
     }
 
     /// The action for an observation (the measured variant).
@@ -451,9 +453,17 @@ impl MpcPolicy {
         let c = &self.config;
         let mut m = measured_from_obs(c, obs);
         let measured = [m.dtheta_r, m.dtheta_l];
+        let delay = c.measurement_delay as usize;
+        // The input that changed the wheel speeds between the last two measurements: applied
+        // delay + 1 control steps ago.
+        let u_max = self.model.wheel_accel_max;
+        let u_seen = match self.applied.len().checked_sub(delay + 1) {
+            Some(k) => [self.applied[k][0] * u_max, self.applied[k][1] * u_max],
+            None => [0.0; 2],
+        };
         let eta = match self.rates {
             Some(r) => std::array::from_fn(|i| {
-                let predicted = r[i] + self.last_u_p[i] * c.control_dt;
+                let predicted = r[i] + u_seen[i] * c.control_dt;
                 predicted + RATE_FILTER_GAIN * (measured[i] - predicted)
             }),
             None => measured,
@@ -474,7 +484,7 @@ impl MpcPolicy {
             },
             c.control_dt,
         );
-        let z = [
+        let mut z = [
             est.mean[0],
             est.mean[1],
             est.mean[2],
@@ -485,8 +495,28 @@ impl MpcPolicy {
         ];
         // Where the robot starts is its turning point (it is placed there).
         let tp = *self.turning_point.get_or_insert([z[0], z[1]]);
+        // The measurement shows the state `delay` control steps ago: predict it to now with
+        // the inputs applied since, on the nominal model.
+        let h = c.control_dt / SAMPLES_PER_BLOCK as f64;
+        for a in self
+            .applied
+            .iter()
+            .skip(self.applied.len().saturating_sub(delay))
+        {
+            for _ in 0..SAMPLES_PER_BLOCK {
+                z = model::advance(&self.model, &z, a, h);
+            }
+        }
+        let eta = if delay > 0 {
+            // Wheel speeds from the predicted yaw rate and forward speed (eq 14 inverted).
+            let (w, v) = (z[model::zi::OMEGA], z[model::zi::V]);
+            let (r_w, k) = (c.nominal.r_w, self.model.c);
+            [v / r_w + w / (2.0 * k), v / r_w - w / (2.0 * k)]
+        } else {
+            eta
+        };
         let layout = self.layout.clone();
-        Ok(self.decide(
+        let action = self.decide(
             &Situation {
                 z,
                 eta,
@@ -495,7 +525,21 @@ impl MpcPolicy {
                 turning_point: Some(tp),
             },
             tuned,
-        ))
+        );
+        self.applied.push_back(self.current_block());
+        if self.applied.len() > delay + 1 {
+            self.applied.pop_front();
+        }
+        Ok(action)
+    }
+
+    /// The normalised input block being applied (zeros before the first plan).
+    fn current_block(&self) -> [f64; A_DIM] {
+        if self.have_plan {
+            [self.plan[0], self.plan[1], self.plan[2]]
+        } else {
+            [0.0; A_DIM]
+        }
     }
 
     /// The action from the env's true state (the oracle variant); `obs` is the env's last
@@ -544,8 +588,6 @@ impl MpcPolicy {
             }
         }
         self.since_solve += 1;
-        let u_max = self.model.wheel_accel_max;
-        self.last_u_p = [self.plan[0] * u_max, self.plan[1] * u_max];
         self.action_of(&self.plan[..A_DIM], s)
     }
 
