@@ -228,7 +228,21 @@ def save_vecnormalize_json(vec_normalize, path: Path) -> None:
 
 
 #: Hybrid LatticeCell policies: name -> the CornerTurn agent (on DEFAULT_ENV) used as the corner skill.
-HYBRIDS = {"hybrid_ppo": "ppo", "hybrid_ppo_dr": "ppo_dr"}
+HYBRIDS = {"hybrid_ppo": "ppo", "hybrid_ppo_dr": "ppo_dr", "hybrid_mpc": "mpc"}
+#: Options of a cell env that the MPC corner skill's CornerTurn config takes over: the action's
+#: meaning, the timing, the speed, the turning offset and what the robot knows of itself.
+MPC_SKILL_OPTIONS = (
+    "action_mode",
+    "control_dt",
+    "physics_dt",
+    "tau_wheel_max",
+    "tau_slider_max",
+    "u_p_max",
+    "v_ref",
+    "turn_offset",
+    "measurement_delay",
+    "params",
+)
 
 
 class HybridCellPolicy:
@@ -241,18 +255,27 @@ class HybridCellPolicy:
 
     ``env_kwargs`` are the corner skill's construction options (its action mode): the cell
     env is built with them, and :meth:`bind` configures the analytic part for it.
+
+    The corner skill may be the MPC (``latticeweld.MpcPolicy``), which keeps a plan and an
+    estimate per env: it is reset when a turn starts and steps only while the robot turns,
+    on a CornerTurn config with the cell's action mode, timing, speed and turning offset.
     """
 
-    def __init__(self, corner: LearnedPolicy, straight: str = "tuned", env: Any = None):
+    def __init__(self, corner: Any, straight: str = "tuned", env: Any = None):
         import latticeweld as lw
-        from latticeweld.spec import OBS_CHANNELS, TASK_BY_NAME
+        from latticeweld.spec import OBS_CHANNELS, TASK_BY_NAME, task_of
 
         self.corner = corner
         self.straight_variant = straight
-        self.env_kwargs = dict(corner.env_kwargs)
+        self.env_kwargs = dict(getattr(corner, "env_kwargs", {}))
         self._straight = None if env is None else lw.AnalyticPolicy(straight, env)  # type: ignore[arg-type]
         self._turning = [c[0] for c in OBS_CHANNELS].index("turning")
         self._corner_dim = TASK_BY_NAME["corner_turn_v2"].obs_dim
+        self._mpc = None
+        self._was_turning: np.ndarray | None = None
+        if isinstance(corner, lw.MpcPolicy) and env is not None:
+            config = {k: v for k, v in task_of(env)[1].items() if k in MPC_SKILL_OPTIONS}
+            self._mpc = lw.MpcPolicy("LatticeWeld/CornerTurn-v2", settings=corner.settings, **config)
 
     def bind(self, env: Any) -> HybridCellPolicy:
         return HybridCellPolicy(self.corner, self.straight_variant, env)
@@ -275,6 +298,16 @@ class HybridCellPolicy:
         batch = obs.reshape(-1, obs.shape[-1])
         out = np.array(actions, np.float32).reshape(-1, 3)
         turning = batch[:, self._turning] > 0.5
-        if turning.any():
+        if self._mpc is not None:
+            was = self._was_turning
+            if was is None or was.shape != turning.shape:
+                was = np.zeros_like(turning)
+            if episode_start is not None:
+                was = was & ~np.asarray(episode_start, bool).reshape(-1)
+            started = turning & ~was
+            skill = self._mpc.predict_active(batch[:, : self._corner_dim], started, turning)
+            out[turning] = skill[turning]
+            self._was_turning = turning
+        elif turning.any():
             out[turning], _ = self.corner.predict(batch[turning, : self._corner_dim], deterministic=True)
         return out.reshape(np.shape(actions)), None

@@ -86,7 +86,7 @@ def test_model_card_reports_the_models_evaluation(tmp_path):
     run = tmp_path / "ppo" / src.name
     shutil.copytree(src, run)
     text = model_card.card(run, episodes=2).read_text()
-    assert "| param_mismatch | 100% |" in text and "learning_curve.png" in text
+    assert "| model_mismatch | 100% |" in text and "learning_curve.png" in text
     assert (run / "LatticeWeld-CornerTurn-v2" / "learning_curve.png").stat().st_size > 0
 
 

@@ -321,7 +321,10 @@ class MpcPolicy:
     def num_envs(self) -> int: ...
     def settings(self) -> dict[str, float]: ...
     def predict(
-        self, obs: npt.NDArray[np.float32], episode_start: list[bool] | None = None
+        self,
+        obs: npt.NDArray[np.float32],
+        episode_start: list[bool] | None = None,
+        active: list[bool] | None = None,
     ) -> npt.NDArray[np.float32]: ...
     def predict_true(
         self, env: BatchEnv | CoreEnv, episode_start: list[bool] | None = None

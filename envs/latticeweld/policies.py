@@ -203,5 +203,24 @@ class MpcPolicy:
             actions = self._batch.predict(batch, starts)
         return (actions[0] if single else actions), None
 
+    def predict_active(
+        self, observation: np.ndarray, episode_start: np.ndarray, active: np.ndarray
+    ) -> np.ndarray:
+        """Actions for a batch (N, obs_dim) where only the envs ``active`` marks act (the
+        others get 0 and keep their plans and estimates); ``episode_start`` resets first. A
+        supervisor that uses the MPC as its corner skill calls this while turning only."""
+        if self.oracle:
+            raise ValueError("invalid variant: predict_active is for the measured MPC, not mpc_oracle")
+        obs = np.ascontiguousarray(np.asarray(observation, dtype=np.float32))
+        if obs.ndim != 2 or obs.shape[1] != self.obs_dim:
+            raise ValueError(f"invalid observation: expected shape (N, {self.obs_dim}), got {obs.shape}")
+        n = obs.shape[0]
+        if self._batch is None or self._n != n:
+            self._batch = self._make(n)
+            self._n = n
+        starts = np.asarray(episode_start, dtype=bool).reshape(-1).tolist()
+        mask = np.asarray(active, dtype=bool).reshape(-1).tolist()
+        return self._batch.predict(obs, starts, mask)
+
     def __call__(self, observation: np.ndarray) -> np.ndarray:
         return self.predict(observation)[0]

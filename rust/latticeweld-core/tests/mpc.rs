@@ -153,7 +153,7 @@ fn batch_trajectory(variant: MpcVariant, threads: usize, n: usize, steps: usize)
     let mut bits = Vec::new();
     for _ in 0..steps {
         match variant {
-            MpcVariant::Measured => mpc.predict(&obs, None, &mut actions).unwrap(),
+            MpcVariant::Measured => mpc.predict(&obs, None, None, &mut actions).unwrap(),
             MpcVariant::Oracle => mpc.predict_true(&envs, None, &mut actions).unwrap(),
         }
         for (i, e) in envs.iter_mut().enumerate() {

@@ -72,13 +72,15 @@ impl PyMpcPolicy {
         Ok(d)
     }
 
-    /// Actions for a batch of observations (variant "mpc").
-    #[pyo3(signature = (obs, episode_start=None))]
+    /// Actions for a batch of observations (variant "mpc"); with `active`, only the envs it
+    /// marks act (the others get 0 and keep their state).
+    #[pyo3(signature = (obs, episode_start=None, active=None))]
     fn predict<'py>(
         &mut self,
         py: Python<'py>,
         obs: PyReadonlyArray2<'py, f32>,
         episode_start: Option<Vec<bool>>,
+        active: Option<Vec<bool>>,
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let n = self.policy.policies.len();
         let o = crate::conversions::f32_matrix("observation", &obs, n, self.policy.obs_dim())?;
@@ -88,7 +90,8 @@ impl PyMpcPolicy {
             let a = unsafe { out.as_slice_mut()? };
             let policy = &mut self.policy;
             let starts = episode_start.as_deref();
-            py.detach(|| guarded(|| policy.predict(o, starts, a)))?;
+            let active = active.as_deref();
+            py.detach(|| guarded(|| policy.predict(o, starts, active, a)))?;
         }
         Ok(out)
     }

@@ -7,6 +7,7 @@
 //!   range (not saturated), predicted by casting its ray in the job's cell: the seam sensor
 //!   x_s = R(P0, u) − x_ts (eq 23), the proximity sensor (from P0 + a h along h) and the rear
 //!   sensor (from P0 − a h along u). Their Jacobians are central differences of the ray cast.
+//! - Range readings more than 4 σ from their prediction are not used (innovation gate).
 //! - Prior: P0 at the job's turning point, σ = 20 mm (the robot is placed there); the first
 //!   measurements correct it, so a turning offset drawn per episode is measured, not assumed.
 //!
@@ -29,6 +30,10 @@ const PROCESS_HEADING: f64 = 5e-4;
 /// Readings this close to a range's ends count as saturated.
 const SATURATION_MARGIN: f64 = 1e-4;
 const JACOBIAN_STEP: f64 = 1e-6;
+/// A range reading whose innovation exceeds this many standard deviations of its predicted
+/// spread is not used: the ray met a wall the job's map does not have where it has it (a
+/// cell narrower than the map, a corner's far wall).
+const GATE_SIGMAS: f64 = 4.0;
 
 #[derive(Clone, Debug)]
 pub struct Estimator {
@@ -118,7 +123,16 @@ impl Estimator {
             *j = (predict(&up) - predict(&down)) / (2.0 * JACOBIAN_STEP);
         }
         let innov = z - predict(&x);
-        if innov.is_finite() && jac.iter().all(|j| j.is_finite()) {
+        let spread: f64 = (0..3)
+            .map(|i| {
+                (0..3)
+                    .map(|j| jac[i] * self.cov[i][j] * jac[j])
+                    .sum::<f64>()
+            })
+            .sum::<f64>()
+            + sigma * sigma;
+        let gated = innov * innov > GATE_SIGMAS * GATE_SIGMAS * spread;
+        if innov.is_finite() && jac.iter().all(|j| j.is_finite()) && !gated {
             self.update_linear(jac, innov, sigma);
         }
     }

@@ -769,11 +769,14 @@ impl BatchMpc {
         Ok(())
     }
 
-    /// Actions for a batch of observations (the measured variant).
+    /// Actions for a batch of observations (the measured variant). With `active`, only the
+    /// envs it marks act (the others' actions are 0 and their policies keep their state): a
+    /// supervisor that uses the MPC as its corner skill calls it while turning only.
     pub fn predict(
         &mut self,
         obs: &[f32],
         episode_start: Option<&[bool]>,
+        active: Option<&[bool]>,
         actions: &mut [f32],
     ) -> Result<()> {
         let n = self.policies.len();
@@ -785,28 +788,38 @@ impl BatchMpc {
             &format!("shape ({n}, {d})"),
         )?;
         self.check(episode_start, actions)?;
+        if let Some(m) = active {
+            crate::error::check_len("active", m.len(), n, &format!("{n} flags"))?;
+        }
         check_finite_obs(obs)?;
         if self.policies[0].variant != MpcVariant::Measured {
             return Err(Error::InvalidState(
                 "mpc_oracle acts on the env's true state: use predict_true(envs)".into(),
             ));
         }
-        let mut slots: Vec<(&mut MpcPolicy, &[f32], &mut [f32], bool)> = self
+        type Slot<'a> = (&'a mut MpcPolicy, &'a [f32], &'a mut [f32], bool, bool);
+        let mut slots: Vec<Slot<'_>> = self
             .policies
             .iter_mut()
             .zip(obs.chunks(d))
             .zip(actions.chunks_mut(ACT_DIM))
             .enumerate()
-            .map(|(i, ((p, o), a))| (p, o, a, episode_start.is_some_and(|s| s[i])))
+            .map(|(i, ((p, o), a))| {
+                let start = episode_start.is_some_and(|s| s[i]);
+                (p, o, a, start, active.is_none_or(|m| m[i]))
+            })
             .collect();
         self.workers.for_chunks(&mut slots, |part| {
-            for (p, o, a, start) in part.iter_mut() {
+            for (p, o, a, start, act) in part.iter_mut() {
                 if *start {
                     p.reset();
                 }
+                a.fill(0.0);
                 // Measured policies on finite observations of the right length cannot fail.
-                if let Ok(act) = p.act(o) {
-                    a.copy_from_slice(&act);
+                if *act {
+                    if let Ok(action) = p.act(o) {
+                        a.copy_from_slice(&action);
+                    }
                 }
             }
         });
