@@ -58,11 +58,19 @@ def test_analytic_evaluation_uses_the_shared_seeds():
 
 def test_benchmark_writes_the_report(tmp_path):
     out = benchmark.run(
-        2, tmp_path / "bench", common.DEFAULT_ENV, ["paper", "tuned"], ["nominal", "sensor_noise"], False
+        2,
+        tmp_path / "bench",
+        common.DEFAULT_ENV,
+        ["paper", "tuned", "mpc"],
+        ["nominal", "sensor_noise"],
+        False,
     )
     text = (out / "summary.md").read_text()
     assert "| tuned |" in text and "## sensor_noise" in text
-    for name in ("summary.csv", "episodes.csv", "timeseries.png", "boxplots.png"):
+    # The acceptable-weld rate leads; the MPC's solver table and the trade-off are reported.
+    assert "| policy | acceptable weld | completion |" in text and "| mpc | 100% | 100% |" in text
+    assert "| mpc | nominal |" in text and "## The trade-off" in text and "| mpc:w_speed=10 |" in text
+    for name in ("summary.csv", "episodes.csv", "timeseries.png", "boxplots.png", "tradeoff.png"):
         assert (out / name).stat().st_size > 0
 
 
@@ -93,9 +101,11 @@ def test_model_card_reports_the_models_evaluation(tmp_path):
 def test_cell_benchmark_writes_the_report_the_top_view_and_the_gif(tmp_path):
     from agents import cell_benchmark
 
-    out = cell_benchmark.run(2, tmp_path / "cell", ("tuned", "hybrid_ppo"), ("nominal",))
+    out = cell_benchmark.run(2, tmp_path / "cell", ("tuned", "hybrid_mpc"), ("nominal",))
     text = (out / "summary.md").read_text()
-    assert "| tuned | 100% |" in text and "| hybrid_ppo |" in text
+    # Columns: acceptable weld, completion. Tuned completes its cells with 4 mm corners; the
+    # MPC corner skill lays them inside the tolerance.
+    assert "| tuned | 0% | 100% |" in text and "| hybrid_mpc | 100% | 100% |" in text
     assert "| corner 4 | 2 |" in (out / "sections.md").read_text()
     for name in ("summary.csv", "episodes.csv", "topview.png", "cell.gif"):
         assert (out / name).stat().st_size > 0
