@@ -329,9 +329,9 @@ def run(
     ]
     startup = tol["startup_window_s"]
     lines += [
-        f"**Acceptable weld**: completed, |seam error| ≤ {seam_tol:g} mm over the whole weld, and"
-        f" |weld speed − v_ref| ≤ {band:.0%} of v_ref after the first {startup:g} s"
-        " (outside 2 mm of the vertex).",
+        f"**Acceptable weld**: completed and, after the first {startup:g} s (where the arc is struck),"
+        f" |seam error| ≤ {seam_tol:g} mm and |weld speed − v_ref| ≤ {band:.0%} of v_ref"
+        " (outside 2 mm of the vertex; in a cell the speed also gets the window after each handover).",
         f"Apex lower bound v²/(8 a_max) at 7.5 mm/s: {apex_bound_mm(env_id):.3f} mm (docs/model.md §8.4);"
         " `vertex seam max` is the largest |seam error| within 10 mm of the vertex, `vertex / bound` its"
         " ratio to the bound. `mpc_oracle` reads the true state: an upper reference, not a competitor.",

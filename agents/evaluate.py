@@ -208,6 +208,7 @@ SUMMARY: tuple[Stat, ...] = (
     Stat("completion_rate", "completed", "mean", "completion", "{:.0%}", higher_is_better=True),
     Stat("seam_rms_mm", "seam_rms_mm", "mean", "seam RMS (mm)", "{:.3f}"),
     Stat("seam_max_mm", "seam_max_mm", "mean", "seam max (mm)", "{:.3f}"),
+    Stat("seam_max_settled_mm", "seam_max_settled_mm", "mean", "seam max after start-up (mm)", "{:.3f}"),
     Stat("seam_rms_cvar10_mm", "seam_rms_mm", "cvar10", "seam RMS CVaR10 (mm)", "{:.3f}"),
     Stat("speed_rmse_mm_s", "speed_rmse_mm_s", "mean", "speed RMSE (mm/s)", "{:.3f}"),
     Stat("speed_max_err_mm_s", "speed_max_err_mm_s", "mean", "speed max err (mm/s)", "{:.3f}"),
@@ -277,7 +278,7 @@ def apply_tolerance(rows: list[dict[str, Any]], seam_mm: float, speed_band: floa
     for r in rows:
         r["acceptable_weld"] = _core.acceptable_weld(
             bool(r["completed"]),
-            r["seam_max_mm"],
+            r["seam_max_settled_mm"],
             r["speed_max_err_settled_mm_s"],
             r["v_ref_mm_s"] * 1e-3,
             seam_mm,

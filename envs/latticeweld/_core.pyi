@@ -304,6 +304,7 @@ class BatchPolicy:
         self, obs: npt.NDArray[np.float32], episode_start: list[bool] | None = None
     ) -> npt.NDArray[np.float32]: ...
 
+@final
 class MpcPolicy:
     """The nonlinear MPC for N envs, in Rust across threads: ``variant`` "mpc" acts on
     observations, "mpc_oracle" on the true states of a ``BatchEnv`` or ``CoreEnv``."""
@@ -333,7 +334,7 @@ class MpcPolicy:
 
 def acceptable_weld(
     completed: bool,
-    seam_max_mm: float,
+    seam_max_settled_mm: float,
     speed_max_err_settled_mm_s: float,
     v_ref: float,
     seam_mm: float | None = None,

@@ -82,6 +82,7 @@ class EpisodeMetrics(TypedDict):
     acceptable_weld: bool
     seam_rms_mm: float
     seam_max_mm: float
+    seam_max_settled_mm: float
     speed_rmse_mm_s: float
     speed_max_err_mm_s: float
     speed_max_err_settled_mm_s: float

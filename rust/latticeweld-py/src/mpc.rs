@@ -163,10 +163,10 @@ pub fn settings_table() -> Vec<(&'static str, f64, &'static str, &'static str)> 
 /// Whether an episode is an acceptable weld under the given tolerances (defaults: the
 /// core's `WELD_TOLERANCES`).
 #[pyfunction]
-#[pyo3(signature = (completed, seam_max_mm, speed_max_err_settled_mm_s, v_ref, seam_mm=None, speed_band=None))]
+#[pyo3(signature = (completed, seam_max_settled_mm, speed_max_err_settled_mm_s, v_ref, seam_mm=None, speed_band=None))]
 pub fn acceptable_weld(
     completed: bool,
-    seam_max_mm: f64,
+    seam_max_settled_mm: f64,
     speed_max_err_settled_mm_s: f64,
     v_ref: f64,
     seam_mm: Option<f64>,
@@ -183,7 +183,7 @@ pub fn acceptable_weld(
     }
     Ok(weld::acceptable(
         completed,
-        seam_max_mm,
+        seam_max_settled_mm,
         speed_max_err_settled_mm_s,
         v_ref,
         &tol,

@@ -85,6 +85,8 @@ pub struct EpisodeMetrics {
     pub acceptable_weld: bool,
     pub seam_rms_mm: f64,
     pub seam_max_mm: f64,
+    /// Largest |seam error| after the start-up window from the episode's start, mm.
+    pub seam_max_settled_mm: f64,
     pub speed_rmse_mm_s: f64,
     pub speed_max_err_mm_s: f64,
     /// Largest |weld-speed error| after the start-up window (`weld::STARTUP_WINDOW_S` from the
@@ -139,7 +141,7 @@ pub struct MetricSpec {
 
 /// Every episode metric, in report order. `termination_reason` (string) and
 /// `termination_code` (its [`Outcome`] code) come with them.
-pub const METRICS: [MetricSpec; 21] = [
+pub const METRICS: [MetricSpec; 22] = [
     MetricSpec {
         name: "completed",
         unit: "-",
@@ -151,7 +153,7 @@ pub const METRICS: [MetricSpec; 21] = [
         name: "acceptable_weld",
         unit: "-",
         kind: MetricKind::Bool,
-        doc: "completed, seam_max_mm within 1.5 mm and speed_max_err_settled_mm_s within 10% of v_ref (the default weld tolerances)",
+        doc: "completed, seam_max_settled_mm within 1.5 mm and speed_max_err_settled_mm_s within 10% of v_ref (the default weld tolerances)",
         get: |m| m.acceptable_weld as u8 as f64,
     },
     MetricSpec {
@@ -167,6 +169,13 @@ pub const METRICS: [MetricSpec; 21] = [
         kind: MetricKind::Float,
         doc: "largest |seam error| while welding",
         get: |m| m.seam_max_mm,
+    },
+    MetricSpec {
+        name: "seam_max_settled_mm",
+        unit: "mm",
+        kind: MetricKind::Float,
+        doc: "largest |seam error| after the 5 s start-up window from the episode's start",
+        get: |m| m.seam_max_settled_mm,
     },
     MetricSpec {
         name: "speed_rmse_mm_s",
@@ -311,10 +320,12 @@ pub struct Accumulator {
     pub last_section: u64,
     /// Largest |seam error| within `weld::VERTEX_RADIUS` of arc of a corner's vertex.
     pub vertex_max: f64,
+    /// Largest |seam error| once `weld::STARTUP_WINDOW_S` from the episode's start has passed.
+    pub seam_max_settled: f64,
 }
 
 /// Snapshot words of an [`Accumulator`].
-pub const ACC_WORDS: usize = 14;
+pub const ACC_WORDS: usize = 15;
 
 impl Accumulator {
     /// One welding sample: seam error and scored weld-speed error, m and m/s.
@@ -336,9 +347,15 @@ impl Accumulator {
         self.last_section = section as u64;
     }
 
-    /// A scored weld-speed error, held to the band once the start-up window is over.
-    pub fn add_settled_speed(&mut self, speed_error: f64) {
-        if self.time >= self.window_start + super::weld::STARTUP_WINDOW_S {
+    /// A welding sample's seam and scored weld-speed errors, held to the tolerances once
+    /// the start-up window is over: the seam from the episode's start (where the arc is
+    /// struck), the speed also from each corner handover.
+    pub fn add_settled(&mut self, seam_error: f64, speed_error: f64) {
+        let window = super::weld::STARTUP_WINDOW_S;
+        if self.time >= window {
+            self.seam_max_settled = self.seam_max_settled.max(seam_error.abs());
+        }
+        if self.time >= self.window_start + window {
             self.speed_max_settled = self.speed_max_settled.max(speed_error.abs());
         }
     }
@@ -350,6 +367,7 @@ impl Accumulator {
             acceptable_weld: false,
             seam_rms_mm: (self.seam_sq / n).sqrt() * 1e3,
             seam_max_mm: self.seam_max * 1e3,
+            seam_max_settled_mm: self.seam_max_settled * 1e3,
             speed_rmse_mm_s: (self.speed_sq / n).sqrt() * 1e3,
             speed_max_err_mm_s: self.speed_max * 1e3,
             speed_max_err_settled_mm_s: self.speed_max_settled * 1e3,
@@ -387,6 +405,7 @@ impl Accumulator {
             self.window_start,
             f64::from_bits(self.last_section),
             self.vertex_max,
+            self.seam_max_settled,
         ]
     }
 
@@ -406,6 +425,7 @@ impl Accumulator {
             window_start: w[11],
             last_section: w[12].to_bits(),
             vertex_max: w[13],
+            seam_max_settled: w[14],
         }
     }
 }
@@ -602,24 +622,32 @@ mod tests {
     }
 
     #[test]
-    fn the_settled_speed_error_waits_for_the_window_after_the_start_and_each_handover() {
+    fn the_settled_errors_wait_for_the_window_after_the_start_and_each_handover() {
         let window = crate::env::weld::STARTUP_WINDOW_S;
         let mut acc = Accumulator::default();
         acc.tick(window - 0.5, 1);
-        acc.add_settled_speed(0.004);
+        acc.add_settled(0.005, 0.004);
         assert_eq!(acc.speed_max_settled, 0.0, "inside the start-up window");
+        assert_eq!(acc.seam_max_settled, 0.0, "the arc is being struck");
         acc.tick(1.0, 1);
-        acc.add_settled_speed(-0.002);
-        assert_eq!(acc.speed_max_settled, 0.002);
+        acc.add_settled(-0.001, -0.002);
+        assert_eq!(
+            (acc.seam_max_settled, acc.speed_max_settled),
+            (0.001, 0.002)
+        );
         // The tip leaves corner 1's zone (section 1) for the straight run after it.
         acc.tick(0.01, 2);
-        acc.add_settled_speed(0.009);
+        acc.add_settled(0.002, 0.009);
         assert_eq!(
             acc.speed_max_settled, 0.002,
-            "a handover opens a new window"
+            "a handover opens a new speed window"
+        );
+        assert_eq!(
+            acc.seam_max_settled, 0.002,
+            "but not for the seam: the bead goes on"
         );
         acc.tick(window, 2);
-        acc.add_settled_speed(0.003);
+        acc.add_settled(0.0, 0.003);
         assert_eq!(acc.speed_max_settled, 0.003);
         assert_eq!(Accumulator::from_words(acc.to_words()), acc);
     }

@@ -97,7 +97,7 @@ impl Env {
                 geo.weld_speed - self.episode.v_ref
             };
             self.acc.add_weld_sample(e, ev);
-            self.acc.add_settled_speed(ev);
+            self.acc.add_settled(e, ev);
             if self
                 .layout
                 .path

@@ -10,7 +10,7 @@ use super::metrics::EpisodeMetrics;
 /// Welding tolerances.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WeldTolerance {
-    /// Largest |seam error| over the whole weld, mm.
+    /// Largest |seam error| after the start-up window, mm.
     pub seam_mm: f64,
     /// Largest |weld speed − v_ref| / v_ref after the start-up window.
     pub speed_band: f64,
@@ -23,9 +23,11 @@ pub const DEFAULT_TOLERANCE: WeldTolerance = WeldTolerance {
     speed_band: 0.10,
 };
 
-/// The weld speed is held to the band only this long after the episode's start and after
-/// each corner handover (the tip leaving a corner's turning zone for a straight run), s:
-/// the start from rest reaches v_ref within it.
+/// The seam is held to its tolerance from this long after the episode's start (where the arc
+/// is struck: a start placed up to 1.9 mm off the seam is corrected within it), and the weld
+/// speed to its band from this long after the start and after each corner handover (the
+/// tip leaving a corner's turning zone for a straight run), s: the start from rest reaches
+/// v_ref within it.
 pub const STARTUP_WINDOW_S: f64 = 5.0;
 
 /// The apex is the seam within this arc length of a corner's vertex (`vertex_seam_max_mm`), m:
@@ -38,7 +40,7 @@ pub const TOLERANCES: [(&str, f64, &str, &str); 3] = [
         "seam_mm",
         DEFAULT_TOLERANCE.seam_mm,
         "mm",
-        "largest |seam error| over the whole weld",
+        "largest |seam error| after the start-up window",
     ),
     (
         "speed_band",
@@ -50,7 +52,7 @@ pub const TOLERANCES: [(&str, f64, &str, &str); 3] = [
         "startup_window_s",
         STARTUP_WINDOW_S,
         "s",
-        "after the start and after each corner handover, the weld speed is not held to the band",
+        "after the start the seam, after the start and after each corner handover the weld speed, is not held to its tolerance",
     ),
 ];
 
@@ -70,17 +72,17 @@ impl WeldTolerance {
     }
 }
 
-/// Whether an episode is an acceptable weld: completed, its peak seam error within the
-/// tolerance, and its weld speed within the band after the start-up window.
+/// Whether an episode is an acceptable weld: completed, and after the start-up window its
+/// peak seam error within the tolerance and its weld speed within the band.
 pub fn acceptable(
     completed: bool,
-    seam_max_mm: f64,
+    seam_max_settled_mm: f64,
     speed_max_err_settled_mm_s: f64,
     v_ref: f64,
     tol: &WeldTolerance,
 ) -> bool {
     completed
-        && seam_max_mm <= tol.seam_mm
+        && seam_max_settled_mm <= tol.seam_mm
         && speed_max_err_settled_mm_s <= tol.speed_band * v_ref * 1e3
 }
 
@@ -88,7 +90,7 @@ pub fn acceptable(
 pub fn acceptable_weld(m: &EpisodeMetrics, v_ref: f64) -> bool {
     acceptable(
         m.completed,
-        m.seam_max_mm,
+        m.seam_max_settled_mm,
         m.speed_max_err_settled_mm_s,
         v_ref,
         &DEFAULT_TOLERANCE,
