@@ -57,7 +57,7 @@ COMPARED = (
     "episode_return",
 )
 #: The MPC's speed weights the trade-off picture sweeps (nominal episodes).
-TRADEOFF_MPC = ("mpc:w_speed=0.3", "mpc:w_speed=1", "mpc:w_speed=10")
+TRADEOFF_MPC = ("mpc:w_speed=0.3", "mpc:w_speed=1", "mpc:w_speed=3", "mpc:w_speed=15")
 
 
 def label(policy: str) -> str:
@@ -214,7 +214,7 @@ def plot_tradeoff(
     rows: dict[str, list[dict[str, Any]]], env_id: str, band_mm_s: float, tol_mm: float, path: Path
 ):
     """Vertex seam error against the weld-speed error after start-up, one marker per policy
-    (mean, with the 10th-90th percentile whiskers), nominal episodes; the apex bound, the
+    (median, with the 10th-90th percentile whiskers), nominal episodes; the apex bound, the
     bound's achievable manoeuvre and the tolerances drawn."""
     import matplotlib
 
@@ -226,9 +226,11 @@ def plot_tradeoff(
     for name, episodes in rows.items():
         x = np.array([r["speed_max_err_settled_mm_s"] for r in episodes])
         y = np.array([r["vertex_seam_max_mm"] for r in episodes])
-        xm, ym = float(np.mean(x)), float(np.mean(y))
-        xe = [[xm - np.percentile(x, 10)], [np.percentile(x, 90) - xm]]
-        ye = [[ym - np.percentile(y, 10)], [np.percentile(y, 90) - ym]]
+        xm, ym = float(np.median(x)), float(np.median(y))
+        # Whiskers from the 10th to the 90th percentile (clamped: rounding can put a
+        # percentile a hair on the wrong side of the median).
+        xe = [[max(0.0, xm - np.percentile(x, 10))], [max(0.0, np.percentile(x, 90) - xm)]]
+        ye = [[max(0.0, ym - np.percentile(y, 10))], [max(0.0, np.percentile(y, 90) - ym)]]
         marker = "s" if name.startswith("mpc") else ("^" if name in ANALYTIC else "o")
         ax.errorbar(xm, ym, xerr=xe, yerr=ye, fmt=marker, capsize=3, label=label(name))
     ax.axhline(bound, color="k", ls=":", lw=1, label=f"apex lower bound {bound:.3f} mm")

@@ -69,7 +69,7 @@ def test_benchmark_writes_the_report(tmp_path):
     assert "| tuned |" in text and "## sensor_noise" in text
     # The acceptable-weld rate leads; the MPC's solver table and the trade-off are reported.
     assert "| policy | acceptable weld | completion |" in text and "| mpc | 100% | 100% |" in text
-    assert "| mpc | nominal |" in text and "## The trade-off" in text and "| mpc:w_speed=10 |" in text
+    assert "| mpc | nominal |" in text and "## The trade-off" in text and "| mpc:w_speed=15 |" in text
     for name in ("summary.csv", "episodes.csv", "timeseries.png", "boxplots.png", "tradeoff.png"):
         assert (out / name).stat().st_size > 0
 

@@ -79,7 +79,7 @@ impl Default for MpcSettings {
             weights: Weights {
                 normal: 1.0,
                 along: 0.02,
-                speed: 3.0,
+                speed: 6.0,
                 turning_point: 1e-3,
                 effort: 1e-4,
                 smoothness: 1e-3,
