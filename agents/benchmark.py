@@ -222,8 +222,9 @@ def plot_tradeoff(
     import matplotlib.pyplot as plt
 
     bound = apex_bound_mm(env_id)
-    fig, ax = plt.subplots(figsize=(8, 6), constrained_layout=True)
-    for name, episodes in rows.items():
+    fig, ax = plt.subplots(figsize=(11, 6.5), constrained_layout=True)
+    colors = plt.get_cmap("tab20").colors
+    for k, (name, episodes) in enumerate(rows.items()):
         x = np.array([r["speed_max_err_settled_mm_s"] for r in episodes])
         y = np.array([r["vertex_seam_max_mm"] for r in episodes])
         xm, ym = float(np.median(x)), float(np.median(y))
@@ -232,7 +233,9 @@ def plot_tradeoff(
         xe = [[max(0.0, xm - np.percentile(x, 10))], [max(0.0, np.percentile(x, 90) - xm)]]
         ye = [[max(0.0, ym - np.percentile(y, 10))], [max(0.0, np.percentile(y, 90) - ym)]]
         marker = "s" if name.startswith("mpc") else ("^" if name in ANALYTIC else "o")
-        ax.errorbar(xm, ym, xerr=xe, yerr=ye, fmt=marker, capsize=3, label=label(name))
+        ax.errorbar(
+            xm, ym, xerr=xe, yerr=ye, fmt=marker, capsize=3, color=colors[k % len(colors)], label=label(name)
+        )
     ax.axhline(bound, color="k", ls=":", lw=1, label=f"apex lower bound {bound:.3f} mm")
     ax.axhline(
         bound * np.sqrt(2),
@@ -251,7 +254,7 @@ def plot_tradeoff(
         title=f"{env_name(env_id)}, nominal: the apex against the weld speed",
     )
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7, loc="upper left")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.savefig(path, dpi=100)
     plt.close(fig)
 

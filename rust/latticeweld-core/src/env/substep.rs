@@ -84,6 +84,7 @@ impl Env {
             summary.front_delta += front - self.front;
         }
         self.front = front;
+        let previous = self.progress;
         self.progress = s;
         let welding = s >= self.layout.weld_start && s < len;
         let drift = self.p0_drift(sub.p0);
@@ -98,10 +99,10 @@ impl Env {
             };
             self.acc.add_weld_sample(e, ev);
             self.acc.add_settled(e, ev);
-            if self
-                .layout
-                .path
-                .near_vertex(geo.tip, super::weld::VERTEX_RADIUS)
+            // Near a vertex along the seam, or jumping across it (a tip that cuts the corner
+            // by more than the radius projects onto one wall, then onto the other).
+            if self.layout.near_vertex_arc(s, super::weld::VERTEX_RADIUS)
+                || self.layout.crosses_vertex(previous, s)
             {
                 self.acc.vertex_max = self.acc.vertex_max.max(e.abs());
             }

@@ -85,6 +85,13 @@ impl Layout {
             .any(|z| (s - z.vertex_arc).abs() <= radius)
     }
 
+    /// Whether the progress went from one side of a corner's vertex to the other.
+    pub fn crosses_vertex(&self, from: f64, to: f64) -> bool {
+        self.corners
+            .iter()
+            .any(|z| (from - z.vertex_arc) * (to - z.vertex_arc) < 0.0)
+    }
+
     /// The corner whose zone holds arc length `s`, if any.
     pub fn corner_at(&self, s: f64) -> Option<(usize, &CornerZone)> {
         self.corners
