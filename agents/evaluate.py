@@ -176,11 +176,11 @@ def evaluate(
     stats = getattr(predictor, "stats", None)
     if stats is not None:  # the MPC: solver counts per env's first episode
         st = stats()
-        for i, row in enumerate(results):
-            if row is not None:
-                row["mpc_solves"] = int(st["solves"][i])
-                row["mpc_fallbacks"] = int(st["fallbacks"][i])
-                row["mpc_unconverged"] = int(st["unconverged"][i])
+        for k, done in enumerate(results):
+            if done is not None:
+                done["mpc_solves"] = int(st["solves"][k])
+                done["mpc_fallbacks"] = int(st["fallbacks"][k])
+                done["mpc_unconverged"] = int(st["unconverged"][k])
         if solve_times is not None:
             solve_times.extend(st["solve_us"].tolist())
     venv.close()
