@@ -152,11 +152,18 @@ impl PyMpcPolicy {
 }
 
 /// (name, default, valid range, meaning) of every MPC setting.
-pub fn settings_table() -> Vec<(&'static str, f64, &'static str, &'static str)> {
+pub fn settings_table() -> Vec<(&'static str, f64, String, &'static str)> {
     let d = MpcSettings::default();
     MPC_SETTINGS
         .iter()
-        .map(|s| (s.name, (s.get)(&d), s.valid, s.doc))
+        .map(|s| {
+            (
+                s.name,
+                (s.get)(&d),
+                format!("{} {}", s.valid, s.unit),
+                s.doc,
+            )
+        })
         .collect()
 }
 
