@@ -17,6 +17,18 @@ from .types import TaskName, Variant
 __all__ = ["AnalyticPolicy", "MpcPolicy", "PaperPolicy", "TunedPolicy"]
 
 
+def as_batch(observation: Any, obs_dim: int) -> tuple[np.ndarray, bool]:
+    """A contiguous float32 (N, obs_dim) batch of one observation or a batch, and whether it
+    was one; anything else is a ValueError naming the expected shapes."""
+    if isinstance(observation, dict):
+        raise ValueError("invalid observation: latticeweld observations are arrays, not dicts")
+    obs = np.asarray(observation, dtype=np.float32)
+    d = obs_dim
+    if obs.shape != (d,) and not (obs.ndim == 2 and obs.shape[1] == d):
+        raise ValueError(f"invalid observation: expected shape ({d},) or (N, {d}), got {obs.shape}")
+    return np.ascontiguousarray(obs.reshape(-1, d)), obs.ndim == 1
+
+
 class AnalyticPolicy:
     """An analytic controller (``variant="paper"``, ``"tuned"`` or ``"tuned_band"``) as an
     SB3-style policy.
@@ -69,14 +81,7 @@ class AnalyticPolicy:
     ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
         """Actions for one observation or a batch (SB3's ``PolicyPredictor`` protocol).
         Analytic controllers are deterministic and hold no recurrent state."""
-        if isinstance(observation, dict):
-            raise ValueError("invalid observation: latticeweld observations are arrays, not dicts")
-        obs = np.asarray(observation, dtype=np.float32)
-        d = self.obs_dim
-        if obs.shape != (d,) and not (obs.ndim == 2 and obs.shape[1] == d):
-            raise ValueError(f"invalid observation: expected shape ({d},) or (N, {d}), got {obs.shape}")
-        single = obs.ndim == 1
-        batch = np.ascontiguousarray(obs.reshape(-1, d))
+        batch, single = as_batch(observation, self.obs_dim)
         n = batch.shape[0]
         starts = None if episode_start is None else np.asarray(episode_start, dtype=bool).reshape(-1).tolist()
         if self._batch is None or self._n != n:
@@ -177,14 +182,7 @@ class MpcPolicy:
         deterministic: bool = False,
     ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
         """Actions for one observation or a batch (SB3's ``PolicyPredictor`` protocol)."""
-        if isinstance(observation, dict):
-            raise ValueError("invalid observation: latticeweld observations are arrays, not dicts")
-        obs = np.asarray(observation, dtype=np.float32)
-        d = self.obs_dim
-        if obs.shape != (d,) and not (obs.ndim == 2 and obs.shape[1] == d):
-            raise ValueError(f"invalid observation: expected shape ({d},) or (N, {d}), got {obs.shape}")
-        single = obs.ndim == 1
-        batch = np.ascontiguousarray(obs.reshape(-1, d))
+        batch, single = as_batch(observation, self.obs_dim)
         n = batch.shape[0]
         starts = None if episode_start is None else np.asarray(episode_start, dtype=bool).reshape(-1).tolist()
         if self._batch is None or self._n != n:
