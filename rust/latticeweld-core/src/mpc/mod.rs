@@ -26,6 +26,7 @@ mod settings;
 pub use batch::BatchMpc;
 pub use settings::{MpcSettingSpec, MpcSettings, MpcStats, MPC_SETTINGS};
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use optimization_engine::{constraints::Rectangle, panoc::PANOCCache, panoc::PANOCOptimizer};
@@ -71,8 +72,9 @@ pub struct MpcPolicy {
     config: EnvConfig,
     nominal: Plant,
     model: ModelConstants,
-    /// The job's layout as configured (the measured variant's map of the corner).
-    layout: Layout,
+    /// The job's layout as configured (the measured variant's map of the corner); shared, so
+    /// that a control step borrows it without copying its seam.
+    layout: Arc<Layout>,
     block_steps: usize,
     tuned: AnalyticPolicy,
     estimator: Option<Estimator>,
@@ -141,7 +143,7 @@ impl MpcPolicy {
         Ok(Self {
             variant,
             tuned: AnalyticPolicy::new(Variant::Tuned, config)?,
-            layout: (config.task.layout)(config),
+            layout: Arc::new((config.task.layout)(config)),
             config: config.clone(),
             nominal,
             model,
@@ -242,7 +244,7 @@ impl MpcPolicy {
         } else {
             eta
         };
-        let layout = self.layout.clone();
+        let layout = Arc::clone(&self.layout);
         let action = self.decide(
             &Situation {
                 z,
@@ -291,14 +293,14 @@ impl MpcPolicy {
             x[idx::X_TS],
             x[idx::DX_TS],
         ];
-        let layout = env.layout().clone();
+        let layout = env.layout();
         let v_ref = env.episode_config().v_ref;
         Ok(self.decide(
             &Situation {
                 z,
                 eta,
                 turning_point: layout.turning_point,
-                layout: &layout,
+                layout,
                 v_ref,
             },
             tuned,
@@ -387,8 +389,7 @@ impl MpcPolicy {
         if self.have_plan {
             shifted.rotate_left(A_DIM);
             let n = shifted.len();
-            let last: Vec<f64> = shifted[n - 2 * A_DIM..n - A_DIM].to_vec();
-            shifted[n - A_DIM..].copy_from_slice(&last);
+            shifted.copy_within(n - 2 * A_DIM..n - A_DIM, n - A_DIM);
         }
         let dim = shifted.len();
         let (lo, hi) = (vec![-1.0; dim], vec![1.0; dim]);
