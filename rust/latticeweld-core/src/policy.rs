@@ -85,8 +85,14 @@ impl AnalyticPolicy {
 }
 
 impl ActionPrior for AnalyticPolicy {
-    fn reset(&mut self) {
+    fn reset(&mut self, episode: &EnvConfig) {
         AnalyticPolicy::reset(self);
+        // The env tells its prior the episode's drawn job settings, so nothing is measured.
+        if episode.task.turning_point {
+            self.controller.gains.x0 = episode.turn_offset;
+        }
+        self.config.v_ref = episode.v_ref;
+        self.measure_turn_offset = false;
     }
 
     fn act(&mut self, obs: &[f32]) -> [f32; ACT_DIM] {

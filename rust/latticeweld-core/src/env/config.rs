@@ -35,9 +35,6 @@ pub struct EnvConfig {
     pub tau_slider_max: f64,
     pub u_p_max: f64,
     pub v_ref: f64,
-    /// Scale of the measured-weld-speed observation: the configured v_ref (not the one drawn
-    /// per episode), so that an observation decodes the same way in every episode.
-    pub v_weld_scale: f64,
     pub seam_lost_bound: f64,
     pub noise: SensorNoise,
     /// Scale of [`SensorNoise::typical`] last set by the `noise` option (for draws).
@@ -68,7 +65,8 @@ pub struct EnvConfig {
     pub cell_length: f64,
     pub residual: Residual,
     pub residual_scale: f64,
-    /// Per-episode draws: (option name, range), applied in this order at every reset.
+    /// Per-episode draws: (option name, range), kept in [`OPTIONS`] order (whatever order they
+    /// were given in) and drawn in that order at every reset.
     pub draws: Vec<(&'static str, DrawRange)>,
     /// Nominal model: what the analytic controllers and the computed-torque action believe.
     pub nominal: RobotParams,
@@ -112,7 +110,6 @@ impl EnvConfig {
             tau_slider_max: crate::control::SLIDER_INPUT_MAX,
             u_p_max: 8.0,
             v_ref: 0.0075,
-            v_weld_scale: 0.0075,
             seam_lost_bound: 0.015,
             noise: SensorNoise::default(),
             noise_scale: 0.0,
@@ -202,7 +199,13 @@ impl EnvConfig {
                 ));
             }
             self.draws.retain(|(n, _)| *n != spec.name);
-            self.draws.push((spec.name, DrawRange { low, high }));
+            let rank = |n: &str| OPTIONS.iter().position(|o| o.name == n);
+            let at = self
+                .draws
+                .iter()
+                .position(|(n, _)| rank(n) > rank(spec.name))
+                .unwrap_or(self.draws.len());
+            self.draws.insert(at, (spec.name, DrawRange { low, high }));
             return Ok(());
         }
         let spec = option(name)?;
@@ -230,9 +233,6 @@ impl EnvConfig {
             ));
         }
         (spec.set)(self, v);
-        if name == "v_ref" {
-            self.v_weld_scale = v;
-        }
         Ok(())
     }
 
@@ -388,8 +388,29 @@ impl EnvConfig {
         Ok(())
     }
 
+    /// Refuses one call that gives both an option and its `_range` (or one name twice): which
+    /// of the two wins would depend on the path it came by.
+    fn check_no_pair(pairs: &[(String, ConfigValue)]) -> Result<()> {
+        for (i, (name, value)) in pairs.iter().enumerate() {
+            let base = name.strip_suffix("_range").unwrap_or(name);
+            if let Some((other, _)) = pairs[..i]
+                .iter()
+                .find(|(n, _)| n == name || n.strip_suffix("_range").unwrap_or(n) == base)
+            {
+                let rule = if other == name {
+                    format!("{name} given once")
+                } else {
+                    format!("either {base} (a fixed value) or {base}_range (a per-episode draw), not both")
+                };
+                return Err(Error::invalid(name, value, &rule));
+            }
+        }
+        Ok(())
+    }
+
     /// Builds a config from name/value pairs over the task's defaults and validates it.
     pub fn from_pairs(task: &'static TaskDef, pairs: &[(String, ConfigValue)]) -> Result<Self> {
+        Self::check_no_pair(pairs)?;
         let mut c = Self::new(task);
         for (k, v) in pairs {
             c.set(k, v)?;
@@ -400,8 +421,9 @@ impl EnvConfig {
 
     /// A copy with `pairs` applied: the options that may change between episodes
     /// (every option not [`OptionSpec::fixed`], its `_range`, and `noise.<channel>`). Setting
-    /// an option ends its draw; the weld-speed observation keeps its scale. Validated.
+    /// an option ends its draw. Validated.
     pub fn with_options(&self, pairs: &[(String, ConfigValue)]) -> Result<Self> {
+        Self::check_no_pair(pairs)?;
         let mut c = self.clone();
         for (name, value) in pairs {
             let base = name.strip_suffix("_range").unwrap_or(name);
@@ -424,7 +446,6 @@ impl EnvConfig {
                 c.draws.retain(|(n, _)| *n != base);
             }
         }
-        c.v_weld_scale = self.v_weld_scale;
         c.validate()?;
         Ok(c)
     }

@@ -42,7 +42,9 @@ use reward::{reward, RewardScales, StepSummary};
 /// An action the env adds to the policy's (residual learning). Implemented by the analytic
 /// policies (`crate::policy`), so the env itself knows no controller.
 pub trait ActionPrior: Debug + Send + Sync {
-    fn reset(&mut self);
+    /// Starts an episode of `episode` (the config with this episode's draws: its v_ref and
+    /// turning offset are job settings the robot is given).
+    fn reset(&mut self, episode: &EnvConfig);
     /// The prior's action in [-1, 1]^3 for an observation of this env.
     fn act(&mut self, obs: &[f32]) -> [f32; ACT_DIM];
     fn box_clone(&self) -> Box<dyn ActionPrior>;
@@ -269,7 +271,7 @@ impl Env {
         self.outcome = Outcome::Running;
         self.bead.clear();
         if let Some(prior) = self.prior.as_mut() {
-            prior.reset();
+            prior.reset(&self.episode);
         }
         let geo = tip_geometry(&self.plant.params, &self.layout.cell, &self.state);
         self.progress = 0.0;

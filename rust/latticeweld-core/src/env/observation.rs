@@ -19,6 +19,8 @@ pub const MAX_OBS_DIM: usize = 15;
 pub const ACT_DIM: usize = 3;
 
 pub type Obs = [f32; MAX_OBS_DIM];
+/// The channel that shows the episode's v_ref (and scales the weld-speed channel 8).
+pub const V_REF_CHANNEL: usize = 9;
 
 /// One observation channel.
 #[derive(Clone, Copy, Debug)]
@@ -111,8 +113,8 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
         name: "v_weld",
         meaning: "weld speed from measured signals (eq 20)",
         unit: "m/s",
-        scale_doc: "v_ref (the configured one)",
-        scale: |c| c.v_weld_scale,
+        scale_doc: "v_ref (the episode's, as channel 9 shows it)",
+        scale: |c| c.v_ref,
         low: -20.0,
         high: 20.0,
     },
@@ -285,6 +287,14 @@ pub fn observation(c: &EnvConfig, m: &Measured, odo: &Odometry, counter: &Corner
 /// (LatticeCell's current-seam heading plus its corner count), unwrapped.
 pub fn measured_from_obs(c: &EnvConfig, obs: &[f32]) -> Measured {
     let v = |i: usize| obs[i] as f64 * (CHANNELS[i].scale)(c);
+    // Channel 8 is scaled by the episode's v_ref, which channel 9 shows: the configured
+    // v_ref when channel 9 encodes exactly that (bit-exact decoding), else channel 9's.
+    let v_ref_scale = if obs[V_REF_CHANNEL] == (c.v_ref / (CHANNELS[V_REF_CHANNEL].scale)(c)) as f32
+    {
+        c.v_ref
+    } else {
+        v(V_REF_CHANNEL)
+    };
     let heading = if c.task.cell_loop {
         v(3) - v(13) * FRAC_PI_2
     } else {
@@ -299,8 +309,8 @@ pub fn measured_from_obs(c: &EnvConfig, obs: &[f32]) -> Measured {
         dtheta_l: v(5),
         x_ts: v(6),
         dx_ts: v(7),
-        weld_speed: v(8),
-        v_ref: v(9),
+        weld_speed: obs[8] as f64 * v_ref_scale,
+        v_ref: v(V_REF_CHANNEL),
     }
 }
 

@@ -189,7 +189,11 @@ impl Env {
         let realism = Realism::from_words(&realism_words, &var[bead_end..]);
         let mut prior = self.prior.clone();
         match prior.as_mut() {
-            Some(p) => p.set_state_words(&var[n_episode..n_episode + n_prior])?,
+            Some(p) => {
+                // The episode's job settings first, then the prior's own state.
+                p.reset(&episode);
+                p.set_state_words(&var[n_episode..n_episode + n_prior])?
+            }
             None if n_prior > 0 => {
                 return Err(bad("a residual prior's state for an env without one"))
             }
