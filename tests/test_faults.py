@@ -93,8 +93,8 @@ def test_restore_refuses_a_non_finite_state_and_policies_non_finite_observations
     env = lw.CornerTurnEnv()
     env.reset(seed=0)
     snap = env._core.snapshot()
-    snap[0] = np.nan
-    with pytest.raises(ValueError, match="snapshot state"):
+    snap[3] = np.nan  # the first word of the plant state, after the header
+    with pytest.raises(ValueError, match="snapshot word 3"):
         env._core.restore(snap)
     env.step(np.zeros(3, np.float32))  # still usable
     policy = lw.PaperPolicy(env)

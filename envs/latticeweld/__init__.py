@@ -58,6 +58,7 @@ for _task in spec.TASKS:
             entry_point=f"latticeweld.envs:{_task.env_class}",
             vector_entry_point=f"latticeweld.vector:{_task.vector_class}",
             max_episode_steps=_task.max_episode_steps,
-            # The env truncates itself at the same step, so its info carries the metrics.
-            kwargs={"task": _task.name, "max_episode_steps": _task.max_episode_steps},
+            # The task's own limit is the same, so the env truncates itself at that step and its
+            # info carries the metrics; a user's max_episode_steps keyword is then the user's.
+            kwargs={"task": _task.name},
         )

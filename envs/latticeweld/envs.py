@@ -13,7 +13,8 @@ from gymnasium import spaces
 from gymnasium.wrappers import TimeLimit
 
 from . import _core
-from .spec import OBS_CHANNELS, TASK_BY_NAME, metrics_table, obs_table, options_table, outcomes_table
+from ._checks import check_seed, merge_options, replay_options
+from .spec import OBS_CHANNELS, TASK_BY_NAME, V_REF_CHANNEL, V_WELD_CHANNEL, metrics_table, obs_table, options_table, outcomes_table
 from .types import EpisodeMetrics, SectionMetrics, TaskName
 
 __all__ = ["LatticeWeldEnv", "CornerTurnEnv", "StraightSeamEnv", "LatticeCellEnv", "check_action"]
@@ -73,7 +74,10 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
         self.action_space = spaces.Box(-1.0, 1.0, (3,), np.float32)
         self._renderer: Any = None
         self._seeded = False
-        self._option_log: list[dict[str, Any]] = []
+        # The latest value per option set after construction (replayed by pickles).
+        self._option_log: dict[str, Any] = {}
+        # Whether the user chose max_episode_steps (then it wins over a TimeLimit's limit).
+        self._limit_chosen = "max_episode_steps" in config
         if render_mode is not None:
             self._core.keep_bead = True
 
@@ -82,15 +86,33 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
         """Starts an episode. ``options`` changes per-episode options (``EPISODE_OPTIONS`` in
         :mod:`latticeweld.spec`: weld speed, noise, mismatch, start spread, turning offset,
         their ``_range`` draws, …) from this episode on; they stay in effect until changed.
-        Options fixed at construction raise ``ValueError`` and change nothing."""
-        super().reset(seed=seed)
-        if options:
-            self.set_options(**options)
+        Options fixed at construction raise ``ValueError`` and change nothing.
+        ``max_episode_steps`` chosen here or at construction is applied as given; under a
+        Gymnasium ``TimeLimit`` (``gym.make``) it must not exceed the wrapper's limit, which
+        otherwise sets it, so that the env ends the episode at that step with its metrics."""
+        if seed is not None:
+            seed = check_seed(seed)
+        if options and "reset_mask" in options:
+            raise ValueError(
+                "invalid option 'reset_mask': it is a vector-env option (LatticeWeldVectorEnv.reset); "
+                "a single env resets as a whole"
+            )
         limit = _time_limit_of_caller(self)
-        if limit is not None and limit != self._core.env_spec.max_episode_steps:
-            # Gymnasium's TimeLimit (gym.make's max_episode_steps) is the authority: the env
-            # ends the episode at the same step, with its metrics.
-            self.set_options(max_episode_steps=limit)
+        requested = (options or {}).get("max_episode_steps")
+        if limit is not None and requested is not None and not isinstance(requested, bool):
+            if isinstance(requested, (int, np.integer)) and requested > limit:
+                raise ValueError(
+                    f"invalid max_episode_steps = {requested!r}: the TimeLimit wrapper around this env "
+                    f"truncates at {limit} steps; valid range is [1, {limit}] (pass max_episode_steps "
+                    "to gymnasium.make for a longer limit)"
+                )
+        if options:
+            self.set_options(**options)  # first: a refused option changes nothing
+        super().reset(seed=seed)
+        if limit is not None and not self._limit_chosen and limit != self._core.env_spec.max_episode_steps:
+            # A TimeLimit (gym.make's max_episode_steps) sets the env's own limit unless the
+            # user chose one: the env then ends the episode at that step, with its metrics.
+            self._set_options(max_episode_steps=limit)
         if seed is None and not self._seeded:
             seed = int(self.np_random.integers(0, 2**63 - 1))
         self._seeded = True
@@ -124,8 +146,13 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
     # -- extras ------------------------------------------------------------------------
     def set_options(self, **options: Any) -> None:
         """Changes per-episode options from the next reset on (see :meth:`reset`)."""
+        self._set_options(**options)
+        if "max_episode_steps" in options:
+            self._limit_chosen = True
+
+    def _set_options(self, **options: Any) -> None:
         self._core.set_options(**options)
-        self._option_log.append(dict(options))
+        merge_options(self._option_log, options)
 
     @property
     def state(self) -> np.ndarray:
@@ -156,10 +183,12 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
     def measured(self, observation: np.ndarray) -> dict[str, float]:
         """An observation decoded into the robot's measurements (SI units, by channel name):
         observation × scale, up to clipping and float32 rounding."""
-        scale = self._core.env_spec.obs_scale
+        scale = self._core.env_spec.obs_scale.copy()
         obs = np.asarray(observation, np.float64)
         if obs.shape != scale.shape:
             raise ValueError(f"invalid observation: expected shape {scale.shape}, got {obs.shape}")
+        # The weld speed is scaled by the episode's v_ref, which the v_ref channel shows.
+        scale[V_WELD_CHANNEL] = obs[V_REF_CHANNEL] * scale[V_REF_CHANNEL]
         return {ch[0]: float(v) for ch, v in zip(OBS_CHANNELS, obs * scale, strict=False)}
 
     @property
@@ -177,8 +206,8 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
         snapshot = state.pop("_core")
         self.__dict__.update(state)
         self._core = _core.CoreEnv(cast(TaskName, self._task), **self._config)
-        for options in self._option_log:
-            self._core.set_options(**options)
+        for call in replay_options(self._option_log):
+            self._core.set_options(**call)
         self._core.restore(snapshot)
 
 

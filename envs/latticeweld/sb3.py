@@ -13,7 +13,8 @@ from gymnasium import spaces
 from . import _core
 from .spec import EPISODE_OPTIONS, METRIC_NAMES, OUTCOME_NAMES, task_of
 from .types import TaskName
-from .vector import batch_getstate, batch_setstate, check_actions, env_mask
+from ._checks import check_seed
+from .vector import batch_getstate, batch_setstate, check_actions, env_mask, set_logged_options
 
 try:
     from stable_baselines3.common.vec_env.base_vec_env import VecEnv
@@ -59,7 +60,7 @@ class LatticeWeldVecEnv(VecEnv):
         self._core = _core.BatchEnv(cast(TaskName, task.name), num_envs, num_threads, "same_step", **base)
         spec = self._core.env_spec
         self.render_mode = render_mode
-        self._option_log: list[tuple[list[bool] | None, dict[str, Any]]] = []
+        self._option_log: list[dict[str, Any]] = [{} for _ in range(num_envs)]
         self._spec = dataclasses.replace(gymnasium.spec(task.id), kwargs={"task": task.name, **base})
         self._actions: np.ndarray | None = None
         self._closed = False
@@ -97,8 +98,25 @@ class LatticeWeldVecEnv(VecEnv):
     def seed(self, seed: int | None = None) -> Sequence[int | None]:
         if seed is None:
             seed = int(np.random.default_rng().integers(0, 2**31 - 1))
+        seed = check_seed(seed)
         self._rng = np.random.default_rng(seed)
         return super().seed(seed)
+
+    def set_options(self, options: list[dict] | dict | None = None) -> None:
+        """SB3's per-env reset options, applied to the envs now (from their next reset on, as
+        ``reset(options=...)`` does for a single env): an unknown option or an invalid value
+        raises ``ValueError`` here, changing nothing. A list gives one dict per env."""
+        self._check_open()
+        if options is None:
+            return
+        per_env = [options] * self.num_envs if isinstance(options, dict) else list(options)
+        if len(per_env) != self.num_envs or not all(isinstance(o, dict) for o in per_env):
+            raise ValueError(f"invalid options: expected a dict or a list of {self.num_envs} dicts")
+        for o in per_env:
+            self._core.env_copy(0).set_options(**o)  # validate every dict before changing any env
+        for i, o in enumerate(per_env):
+            if o:
+                set_logged_options(self, [j == i for j in range(self.num_envs)], o)
 
     def step_async(self, actions: np.ndarray) -> None:
         self._check_open()
@@ -116,7 +134,10 @@ class LatticeWeldVecEnv(VecEnv):
             infos[i] = {
                 "terminal_observation": final_obs[i].copy(),
                 "TimeLimit.truncated": bool(truncated[i] and not terminated[i]),
-                "episode_metrics": {k: raw[k][i].item() for k in METRIC_NAMES},
+                "episode_metrics": {
+                    **{k: raw[k][i].item() for k in METRIC_NAMES},
+                    "termination_reason": OUTCOME_NAMES[int(raw["termination_code"][i])],
+                },
                 "termination_reason": OUTCOME_NAMES[int(raw["termination_code"][i])],
             }
         return obs, rewards.astype(np.float32), dones, infos
@@ -147,6 +168,7 @@ class LatticeWeldVecEnv(VecEnv):
         """An attribute of each env: ``render_mode``, an option's current value (e.g.
         ``"noise"``; an ``<option>_range`` reads ``None`` while no draw is set), or any
         attribute of a copy of the single env (``spec``, ``state``...)."""
+        self._check_open()
         out = []
         for i in self._get_indices(indices):
             if attr_name == "render_mode":
@@ -168,6 +190,13 @@ class LatticeWeldVecEnv(VecEnv):
         """Sets a per-episode option (``latticeweld.spec.EPISODE_OPTIONS``) of the envs in
         ``indices``, from their next reset on: ``venv.set_attr("noise", 1.0)``. Anything
         else raises ``AttributeError``, since the envs live in Rust and would never see it."""
+        if not isinstance(attr_name, str):
+            raise TypeError(f"invalid attr_name = {attr_name!r} ({type(attr_name).__name__}): expected a str")
+        if attr_name == "noise" and isinstance(value, dict):
+            raise ValueError(
+                "invalid noise = a dict: set_attr sets one option; use set_attr('noise.<channel>', std) "
+                "per channel, or a scale set_attr('noise', 1.0)"
+            )
         if attr_name not in EPISODE_OPTIONS and not attr_name.startswith("noise."):
             raise AttributeError(
                 f"cannot set {attr_name!r} on LatticeWeldVecEnv envs: settable are the per-episode "
@@ -175,20 +204,27 @@ class LatticeWeldVecEnv(VecEnv):
             )
         self._check_open()
         mask = env_mask(None if indices is None else list(self._get_indices(indices)), self.num_envs)
-        self._core.set_options(mask, **{attr_name: value})
-        self._option_log.append((mask, {attr_name: value}))
+        set_logged_options(self, mask, {attr_name: value})
 
     def env_method(self, method_name: str, *method_args, indices: Any = None, **method_kwargs) -> list[Any]:
         """Calls a method on env views. ``reset`` resets the real env i (optionally seeded);
-        other methods run on a copy of env i, so they can read but not change it."""
+        other methods run on a copy of env i, so they can read but not change it. ``reset``
+        takes the single env's ``seed`` and ``options``, and nothing else."""
+        self._check_open()
         idx = list(self._get_indices(indices))
         if method_name == "reset":
+            unknown = set(method_kwargs) - {"seed", "options"}
+            if method_args or unknown:
+                raise TypeError(f"reset() takes only the keywords seed and options, got {sorted(unknown)}")
             seed = method_kwargs.get("seed")
             mask = [i in idx for i in range(self.num_envs)]
             seeds = None
             if seed is not None:
                 # As env_method calls each env's reset with the same arguments: the same seed.
-                seeds = [int(seed) % 2**64 for _ in range(self.num_envs)]
+                seeds = [check_seed(seed)] * self.num_envs
+            options = method_kwargs.get("options") or {}
+            if options:
+                set_logged_options(self, mask, dict(options))
             obs, _ = self._core.reset(seeds, mask)
             return [obs[i] for i in idx]
         return [getattr(self._view(i), method_name)(*method_args, **method_kwargs) for i in idx]
@@ -214,8 +250,10 @@ class LatticeWeldVecEnv(VecEnv):
         return self.get_images()[0]
 
     def _get_indices(self, indices: Any) -> Iterable[int]:
-        if indices is None:
+        """The env indices of SB3's ``indices`` (None, an int or a sequence of ints), each in
+        [0, num_envs - 1], or ValueError naming ``indices``."""
+        mask = env_mask(indices, self.num_envs)
+        if mask is None:
             return range(self.num_envs)
-        if isinstance(indices, int):
-            return [indices]
-        return indices
+        seen = [int(i) for i in ([indices] if isinstance(indices, (int, np.integer)) else indices)]
+        return seen

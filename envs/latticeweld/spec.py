@@ -16,6 +16,9 @@ __all__ = [
     "TASK_BY_NAME",
     "TaskSpec",
     "OBS_CHANNELS",
+    "OBS_CHANNEL_INDEX",
+    "V_REF_CHANNEL",
+    "V_WELD_CHANNEL",
     "METRIC_NAMES",
     "METRICS",
     "OUTCOME_NAMES",
@@ -57,6 +60,10 @@ TASK_BY_NAME = {t.name: t for t in TASKS}
 
 #: (name, meaning, unit, scale, low, high) of every observation channel, in order.
 OBS_CHANNELS: tuple[tuple[str, str, str, str, float, float], ...] = tuple(_core.OBS_CHANNELS)
+OBS_CHANNEL_INDEX: dict[str, int] = {ch[0]: i for i, ch in enumerate(OBS_CHANNELS)}
+# The weld-speed channel is scaled by the episode's v_ref, which the v_ref channel shows.
+V_WELD_CHANNEL = OBS_CHANNEL_INDEX["v_weld"]
+V_REF_CHANNEL = OBS_CHANNEL_INDEX["v_ref"]
 #: (name, unit, kind, meaning) of every episode metric.
 METRICS: tuple[tuple[str, str, str, str], ...] = tuple(_core.METRICS)
 METRIC_NAMES: tuple[str, ...] = tuple(m[0] for m in METRICS)

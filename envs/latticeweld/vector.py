@@ -11,6 +11,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _core
+from ._checks import merge_options, replay_options, seeds_for
 from .envs import as_float32_actions
 from .spec import METRIC_NAMES, OUTCOME_NAMES, STEP_INFO_KEYS, TASK_BY_NAME
 from .types import AutoresetModeName, SectionMetrics, TaskName
@@ -47,20 +48,6 @@ def check_actions(actions: Any, num_envs: int) -> np.ndarray:
     if a.shape != (num_envs, 3):
         raise ValueError(f"invalid actions: expected shape ({num_envs}, 3), got {a.shape}")
     return as_float32_actions(a)
-
-
-def seeds_for(seed: int | list[int] | None, num_envs: int) -> list[int] | None:
-    """Gymnasium's convention: an int seed means seed + i, a list gives one seed per env."""
-    if seed is None:
-        return None
-    if isinstance(seed, (int, np.integer)):
-        return [(int(seed) + i) % 2**64 for i in range(num_envs)]
-    seeds = list(seed)
-    if len(seeds) != num_envs:
-        raise ValueError(f"invalid seed: expected {num_envs} seeds, got {len(seeds)}")
-    if any(s is None for s in seeds):
-        raise ValueError("invalid seed: a list of seeds must not contain None")
-    return [int(s) % 2**64 for s in seeds]
 
 
 class LatticeWeldVectorEnv(VectorEnv):
@@ -124,7 +111,7 @@ class LatticeWeldVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._config = dict(config)
-        self._option_log: list[tuple[list[bool] | None, dict[str, Any]]] = []
+        self._option_log: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
         self._seeded = False
         self._renderer: Any = None
         # One read-only "every env" mask, shared by the per-step info keys: no array per key
@@ -144,10 +131,10 @@ class LatticeWeldVectorEnv(VectorEnv):
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
         self._check_open()
-        super().reset(seed=seed if isinstance(seed, (int, np.integer)) else None)
+        seeds = seeds_for(seed, self.num_envs)
+        super().reset(seed=seeds[0] if isinstance(seed, (int, np.integer)) and seeds else None)
         options = dict(options or {})
         mask = options.pop("reset_mask", None)
-        seeds = seeds_for(seed, self.num_envs)
         if seeds is None and not self._seeded:
             base = int(self.np_random.integers(0, 2**63 - 1))
             seeds = seeds_for(base, self.num_envs)
@@ -174,8 +161,7 @@ class LatticeWeldVectorEnv(VectorEnv):
         self._set_options(env_mask(indices, self.num_envs), options)
 
     def _set_options(self, mask: list[bool] | None, options: dict[str, Any]) -> None:
-        self._core.set_options(mask, **options)
-        self._option_log.append((mask, dict(options)))
+        set_logged_options(self, mask, options)
 
     def step(self, actions: Any):
         self._check_open()
@@ -207,6 +193,9 @@ class LatticeWeldVectorEnv(VectorEnv):
             metrics[masked] = mask
         reasons = _OUTCOME_NAME_ARRAY[raw["termination_code"]]  # one take, not N lookups
         reasons[~mask] = None
+        # The single env's metrics carry their termination_reason too: the same keys.
+        metrics["termination_reason"] = reasons
+        metrics["_termination_reason"] = mask
         return {
             "episode_metrics": metrics,
             "_episode_metrics": mask,
@@ -277,9 +266,20 @@ def batch_setstate(venv: Any, state: dict[str, Any], autoreset: AutoresetModeNam
     threads, snapshots = state.pop("_core")
     venv.__dict__.update(state)
     venv._core = _core.BatchEnv(cast(TaskName, venv._task), venv.num_envs, threads, autoreset, **venv._config)
-    for mask, options in venv._option_log:
-        venv._core.set_options(mask, **options)
+    for i, log in enumerate(venv._option_log):
+        only_i = [j == i for j in range(venv.num_envs)]
+        for call in replay_options(log):
+            venv._core.set_options(only_i, **call)
     venv._core.restore(snapshots)
+
+
+def set_logged_options(venv: Any, mask: list[bool] | None, options: dict[str, Any]) -> None:
+    """Sets options of the envs in ``mask`` (all when None) and logs the latest value per
+    option and env, for pickles (:func:`batch_setstate` replays the log)."""
+    venv._core.set_options(mask, **options)
+    for i, log in enumerate(venv._option_log):
+        if mask is None or mask[i]:
+            merge_options(log, options)
 
 
 def env_mask(indices: Any, num_envs: int) -> list[bool] | None:

@@ -196,7 +196,7 @@ impl BatchEnv {
             let env = &self.envs[i];
             if !env.is_started() {
                 return Err(Error::InvalidState(format!(
-                    "env {i} has never been reset; reset it (reset_mask) before stepping"
+                    "env {i} has never been reset: call reset() before step()"
                 )));
             }
             if self.mode != AutoresetMode::NextStep && env.is_done() {

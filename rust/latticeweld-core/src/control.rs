@@ -73,6 +73,9 @@ impl Variant {
     }
 }
 
+/// Words of [`AnalyticController::state_words`].
+pub const CONTROLLER_WORDS: usize = 10;
+
 /// Gains and references (Table 2 defaults).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Gains {
@@ -229,28 +232,43 @@ impl AnalyticController {
         self.phase
     }
 
-    /// The controller's internal state as f64 words (`None` as NaN), for snapshots.
-    pub fn state_words(&self) -> [f64; 7] {
+    /// The controller's internal state as finite f64 words, for snapshots: each optional
+    /// value as a presence flag (0 or 1) and the value (0 when absent).
+    pub fn state_words(&self) -> [f64; CONTROLLER_WORDS] {
+        let opt = |v: Option<f64>| [v.is_some() as u8 as f64, v.unwrap_or(0.0)];
+        let [a, b] = opt(self.prev_slider_error);
+        let [c, d] = opt(self.prev_turn_error);
+        let [e, f] = opt(self.line_offset);
         [
             self.phase as u8 as f64,
             self.seam as f64,
             self.slider_integral,
-            self.prev_slider_error.unwrap_or(f64::NAN),
-            self.prev_turn_error.unwrap_or(f64::NAN),
+            a,
+            b,
+            c,
+            d,
             self.gains.x0,
-            self.line_offset.unwrap_or(f64::NAN),
+            e,
+            f,
         ]
     }
 
     pub fn set_state_words(&mut self, w: &[f64]) -> Result<()> {
-        if w.len() != 7 || !(w[0] == 0.0 || w[0] == 1.0) {
+        let flag = |v: f64| v == 0.0 || v == 1.0;
+        if w.len() != CONTROLLER_WORDS
+            || !flag(w[0])
+            || !flag(w[3])
+            || !flag(w[5])
+            || !flag(w[8])
+            || w.iter().any(|v| !v.is_finite())
+        {
             return Err(Error::shape(
                 "controller state",
-                "7 words",
+                format!("{CONTROLLER_WORDS} finite words with 0/1 flags"),
                 format!("{} words", w.len()),
             ));
         }
-        let some = |v: f64| (!v.is_nan()).then_some(v);
+        let opt = |present: f64, v: f64| (present == 1.0).then_some(v);
         self.phase = if w[0] == 0.0 {
             Phase::Straight
         } else {
@@ -258,10 +276,10 @@ impl AnalyticController {
         };
         self.seam = w[1] as i32;
         self.slider_integral = w[2];
-        self.prev_slider_error = some(w[3]);
-        self.prev_turn_error = some(w[4]);
-        self.gains.x0 = w[5];
-        self.line_offset = some(w[6]);
+        self.prev_slider_error = opt(w[3], w[4]);
+        self.prev_turn_error = opt(w[5], w[6]);
+        self.gains.x0 = w[7];
+        self.line_offset = opt(w[8], w[9]);
         Ok(())
     }
 

@@ -110,9 +110,13 @@ impl ActionPrior for AnalyticPolicy {
     }
 
     fn set_state_words(&mut self, w: &[f64]) -> Result<()> {
-        let (last, head) = w
-            .split_last()
-            .ok_or_else(|| Error::shape("prior state", "7 words", "0 words"))?;
+        let (last, head) = w.split_last().ok_or_else(|| {
+            Error::shape(
+                "prior state",
+                format!("{} words", crate::control::CONTROLLER_WORDS + 1),
+                "0 words",
+            )
+        })?;
         self.controller.set_state_words(head)?;
         self.awaiting_first_obs = *last != 0.0;
         Ok(())

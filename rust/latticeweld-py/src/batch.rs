@@ -13,7 +13,7 @@ use crate::conversions::{
     section_dicts,
 };
 use crate::env::{PyCoreEnv, PyEnvSpec};
-use crate::error::{exclusive, guarded, IntoPy};
+use crate::error::{exclusive, guarded, shared, IntoPy};
 
 #[pyclass(name = "BatchEnv", module = "latticeweld._core")]
 pub struct PyBatchEnv {
@@ -71,21 +71,22 @@ impl PyBatchEnv {
     }
 
     #[setter]
-    fn set_num_threads(&mut self, n: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn set_num_threads(slf: &Bound<'_, Self>, n: &Bound<'_, PyAny>) -> PyResult<()> {
         let n = index_arg("num_threads", n, 1, 256)? as usize;
-        self.batch.set_threads(n).py()
+        exclusive(slf, "BatchEnv")?.batch.set_threads(n).py()
     }
 
     /// Changes options of the envs where `mask` is true (all when None) from their next
     /// reset on; ValueError, changing nothing, for an option fixed at construction.
     #[pyo3(signature = (mask=None, **kwargs))]
     fn set_options(
-        &mut self,
+        slf: &Bound<'_, Self>,
         mask: Option<Vec<bool>>,
         kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<()> {
         let pairs = config_pairs(kwargs)?;
-        guarded(|| self.batch.set_options(&pairs, mask.as_deref()))
+        let mut this = exclusive(slf, "BatchEnv")?;
+        guarded(|| this.batch.set_options(&pairs, mask.as_deref()))
     }
 
     /// Resets envs (all, or where `mask` is true); `seeds` gives one seed per env.
@@ -202,9 +203,9 @@ impl PyBatchEnv {
         section_dicts(py, &self.env(i)?.section_metrics())
     }
 
-    fn env_copy(&self, i: &Bound<'_, PyAny>) -> PyResult<PyCoreEnv> {
+    fn env_copy(slf: &Bound<'_, Self>, i: &Bound<'_, PyAny>) -> PyResult<PyCoreEnv> {
         Ok(PyCoreEnv {
-            env: self.env(i)?.clone(),
+            env: shared(slf, "BatchEnv")?.env(i)?.clone(),
         })
     }
 
@@ -216,17 +217,20 @@ impl PyBatchEnv {
     }
 
     /// Snapshots of every env (for pickling the vector env).
-    fn snapshots<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyArray1<f64>>> {
-        self.batch
+    fn snapshots<'py>(slf: &Bound<'py, Self>) -> PyResult<Vec<Bound<'py, PyArray1<f64>>>> {
+        let this = shared(slf, "BatchEnv")?;
+        Ok(this
+            .batch
             .envs
             .iter()
-            .map(|e| PyArray1::from_vec(py, e.snapshot()))
-            .collect()
+            .map(|e| PyArray1::from_vec(slf.py(), e.snapshot()))
+            .collect())
     }
 
     /// Restores snapshots of every env; on error nothing changes.
-    fn restore(&mut self, snapshots: Vec<Vec<f64>>) -> PyResult<()> {
-        let n = self.batch.len();
+    fn restore(slf: &Bound<'_, Self>, snapshots: Vec<Vec<f64>>) -> PyResult<()> {
+        let mut this = exclusive(slf, "BatchEnv")?;
+        let n = this.batch.len();
         if snapshots.len() != n {
             return Err(core::Error::shape(
                 "snapshots",
@@ -235,11 +239,11 @@ impl PyBatchEnv {
             ))
             .py();
         }
-        let mut envs = self.batch.envs.clone();
+        let mut envs = this.batch.envs.clone();
         for (e, s) in envs.iter_mut().zip(&snapshots) {
             e.restore(s).py()?;
         }
-        self.batch.envs = envs;
+        this.batch.envs = envs;
         Ok(())
     }
 }

@@ -11,7 +11,7 @@ use latticeweld_core as core;
 use crate::conversions::{
     config_from, config_pairs, f32_slice, info_dict, metrics_dict, section_dicts,
 };
-use crate::error::{exclusive, guarded, IntoPy};
+use crate::error::{exclusive, guarded, shared, IntoPy};
 use crate::params::PyRobotParams;
 
 #[pyclass(name = "CoreEnv", module = "latticeweld._core")]
@@ -114,9 +114,10 @@ impl PyCoreEnv {
     /// Changes options from the next reset on; only options that may change between
     /// episodes (ValueError, changing nothing, otherwise).
     #[pyo3(signature = (**kwargs))]
-    fn set_options(&mut self, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
+    fn set_options(slf: &Bound<'_, Self>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
         let pairs = config_pairs(kwargs)?;
-        guarded(|| self.env.set_options(&pairs))
+        let mut this = exclusive(slf, "CoreEnv")?;
+        guarded(|| this.env.set_options(&pairs))
     }
 
     #[pyo3(signature = (seed=None))]
@@ -181,13 +182,13 @@ impl PyCoreEnv {
 
     /// Metrics of every section of the seam (straight runs and corners, in welding order)
     /// of the current (or just finished) episode.
-    fn section_metrics<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        section_dicts(py, &self.env.section_metrics())
+    fn section_metrics<'py>(slf: &Bound<'py, Self>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        section_dicts(slf.py(), &shared(slf, "CoreEnv")?.env.section_metrics())
     }
 
     /// Metrics of the current (or just finished) episode.
-    fn episode_metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        metrics_dict(py, &self.env.episode_metrics())
+    fn episode_metrics<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
+        metrics_dict(slf.py(), &shared(slf, "CoreEnv")?.env.episode_metrics())
     }
 
     #[getter]
@@ -233,11 +234,12 @@ impl PyCoreEnv {
         PyArray1::from_vec(py, flat).reshape([self.env.bead.len(), 3])
     }
 
-    fn snapshot<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, self.env.snapshot())
+    fn snapshot<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let words = shared(slf, "CoreEnv")?.env.snapshot();
+        Ok(PyArray1::from_vec(slf.py(), words))
     }
 
-    fn restore(&mut self, snapshot: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
+    fn restore(slf: &Bound<'_, Self>, snapshot: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
         let s = snapshot
             .as_slice()
             .map_err(|_| {
@@ -248,14 +250,14 @@ impl PyCoreEnv {
                 )
             })
             .py()?;
-        self.env.restore(s).py()
+        exclusive(slf, "CoreEnv")?.env.restore(s).py()
     }
 
-    fn __copy__(&self) -> Self {
-        self.clone()
+    fn __copy__(slf: &Bound<'_, Self>) -> PyResult<Self> {
+        Ok(shared(slf, "CoreEnv")?.clone())
     }
 
-    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
-        self.clone()
+    fn __deepcopy__(slf: &Bound<'_, Self>, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(shared(slf, "CoreEnv")?.clone())
     }
 }

@@ -51,10 +51,21 @@ pub fn exclusive<'py, T: PyClass<Frozen = False>>(
     slf: &Bound<'py, T>,
     class: &str,
 ) -> PyResult<PyRefMut<'py, T>> {
-    slf.try_borrow_mut().map_err(|_| {
-        PyRuntimeError::new_err(format!(
-            "this {class} is in use by another thread (a step or reset is running): \
-             use one env per thread, or guard it with a lock"
-        ))
-    })
+    slf.try_borrow_mut().map_err(|_| busy(class))
+}
+
+/// Shared access to `slf` (a read such as a snapshot), with the same message as
+/// [`exclusive`] while another thread holds it.
+pub fn shared<'py, T: PyClass<Frozen = False>>(
+    slf: &Bound<'py, T>,
+    class: &str,
+) -> PyResult<PyRef<'py, T>> {
+    slf.try_borrow().map_err(|_| busy(class))
+}
+
+fn busy(class: &str) -> PyErr {
+    PyRuntimeError::new_err(format!(
+        "this {class} is in use by another thread (a step or reset is running): \
+         use one env per thread, or guard it with a lock"
+    ))
 }

@@ -1,5 +1,7 @@
 //! Exact snapshot of an env's mutable state (for pickle and deepcopy), as f64 words
-//! (integers and RNG words are bit-cast, so the round trip is exact).
+//! (integers and RNG words are bit-cast, so the round trip is exact). A header carries the
+//! format version and a fingerprint of the task and the options fixed at construction, so a
+//! snapshot of another task or config is refused, as is any non-finite word.
 
 use super::config::{EnvConfig, OPTIONS};
 use super::metrics::{Accumulator, Sections, ACC_WORDS, MAX_SECTIONS, SECTION_WORDS};
@@ -79,9 +81,44 @@ const FIXED: usize = 9
     + 1
     + 3;
 
+/// The snapshot format's version: the first word.
+pub const SNAPSHOT_FORMAT: f64 = 2.0;
+/// Version and fingerprint (two 32-bit halves, exact in f64).
+const HEADER: usize = 3;
+/// Where the RNG's bit-cast words sit after the header (they may read as NaN or inf).
+const RNG_WORDS: std::ops::Range<usize> = HEADER + 9..HEADER + 13;
+
+/// FNV-1a of the task's name, every option fixed at construction and the nominal parameters:
+/// what a snapshot cannot change and must agree with.
+pub fn fingerprint(config: &EnvConfig) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |bytes: &[u8]| {
+        for b in bytes {
+            h ^= *b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    eat(config.task.name.as_bytes());
+    for o in OPTIONS.iter().filter(|o| o.fixed) {
+        eat(o.name.as_bytes());
+        eat(&(o.get)(config).to_bits().to_le_bytes());
+    }
+    for (name, ..) in crate::params::FIELDS {
+        let v = config.nominal.get(name).expect("FIELDS name real fields");
+        eat(&v.to_bits().to_le_bytes());
+    }
+    h
+}
+
 impl Env {
     pub fn snapshot(&self) -> Vec<f64> {
-        let mut out = Vec::with_capacity(FIXED + 3 * self.bead.len() + 16);
+        let mut out = Vec::with_capacity(HEADER + FIXED + 3 * self.bead.len() + 16);
+        let fp = fingerprint(&self.config);
+        out.extend_from_slice(&[
+            SNAPSHOT_FORMAT,
+            (fp >> 32) as f64,
+            (fp & 0xffff_ffff) as f64,
+        ]);
         out.extend_from_slice(&self.state);
         out.extend(self.rng.state().iter().map(|w| f64::from_bits(*w)));
         out.extend_from_slice(&self.plant.params.mismatch_fields());
@@ -136,9 +173,30 @@ impl Env {
                 format!("{} words", s.len()),
             )
         };
-        if s.len() < FIXED {
+        if s.len() < HEADER + FIXED {
             return Err(bad("too short"));
         }
+        if s[0] != SNAPSHOT_FORMAT {
+            return Err(bad(&format!(
+                "format {SNAPSHOT_FORMAT}, this one says {}",
+                s[0]
+            )));
+        }
+        let fp = fingerprint(&self.config);
+        if s[1] != (fp >> 32) as f64 || s[2] != (fp & 0xffff_ffff) as f64 {
+            return Err(bad(&format!(
+                "of task {} with the same options fixed at construction and nominal params; this one is of another task or config",
+                self.config.task.name
+            )));
+        }
+        if let Some(i) = (0..s.len()).find(|i| !RNG_WORDS.contains(i) && !s[*i].is_finite()) {
+            return Err(Error::invalid(
+                &format!("snapshot word {i}"),
+                s[i],
+                "finite numbers (a corrupted snapshot)",
+            ));
+        }
+        let s = &s[HEADER..];
         let mut it = s.iter().copied();
         let mut next = || it.next().expect("length checked");
         let mut state = [0.0; 9];
