@@ -9,10 +9,9 @@ import pickle
 import threading
 
 import gymnasium as gym
+import latticeweld as lw
 import numpy as np
 import pytest
-
-import latticeweld as lw
 from latticeweld.sb3 import LatticeWeldVecEnv
 
 ENV_ID = "LatticeWeld/CornerTurn-v2"

@@ -14,7 +14,16 @@ from gymnasium.wrappers import TimeLimit
 
 from . import _core
 from ._checks import check_seed, merge_options, replay_options
-from .spec import OBS_CHANNELS, TASK_BY_NAME, V_REF_CHANNEL, V_WELD_CHANNEL, metrics_table, obs_table, options_table, outcomes_table
+from .spec import (
+    OBS_CHANNELS,
+    TASK_BY_NAME,
+    V_REF_CHANNEL,
+    V_WELD_CHANNEL,
+    metrics_table,
+    obs_table,
+    options_table,
+    outcomes_table,
+)
 from .types import EpisodeMetrics, SectionMetrics, TaskName
 
 __all__ = ["LatticeWeldEnv", "CornerTurnEnv", "StraightSeamEnv", "LatticeCellEnv", "check_action"]

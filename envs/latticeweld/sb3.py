@@ -11,9 +11,9 @@ import numpy as np
 from gymnasium import spaces
 
 from . import _core
+from ._checks import check_seed
 from .spec import EPISODE_OPTIONS, METRIC_NAMES, OUTCOME_NAMES, task_of
 from .types import TaskName
-from ._checks import check_seed
 from .vector import batch_getstate, batch_setstate, check_actions, env_mask, set_logged_options
 
 try:
