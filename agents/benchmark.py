@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from agents import distributed
+from agents.cli_args import positive_int
 from agents.common import AGENTS, DEFAULT_ENV, env_name, plain_doc, pretrained_dir, run_files
 from agents.evaluate import (
     ANALYTIC,
@@ -418,7 +419,10 @@ def main(argv: list[str] | None = None) -> None:
         description=plain_doc(__doc__), formatter_class=argparse.RawDescriptionHelpFormatter
     )
     ap.add_argument(
-        "--episodes", type=int, default=100, help="seeded episodes per policy and scenario (default 100)"
+        "--episodes",
+        type=positive_int,
+        default=100,
+        help="seeded episodes per policy and scenario (default 100)",
     )
     ap.add_argument(
         "--out", type=Path, default=Path("out/benchmark"), help="output directory (default out/benchmark)"

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from agents.cli_args import positive_int
 from agents.common import plain_doc
 from agents.evaluate import SCENARIOS, SEED_BASE, SUMMARY, evaluate, load_policy, summarize, summary_table
 
@@ -182,7 +183,10 @@ def main(argv: list[str] | None = None) -> None:
         description=plain_doc(__doc__), formatter_class=argparse.RawDescriptionHelpFormatter
     )
     ap.add_argument(
-        "--episodes", type=int, default=100, help="seeded cells per policy and scenario (default 100)"
+        "--episodes",
+        type=positive_int,
+        default=100,
+        help="seeded cells per policy and scenario (default 100)",
     )
     ap.add_argument("--out", type=Path, default=Path("out/cell_benchmark"), help="output directory")
     ap.add_argument("--policies", nargs="*", default=list(POLICIES), help="policies (default: all)")

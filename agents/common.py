@@ -162,17 +162,46 @@ class LearnedPolicy:
                 self.obs_mean, self.obs_var = np.asarray(obs_rms.mean), np.asarray(obs_rms.var)
             return
         model_file, params = run_files(Path(model_dir))  # type: ignore[arg-type]
-        meta = json.loads((params / "meta.json").read_text())
+        meta_file = params / "meta.json"
+        try:
+            meta = json.loads(meta_file.read_text())
+            algo = meta["algo"]
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            raise ValueError(
+                f"invalid run {model_dir}: {meta_file} is not a readable run record ({exc})"
+            ) from None
         self.meta = meta
         self.env_kwargs = split_env_kwargs(meta["config"].get("env_kwargs", {}))[0]
-        self.model = algo_class(meta["algo"]).load(model_file, device=device)
-        norm = params / "vecnormalize.json"
+        try:
+            self.model = algo_class(algo).load(model_file, device=device)
+        except Exception as exc:  # SB3 raises several types for a damaged zip
+            raise ValueError(f"invalid model file {model_file}: cannot be loaded ({exc})") from None
+        self._load_normalization(params, meta)
+
+    def _load_normalization(self, params: Path, meta: dict[str, Any]) -> None:
+        """The observation statistics the policy was trained with: the JSON, else SB3's
+        pickle; a run trained with ``norm_obs`` and neither file is refused."""
+        norm, pkl = params / "vecnormalize.json", params / "vecnormalize.pkl"
         if norm.exists():
             stats = json.loads(norm.read_text())
-            self.obs_mean = np.asarray(stats["mean"], np.float64)
-            self.obs_var = np.asarray(stats["var"], np.float64)
-            self.clip = float(stats["clip_obs"])
-            self.eps = float(stats["epsilon"])
+            mean, var = stats["mean"], stats["var"]
+            self.clip, self.eps = float(stats["clip_obs"]), float(stats["epsilon"])
+        elif pkl.exists():
+            import pickle
+
+            with pkl.open("rb") as f:
+                vec_normalize = pickle.load(f)
+            mean, var = vec_normalize.obs_rms.mean, vec_normalize.obs_rms.var
+            self.clip, self.eps = float(vec_normalize.clip_obs), float(vec_normalize.epsilon)
+        else:
+            normalize = meta.get("config", {}).get("normalize") or {}
+            if isinstance(normalize, dict) and normalize.get("norm_obs", True) and normalize:
+                raise ValueError(
+                    f"invalid run {params}: trained with observation normalisation, but neither "
+                    "vecnormalize.json nor vecnormalize.pkl is there"
+                )
+            return
+        self.obs_mean, self.obs_var = np.asarray(mean, np.float64), np.asarray(var, np.float64)
 
     def normalize(self, obs: np.ndarray) -> np.ndarray:
         if self.obs_mean is None or self.obs_var is None:

@@ -14,6 +14,8 @@ import os
 from pathlib import Path
 from typing import Any
 
+from agents.cli_args import positive_int
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -27,7 +29,7 @@ def add_arguments(ap) -> None:
         metavar="ADDRESS",
         help="run blocks of seeds as Ray tasks: on a local Ray instance, or on the cluster at ADDRESS",
     )
-    ap.add_argument("--ray-block", type=int, default=25, help="seeds per Ray task (default 25)")
+    ap.add_argument("--ray-block", type=positive_int, default=25, help="seeds per Ray task (default 25)")
 
 
 def init(address: str | None = None, num_cpus: int | None = None) -> None:

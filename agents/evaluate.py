@@ -22,6 +22,7 @@ from typing import Any, Literal, cast
 import numpy as np
 
 from agents import distributed
+from agents.cli_args import positive_int
 from agents.common import (
     AGENTS,
     DEFAULT_ENV,
@@ -109,9 +110,12 @@ def load_policy(name: str, env_id: str = DEFAULT_ENV, venv=None):
 
         return RLlibPolicy.load(path)
     if not run_files(path)[0].exists():
-        raise FileNotFoundError(
-            f"no trained model at {path}: train one with `python -m agents.train --agent {name} --export`"
-        )
+        if name in AGENTS:
+            hint = f"train one with `python -m agents.train --agent {name} --export`"
+        else:
+            valid = [*ANALYTIC, *AGENTS, *HYBRIDS, "mpc:<setting>=<value>,..."]
+            hint = f"valid policies are {valid}, or the directory of a training run"
+        raise FileNotFoundError(f"no trained model at {path}: {hint}")
     return LearnedPolicy(path)
 
 
@@ -302,7 +306,7 @@ def main(argv: list[str] | None = None) -> None:
         default="nominal",
         help="scenario (default nominal)",
     )
-    ap.add_argument("--episodes", type=int, default=100, help="seeded episodes (default 100)")
+    ap.add_argument("--episodes", type=positive_int, default=100, help="seeded episodes (default 100)")
     ap.add_argument("--env", default=DEFAULT_ENV, help=f"env id (default {DEFAULT_ENV})")
     distributed.add_arguments(ap)
     args = ap.parse_args(argv)

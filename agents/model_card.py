@@ -16,6 +16,7 @@ import csv
 import json
 from pathlib import Path
 
+from agents.cli_args import positive_int
 from agents.common import AGENTS, PRETRAINED, plain_doc, run_files
 from agents.evaluate import SCENARIOS, SEED_BASE, STAT_BY_NAME, evaluate, summarize
 
@@ -123,7 +124,9 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(
         description=plain_doc(__doc__), formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    ap.add_argument("--episodes", type=int, default=100, help="seeded episodes per scenario (default 100)")
+    ap.add_argument(
+        "--episodes", type=positive_int, default=100, help="seeded episodes per scenario (default 100)"
+    )
     args = ap.parse_args(argv)
     for run in shipped_runs():
         print(f"wrote {card(run, args.episodes)}", flush=True)

@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from agents.cli_args import non_negative_int, positive_int
 from agents.common import DEFAULT_ENV, load_config, plain_doc
 
 ENV_ID = DEFAULT_ENV
@@ -250,10 +251,12 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(
         description=plain_doc(__doc__), formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    ap.add_argument("--timesteps", type=int, default=2_000_000, help="training steps (default 2M)")
-    ap.add_argument("--eval-freq", type=int, default=200_000, help="steps between validations (default 200k)")
-    ap.add_argument("--episodes", type=int, default=100, help="validation episodes (default 100)")
-    ap.add_argument("--seed", type=int, default=0, help="training seed (default 0)")
+    ap.add_argument("--timesteps", type=positive_int, default=2_000_000, help="training steps (default 2M)")
+    ap.add_argument(
+        "--eval-freq", type=positive_int, default=200_000, help="steps between validations (default 200k)"
+    )
+    ap.add_argument("--episodes", type=positive_int, default=100, help="validation episodes (default 100)")
+    ap.add_argument("--seed", type=non_negative_int, default=0, help="training seed (default 0)")
     ap.add_argument("--out", type=Path, default=Path("runs/rllib_ppo"), help="output directory")
     args = ap.parse_args(argv)
     print(json.dumps(train(args.timesteps, args.out, args.seed, args.eval_freq, args.episodes), indent=1))

@@ -20,6 +20,7 @@ import time
 from pathlib import Path
 
 from agents import common
+from agents.cli_args import existing_dir, non_negative_int, positive_int
 from agents.common import AGENTS, DEFAULT_ENV, env_name, plain_doc
 
 
@@ -171,10 +172,17 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--agent", choices=sorted(AGENTS), required=True, help="agent to train")
     ap.add_argument("--env", default=DEFAULT_ENV, help=f"env id (default {DEFAULT_ENV})")
     ap.add_argument(
-        "--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4], help="training seeds (default 0 1 2 3 4)"
+        "--seeds",
+        type=non_negative_int,
+        nargs="+",
+        default=[0, 1, 2, 3, 4],
+        help="training seeds (default 0 1 2 3 4)",
     )
     ap.add_argument(
-        "--parallel", type=int, default=1, help="training runs at once (default 1; each uses one core)"
+        "--parallel",
+        type=positive_int,
+        default=1,
+        help="training runs at once (default 1; each uses one core)",
     )
     ap.add_argument(
         "--out", type=Path, default=Path("out/study"), help="output directory (default out/study)"
@@ -190,11 +198,11 @@ def main(argv: list[str] | None = None) -> None:
     )
     ap.add_argument(
         "--curve-table",
-        type=Path,
+        type=existing_dir,
         metavar="RUN",
         help="only print the learning curve of one run directory as a Markdown table",
     )
-    ap.add_argument("--every", type=int, default=1, help="with --curve-table: every k-th validation")
+    ap.add_argument("--every", type=positive_int, default=1, help="with --curve-table: every k-th validation")
     args = ap.parse_args(argv)
     if args.curve_table:
         print(curve_table(args.curve_table, args.every))

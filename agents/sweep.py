@@ -19,6 +19,7 @@ import time
 from pathlib import Path
 
 from agents import common, distributed
+from agents.cli_args import non_negative_int, positive_int
 from agents.common import AGENTS, DEFAULT_ENV, plain_doc
 from agents.study import report, run_dir
 
@@ -72,9 +73,13 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--agent", choices=sorted(AGENTS), required=True, help="agent to train")
     ap.add_argument("--env", default=DEFAULT_ENV, help=f"env id (default {DEFAULT_ENV})")
     ap.add_argument(
-        "--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4], help="training seeds (default 0-4)"
+        "--seeds",
+        type=non_negative_int,
+        nargs="+",
+        default=[0, 1, 2, 3, 4],
+        help="training seeds (default 0-4)",
     )
-    ap.add_argument("--timesteps", type=int, default=None, help="override the config's n_timesteps")
+    ap.add_argument("--timesteps", type=positive_int, default=None, help="override the config's n_timesteps")
     ap.add_argument(
         "--out", type=Path, default=Path("out/sweep"), help="output directory (default out/sweep)"
     )

@@ -32,6 +32,7 @@ from pathlib import Path
 
 import yaml
 
+from agents.cli_args import non_negative_int, positive_int
 from agents.common import (
     AGENTS,
     DEFAULT_ENV,
@@ -313,8 +314,8 @@ def main(argv: list[str] | None = None) -> None:
         help="agent to train (its config is agents/configs/<agent>.yml)",
     )
     ap.add_argument("--env", default=DEFAULT_ENV, help=f"env id (default {DEFAULT_ENV})")
-    ap.add_argument("--seed", type=int, default=0, help="training seed (default 0)")
-    ap.add_argument("--timesteps", type=int, default=None, help="override the config's n_timesteps")
+    ap.add_argument("--seed", type=non_negative_int, default=0, help="training seed (default 0)")
+    ap.add_argument("--timesteps", type=positive_int, default=None, help="override the config's n_timesteps")
     ap.add_argument(
         "--out",
         type=Path,
@@ -325,7 +326,10 @@ def main(argv: list[str] | None = None) -> None:
         "--export", action="store_true", help="copy the run to agents/pretrained/ (RL Zoo layout)"
     )
     ap.add_argument(
-        "--torch-threads", type=int, default=1, help="torch threads (default 1: the env uses the other core)"
+        "--torch-threads",
+        type=positive_int,
+        default=1,
+        help="torch threads (default 1: the env uses the other core)",
     )
     ap.add_argument("--no-progress-bar", action="store_true", help="no progress bar (for logs)")
     ap.add_argument(

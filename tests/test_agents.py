@@ -125,3 +125,41 @@ def test_the_study_ships_the_seed_that_validated_best(tmp_path):
         (params / "meta.json").write_text(json.dumps({"selected_validation": v}))
     # Completion first, then return; a run with no validation never wins.
     assert best_seed("ppo", env_id, [0, 1, 2, 3], tmp_path) == 1
+
+
+def _copy_of_the_shipped_ppo(tmp_path):
+    import shutil
+
+    src = common.pretrained_dir("ppo", common.DEFAULT_ENV)
+    dst = tmp_path / src.name
+    shutil.copytree(src, dst)
+    return src, dst
+
+
+def test_a_run_without_the_json_statistics_loads_the_pickled_ones(tmp_path):
+    src, dst = _copy_of_the_shipped_ppo(tmp_path)
+    params = common.run_files(dst)[1]
+    (params / "vecnormalize.json").unlink()
+    shipped, copy = evaluate.load_policy("ppo"), evaluate.load_policy(str(dst))
+    np.testing.assert_allclose(copy.obs_mean, shipped.obs_mean)
+    obs = np.random.default_rng(0).normal(size=(4, len(shipped.obs_mean))).astype(np.float32)
+    np.testing.assert_array_equal(
+        copy.predict(obs, deterministic=True)[0], shipped.predict(obs, deterministic=True)[0]
+    )
+    (params / "vecnormalize.pkl").unlink()
+    with pytest.raises(ValueError, match="vecnormalize"):
+        evaluate.load_policy(str(dst))
+
+
+def test_damaged_runs_are_refused_naming_the_file(tmp_path):
+    src, dst = _copy_of_the_shipped_ppo(tmp_path)
+    model, params = common.run_files(dst)
+    (params / "meta.json").write_text("{not json")
+    with pytest.raises(ValueError, match="meta.json"):
+        evaluate.load_policy(str(dst))
+    (params / "meta.json").write_text((common.run_files(src)[1] / "meta.json").read_text())
+    model.write_bytes(model.read_bytes()[:1000])
+    with pytest.raises(ValueError, match=f"invalid model file {model}"):
+        evaluate.load_policy(str(dst))
+    with pytest.raises(FileNotFoundError, match="valid policies are"):
+        evaluate.load_policy("/nope")

@@ -47,3 +47,23 @@ def test_agent_commands_show_their_arguments_with_help_from_anywhere(command, tm
 def test_an_unknown_command_is_a_clear_error():
     out = run("bogus")
     assert out.returncode == 2 and "invalid choice: 'bogus'" in out.stderr
+
+
+@pytest.mark.parametrize(
+    ("args", "flag"),
+    [
+        (("evaluate", "--policy", "paper", "--episodes", "0"), "--episodes"),
+        (("benchmark", "--episodes", "-1"), "--episodes"),
+        (("cell-benchmark", "--episodes", "0"), "--episodes"),
+        (("train", "--agent", "ppo", "--timesteps", "-1"), "--timesteps"),
+        (("train", "--agent", "ppo", "--torch-threads", "0"), "--torch-threads"),
+        (("train", "--agent", "ppo", "--seed", "-1"), "--seed"),
+        (("study", "--agent", "ppo", "--every", "0", "--curve-table", "."), "--every"),
+        (("study", "--agent", "ppo", "--curve-table", "/nonexistent"), "--curve-table"),
+    ],
+)
+def test_bad_arguments_fail_at_parsing_and_write_nothing(args, flag, tmp_path):
+    out = run(*args, cwd=tmp_path)
+    assert out.returncode == 2, (out.returncode, out.stderr)
+    assert "usage:" in out.stderr and f"error: argument {flag}" in out.stderr, out.stderr
+    assert list(tmp_path.iterdir()) == []

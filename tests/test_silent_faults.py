@@ -7,6 +7,7 @@ from __future__ import annotations
 import copy
 import pickle
 import threading
+from pathlib import Path
 
 import gymnasium as gym
 import latticeweld as lw
@@ -196,3 +197,37 @@ def test_a_second_thread_gets_the_documented_message_on_every_entry_point():
     finally:
         stop.set()
         worker.join()
+
+
+@pytest.mark.parametrize(
+    ("make", "says"),
+    [
+        (lambda: lw.CornerTurnEnv(turn_offset=0.2652), r"turn_offset = 0.2652.*\[0.160000, 0.265165\]"),
+        (lambda: lw.CornerTurnEnv(turn_offset=0.265166), r"0.265165"),
+        (lambda: lw.CornerTurnVectorEnv(num_envs="4"), r"num_envs = '4' \(str\).*an int"),
+        (lambda: lw.CornerTurnEnv(max_episode_steps=True), r"max_episode_steps = True \(bool\)"),
+        (lambda: lw.CornerTurnEnv().reset(options={"reset_mask": [True]}), r"reset_mask.*vector-env option"),
+        (lambda: lw.CornerTurnEnv(v_ref=1e300), r"v_ref = 1e300: valid range is \(0, 0.05\]"),
+        (lambda: lw.CornerTurnEnv(params={"m_c": 1.7e308}, mismatch=0.5), r"params.m_c = 1.7e308"),
+        (lambda: lw.PaperPolicy("LatticeWeld/CornerTurn-v0").predict(np.full(10, 1e300)), r"exceeds float32"),
+        (lambda: lw.PaperPolicy("LatticeWeld/CornerTurn-v0").predict(np.zeros((0, 10))), r"empty batch"),
+        (lambda: LatticeWeldVecEnv(ENV_ID, num_envs=1).set_attr(123, 1), r"attr_name = 123 \(int\)"),
+        (lambda: LatticeWeldVecEnv(ENV_ID, num_envs=1).set_attr("noise", {"x_s": 1e-4}), r"noise.<channel>"),
+    ],
+)
+def test_messages_name_the_parameter_the_value_and_the_valid_range(make, says):
+    with pytest.raises((ValueError, TypeError), match=says):
+        make()
+
+
+def test_the_documented_bounds_are_the_ones_applied():
+    # docs/envs.md prints the feasible turning offsets as the error message does.
+    docs = (Path(__file__).parents[1] / "docs" / "envs.md").read_text()
+    assert "[0.160000, 0.265165] m" in docs
+    lw.CornerTurnEnv(turn_offset=0.265165)
+    lw.CornerTurnEnv(turn_offset=0.16)
+    lw.CornerTurnEnv(seam_lost_bound=0.08)  # the options table's closed bound
+    lw.CornerTurnEnv(v_ref_range=np.array([0.006, 0.009]))  # numpy pairs are pairs
+    venv = lw.CornerTurnVectorEnv(num_envs=2, num_threads=1)
+    with pytest.raises(RuntimeError, match=r"call reset\(\) before step\(\)"):
+        venv.step(np.zeros((2, 3), np.float32))

@@ -22,10 +22,24 @@ def as_batch(observation: Any, obs_dim: int) -> tuple[np.ndarray, bool]:
     was one; anything else is a ValueError naming the expected shapes."""
     if isinstance(observation, dict):
         raise ValueError("invalid observation: latticeweld observations are arrays, not dicts")
-    obs = np.asarray(observation, dtype=np.float32)
+    raw = np.asarray(observation)
     d = obs_dim
-    if obs.shape != (d,) and not (obs.ndim == 2 and obs.shape[1] == d):
-        raise ValueError(f"invalid observation: expected shape ({d},) or (N, {d}), got {obs.shape}")
+    if raw.shape != (d,) and not (raw.ndim == 2 and raw.shape[1] == d):
+        raise ValueError(f"invalid observation: expected shape ({d},) or (N, {d}), got {raw.shape}")
+    if raw.ndim == 2 and raw.shape[0] == 0:
+        raise ValueError(f"invalid observation: an empty batch (shape {raw.shape}); give at least one row")
+    if raw.dtype.kind not in "fiub":
+        raise ValueError(f"invalid observation: expected numbers, got dtype {raw.dtype}")
+    if raw.dtype != np.float32:
+        wide = raw.astype(np.float64)
+        beyond = np.isfinite(wide) & (np.abs(wide) > np.finfo(np.float32).max)
+        if beyond.any():
+            k = int(np.flatnonzero(beyond.reshape(-1))[0])
+            raise ValueError(
+                f"invalid observation[{k % d}] = {float(wide.reshape(-1)[k])!r}: "
+                "exceeds float32's range (observations are float32)"
+            )
+    obs = raw.astype(np.float32, copy=False)
     return np.ascontiguousarray(obs.reshape(-1, d)), obs.ndim == 1
 
 

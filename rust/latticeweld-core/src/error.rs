@@ -29,9 +29,16 @@ pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
     pub fn invalid(name: &str, value: impl fmt::Display, valid: &str) -> Self {
+        let mut value = value.to_string();
+        // f64's Display writes every digit (1e300 has 301): long numbers in exponent form.
+        if value.len() > 24 {
+            if let Ok(x) = value.parse::<f64>() {
+                value = format!("{x:e}");
+            }
+        }
         Error::InvalidValue {
             name: name.to_string(),
-            value: value.to_string(),
+            value,
             valid: valid.to_string(),
         }
     }

@@ -201,6 +201,19 @@ impl RobotParams {
         Ok(())
     }
 
+    /// Names of [`RobotParams::mismatch_fields_mut`], same order.
+    pub const MISMATCH_FIELD_NAMES: [&'static str; 9] = [
+        "m_c",
+        "m_w",
+        "i_c",
+        "i_m",
+        "i_w",
+        "j_slider",
+        "d_slider",
+        "wheel_friction",
+        "slider_friction",
+    ];
+
     /// The fields the env's `mismatch` option perturbs per episode (masses, inertias,
     /// slider J and D, frictions), in a fixed order (also the snapshot order).
     pub fn mismatch_fields_mut(&mut self) -> [&mut f64; 9] {

@@ -32,31 +32,56 @@ pub fn config_pairs(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<(String,
     Ok(out)
 }
 
+/// A Python value as an error message shows it: its repr and, where the type is the
+/// problem, its type.
+pub fn shown(v: &Bound<'_, PyAny>) -> String {
+    let repr = v
+        .repr()
+        .map(|r| r.to_string())
+        .unwrap_or_else(|_| "?".into());
+    let ty = v
+        .get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_else(|_| "?".into());
+    format!("{repr} ({ty})")
+}
+
 fn config_value(name: &str, v: &Bound<'_, PyAny>) -> PyResult<ConfigValue> {
     if let Ok(s) = v.extract::<String>() {
         return Ok(ConfigValue::Str(s));
     }
+    // numpy arrays and scalars as the Python values they hold.
+    let v = &match v.hasattr("tolist")? && !v.is_instance_of::<PyList>() {
+        true => v.call_method0("tolist")?,
+        false => v.clone(),
+    };
     if v.is_instance_of::<PyTuple>() || v.is_instance_of::<PyList>() {
         let pair: Vec<f64> = v
             .extract()
-            .map_err(|_| Error::invalid(name, v, "a (low, high) pair of numbers"))
+            .map_err(|_| Error::invalid(name, shown(v), "a (low, high) pair of numbers"))
             .py()?;
         return match pair[..] {
             [lo, hi] => Ok(ConfigValue::Range(lo, hi)),
-            _ => Err(Error::invalid(name, v, "a (low, high) pair of numbers")).py(),
+            _ => Err(Error::invalid(
+                name,
+                shown(v),
+                "a (low, high) pair of numbers",
+            ))
+            .py(),
         };
     }
     if v.is_instance_of::<pyo3::types::PyBool>() {
         return Err(Error::invalid(
             name,
-            v,
-            "a number, a string or a (low, high) pair",
+            shown(v),
+            "a number (not a bool), a string or a (low, high) pair",
         ))
         .py();
     }
     v.extract::<f64>()
         .map(ConfigValue::Num)
-        .map_err(|_| Error::invalid(name, v, "a number, a string or a (low, high) pair"))
+        .map_err(|_| Error::invalid(name, shown(v), "a number, a string or a (low, high) pair"))
         .py()
 }
 
@@ -219,7 +244,7 @@ pub fn metric_arrays<'py>(
 
 /// A non-negative integer argument, or a ValueError naming it and its range.
 pub fn index_arg(name: &str, v: &Bound<'_, PyAny>, lo: u64, hi: u64) -> PyResult<u64> {
-    let bad = || Error::invalid(name, v, &format!("whole numbers in [{lo}, {hi}]"));
+    let bad = || Error::invalid(name, shown(v), &format!("an int in [{lo}, {hi}]"));
     if v.is_instance_of::<pyo3::types::PyBool>() {
         return Err(bad()).py();
     }

@@ -287,23 +287,22 @@ impl EnvConfig {
                 .filter(|d| d.0 == "mismatch")
                 .map(|d| d.1.high)
                 .fold(self.mismatch, f64::max);
-        if let Some(f) = self
-            .nominal
-            .mismatch_fields()
+        if let Some((name, f)) = RobotParams::MISMATCH_FIELD_NAMES
             .iter()
-            .find(|f| !(*f * most).is_finite())
+            .zip(self.nominal.mismatch_fields())
+            .find(|(_, f)| !(*f * most).is_finite())
         {
             return Err(Error::invalid(
-                "params",
+                &format!("params.{name}"),
                 f,
                 &format!("values that stay finite when scaled by 1 + mismatch = {most}"),
             ));
         }
-        if self.seam_lost_bound >= self.nominal.l_torch {
+        if self.seam_lost_bound > self.nominal.l_torch {
             return Err(Error::invalid(
                 "seam_lost_bound",
                 self.seam_lost_bound,
-                "(0, l_torch) m",
+                &format!("(0, l_torch = {}] m", self.nominal.l_torch),
             ));
         }
         self.nominal.validate()?;
@@ -321,7 +320,7 @@ impl EnvConfig {
                     return Err(Error::invalid(
                         "turn_offset",
                         x0,
-                        &format!("[{low:.4}, {high:.4}] m (body clearance r_body + 10 mm to the slider's reach (l_ts + l_torch - 5 mm)/sqrt 2)"),
+                        &format!("[{:.6}, {:.6}] m (body clearance r_body + 10 mm to the slider's reach (l_ts + l_torch - 5 mm)/sqrt 2, rounded inwards)", (low * 1e6).ceil() / 1e6, (high * 1e6).floor() / 1e6),
                     ));
                 }
             }

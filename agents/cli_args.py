@@ -1,0 +1,38 @@
+"""Argument types of the agents' command lines: a bad value fails at parsing, with a usage
+message and exit status 2, before anything is trained or written."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def _whole(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+
+
+def positive_int(text: str) -> int:
+    """A whole number >= 1."""
+    value = _whole(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value} is out of range: valid values are whole numbers >= 1")
+    return value
+
+
+def non_negative_int(text: str) -> int:
+    """A whole number >= 0 (seeds)."""
+    value = _whole(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{value} is out of range: valid values are whole numbers >= 0")
+    return value
+
+
+def existing_dir(text: str) -> Path:
+    """A directory that exists."""
+    path = Path(text)
+    if not path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text!r} is not an existing directory")
+    return path
