@@ -135,7 +135,7 @@ impl BatchEnv {
         let chosen: Vec<usize> = (0..n).filter(|&i| mask.is_none_or(|m| m[i])).collect();
         let configs = chosen
             .iter()
-            .map(|&i| self.envs[i].config().with_options(pairs))
+            .map(|&i| self.envs[i].options_applied(pairs))
             .collect::<Result<Vec<_>>>()?;
         for (i, config) in chosen.into_iter().zip(configs) {
             self.envs[i].set_config(config);

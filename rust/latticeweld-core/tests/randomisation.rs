@@ -126,3 +126,30 @@ fn the_residual_prior_follows_the_episodes_turning_offset_and_v_ref() {
     let mut far = built(task, &[residual, ("turn_offset", num(0.25))]);
     assert_ne!(rollout(&mut near, 3, 1)[1], rollout(&mut far, 3, 1)[1]);
 }
+
+#[test]
+fn infeasible_starts_are_redrawn_and_infeasible_geometry_is_refused() {
+    use latticeweld_core::env::tasks::LATTICE_CELL_V0;
+    use latticeweld_core::env::Outcome;
+    // init_spread 2.5: about a quarter of raw draws start out of bounds; none may end at once.
+    let mut env = built(&CORNER_TURN_V2, &[("init_spread", num(2.5))]);
+    for seed in 0..30 {
+        env.reset(Some(seed)).unwrap();
+        let r = env.step(&[0.0, 0.0, 0.0]).unwrap();
+        let ended_at_once = r.metrics.is_some_and(|m| m.outcome != Outcome::TimeLimit);
+        assert!(!ended_at_once, "seed {seed} started infeasible");
+    }
+    // The same seeds as before wherever the first draw was feasible: bit-identical.
+    let mut plain = built(&CORNER_TURN_V2, &[]);
+    let mut again = built(&CORNER_TURN_V2, &[]);
+    assert_eq!(rollout(&mut plain, 4, 10), rollout(&mut again, 4, 10));
+    // A cell whose start is in wall contact for every draw is refused at construction.
+    let pairs = pairs(&[("turn_offset", num(0.165))]);
+    let err = Env::new(EnvConfig::from_pairs(&LATTICE_CELL_V0, &pairs).unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("turn_offset = 0.165") && err.contains("wall_contact"), "{err}");
+    let mut cell = built(&LATTICE_CELL_V0, &[]);
+    assert!(cell.set_options(&pairs).is_err());
+    cell.reset(Some(0)).unwrap();
+}

@@ -130,9 +130,40 @@ pub fn check_action(action: &[f32]) -> Result<()> {
     Ok(())
 }
 
+/// Drawn starts tried before a reset is refused; each infeasible start (one that would fail
+/// before the first step) is redrawn from the seeded stream.
+pub const MAX_START_TRIES: u32 = 100;
+
 impl Env {
     /// An env without an action prior; see `crate::make_env` for residual configs.
+    /// Refuses a config whose starts are infeasible (e.g. a turning offset whose start is
+    /// in wall contact), at each end of a drawn `turn_offset_range`.
     pub fn new(config: EnvConfig) -> Result<Self> {
+        let env = Self::unchecked(config)?;
+        env.check_starts()?;
+        Ok(env)
+    }
+
+    /// A trial reset at the configured turning offset and at each end of its drawn range.
+    fn check_starts(&self) -> Result<()> {
+        let c = &self.config;
+        let mut offsets = vec![c.turn_offset];
+        offsets.extend(
+            c.draws
+                .iter()
+                .filter(|d| d.0 == "turn_offset")
+                .flat_map(|d| [d.1.low, d.1.high]),
+        );
+        for x0 in offsets {
+            let mut probe = c.clone();
+            probe.turn_offset = x0;
+            probe.draws.retain(|d| d.0 != "turn_offset");
+            Self::unchecked(probe)?.reset(Some(0))?;
+        }
+        Ok(())
+    }
+
+    fn unchecked(config: EnvConfig) -> Result<Self> {
         config.validate()?;
         let nominal_plant = Plant::new(config.nominal.clone())?;
         let layout = (config.task.layout)(&config);
@@ -217,8 +248,16 @@ impl Env {
     /// Changes options from the next reset on (see [`EnvConfig::with_options`]); on error
     /// nothing changes.
     pub fn set_options(&mut self, pairs: &[(String, ConfigValue)]) -> Result<()> {
-        self.config = self.config.with_options(pairs)?;
+        self.config = self.options_applied(pairs)?;
         Ok(())
+    }
+
+    /// This env's config with `pairs` applied ([`EnvConfig::with_options`]), refused when
+    /// its starts are infeasible.
+    pub fn options_applied(&self, pairs: &[(String, ConfigValue)]) -> Result<EnvConfig> {
+        let config = self.config.with_options(pairs)?;
+        Self::unchecked(config.clone())?.check_starts()?;
+        Ok(config)
     }
 
     /// Replaces the config by one from [`EnvConfig::with_options`] on this env's config.
@@ -252,7 +291,37 @@ impl Env {
         }
         let plant = Plant::new(p)?;
         let layout = (episode.task.layout)(&episode);
-        self.state = (episode.task.initial_state)(&episode, &layout, &mut rng);
+        // A start that would fail before the first step is redrawn from the seeded stream
+        // (the first feasible of MAX_START_TRIES draws): only weldable episodes.
+        let mut tries = 1;
+        let state = loop {
+            let x = (episode.task.initial_state)(&episode, &layout, &mut rng);
+            let outcome = substep::start_outcome(&plant, &layout, &episode, &x);
+            if outcome == Outcome::Running {
+                break x;
+            }
+            if tries == MAX_START_TRIES {
+                // With no extra spread the geometry itself is infeasible: name the offset.
+                let (name, value) = if episode.init_spread == 0.0 {
+                    ("turn_offset", episode.turn_offset)
+                } else {
+                    ("init_spread", episode.init_spread)
+                };
+                return Err(Error::invalid(
+                    name,
+                    value,
+                    &format!(
+                        "values with feasible starts for {} (turn_offset = {} m, init_spread = {}): {MAX_START_TRIES} drawn starts all ended before the first step ({})",
+                        episode.task.name,
+                        episode.turn_offset,
+                        episode.init_spread,
+                        outcome.name()
+                    ),
+                ));
+            }
+            tries += 1;
+        };
+        self.state = state;
         self.path_length = layout.path.length();
         self.layout = layout;
         self.episode = episode;

@@ -8,6 +8,43 @@ use super::{Env, Sampling};
 use crate::geometry::{substep_geometry_at, SubstepGeometry};
 use crate::plant::idx;
 
+/// Whether a start state would fail before the first step (out of the cell, in wall
+/// contact, off the seam, away from the turning point): the outcome the first sample would
+/// check, on the state alone, with no metric or sum touched.
+pub(super) fn start_outcome(
+    plant: &crate::plant::Plant,
+    layout: &super::Layout,
+    episode: &super::EnvConfig,
+    x: &crate::plant::State,
+) -> Outcome {
+    let p = &plant.params;
+    let sub = substep_geometry_at(p, plant.c(), &layout.cell, x, x[idx::PHI].sin_cos());
+    let s = if layout.closed {
+        layout.path.progress_near(sub.tip.tip, 0.0)
+    } else {
+        layout.path.progress(sub.tip.tip)
+    };
+    let drift = match layout.turning_point {
+        Some(tp) => super::seam::dist(sub.p0, tp),
+        None => layout
+            .corner_at(s)
+            .map_or(0.0, |(_, z)| super::seam::dist(sub.p0, z.turning_point)),
+    };
+    let tolerance = episode.turn_point_tolerance;
+    check_failure(&Checks {
+        wall_gap: sub.p0_wall_gap,
+        r_body: p.r_body,
+        x_s_raw: sub.x_s_raw,
+        l_s: p.l_s,
+        x_ts: x[idx::X_TS],
+        l_ts: p.l_ts,
+        welding: s >= layout.weld_start && s < layout.path.length(),
+        seam_error: sub.tip.seam_error,
+        seam_lost_bound: episode.seam_lost_bound,
+        turn_point: (tolerance > 0.0).then_some((drift, tolerance)),
+    })
+}
+
 impl Env {
     /// The physics substeps of one control step: integrate and accumulate the energy after
     /// every substep; sample the episode metrics and the reward's sums and check the
