@@ -22,9 +22,9 @@ OPTION_SETS = {
 def _warnings_are_errors():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        # Gymnasium's own notice that CornerTurn-v0 and v1 have a newer version: they stay
+        # Gymnasium's own notice that CornerTurn-v0, v1 and v2 have a newer version: they stay
         # registered on purpose, so that old results reproduce.
         warnings.filterwarnings(
-            "ignore", message=".*CornerTurn-v[01] is out of date.*", category=DeprecationWarning
+            "ignore", message=".*CornerTurn-v[012] is out of date.*", category=DeprecationWarning
         )
         yield

@@ -126,8 +126,14 @@ def run_policy(env, policy, seed):
 
 @pytest.mark.parametrize(
     "env_id, variant",
-    # The paper's supervisor loses a cell's seam after its first corner (tests/test_cell.py).
-    [(i, v) for i in ENV_IDS for v in ("paper", "tuned") if not (v == "paper" and "LatticeCell" in i)],
+    # The paper's supervisor loses a cell's seam after its first corner (tests/test_cell.py);
+    # CornerTurn-v3 ends an unacceptable weld (test_v3_ends_the_analytic_welds_it_cannot_accept).
+    [
+        (i, v)
+        for i in ENV_IDS
+        for v in ("paper", "tuned")
+        if not (v == "paper" and "LatticeCell" in i) and "CornerTurn-v3" not in i
+    ],
 )
 def test_analytic_policies_complete_at_nominal(env_id, variant):
     env = gym.make(env_id)
@@ -218,3 +224,19 @@ def test_policy_rejects_badly_shaped_observations():
     with pytest.raises(ValueError, match=r"\(10,\) or \(N, 10\)"):
         policy.predict(np.zeros((5, 2), np.float32))
     assert policy.predict(np.zeros((3, 10), np.float32))[0].shape == (3, 3)
+
+
+def test_v3_ends_the_welds_it_cannot_accept_and_completes_the_acceptable_ones():
+    env = gym.make("LatticeWeld/CornerTurn-v3")
+    reasons = []
+    for variant in ("paper", "tuned"):
+        for seed in range(4):
+            info = run_policy(env, lw.AnalyticPolicy(variant, env), seed)
+            ok = info["termination_reason"] == "success"
+            assert ok == info["episode_metrics"]["acceptable_weld"], info
+            reasons.append((variant, info["termination_reason"]))
+    assert ("paper", "success") not in reasons
+    assert {"seam_out_of_tolerance", "speed_out_of_band"} & {r for _, r in reasons}
+    info = run_policy(env, lw.MpcPolicy(env), 0)
+    assert info["termination_reason"] == "success"
+    assert info["episode_metrics"]["acceptable_weld"]

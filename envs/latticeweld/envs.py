@@ -287,6 +287,10 @@ def _docstring(description: str, starting_state: str, episode_end: str, versions
       seam: with a few mm of seam error racing scores as well or better).
     * v2: v1 with a success reward of 50, once: welding at v_ref is the best return for every
       seam error and discount (unit tests on the pure function).
+    * v3: v2's form with penalties scaled by the welding tolerance: ``min((Ḟ - v_ref)²/(0.1
+      v_ref)², 1)`` (outside the ±10% band a step scores as standing still) and ``min(e²/(1.5
+      mm)², 1)``. Slowing or parking never beats welding in the band, leaving the band never
+      pays, failing early never beats continuing (unit tests on the pure function).
 
     ## Starting State
 {starting_state}
@@ -337,10 +341,14 @@ class CornerTurnEnv(LatticeWeldEnv):
     tip on its seam. The task is to turn in place so that the tip sweeps the first seam, the
     corner, and the second (North) seam (2 × 255 mm of seam, about 68 s at the reference
     weld speed of 7.5 mm/s), keeping the tip on the seam and the weld speed at the reference.
-    v1 and v2 make turning in place a constraint: the episode ends when the true P0 leaves the
-    turning point by more than ``turn_point_tolerance`` (20 mm), and the robot observes its own
-    odometric estimate of that displacement (dead-reckoned from its noisy encoders and
-    heading) and its clock.
+    v1 and later make turning in place a constraint: the episode ends when the true P0 leaves
+    the turning point by more than ``turn_point_tolerance`` (20 mm), and the robot observes its
+    own odometric estimate of that displacement (dead-reckoned from its noisy encoders and
+    heading) and its clock. v3 makes the acceptable weld the task: after the 5 s start-up
+    window the episode ends when the seam error leaves ±1.5 mm or the weld speed leaves
+    v_ref ± 10% (``latticeweld.spec.WELD_TOLERANCES``), so a completed v3 episode is an
+    acceptable weld, and the robot observes its job settings, v_ref and the turning offset.
+    (v3 observes the supervisor channels of LatticeCell too; in CornerTurn they read 0.)
 """,
         starting_state="""
     Nominal: P0 at the turning point (x0, x0 from the North wall), heading 90°,
@@ -352,11 +360,16 @@ class CornerTurnEnv(LatticeWeldEnv):
     training; the benchmark and validation start at θ = 0.
 """,
         episode_end="""
-    * ``truncated``: the time limit. Registered as ``LatticeWeld/CornerTurn-v0``,
-      ``LatticeWeld/CornerTurn-v1`` and ``LatticeWeld/CornerTurn-v2``, all with
-      ``max_episode_steps=1200`` (120 s).
+    * ``terminated`` (v3): ``seam_out_of_tolerance`` or ``speed_out_of_band`` when a welding
+      tolerance breaks after the start-up window (the speed band is not applied within 2 mm
+      of the vertex, nor for 5 s after the corner handover).
+    * ``truncated``: the time limit. Registered as ``LatticeWeld/CornerTurn-v0`` to ``-v3``,
+      all with ``max_episode_steps=1200`` (120 s).
 """,
         versions="""
+    * v3: the acceptable weld as episode end and reward (the v3 reward, outcomes
+      ``seam_out_of_tolerance`` and ``speed_out_of_band``); observation channel 15, the job's
+      turning offset (channels 13 and 14, LatticeCell's supervisor state, read 0).
     * v2: the v2 reward (a success earns 50 once instead of 0.5 per step left, which paid for
       racing once the seam error reached a few mm); everything else as v1. The
       ``start_rotation`` option (all versions; 0 by default) is new. Later, without a
@@ -368,7 +381,7 @@ class CornerTurnEnv(LatticeWeldEnv):
       options (v0 accepts them too, all off by default there).
     * v0: initial release (unchanged, so that old results reproduce).
 """,
-        obs_dim=TASK_BY_NAME["corner_turn_v2"].obs_dim,
+        obs_dim=TASK_BY_NAME["corner_turn_v3"].obs_dim,
     )
     _task = "corner_turn"
 

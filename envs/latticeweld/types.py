@@ -27,7 +27,9 @@ __all__ = [
 ]
 
 #: Core task names (``CoreEnv(task, ...)``).
-TaskName = Literal["corner_turn", "corner_turn_v1", "corner_turn_v2", "straight_seam", "lattice_cell"]
+TaskName = Literal[
+    "corner_turn", "corner_turn_v1", "corner_turn_v2", "corner_turn_v3", "straight_seam", "lattice_cell"
+]
 Variant = Literal["paper", "tuned", "tuned_band"]
 AutoresetModeName = Literal["next_step", "same_step", "disabled"]
 PaperScenario = Literal["straight", "turning"]
@@ -47,6 +49,8 @@ TerminationReason = Literal[
     "numerical_blowup",
     "time_limit",
     "left_turning_point",
+    "seam_out_of_tolerance",
+    "speed_out_of_band",
 ]
 
 

@@ -148,7 +148,10 @@ fn infeasible_starts_are_redrawn_and_infeasible_geometry_is_refused() {
     let err = Env::new(EnvConfig::from_pairs(&LATTICE_CELL_V0, &pairs).unwrap())
         .unwrap_err()
         .to_string();
-    assert!(err.contains("turn_offset = 0.165") && err.contains("wall_contact"), "{err}");
+    assert!(
+        err.contains("turn_offset = 0.165") && err.contains("wall_contact"),
+        "{err}"
+    );
     let mut cell = built(&LATTICE_CELL_V0, &[]);
     assert!(cell.set_options(&pairs).is_err());
     cell.reset(Some(0)).unwrap();

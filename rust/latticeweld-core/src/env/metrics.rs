@@ -351,13 +351,20 @@ impl Accumulator {
     /// the start-up window is over: the seam from the episode's start (where the arc is
     /// struck), the speed also from each corner handover.
     pub fn add_settled(&mut self, seam_error: f64, speed_error: f64) {
-        let window = super::weld::STARTUP_WINDOW_S;
-        if self.time >= window {
+        let (seam, speed) = self.settled();
+        if seam {
             self.seam_max_settled = self.seam_max_settled.max(seam_error.abs());
         }
-        if self.time >= self.window_start + window {
+        if speed {
             self.speed_max_settled = self.speed_max_settled.max(speed_error.abs());
         }
+    }
+
+    /// Whether the seam, and the weld speed, are held to their tolerances now: after the
+    /// start-up window from the start, and for the speed also from the last corner handover.
+    pub fn settled(&self) -> (bool, bool) {
+        let window = super::weld::STARTUP_WINDOW_S;
+        (self.time >= window, self.time >= self.window_start + window)
     }
 
     pub fn metrics(&self, outcome: Outcome, steps: u32, control_dt: f64) -> EpisodeMetrics {

@@ -14,8 +14,11 @@ pub const BASE_OBS_DIM: usize = 10;
 pub const ODOMETRY_OBS_DIM: usize = 13;
 /// LatticeCell's: v1's, plus the robot's own supervisor state (corner counter, turning).
 pub const CELL_OBS_DIM: usize = 15;
+/// CornerTurn-v3's: LatticeCell's channels (the supervisor channels read 0 in CornerTurn),
+/// plus the job's turning offset.
+pub const JOB_OBS_DIM: usize = 16;
 /// The largest observation over all tasks; buffers are this long, envs use `obs_dim()`.
-pub const MAX_OBS_DIM: usize = 15;
+pub const MAX_OBS_DIM: usize = 16;
 pub const ACT_DIM: usize = 3;
 
 pub type Obs = [f32; MAX_OBS_DIM];
@@ -172,6 +175,15 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
         low: 0.0,
         high: 1.0,
     },
+    Channel {
+        name: "turn_offset",
+        meaning: "the job's turning offset x0 (a job setting, as v_ref is)",
+        unit: "m",
+        scale_doc: "0.1 m",
+        scale: |_| 0.1,
+        low: 0.0,
+        high: 10.0,
+    },
 ];
 
 /// The robot's own Fig. 4 supervisor, from its measurements only (LatticeCell): the proximity
@@ -268,6 +280,7 @@ pub fn observation(c: &EnvConfig, m: &Measured, odo: &Odometry, counter: &Corner
         odo.elapsed,
         counter.corners as f64,
         counter.turning as u8 as f64,
+        c.turn_offset,
     ];
     let mut obs = [0f32; MAX_OBS_DIM];
     for i in 0..c.obs_dim() {

@@ -18,10 +18,12 @@ pub enum Outcome {
     NumericalBlowup = 7,
     TimeLimit = 8,
     LeftTurningPoint = 9,
+    SeamOutOfTolerance = 10,
+    SpeedOutOfBand = 11,
 }
 
 /// (outcome, name, meaning), indexed by code.
-pub const OUTCOMES: [(Outcome, &str, &str); 10] = [
+pub const OUTCOMES: [(Outcome, &str, &str); 12] = [
     (Outcome::Running, "running", "the episode has not ended"),
     (Outcome::Success, "success", "the tip reached the end of the seam section"),
     (Outcome::SeamLost, "seam_lost", "seam error beyond seam_lost_bound while welding"),
@@ -43,6 +45,16 @@ pub const OUTCOMES: [(Outcome, &str, &str); 10] = [
         Outcome::LeftTurningPoint,
         "left_turning_point",
         "the true P0 moved more than turn_point_tolerance from the turning point",
+    ),
+    (
+        Outcome::SeamOutOfTolerance,
+        "seam_out_of_tolerance",
+        "CornerTurn-v3: |seam error| beyond the welding tolerance (1.5 mm) after the start-up window",
+    ),
+    (
+        Outcome::SpeedOutOfBand,
+        "speed_out_of_band",
+        "CornerTurn-v3: weld speed outside v_ref ± 10% after the start-up window (away from the vertex)",
     ),
 ];
 

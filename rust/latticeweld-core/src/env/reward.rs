@@ -33,6 +33,9 @@ pub enum RewardVersion {
     V0,
     V1,
     V2,
+    /// v2's form with the penalties scaled by the welding tolerance (`speed_penalty_v3`,
+    /// `seam_penalty_v3`); CornerTurn-v3 ends the episode where a tolerance breaks.
+    V3,
 }
 
 impl RewardVersion {
@@ -91,6 +94,36 @@ pub fn seam_penalty_v1(seam_error: f64, seam_lost_bound: f64) -> f64 {
     (e2 / s2).ln_1p() / (seam_lost_bound * seam_lost_bound / s2).ln_1p()
 }
 
+/// v3 speed penalty of one physics substep, in [0, 1]: min(((rate − v_ref)/(band v_ref))², 1)
+/// with the welding band (10%): 1 at the band's edge and beyond, so any speed outside the band
+/// scores as standing still, and strictly increasing in |rate − v_ref| inside it.
+pub fn speed_penalty_v3(rate: f64, v_ref: f64) -> f64 {
+    let band = super::weld::DEFAULT_TOLERANCE.speed_band * v_ref;
+    ((rate - v_ref) / band).powi(2).min(1.0)
+}
+
+/// v3 seam penalty of one sample, in [0, 1]: min((e / tolerance)², 1) with the welding
+/// tolerance (1.5 mm); beyond it after the start-up window the episode ends.
+pub fn seam_penalty_v3(seam_error: f64) -> f64 {
+    let tol = super::weld::DEFAULT_TOLERANCE.seam_mm * 1e-3;
+    (seam_error / tol).powi(2).min(1.0)
+}
+
+/// The speed and seam penalties a reward version sums over samples (v1's for v1 and v2).
+pub fn speed_penalty(version: RewardVersion, rate: f64, v_ref: f64) -> f64 {
+    match version {
+        RewardVersion::V3 => speed_penalty_v3(rate, v_ref),
+        _ => speed_penalty_v1(rate, v_ref),
+    }
+}
+
+pub fn seam_penalty(version: RewardVersion, seam_error: f64, seam_lost_bound: f64) -> f64 {
+    match version {
+        RewardVersion::V3 => seam_penalty_v3(seam_error),
+        _ => seam_penalty_v1(seam_error, seam_lost_bound),
+    }
+}
+
 /// The largest loss one v1 step can score: progress ≥ 0 (going back scores as standing
 /// still, through the speed term), speed term ≤ 1, seam term ≤ 1 (its value at the bound).
 pub fn max_step_loss_v1() -> f64 {
@@ -101,7 +134,7 @@ pub fn reward(version: RewardVersion, k: &RewardScales, s: &StepSummary) -> f64 
     match version {
         RewardVersion::V0 => reward_v0(k, s),
         RewardVersion::V1 => reward_v1(k, s, SUCCESS_PER_STEP_LEFT * steps_left(s)),
-        RewardVersion::V2 => reward_v1(k, s, SUCCESS_REWARD_V2),
+        RewardVersion::V2 | RewardVersion::V3 => reward_v1(k, s, SUCCESS_REWARD_V2),
     }
 }
 
@@ -393,5 +426,109 @@ mod tests {
             discounted(RewardVersion::V1, 1.2, 0.0, gamma)
                 < discounted(RewardVersion::V1, 1.0, 0.0, gamma)
         );
+    }
+
+    /// One v3 step at `speed` × v_ref (steady over its 10 substeps) with seam error e.
+    fn step_v3(speed: f64, seam_error: f64, outcome: Outcome, steps: u32) -> StepSummary {
+        let rate = speed * K.v_ref;
+        StepSummary {
+            front_delta: rate * K.control_dt,
+            progress_delta: rate * K.control_dt,
+            substeps: 10,
+            front_rate_err_sum: 10.0 * speed_penalty_v3(rate, K.v_ref),
+            weld_samples: 10,
+            seam_log_sum: 10.0 * seam_penalty_v3(seam_error),
+            outcome,
+            steps,
+            max_episode_steps: 1200,
+            ..Default::default()
+        }
+    }
+
+    fn r3(speed: f64, e_mm: f64) -> f64 {
+        reward(
+            RewardVersion::V3,
+            &K,
+            &step_v3(speed, e_mm * 1e-3, Outcome::Running, 10),
+        )
+    }
+
+    const IN_BAND: [f64; 5] = [0.9, 0.95, 1.0, 1.05, 1.1];
+    const TOLERATED_MM: [f64; 5] = [0.0, 0.3, 0.8, 1.2, 1.5];
+
+    #[test]
+    fn v3_slowing_or_parking_never_beats_welding_in_the_band() {
+        for e in TOLERATED_MM {
+            let in_band_worst = IN_BAND
+                .iter()
+                .map(|v| r3(*v, e))
+                .fold(f64::INFINITY, f64::min);
+            for slow in [0.0, 0.1, 0.5, 0.8, 0.89] {
+                assert!(r3(slow, e) < in_band_worst, "e {e} mm, speed {slow}");
+            }
+            // Parking scores the same everywhere: the full speed penalty and no progress.
+            assert_eq!(r3(0.0, e), -W_SPEED - W_SEAM * seam_penalty_v3(e * 1e-3));
+        }
+    }
+
+    #[test]
+    fn v3_leaving_the_band_never_pays() {
+        for e in TOLERATED_MM {
+            // No step outside the band scores above the reference speed's step ...
+            for out in [0.0, 0.5, 0.89, 1.11, 1.5, 3.0, 10.0] {
+                assert!(r3(out, e) <= r3(1.0, e), "e {e} mm, speed {out}");
+            }
+            // ... and inside, the closer to v_ref the better.
+            assert!(r3(1.0, e) > r3(1.05, e) && r3(1.05, e) > r3(1.1, e));
+            assert!(r3(1.0, e) > r3(0.95, e) && r3(0.95, e) > r3(0.9, e));
+        }
+        // The seam: closer to it is better, all the way to the tolerance.
+        for w in TOLERATED_MM.windows(2) {
+            assert!(r3(1.0, w[0]) > r3(1.0, w[1]));
+        }
+    }
+
+    #[test]
+    fn v3_failing_early_never_beats_continuing() {
+        // Leaving a tolerance ends the episode: from any step k, ending it then (any reason
+        // v3 adds, or any other failure) scores below welding on at the worst in-band step
+        // until the time limit, and below finishing.
+        for k in [1u32, 50, 400, 1000, 1199] {
+            for fault in [
+                Outcome::SeamOutOfTolerance,
+                Outcome::SpeedOutOfBand,
+                Outcome::SeamLost,
+            ] {
+                let fail = reward(RewardVersion::V3, &K, &step_v3(1.0, 0.0, fault, k));
+                let worst_continue: f64 = (k..=1200)
+                    .map(|t| {
+                        reward(
+                            RewardVersion::V3,
+                            &K,
+                            &step_v3(0.9, 1.5e-3, Outcome::Running, t),
+                        )
+                    })
+                    .sum();
+                assert!(fail < worst_continue, "k {k} {fault:?}");
+                let finish = reward(
+                    RewardVersion::V3,
+                    &K,
+                    &step_v3(1.0, 0.0, Outcome::Success, k),
+                );
+                assert!(fail < finish);
+            }
+        }
+    }
+
+    #[test]
+    fn v3_penalties_are_bounded_and_zero_on_target() {
+        assert_eq!(speed_penalty_v3(K.v_ref, K.v_ref), 0.0);
+        assert_eq!(seam_penalty_v3(0.0), 0.0);
+        assert!((speed_penalty_v3(1.1 * K.v_ref, K.v_ref) - 1.0).abs() < 1e-12);
+        assert!((seam_penalty_v3(1.5e-3) - 1.0).abs() < 1e-12);
+        for x in [0.0, 0.01, 1.0, 1e9] {
+            assert!((0.0..=1.0).contains(&speed_penalty_v3(x, K.v_ref)));
+            assert!((0.0..=1.0).contains(&seam_penalty_v3(x)));
+        }
     }
 }

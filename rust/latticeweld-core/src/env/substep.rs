@@ -3,7 +3,7 @@
 //! outcome, after every substep or once per control step (the `sampling` option).
 
 use super::outcome::{check_failure, Checks, Outcome};
-use super::reward::{seam_penalty_v1, speed_penalty_v1, StepSummary, CORNER_EXCLUSION};
+use super::reward::{seam_penalty, speed_penalty, StepSummary, CORNER_EXCLUSION};
 use super::{Env, Sampling};
 use crate::geometry::{substep_geometry_at, SubstepGeometry};
 use crate::plant::idx;
@@ -114,10 +114,14 @@ impl Env {
         self.sections.add_energy(section, energy);
         let front = self.front.max(s);
         // Each reward version's sums only: the other's would cost per sample for nothing.
-        if self.config.task.reward.uses_front() {
+        let version = self.config.task.reward;
+        if version.uses_front() {
             summary.substeps += 1;
-            summary.front_rate_err_sum +=
-                speed_penalty_v1((front - self.front) / sample_dt, self.episode.v_ref);
+            summary.front_rate_err_sum += speed_penalty(
+                version,
+                (front - self.front) / sample_dt,
+                self.episode.v_ref,
+            );
             summary.front_delta += front - self.front;
         }
         self.front = front;
@@ -125,6 +129,7 @@ impl Env {
         self.progress = s;
         let welding = s >= self.layout.weld_start && s < len;
         let drift = self.p0_drift(sub.p0);
+        let mut broken = None;
         if welding {
             let e = geo.seam_error;
             // The seam turns by 90° at an inside corner, where the tangential speed is not
@@ -136,6 +141,15 @@ impl Env {
             };
             self.acc.add_weld_sample(e, ev);
             self.acc.add_settled(e, ev);
+            if version == super::reward::RewardVersion::V3 {
+                broken = super::weld::tolerance_broken(
+                    e,
+                    ev,
+                    self.acc.settled(),
+                    self.episode.v_ref,
+                    &super::weld::DEFAULT_TOLERANCE,
+                );
+            }
             // Near a vertex along the seam, or jumping across it (a tip that cuts the corner
             // by more than the radius projects onto one wall, then onto the other).
             if self.layout.near_vertex_arc(s, super::weld::VERTEX_RADIUS)
@@ -144,8 +158,8 @@ impl Env {
                 self.acc.vertex_max = self.acc.vertex_max.max(e.abs());
             }
             self.sections.add(section, e, ev, drift);
-            if self.config.task.reward.uses_front() {
-                summary.seam_log_sum += seam_penalty_v1(e, bound);
+            if version.uses_front() {
+                summary.seam_log_sum += seam_penalty(version, e, bound);
             } else {
                 summary.seam_sq_sum += e * e;
                 summary.speed_sq_sum += ev * ev;
@@ -170,6 +184,9 @@ impl Env {
         });
         if outcome != Outcome::Running {
             return outcome;
+        }
+        if let Some(fault) = broken {
+            return fault;
         }
         if s >= len - 1e-6 {
             return Outcome::Success;

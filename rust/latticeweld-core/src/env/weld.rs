@@ -86,6 +86,25 @@ pub fn acceptable(
         && speed_max_err_settled_mm_s <= tol.speed_band * v_ref * 1e3
 }
 
+/// The tolerance a settled welding sample breaks, if any (CornerTurn-v3's episode end, the
+/// same rule as [`acceptable`] applied sample by sample): the seam error once
+/// `seam_settled`, the scored weld-speed error once `speed_settled`, m and m/s.
+pub fn tolerance_broken(
+    seam_error: f64,
+    speed_error: f64,
+    (seam_settled, speed_settled): (bool, bool),
+    v_ref: f64,
+    tol: &WeldTolerance,
+) -> Option<super::Outcome> {
+    if seam_settled && seam_error.abs() * 1e3 > tol.seam_mm {
+        return Some(super::Outcome::SeamOutOfTolerance);
+    }
+    if speed_settled && speed_error.abs() * 1e3 > tol.speed_band * v_ref * 1e3 {
+        return Some(super::Outcome::SpeedOutOfBand);
+    }
+    None
+}
+
 /// [`acceptable`] on an episode's metrics with the default tolerances.
 pub fn acceptable_weld(m: &EpisodeMetrics, v_ref: f64) -> bool {
     acceptable(

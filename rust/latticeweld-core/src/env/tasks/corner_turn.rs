@@ -4,7 +4,7 @@ use std::f64::consts::FRAC_PI_2;
 
 use super::{spread_draw, start_state, CornerZone, Layout, TaskDef};
 use crate::env::config::EnvConfig;
-use crate::env::observation::{BASE_OBS_DIM, ODOMETRY_OBS_DIM};
+use crate::env::observation::{BASE_OBS_DIM, JOB_OBS_DIM, ODOMETRY_OBS_DIM};
 use crate::env::reward::RewardVersion;
 use crate::env::seam::SeamPath;
 use crate::geometry::Cell;
@@ -49,6 +49,19 @@ pub const CORNER_TURN_V2: TaskDef = TaskDef {
     reward: RewardVersion::V2,
     summary: "CornerTurn-v1 with a success reward that does not pay for finishing early",
     ..CORNER_TURN_V1
+};
+
+/// v3: the acceptable weld is the task. The episode ends when the seam error leaves the
+/// welding tolerance or the weld speed the band after the start-up window (so a completed
+/// episode is an acceptable weld), the reward scores both against the tolerance, and the
+/// job's turning offset is observed beside v_ref.
+pub const CORNER_TURN_V3: TaskDef = TaskDef {
+    name: "corner_turn_v3",
+    id: "LatticeWeld/CornerTurn-v3",
+    obs_dim: JOB_OBS_DIM,
+    reward: RewardVersion::V3,
+    summary: "CornerTurn whose episode end and reward are the acceptable weld (seam within 1.5 mm, speed within 10%)",
+    ..CORNER_TURN_V2
 };
 
 /// The turning point sits x0 from both walls of the North-West corner.

@@ -6,7 +6,7 @@ mod corner_turn;
 pub mod lattice_cell;
 mod straight_seam;
 
-pub use corner_turn::{CORNER_TURN_V0, CORNER_TURN_V1, CORNER_TURN_V2};
+pub use corner_turn::{CORNER_TURN_V0, CORNER_TURN_V1, CORNER_TURN_V2, CORNER_TURN_V3};
 pub use lattice_cell::LATTICE_CELL_V0;
 pub use straight_seam::STRAIGHT_SEAM_V0;
 
@@ -136,10 +136,11 @@ impl PartialEq for TaskDef {
 }
 
 /// Every registered task.
-pub const TASKS: [&TaskDef; 5] = [
+pub const TASKS: [&TaskDef; 6] = [
     &CORNER_TURN_V0,
     &CORNER_TURN_V1,
     &CORNER_TURN_V2,
+    &CORNER_TURN_V3,
     &STRAIGHT_SEAM_V0,
     &LATTICE_CELL_V0,
 ];
