@@ -87,3 +87,21 @@ fn the_job_settings_are_observed() {
     assert!((obs[15] as f64 * 0.1 - 0.22).abs() < 1e-7);
     assert!((obs[9] as f64 * 0.01 - 0.009).abs() < 1e-7);
 }
+
+#[test]
+fn the_measured_mpc_follows_an_observed_per_episode_turning_offset() {
+    let built = config(&CORNER_TURN_V3, &[]);
+    let mut env = Env::new(built.clone()).unwrap();
+    env.set_options(&[("turn_offset".to_string(), ConfigValue::Num(0.21))])
+        .unwrap();
+    let mut mpc = MpcPolicy::new(MpcVariant::Measured, MpcSettings::default(), &built).unwrap();
+    let (mut obs, _) = env.reset(Some(3)).unwrap();
+    let m = loop {
+        let r = env.step(&mpc.act(&obs[..env.obs_dim()]).unwrap()).unwrap();
+        obs = r.obs;
+        if let Some(m) = r.metrics {
+            break m;
+        }
+    };
+    assert!(m.completed && m.acceptable_weld, "{m:?}");
+}

@@ -171,12 +171,31 @@ impl MpcPolicy {
         self.applied.clear();
     }
 
+    /// At an episode's first observation: where the task observes the job's turning offset
+    /// (CornerTurn-v3), the map and the fallback follow it, as they follow v_ref's channel.
+    fn adopt_observed_job(&mut self, obs: &[f32]) {
+        use crate::env::observation::{CHANNELS, TURN_OFFSET_CHANNEL};
+        if obs.len() <= TURN_OFFSET_CHANNEL || !self.config.task.turning_point {
+            return;
+        }
+        let x0 =
+            obs[TURN_OFFSET_CHANNEL] as f64 * (CHANNELS[TURN_OFFSET_CHANNEL].scale)(&self.config);
+        if (x0 - self.config.turn_offset).abs() > 1e-6 {
+            self.config.turn_offset = x0;
+            self.layout = Arc::new((self.config.task.layout)(&self.config));
+            self.tuned.controller.gains.x0 = x0;
+        }
+    }
+
     /// The action for an observation (the measured variant).
     pub fn act(&mut self, obs: &[f32]) -> Result<[f32; ACT_DIM]> {
         if self.variant != MpcVariant::Measured {
             return Err(Error::InvalidState(
                 "mpc_oracle acts on the env's true state: use act_true(env)".into(),
             ));
+        }
+        if self.estimator.is_none() {
+            self.adopt_observed_job(obs);
         }
         let tuned = self.tuned.act(obs);
         let c = &self.config;
