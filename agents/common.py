@@ -37,6 +37,24 @@ AGENTS: dict[str, Agent] = {
     )
 }
 
+#: Policies learned by imitation (``agents.imitate``), not from an RL Zoo config; shipped as
+#: runs ``agents/pretrained/<algo>/<EnvName>_<exp_id>`` of their own env, CornerTurn-v3.
+IMITATION_ENV = "LatticeWeld/CornerTurn-v3"
+IMITATED: dict[str, Agent] = {
+    "dagger_mpc": Agent(
+        "dagger_mpc",
+        "ppo",
+        1,
+        "DAgger from the MPC (true state) onto an observation-only policy, CornerTurn-v3",
+    )
+}
+
+
+def imitated_dir(name: str) -> Path:
+    a = IMITATED[name]
+    return run_dir(PRETRAINED, a.algo, IMITATION_ENV, a.exp_id)
+
+
 #: Rows per forward pass of a learned policy's deterministic inference (see LearnedPolicy.predict).
 INFERENCE_CHUNK = 64
 
@@ -171,6 +189,8 @@ class LearnedPolicy:
                 f"invalid run {model_dir}: {meta_file} is not a readable run record ({exc})"
             ) from None
         self.meta = meta
+        #: The env the policy was trained on (its observation is that task's).
+        self.env_id: str | None = meta.get("env_id")
         self.env_kwargs = split_env_kwargs(meta["config"].get("env_kwargs", {}))[0]
         try:
             self.model = algo_class(algo).load(model_file, device=device)

@@ -27,8 +27,10 @@ from agents.common import (
     AGENTS,
     DEFAULT_ENV,
     HYBRIDS,
+    IMITATED,
     HybridCellPolicy,
     LearnedPolicy,
+    imitated_dir,
     plain_doc,
     pretrained_dir,
     run_files,
@@ -104,7 +106,10 @@ def load_policy(name: str, env_id: str = DEFAULT_ENV, venv=None):
         return lw.MpcPolicy(target, oracle=mpc[0], settings=mpc[1])
     if name in HYBRIDS:
         return HybridCellPolicy(load_policy(HYBRIDS[name], CORNER_SKILL_ENV))
-    path = pretrained_dir(name, env_id) if name in AGENTS else Path(name)
+    if name in IMITATED:
+        path = imitated_dir(name)
+    else:
+        path = pretrained_dir(name, env_id) if name in AGENTS else Path(name)
     if (path / "rllib_checkpoint.json").exists():  # a checkpoint of agents.rllib_ppo
         from agents.rllib_ppo import RLlibPolicy
 
@@ -113,10 +118,23 @@ def load_policy(name: str, env_id: str = DEFAULT_ENV, venv=None):
         if name in AGENTS:
             hint = f"train one with `python -m agents.train --agent {name} --export`"
         else:
-            valid = [*ANALYTIC, *AGENTS, *HYBRIDS, "mpc:<setting>=<value>,..."]
+            valid = [*ANALYTIC, *AGENTS, *IMITATED, *HYBRIDS, "mpc:<setting>=<value>,..."]
             hint = f"valid policies are {valid}, or the directory of a training run"
         raise FileNotFoundError(f"no trained model at {path}: {hint}")
     return LearnedPolicy(path)
+
+
+def policy_env(predictor: Any, env_id: str) -> str:
+    """The env a policy is evaluated on: `env_id`, unless the policy was trained on a task
+    with another observation (a CornerTurn-v3 policy on a v2 benchmark); then its own. The
+    seeded episodes (plant, start, disturbances) are the same on every CornerTurn version."""
+    import latticeweld as lw
+
+    own = getattr(predictor, "env_id", None)
+    by_id = lw.spec.TASK_BY_ID
+    if own in by_id and env_id in by_id and by_id[own].obs_dim != by_id[env_id].obs_dim:
+        return own
+    return env_id
 
 
 def episode_limit(env_id: str, options: dict[str, Any]) -> int:
@@ -152,6 +170,7 @@ def evaluate(
         scenario = named[scenario]
     options = dict(scenario)
     predictor = load_policy(policy, env_id) if isinstance(policy, str) else policy
+    env_id = policy_env(predictor, env_id)
     options = {**getattr(predictor, "env_kwargs", {}), **options}
     options.setdefault("max_episode_steps", episode_limit(env_id, options))
     venv = gym.make_vec(

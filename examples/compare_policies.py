@@ -7,8 +7,14 @@ observations, the env's own metrics.
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 
-from agents.evaluate import evaluate, summarize
+# The benchmark's agents live in the repository (agents/), not in the installed package:
+# run from a clone, as the docstring shows, from any working directory.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from agents.evaluate import evaluate, summarize  # noqa: E402
 
 #: A custom scenario: typical sensor noise at half strength and a faster weld (8 mm/s).
 SCENARIO = {"noise": 0.5, "v_ref": 0.008}

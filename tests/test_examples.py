@@ -12,10 +12,14 @@ pytest.importorskip("stable_baselines3")
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def run(script: str, *args: str) -> str:
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+def run(script: str, *args: str, pythonpath: bool = False) -> str:
+    """Runs an example exactly as its docstring says (no PYTHONPATH), from the clone; a test
+    script (``pythonpath``) with the clone on the path."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    if pythonpath:
+        env["PYTHONPATH"] = str(ROOT)
     proc = subprocess.run(
-        [sys.executable, str(ROOT / script), *args],
+        [sys.executable, script, *args],
         cwd=ROOT,
         env=env,
         capture_output=True,
@@ -49,5 +53,5 @@ def test_batched_rollout_completes_every_corner():
 
 
 def test_the_typed_user_script_runs():
-    out = run("tests/typing/sb3_user_script.py")
+    out = run("tests/typing/sb3_user_script.py", pythonpath=True)
     assert out.count("+/-") == 3

@@ -1,0 +1,263 @@
+"""Learned corners by imitation: DAgger from the MPC (true state) onto a policy that sees only
+the robot's observations, on ``LatticeWeld/CornerTurn-v3``.
+
+The expert is ``mpc_oracle``: a deterministic solve from the true state, so it can label any
+state the learner visits (the measured MPC's estimator assumes its own actions were
+applied). The learner is an SB3 PPO policy (an MLP on the normalised observation) trained by
+regression on the expert's actions; it acts on the observation alone, as every other policy
+does. Round 0 rolls out the expert; each later round rolls out the learner (mixed with the
+expert at probability ``beta``, halved per round), labels every visited state with the
+expert, aggregates and refits. Each round is validated on the acceptable-weld rate (v3
+completion) over seeded validation episodes of the training distribution and of the
+benchmark's generalisation extremes; the best round is kept.
+
+    python -m agents.imitate --seed 0 [--export]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from agents.cli_args import non_negative_int, positive_int
+from agents.common import IMITATION_ENV, imitated_dir, next_run_dir, run_files, save_vecnormalize_json
+
+ENV_ID = IMITATION_ENV
+#: The training distribution: weld speeds 4-12 mm/s, the whole feasible turning-offset range,
+#: sensor noise, plant mismatch and start spread, drawn per episode (the frictions and the
+#: realism options are not drawable per episode; the benchmark's scenarios test them).
+#: The policy's interface, fixed at construction: the wheel accelerations of the
+#: computed-torque law (25) and the slider input, as the project's PPO agents act.
+INTERFACE: dict[str, Any] = {"action_mode": "computed_torque"}
+TRAIN_OPTIONS: dict[str, Any] = {
+    # 510 mm of seam at 4 mm/s is 128 s: a longer limit than the registered 120 s.
+    "max_episode_steps": 1500,
+    "v_ref_range": (0.004, 0.012),
+    "turn_offset_range": (0.165, 0.265),
+    "noise_range": (0.0, 0.5),
+    "mismatch_range": (0.0, 0.2),
+    "init_spread_range": (0.0, 1.0),
+}
+#: Validation: the training distribution, and the extremes the benchmark tests.
+VALIDATION: dict[str, dict[str, Any]] = {
+    "distribution": TRAIN_OPTIONS,
+    "nominal": {},
+    "v_ref_5": {"v_ref": 0.005},
+    "v_ref_10": {"v_ref": 0.010},
+    "x0_low": {"turn_offset": 0.17},
+    "x0_high": {"turn_offset": 0.26},
+}
+NET_ARCH = [256, 256]
+
+
+class _Obs:
+    """Running observation statistics in VecNormalize's form (mean, var, count)."""
+
+    def __init__(self, data: np.ndarray):
+        self.mean = data.mean(axis=0).astype(np.float64)
+        self.var = data.var(axis=0).astype(np.float64) + 1e-8
+        self.count = float(len(data))
+
+
+def _normalize(obs: np.ndarray, rms: _Obs, clip: float = 10.0) -> np.ndarray:
+    return np.clip((obs - rms.mean) / np.sqrt(rms.var + 1e-8), -clip, clip).astype(np.float32)
+
+
+def _rollout(venv, expert, learner, beta: float, steps: int, rng: np.random.Generator, seed: int):
+    """States the mixed policy visits and the expert's action in each."""
+    obs, _ = venv.reset(seed=seed)
+    start = np.ones(venv.num_envs, bool)
+    xs, ys = [], []
+    for _ in range(steps):
+        expert_action, _ = expert.predict(obs, episode_start=start)
+        xs.append(obs.copy())
+        ys.append(expert_action.copy())
+        action = expert_action
+        if learner is not None:
+            own = learner(obs)
+            use_expert = rng.random(venv.num_envs) < beta
+            action = np.where(use_expert[:, None], expert_action, own).astype(np.float32)
+        obs, _, terminated, truncated, _ = venv.step(action)
+        start = terminated | truncated
+    return np.concatenate(xs), np.concatenate(ys)
+
+
+def _fit(policy, x: np.ndarray, y: np.ndarray, epochs: int, rng: np.random.Generator) -> float:
+    """Regression of the policy's mean action on the expert's, each action weighted by the
+    inverse of its spread in the data (the slider input varies less than the wheels')."""
+    import torch
+
+    opt = policy.optimizer
+    xt, yt = torch.as_tensor(x), torch.as_tensor(y)
+    weight = torch.as_tensor(1.0 / (y.std(axis=0) + 1e-3) ** 2, dtype=torch.float32)
+    loss_value = 0.0
+    for _ in range(epochs):
+        order = torch.as_tensor(rng.permutation(len(x)))
+        for i in range(0, len(x), 512):
+            batch = order[i : i + 512]
+            mean = policy.get_distribution(xt[batch]).distribution.mean
+            loss = (((mean - yt[batch]) ** 2) * weight).mean()
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            loss_value = float(loss.detach())
+    return loss_value
+
+
+def imitate(
+    seed: int = 0,
+    rounds: int = 6,
+    num_envs: int = 32,
+    steps: int = 700,
+    epochs: int = 30,
+    val_episodes: int = 50,
+    out: Path | None = None,
+    export: bool = False,
+) -> Path:
+    import latticeweld as lw
+    import torch
+    from gymnasium.vector import AutoresetMode
+    from latticeweld.sb3 import LatticeWeldVecEnv
+    from stable_baselines3 import PPO
+
+    from agents.common import LearnedPolicy
+    from agents.evaluate import VALIDATION_SEED_BASE, evaluate, summarize
+
+    torch.manual_seed(seed)
+    torch.set_num_threads(1)
+    rng = np.random.default_rng(seed)
+    t0 = time.perf_counter()
+    venv = lw.CornerTurnVectorEnv(
+        num_envs=num_envs,
+        num_threads=1,
+        task="corner_turn_v3",
+        autoreset_mode=AutoresetMode.SAME_STEP,
+        **INTERFACE,
+        **TRAIN_OPTIONS,
+    )
+    expert = lw.MpcPolicy(venv, oracle=True)
+    shell = LatticeWeldVecEnv(ENV_ID, num_envs=1, num_threads=1, **INTERFACE)
+    model = PPO("MlpPolicy", shell, seed=seed, learning_rate=1e-3, policy_kwargs={"net_arch": NET_ARCH})
+    out = Path(out or next_run_dir(Path("runs") / "dagger_mpc", "ppo", ENV_ID))
+    model_file, params = run_files(out)
+    params.mkdir(parents=True, exist_ok=True)
+
+    xs: list[np.ndarray] = []
+    ys: list[np.ndarray] = []
+    rms: _Obs | None = None
+    history: list[dict[str, Any]] = []
+    best: tuple[float, int] = (-1.0, -1)
+    for k in range(rounds):
+        learner = None
+        if k > 0 and rms is not None:
+            frozen = rms
+
+            def learner(obs: np.ndarray, frozen: _Obs = frozen) -> np.ndarray:
+                action, _ = model.predict(_normalize(obs, frozen), deterministic=True)
+                return np.clip(action, -1.0, 1.0).astype(np.float32)
+
+        beta = 0.5**k
+        x, y = _rollout(venv, expert, learner, beta, steps, rng, seed * 1000 + k)
+        xs.append(x)
+        ys.append(y)
+        data_x, data_y = np.concatenate(xs), np.concatenate(ys)
+        if rms is None:
+            rms = _Obs(data_x)
+        loss = _fit(model.policy, _normalize(data_x, rms), data_y, epochs, rng)
+        predictor = LearnedPolicy(model=model, obs_rms=rms, env_kwargs=INTERFACE)
+        rates = {
+            name: summarize(
+                evaluate(predictor, options, val_episodes, ENV_ID, seed_base=VALIDATION_SEED_BASE)
+            )["acceptable_rate"]
+            for name, options in VALIDATION.items()
+        }
+        worst = min(rates.values())
+        history.append(
+            {
+                "round": k,
+                "samples": len(data_x),
+                "loss": loss,
+                "wall_s": round(time.perf_counter() - t0, 1),
+                **rates,
+            }
+        )
+        print(
+            f"round {k}: {len(data_x)} samples, loss {loss:.4f}, acceptable "
+            + ", ".join(f"{n} {r:.0%}" for n, r in rates.items())
+        )
+        if worst > best[0]:
+            best = (worst, k)
+            model.save(model_file)
+            _save_stats(rms, params / "vecnormalize.json")
+    wall = time.perf_counter() - t0
+    meta = {
+        "agent": "dagger_mpc",
+        "algo": "ppo",
+        "env_id": ENV_ID,
+        "seed": seed,
+        "rounds": rounds,
+        "selected_round": best[1],
+        "selected_validation": history[best[1]],
+        "history": history,
+        "wall_time_s": round(wall, 1),
+        "torch_threads": 1,
+        "config": {
+            "env_kwargs": INTERFACE,
+            "train_options": TRAIN_OPTIONS,
+            "net_arch": NET_ARCH,
+            "normalize": {},
+        },
+        "command": f"python -m agents.imitate --seed {seed}",
+        "machine": "x86_64, 2 cores",
+    }
+    (params / "meta.json").write_text(json.dumps(meta, indent=1, default=str))
+    print(
+        f"dagger_mpc seed {seed}: {rounds} rounds in {wall:.0f} s; selected round {best[1]} "
+        f"(worst validation acceptable rate {best[0]:.0%}); saved to {out}"
+    )
+    venv.close()
+    if export:
+        _export(out)
+    return out
+
+
+def _save_stats(rms: _Obs, path: Path) -> None:
+    class _Shell:  # VecNormalize's attributes, as save_vecnormalize_json reads them
+        obs_rms = rms
+        clip_obs = 10.0
+        epsilon = 1e-8
+
+    save_vecnormalize_json(_Shell, path)
+
+
+def _export(run: Path) -> Path:
+    import shutil
+
+    dest = imitated_dir("dagger_mpc")
+    if dest.exists():
+        shutil.rmtree(dest)
+    shutil.copytree(run, dest)
+    print(f"exported {run} to {dest}")
+    return dest
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(prog="python -m agents.imitate", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--seed", type=non_negative_int, default=0, help="training seed (default 0)")
+    ap.add_argument("--rounds", type=positive_int, default=6, help="DAgger rounds (default 6)")
+    ap.add_argument("--envs", type=positive_int, default=32, help="envs per rollout (default 32)")
+    ap.add_argument("--steps", type=positive_int, default=700, help="steps per round and env (default 700)")
+    ap.add_argument("--val-episodes", type=positive_int, default=50, help="validation episodes per case")
+    ap.add_argument("--out", type=Path, default=None, help="run directory (default runs/dagger_mpc/...)")
+    ap.add_argument("--export", action="store_true", help="ship the run as the dagger_mpc agent")
+    a = ap.parse_args(argv)
+    imitate(a.seed, a.rounds, a.envs, a.steps, val_episodes=a.val_episodes, out=a.out, export=a.export)
+
+
+if __name__ == "__main__":
+    main()
