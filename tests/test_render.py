@@ -42,3 +42,33 @@ def test_render_without_mode_warns_and_returns_none():
     env.reset(seed=0)
     with pytest.warns(UserWarning, match="render_mode"):
         assert env.render() is None
+
+
+def test_rgb_array_and_gymnasiums_checker_need_no_pygame():
+    # A base install has no pygame: block it, then run Gymnasium's checker on every id.
+    import subprocess
+    import sys
+
+    code = """
+import sys
+sys.modules["pygame"] = None
+import gymnasium as gym
+from gymnasium.utils.env_checker import check_env
+import latticeweld
+for t in latticeweld.spec.TASKS:
+    env = gym.make(t.id, render_mode="rgb_array").unwrapped
+    check_env(env, skip_render_check=False)
+    env.reset(seed=0)
+    assert env.render().shape[2] == 3
+try:
+    latticeweld.CornerTurnEnv(render_mode="human")
+except ImportError as e:
+    assert "latticeweld[render]" in str(e)
+else:
+    raise AssertionError("human rendering without pygame should name the extra")
+print("ok")
+"""
+    out = subprocess.run(
+        [sys.executable, "-W", "ignore", "-c", code], capture_output=True, text=True, timeout=600
+    )
+    assert out.returncode == 0 and "ok" in out.stdout, out.stderr[-3000:]

@@ -3,6 +3,7 @@ spaces, tables and docs come from the core's tables through :mod:`latticeweld.sp
 
 from __future__ import annotations
 
+import importlib.util
 import sys
 from types import FrameType
 from typing import Any, cast
@@ -58,13 +59,25 @@ def as_float32_actions(a: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(a64, dtype=np.float32)
 
 
+#: ``rgb_array`` is drawn with numpy (the base install); ``human`` opens a pygame window and is
+#: offered where pygame is installed (the ``render`` extra), so Gymnasium's checker passes on
+#: a plain install.
+HUMAN_RENDERING = importlib.util.find_spec("pygame") is not None
+RENDER_MODES = ["rgb_array", "human"] if HUMAN_RENDERING else ["rgb_array"]
+
+
 class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
     """Common shell of the lattice-welding envs; see :class:`CornerTurnEnv`."""
 
-    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
+    metadata = {"render_modes": RENDER_MODES, "render_fps": 10}
     _task = "corner_turn"
 
     def __init__(self, render_mode: str | None = None, task: str | None = None, **config: Any):
+        if render_mode == "human" and not HUMAN_RENDERING:
+            raise ImportError(
+                "render_mode='human' opens a window with pygame; install it with "
+                "`pip install latticeweld[render]` (render_mode='rgb_array' needs nothing extra)"
+            )
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"invalid render_mode = {render_mode!r}: valid values are None, 'rgb_array', 'human'"
