@@ -26,7 +26,16 @@ import numpy as np
 
 from agents import distributed
 from agents.cli_args import positive_int
-from agents.common import AGENTS, DEFAULT_ENV, env_name, plain_doc, pretrained_dir, run_files
+from agents.common import (
+    AGENTS,
+    DEFAULT_ENV,
+    IMITATED,
+    env_name,
+    imitated_dir,
+    plain_doc,
+    pretrained_dir,
+    run_files,
+)
 from agents.evaluate import (
     ANALYTIC,
     CELL_STATS,
@@ -40,6 +49,7 @@ from agents.evaluate import (
     evaluate,
     load_policy,
     parse_mpc,
+    policy_env,
     summarize,
     summary_table,
 )
@@ -62,8 +72,14 @@ TRADEOFF_MPC = ("mpc:w_speed=0.3", "mpc:w_speed=1", "mpc:w_speed=3", "mpc:w_spee
 
 
 def label(policy: str) -> str:
-    """A policy's name in the tables: an oracle says that it reads the true state."""
-    return f"{policy} (true state: upper reference)" if policy in ORACLES else policy
+    """A policy's name in the tables: an oracle says that it reads the true state; a
+    CornerTurn-v3 policy that it runs there (the same seeded episodes, ended where a welding
+    tolerance breaks, so its completion is its acceptable-weld rate)."""
+    if policy in ORACLES:
+        return f"{policy} (true state: upper reference)"
+    if policy in IMITATED:
+        return f"{policy} (on CornerTurn-v3)"
+    return policy
 
 
 def better(stat: str, a: float, b: float) -> bool:
@@ -98,7 +114,8 @@ def comparison_lines(rows: list[dict[str, Any]], scenarios: list[str]) -> list[s
 
 def available_policies(env_id: str) -> list[str]:
     learned = [a for a in AGENTS if run_files(pretrained_dir(a, env_id))[0].exists()]
-    return [*ANALYTIC, *learned]
+    imitated = [a for a in IMITATED if run_files(imitated_dir(a))[0].exists()]
+    return [*ANALYTIC, *learned, *imitated]
 
 
 def timeseries(policy_name: str, env_id: str, seed: int) -> dict[str, np.ndarray]:
@@ -108,7 +125,7 @@ def timeseries(policy_name: str, env_id: str, seed: int) -> dict[str, np.ndarray
     import gymnasium as gym
 
     policy = load_policy(policy_name, env_id)
-    env = gym.make(env_id, **getattr(policy, "env_kwargs", {})).unwrapped
+    env = gym.make(policy_env(policy, env_id), **getattr(policy, "env_kwargs", {})).unwrapped
     if policy_name in ANALYTIC or parse_mpc(policy_name) is not None:
         policy = load_policy(policy_name, env_id, env)
     obs, info = env.reset(seed=seed)

@@ -111,10 +111,10 @@ def _fit(policy, x: np.ndarray, y: np.ndarray, epochs: int, rng: np.random.Gener
 
 def imitate(
     seed: int = 0,
-    rounds: int = 6,
+    rounds: int = 10,
     num_envs: int = 32,
-    steps: int = 700,
-    epochs: int = 30,
+    steps: int = 1500,
+    epochs: int = 15,
     val_episodes: int = 50,
     out: Path | None = None,
     export: bool = False,
@@ -249,9 +249,14 @@ def _export(run: Path) -> Path:
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m agents.imitate", description=__doc__.split("\n\n")[0])
     ap.add_argument("--seed", type=non_negative_int, default=0, help="training seed (default 0)")
-    ap.add_argument("--rounds", type=positive_int, default=6, help="DAgger rounds (default 6)")
+    ap.add_argument("--rounds", type=positive_int, default=10, help="DAgger rounds (default 10)")
     ap.add_argument("--envs", type=positive_int, default=32, help="envs per rollout (default 32)")
-    ap.add_argument("--steps", type=positive_int, default=700, help="steps per round and env (default 700)")
+    ap.add_argument(
+        "--steps",
+        type=positive_int,
+        default=1500,
+        help="steps per round and env (default 1500: whole episodes)",
+    )
     ap.add_argument("--val-episodes", type=positive_int, default=50, help="validation episodes per case")
     ap.add_argument("--out", type=Path, default=None, help="run directory (default runs/dagger_mpc/...)")
     ap.add_argument("--export", action="store_true", help="ship the run as the dagger_mpc agent")
