@@ -141,8 +141,12 @@ def episode_limit(env_id: str, options: dict[str, Any]) -> int:
     """The registered episode length in seconds, at the scenario's control period."""
     import gymnasium as gym
 
+    import latticeweld as lw
+
     steps = gym.spec(env_id).max_episode_steps or 1
-    return int(round(steps * 0.1 / options.get("control_dt", 0.1)))
+    # The task's own control period, from the core (the registered limit is in its steps).
+    registered_dt = lw.CoreEnv(lw.spec.TASK_BY_ID[env_id].name).env_spec.control_dt
+    return int(round(steps * registered_dt / options.get("control_dt", registered_dt)))
 
 
 def evaluate(
