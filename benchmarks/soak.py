@@ -1,6 +1,8 @@
 """Soak test: N envs stepped for a given number of env-steps with random actions (NEXT_STEP
-autoreset, so episodes keep ending and restarting), printing steps, episodes, wall time and
-RSS at the start, at every tenth of the run and at the end. Not part of CI.
+autoreset, so episodes keep ending and restarting), with per-episode options changed in the
+mix (``set_options`` every 50 calls, ``reset(options=...)`` of a rotating quarter of the envs
+every 200, and a single env reset with options as often), printing steps, episodes, wall time
+and RSS at the start, at every tenth of the run and at the end. Not part of CI.
 
     .venv/bin/python benchmarks/soak.py [--envs 1024] [--steps 100000000] [--threads 2]
 """
@@ -43,12 +45,25 @@ def main() -> None:
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, size=(64, args.envs, 3)).astype(np.float32)
     venv.reset(seed=0)
+    single = latticeweld.CornerTurnEnv(task="corner_turn_v3")
+    single.reset(seed=0)
     calls = int(args.steps // args.envs)
     episodes, t0 = 0, time.perf_counter()
     print(f"start: RSS {rss_mib():.1f} MiB")
     for k in range(calls):
         obs, _, te, tr, _ = venv.step(actions[k % 64])
         episodes += int((te | tr).sum())
+        if k % 50 == 0:
+            venv.set_options(noise=float(rng.uniform(0, 2)), v_ref_range=(0.006, 0.009))
+        if k % 200 == 0:
+            mask = np.zeros(args.envs, bool)
+            mask[(k // 200) % 4 :: 4] = True
+            venv.reset(options={"reset_mask": mask, "mismatch": float(rng.uniform(0, 0.3))})
+            single.reset(
+                options={"noise": float(rng.uniform(0, 2)), "turn_offset": 0.2 + 0.05 * rng.random()}
+            )
+            if len(single._option_log) > 2:
+                raise RuntimeError(f"the option log grows: {len(single._option_log)} entries")
         if not np.isfinite(obs).all():
             raise RuntimeError(f"non-finite observation at call {k}")
         if (k + 1) % max(1, calls // 10) == 0 or k + 1 == calls:
