@@ -67,3 +67,18 @@ def test_bad_arguments_fail_at_parsing_and_write_nothing(args, flag, tmp_path):
     assert out.returncode == 2, (out.returncode, out.stderr)
     assert "usage:" in out.stderr and f"error: argument {flag}" in out.stderr, out.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_missing_agents_dependency_names_the_extra(tmp_path):
+    # A clone without the agents extra: yaml cannot be imported.
+    blocker = tmp_path / "sitecustomize.py"
+    blocker.write_text("import sys\nsys.modules['yaml'] = None\n")
+    env = {**__import__("os").environ, "PYTHONPATH": str(tmp_path)}
+    out = subprocess.run(
+        [sys.executable, "-m", "latticeweld", "benchmark", "--help"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        env=env,
+    )
+    assert out.returncode == 2 and "latticeweld[agents]" in out.stderr and "Traceback" not in out.stderr

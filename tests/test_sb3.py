@@ -103,3 +103,20 @@ def test_bad_actions_and_closed_env():
     venv.close()
     with pytest.raises(RuntimeError, match="closed"):
         venv.step(np.zeros((2, 3), np.float32))
+
+
+def test_analytic_baselines_read_their_config_from_sb3s_own_vecenvs():
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    kwargs = {"action_mode": "computed_torque"}
+    venv = make_vec_env("LatticeWeld/CornerTurn-v2", n_envs=2, env_kwargs=kwargs)
+    for target in (venv, VecNormalize(venv)):
+        policy = lw.PaperPolicy(target)
+        assert policy.config["action_mode"] == "computed_torque"
+    # Its actions are those of the policy built on the native VecEnv with the same options.
+    native = lw.PaperPolicy(LatticeWeldVecEnv("LatticeWeld/CornerTurn-v2", num_envs=2, **kwargs))
+    obs = venv.reset()
+    np.testing.assert_array_equal(lw.PaperPolicy(venv).predict(obs)[0], native.predict(obs)[0])
+    with pytest.raises(ValueError, match="not a latticeweld env"):
+        lw.PaperPolicy(make_vec_env("CartPole-v1", n_envs=1))

@@ -84,13 +84,20 @@ def _agent_command(name: str, argv: list[str]) -> int:
     try:
         module = importlib.import_module(module_name)
     except ModuleNotFoundError as exc:
-        if exc.name not in ("agents", module_name):
-            raise
-        print(
-            f"latticeweld {name}: needs the agents/ directory of a clone of the repository "
-            "(run it from the clone's root, after `bash scripts/setup.sh`)",
-            file=sys.stderr,
-        )
+        top = (exc.name or "").split(".")[0]
+        if top in ("agents", module_name.split(".")[0]):
+            print(
+                f"latticeweld {name}: needs the agents/ directory of a clone of the repository "
+                "(run it from the clone's root, after `bash scripts/setup.sh`)",
+                file=sys.stderr,
+            )
+        else:
+            # A dependency of the agents (yaml, stable_baselines3, torch, ...) is missing.
+            print(
+                f"latticeweld {name}: needs the agents extra (missing module {exc.name!r}): "
+                "pip install 'latticeweld[agents]', or `bash scripts/setup.sh` in the clone",
+                file=sys.stderr,
+            )
         return 2
     sys.argv = [f"latticeweld {name}", *argv]
     module.main(argv)

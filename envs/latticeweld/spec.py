@@ -99,9 +99,21 @@ def task_of(env_or_id: Any) -> tuple[TaskSpec, dict[str, Any]]:
         return task, {}
     env = getattr(env_or_id, "unwrapped", env_or_id)
     name = getattr(env, "_task", None)
-    if name not in TASK_BY_NAME:
-        raise ValueError(f"invalid env: {env_or_id!r} is not a latticeweld env")
-    return TASK_BY_NAME[name], dict(getattr(env, "_config", {}))
+    if name in TASK_BY_NAME:
+        return TASK_BY_NAME[name], dict(getattr(env, "_config", {}))
+    # Any other vector env of latticeweld envs (SB3's DummyVecEnv / SubprocVecEnv / VecNormalize,
+    # RL Zoo's, Gymnasium's SyncVectorEnv): its envs' task and options, read through get_attr.
+    get_attr = getattr(env_or_id, "get_attr", None)
+    if callable(get_attr):
+        try:
+            names, configs = list(get_attr("_task")), list(get_attr("_config"))
+        except (AttributeError, TypeError, ValueError):
+            names, configs = [], []
+        if names and all(n == names[0] for n in names) and names[0] in TASK_BY_NAME:
+            if any(c != configs[0] for c in configs):
+                raise ValueError(f"invalid env: the envs of {env_or_id!r} have different options")
+            return TASK_BY_NAME[names[0]], dict(configs[0])
+    raise ValueError(f"invalid env: {env_or_id!r} is not a latticeweld env (nor a vector env of them)")
 
 
 def _table(header: tuple[str, ...], rows: list[tuple[Any, ...]], indent: str = "    ") -> str:
