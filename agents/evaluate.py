@@ -140,7 +140,6 @@ def policy_env(predictor: Any, env_id: str) -> str:
 def episode_limit(env_id: str, options: dict[str, Any]) -> int:
     """The registered episode length in seconds, at the scenario's control period."""
     import gymnasium as gym
-
     import latticeweld as lw
 
     steps = gym.spec(env_id).max_episode_steps or 1

@@ -151,7 +151,7 @@ def imitate(
     ys: list[np.ndarray] = []
     rms: _Obs | None = None
     history: list[dict[str, Any]] = []
-    best: tuple[float, int] = (-1.0, -1)
+    best: tuple[tuple[float, float], int] = ((-1.0, -1.0), -1)
     for k in range(rounds):
         learner = None
         if k > 0 and rms is not None:
@@ -176,7 +176,8 @@ def imitate(
             )["acceptable_rate"]
             for name, options in VALIDATION.items()
         }
-        worst = min(rates.values())
+        # Selection: the worst case first, then the mean over the validation cases.
+        score = (min(rates.values()), float(np.mean(list(rates.values()))))
         history.append(
             {
                 "round": k,
@@ -190,8 +191,8 @@ def imitate(
             f"round {k}: {len(data_x)} samples, loss {loss:.4f}, acceptable "
             + ", ".join(f"{n} {r:.0%}" for n, r in rates.items())
         )
-        if worst > best[0]:
-            best = (worst, k)
+        if score > best[0]:
+            best = (score, k)
             model.save(model_file)
             _save_stats(rms, params / "vecnormalize.json")
     wall = time.perf_counter() - t0
@@ -218,7 +219,7 @@ def imitate(
     (params / "meta.json").write_text(json.dumps(meta, indent=1, default=str))
     print(
         f"dagger_mpc seed {seed}: {rounds} rounds in {wall:.0f} s; selected round {best[1]} "
-        f"(worst validation acceptable rate {best[0]:.0%}); saved to {out}"
+        f"(validation acceptable rate: worst case {best[0][0]:.0%}, mean {best[0][1]:.0%}); saved to {out}"
     )
     venv.close()
     if export:

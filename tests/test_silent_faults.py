@@ -231,3 +231,8 @@ def test_the_documented_bounds_are_the_ones_applied():
     venv = lw.CornerTurnVectorEnv(num_envs=2, num_threads=1)
     with pytest.raises(RuntimeError, match=r"call reset\(\) before step\(\)"):
         venv.step(np.zeros((2, 3), np.float32))
+
+
+def test_a_policy_names_the_version_an_observation_belongs_to():
+    with pytest.raises(ValueError, match=r"got \(13,\).*LatticeWeld/CornerTurn-v1.*PaperPolicy\(env\)"):
+        lw.PaperPolicy().predict(np.zeros(13, np.float32))

@@ -11,7 +11,7 @@ from typing import Any, cast
 import numpy as np
 
 from . import _core
-from .spec import task_of
+from .spec import TASKS, task_of
 from .types import TaskName, Variant
 
 __all__ = ["AnalyticPolicy", "MpcPolicy", "PaperPolicy", "TunedPolicy"]
@@ -25,7 +25,15 @@ def as_batch(observation: Any, obs_dim: int) -> tuple[np.ndarray, bool]:
     raw = np.asarray(observation)
     d = obs_dim
     if raw.shape != (d,) and not (raw.ndim == 2 and raw.shape[1] == d):
-        raise ValueError(f"invalid observation: expected shape ({d},) or (N, {d}), got {raw.shape}")
+        got = raw.shape[-1] if raw.ndim in (1, 2) else None
+        versions = [t.id for t in TASKS if t.obs_dim == got]
+        hint = (
+            f": a {got}-channel observation is that of {versions}; build the policy with that env "
+            "(e.g. PaperPolicy(env)) or its id, as the policy's observation is its env's"
+            if versions
+            else ""
+        )
+        raise ValueError(f"invalid observation: expected shape ({d},) or (N, {d}), got {raw.shape}{hint}")
     if raw.ndim == 2 and raw.shape[0] == 0:
         raise ValueError(f"invalid observation: an empty batch (shape {raw.shape}); give at least one row")
     if raw.dtype.kind not in "fiub":
