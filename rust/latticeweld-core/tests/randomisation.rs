@@ -105,7 +105,7 @@ fn the_residual_prior_follows_the_episodes_turning_offset_and_v_ref() {
                 ("v_ref", num(v_ref)),
             ],
         );
-        let mut per_episode = built(task, &[residual.clone()]);
+        let mut per_episode = built(task, std::slice::from_ref(&residual));
         per_episode
             .set_options(&pairs(&[("turn_offset", num(x0)), ("v_ref", num(v_ref))]))
             .unwrap();
