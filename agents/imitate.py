@@ -222,6 +222,7 @@ def imitate(
         f"(validation acceptable rate: worst case {best[0][0]:.0%}, mean {best[0][1]:.0%}); saved to {out}"
     )
     venv.close()
+    write_card(out)
     if export:
         _export(out)
     return out
@@ -247,6 +248,34 @@ def _export(run: Path) -> Path:
     return dest
 
 
+def write_card(run: Path) -> Path:
+    """The run's model card (README.md) from its meta.json: the recipe and every round's
+    validation acceptable-weld rates, the selected round marked."""
+    params = run_files(Path(run))[1]
+    meta = json.loads((params / "meta.json").read_text())
+    cases = list(VALIDATION)
+    lines = [
+        f"# dagger_mpc (seed {meta['seed']}) on {meta['env_id']}",
+        "",
+        "DAgger from `mpc_oracle` (the MPC on the true state) onto an observation-only PPO policy "
+        f"(MLP {meta['config']['net_arch']}, computed-torque actions); `{meta['command']}`, "
+        f"{meta['wall_time_s']} s on {meta['machine']}. Training distribution: "
+        f"`{meta['config']['train_options']}`.",
+        "",
+        "Validation acceptable-weld rate per round (v3 completion; seeds 20000+, not the benchmark's):",
+        "",
+        "| round | samples | " + " | ".join(cases) + " |",
+        "|---|---|" + "---|" * len(cases),
+    ]
+    for h in meta["history"]:
+        mark = " (selected)" if h["round"] == meta["selected_round"] else ""
+        rates = " | ".join(f"{h[c]:.0%}" for c in cases)
+        lines.append(f"| {h['round']}{mark} | {h['samples']} | {rates} |")
+    card = Path(run) / "README.md"
+    card.write_text("\n".join(lines) + "\n")
+    return card
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m agents.imitate", description=__doc__.split("\n\n")[0])
     ap.add_argument("--seed", type=non_negative_int, default=0, help="training seed (default 0)")
@@ -261,7 +290,11 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--val-episodes", type=positive_int, default=50, help="validation episodes per case")
     ap.add_argument("--out", type=Path, default=None, help="run directory (default runs/dagger_mpc/...)")
     ap.add_argument("--export", action="store_true", help="ship the run as the dagger_mpc agent")
+    ap.add_argument("--card", type=Path, metavar="RUN", help="only write the model card of a run")
     a = ap.parse_args(argv)
+    if a.card:
+        print(write_card(a.card))
+        return
     imitate(a.seed, a.rounds, a.envs, a.steps, val_episodes=a.val_episodes, out=a.out, export=a.export)
 
 

@@ -163,3 +163,20 @@ def test_damaged_runs_are_refused_naming_the_file(tmp_path):
         evaluate.load_policy(str(dst))
     with pytest.raises(FileNotFoundError, match="valid policies are"):
         evaluate.load_policy("/nope")
+
+
+def test_imitation_writes_a_loadable_run_that_is_evaluated_on_its_own_task(tmp_path):
+    from agents import imitate
+
+    run = imitate.imitate(
+        seed=0, rounds=1, num_envs=2, steps=20, epochs=1, val_episodes=2, out=tmp_path / "r_1"
+    )
+    model, params = common.run_files(run)
+    assert model.exists() and (params / "vecnormalize.json").exists() and (run / "README.md").exists()
+    meta = json.loads((params / "meta.json").read_text())
+    assert meta["env_id"] == "LatticeWeld/CornerTurn-v3" and meta["selected_round"] == 0
+    policy = evaluate.load_policy(str(run))
+    # A v3 policy on the v2 benchmark runs on v3 (its observation), the same seeded episodes.
+    assert evaluate.policy_env(policy, "LatticeWeld/CornerTurn-v2") == "LatticeWeld/CornerTurn-v3"
+    rows = evaluate.evaluate(policy, "nominal", 2)
+    assert len(rows) == 2 and all(r["completed"] == r["acceptable_weld"] for r in rows)
