@@ -17,7 +17,7 @@ import json
 from pathlib import Path
 
 from agents.cli_args import positive_int
-from agents.common import AGENTS, PRETRAINED, plain_doc, run_files
+from agents.common import AGENTS, IMITATED, PRETRAINED, imitated_dir, plain_doc, run_files
 from agents.evaluate import SCENARIOS, SEED_BASE, STAT_BY_NAME, evaluate, summarize
 
 CARD_STATS = (
@@ -31,7 +31,9 @@ CARD_STATS = (
 
 
 def shipped_runs() -> list[Path]:
-    return sorted(p for p in PRETRAINED.glob("*/*_*") if run_files(p)[0].exists())
+    """The shipped RL Zoo-config runs (imitation runs carry their own card: agents.imitate)."""
+    imitated = {imitated_dir(name) for name in IMITATED}
+    return sorted(p for p in PRETRAINED.glob("*/*_*") if run_files(p)[0].exists() and p not in imitated)
 
 
 def learning_curve(eval_csv: Path, png: Path, title: str) -> None:
