@@ -115,7 +115,7 @@ def imitate(
     num_envs: int = 32,
     steps: int = 1500,
     epochs: int = 15,
-    val_episodes: int = 50,
+    val_episodes: int = 32,
     out: Path | None = None,
     export: bool = False,
 ) -> Path:
@@ -287,7 +287,9 @@ def main(argv: list[str] | None = None) -> None:
         default=1500,
         help="steps per round and env (default 1500: whole episodes)",
     )
-    ap.add_argument("--val-episodes", type=positive_int, default=50, help="validation episodes per case")
+    ap.add_argument(
+        "--val-episodes", type=positive_int, default=32, help="validation episodes per case (default 32)"
+    )
     ap.add_argument("--out", type=Path, default=None, help="run directory (default runs/dagger_mpc/...)")
     ap.add_argument("--export", action="store_true", help="ship the run as the dagger_mpc agent")
     ap.add_argument("--card", type=Path, metavar="RUN", help="only write the model card of a run")
