@@ -144,7 +144,7 @@ def episode_limit(env_id: str, options: dict[str, Any]) -> int:
 
     steps = gym.spec(env_id).max_episode_steps or 1
     # The task's own control period, from the core (the registered limit is in its steps).
-    registered_dt = lw.CoreEnv(lw.spec.TASK_BY_ID[env_id].name).env_spec.control_dt
+    registered_dt = lw.CoreEnv(cast(Any, lw.spec.TASK_BY_ID[env_id].name)).env_spec.control_dt
     return int(round(steps * registered_dt / options.get("control_dt", registered_dt)))
 
 
