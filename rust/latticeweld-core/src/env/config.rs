@@ -308,14 +308,7 @@ impl EnvConfig {
         self.nominal.validate()?;
         if self.task.turning_point {
             let TurnGeometry { low, high } = TurnGeometry::feasible(&self.nominal);
-            let mut offsets = vec![self.turn_offset];
-            offsets.extend(
-                self.draws
-                    .iter()
-                    .filter(|d| d.0 == "turn_offset")
-                    .flat_map(|d| [d.1.low, d.1.high]),
-            );
-            for x0 in offsets {
+            for x0 in self.turn_offsets() {
                 if !(low..=high).contains(&x0) {
                     return Err(Error::invalid(
                         "turn_offset",
@@ -326,6 +319,19 @@ impl EnvConfig {
             }
         }
         Ok(())
+    }
+
+    /// The configured turning offset and both ends of its drawn range, if any: every
+    /// offset an episode can have at its extremes.
+    pub fn turn_offsets(&self) -> Vec<f64> {
+        let mut offsets = vec![self.turn_offset];
+        offsets.extend(
+            self.draws
+                .iter()
+                .filter(|d| d.0 == "turn_offset")
+                .flat_map(|d| [d.1.low, d.1.high]),
+        );
+        offsets
     }
 
     /// The cell options: LatticeCell's sizes must leave a straight run between turning

@@ -147,14 +147,7 @@ impl Env {
     /// A trial reset at the configured turning offset and at each end of its drawn range.
     fn check_starts(&self) -> Result<()> {
         let c = &self.config;
-        let mut offsets = vec![c.turn_offset];
-        offsets.extend(
-            c.draws
-                .iter()
-                .filter(|d| d.0 == "turn_offset")
-                .flat_map(|d| [d.1.low, d.1.high]),
-        );
-        for x0 in offsets {
+        for x0 in c.turn_offsets() {
             let mut probe = c.clone();
             probe.turn_offset = x0;
             probe.draws.retain(|d| d.0 != "turn_offset");
@@ -411,23 +404,12 @@ impl Env {
 
     /// Progress of the tip along the seam: near the current progress on a closed seam.
     fn progress_of(&self, tip: crate::geometry::Vec2) -> f64 {
-        if self.layout.closed {
-            self.layout.path.progress_near(tip, self.progress)
-        } else {
-            self.layout.path.progress(tip)
-        }
+        self.layout.progress(tip, self.progress)
     }
 
-    /// Distance of P0 from where it must be: CornerTurn's turning point all episode, or the
-    /// turning point of the corner whose zone the tip is in (0 elsewhere).
+    /// Distance of P0 from where it must be, at the current progress.
     fn p0_drift(&self, p0: crate::geometry::Vec2) -> f64 {
-        match self.layout.turning_point {
-            Some(tp) => seam::dist(p0, tp),
-            None => self
-                .layout
-                .corner_at(self.progress)
-                .map_or(0.0, |(_, z)| seam::dist(p0, z.turning_point)),
-        }
+        self.layout.p0_drift(p0, self.progress)
     }
 
     fn info(&self) -> StepInfo {

@@ -8,6 +8,30 @@ use super::{Env, Sampling};
 use crate::geometry::{substep_geometry_at, SubstepGeometry};
 use crate::plant::idx;
 
+/// The failure checks on one sampled state (pure; `check_failure` orders them).
+fn failure_at(
+    p: &crate::params::RobotParams,
+    sub: &SubstepGeometry,
+    x: &crate::plant::State,
+    welding: bool,
+    episode: &super::EnvConfig,
+    drift: f64,
+) -> Outcome {
+    let tolerance = episode.turn_point_tolerance;
+    check_failure(&Checks {
+        wall_gap: sub.p0_wall_gap,
+        r_body: p.r_body,
+        x_s_raw: sub.x_s_raw,
+        l_s: p.l_s,
+        x_ts: x[idx::X_TS],
+        l_ts: p.l_ts,
+        welding,
+        seam_error: sub.tip.seam_error,
+        seam_lost_bound: episode.seam_lost_bound,
+        turn_point: (tolerance > 0.0).then_some((drift, tolerance)),
+    })
+}
+
 /// Whether a start state would fail before the first step (out of the cell, in wall
 /// contact, off the seam, away from the turning point): the outcome the first sample would
 /// check, on the state alone, with no metric or sum touched.
@@ -19,30 +43,9 @@ pub(super) fn start_outcome(
 ) -> Outcome {
     let p = &plant.params;
     let sub = substep_geometry_at(p, plant.c(), &layout.cell, x, x[idx::PHI].sin_cos());
-    let s = if layout.closed {
-        layout.path.progress_near(sub.tip.tip, 0.0)
-    } else {
-        layout.path.progress(sub.tip.tip)
-    };
-    let drift = match layout.turning_point {
-        Some(tp) => super::seam::dist(sub.p0, tp),
-        None => layout
-            .corner_at(s)
-            .map_or(0.0, |(_, z)| super::seam::dist(sub.p0, z.turning_point)),
-    };
-    let tolerance = episode.turn_point_tolerance;
-    check_failure(&Checks {
-        wall_gap: sub.p0_wall_gap,
-        r_body: p.r_body,
-        x_s_raw: sub.x_s_raw,
-        l_s: p.l_s,
-        x_ts: x[idx::X_TS],
-        l_ts: p.l_ts,
-        welding: s >= layout.weld_start && s < layout.path.length(),
-        seam_error: sub.tip.seam_error,
-        seam_lost_bound: episode.seam_lost_bound,
-        turn_point: (tolerance > 0.0).then_some((drift, tolerance)),
-    })
+    let s = layout.progress(sub.tip.tip, 0.0);
+    let welding = s >= layout.weld_start && s < layout.path.length();
+    failure_at(p, &sub, x, welding, episode, layout.p0_drift(sub.p0, s))
 }
 
 impl Env {
@@ -102,7 +105,6 @@ impl Env {
         let sample_dt = self.config.sample_dt();
         let len = self.path_length;
         let bound = self.episode.seam_lost_bound;
-        let tolerance = self.episode.turn_point_tolerance;
         let p = &self.plant.params;
         let x = &self.state;
         let sub: SubstepGeometry =
@@ -170,18 +172,7 @@ impl Env {
             }
         }
         self.acc.p0_drift_max = self.acc.p0_drift_max.max(drift);
-        let outcome = check_failure(&Checks {
-            wall_gap: sub.p0_wall_gap,
-            r_body: p.r_body,
-            x_s_raw: sub.x_s_raw,
-            l_s: p.l_s,
-            x_ts: x[idx::X_TS],
-            l_ts: p.l_ts,
-            welding,
-            seam_error: geo.seam_error,
-            seam_lost_bound: bound,
-            turn_point: (tolerance > 0.0).then_some((drift, tolerance)),
-        });
+        let outcome = failure_at(p, &sub, x, welding, &self.episode, drift);
         if outcome != Outcome::Running {
             return outcome;
         }

@@ -55,6 +55,26 @@ pub struct CornerZone {
 }
 
 impl Layout {
+    /// Progress of the tip along the seam; on a closed seam the one nearest `near`.
+    pub fn progress(&self, tip: Vec2, near: f64) -> f64 {
+        if self.closed {
+            self.path.progress_near(tip, near)
+        } else {
+            self.path.progress(tip)
+        }
+    }
+
+    /// Distance of P0 from where it must be with the tip at arc length `s`: the turning
+    /// point all episode (CornerTurn), or that of the corner whose zone holds `s` (0 elsewhere).
+    pub fn p0_drift(&self, p0: Vec2, s: f64) -> f64 {
+        match self.turning_point {
+            Some(tp) => super::seam::dist(p0, tp),
+            None => self
+                .corner_at(s)
+                .map_or(0.0, |(_, z)| super::seam::dist(p0, z.turning_point)),
+        }
+    }
+
     /// The section holding arc length `s`: 2k the straight run before corner k, 2k + 1
     /// corner k's zone, 2n the run after the last corner (see `metrics::Sections`).
     pub fn section_at(&self, s: f64) -> usize {
