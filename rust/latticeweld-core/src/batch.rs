@@ -3,24 +3,14 @@
 
 use crate::env::{check_action, Env, EnvConfig, EpisodeMetrics, StepInfo, ACT_DIM};
 use crate::error::{check_len, Error, Result};
-use crate::policy::make_env;
-use crate::pool::Workers;
+use crate::factory::make_env;
+use crate::pool::{check_num_envs, Workers};
 
-pub use crate::pool::default_threads;
-
-/// The largest batch.
-pub const MAX_ENVS: usize = 1 << 20;
+pub use crate::pool::{default_threads, MAX_ENVS};
 
 /// The most RK4 substeps one batched step may run (num_envs × control_dt / physics_dt),
 /// so that one call, which cannot be interrupted, stays within seconds.
 pub const MAX_SUBSTEPS_PER_CALL: usize = 1 << 25;
-
-pub fn check_num_envs(num_envs: usize) -> Result<()> {
-    if num_envs == 0 || num_envs > MAX_ENVS {
-        return Err(Error::invalid("num_envs", num_envs, "[1, 1048576]"));
-    }
-    Ok(())
-}
 
 /// Gymnasium's autoreset modes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

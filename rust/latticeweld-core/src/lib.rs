@@ -19,6 +19,7 @@ pub mod bench;
 pub mod control;
 pub mod env;
 pub mod error;
+pub mod factory;
 pub mod geometry;
 pub mod mpc;
 pub mod paper;
@@ -30,6 +31,6 @@ pub mod rng;
 pub mod sensors;
 
 pub use error::{Error, Result};
+pub use factory::make_env;
 pub use params::RobotParams;
 pub use plant::{Plant, State, STATE_DIM};
-pub use policy::make_env;

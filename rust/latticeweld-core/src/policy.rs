@@ -1,10 +1,10 @@
 //! The analytic controllers as policies on an env's observations and action space, one or a
 //! batch at a time, and as the action prior of residual envs. The env itself knows no
-//! controller: [`make_env`] attaches one when the config asks for a residual.
+//! controller: `crate::factory::make_env` attaches one when the config asks for a residual.
 
 use crate::control::{AnalyticController, Command, Phase, Variant};
 use crate::env::observation::measured_from_obs;
-use crate::env::{ActionMode, ActionPrior, Env, EnvConfig, Residual, ACT_DIM};
+use crate::env::{ActionMode, ActionPrior, EnvConfig, ACT_DIM};
 use crate::error::{Error, Result};
 use crate::pool::Workers;
 
@@ -135,20 +135,6 @@ pub fn check_finite_obs(obs: &[f32]) -> Result<()> {
     }
 }
 
-/// An env for a config, with the analytic prior attached when `residual` asks for one.
-pub fn make_env(config: EnvConfig) -> Result<Env> {
-    let variant = match config.residual {
-        Residual::None => None,
-        Residual::Paper => Some(Variant::Paper),
-        Residual::Tuned => Some(Variant::Tuned),
-    };
-    let env = Env::new(config.clone())?;
-    Ok(match variant {
-        Some(v) => env.with_prior(Box::new(AnalyticPolicy::new(v, &config)?)),
-        None => env,
-    })
-}
-
 /// The analytic policies for N envs, acting in parallel.
 #[derive(Clone, Debug)]
 pub struct BatchPolicy {
@@ -164,7 +150,7 @@ impl BatchPolicy {
         num_envs: usize,
         threads: usize,
     ) -> Result<Self> {
-        crate::batch::check_num_envs(num_envs)?;
+        crate::pool::check_num_envs(num_envs)?;
         let workers = Workers::new(threads)?;
         let p = AnalyticPolicy::new(variant, config)?;
         Ok(Self {

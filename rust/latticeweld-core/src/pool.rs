@@ -8,6 +8,17 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 
+/// The largest batch.
+pub const MAX_ENVS: usize = 1 << 20;
+
+/// A batch size in [1, MAX_ENVS], or an error naming `num_envs`.
+pub fn check_num_envs(num_envs: usize) -> Result<()> {
+    if num_envs == 0 || num_envs > MAX_ENVS {
+        return Err(Error::invalid("num_envs", num_envs, "[1, 1048576]"));
+    }
+    Ok(())
+}
+
 /// Default worker count: the available cores.
 pub fn default_threads() -> usize {
     std::thread::available_parallelism()

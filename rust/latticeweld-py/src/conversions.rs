@@ -5,8 +5,8 @@ use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUnty
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
-use core::env::metrics::MetricKind;
-use core::env::{tasks, ConfigValue, EnvConfig, EpisodeMetrics, StepInfo, METRICS};
+use core::env::metrics::{InfoShape, MetricKind};
+use core::env::{tasks, ConfigValue, EnvConfig, EpisodeMetrics, StepInfo, METRICS, STEP_INFO};
 use core::Error;
 use latticeweld_core as core;
 
@@ -125,58 +125,59 @@ pub fn f32_matrix<'a>(
         .py()
 }
 
-/// One step's info as a dict, keys in `STEP_INFO` order.
+/// One step's info as a dict, from the `STEP_INFO` table.
 pub fn info_dict<'py>(py: Python<'py>, i: &StepInfo) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("seam_error_mm", i.seam_error_mm)?;
-    d.set_item("weld_speed_mm_s", i.weld_speed_mm_s)?;
-    d.set_item("tip_position", (i.tip[0], i.tip[1]))?;
-    d.set_item("phase", i.phase as u8)?;
-    d.set_item("progress_m", i.progress)?;
-    d.set_item("p0_drift_mm", i.p0_drift_mm)?;
-    d.set_item("torque", PyArray1::from_slice(py, &i.torque))?;
-    d.set_item(
-        "applied_action",
-        PyArray1::from_slice(py, &i.applied_action),
-    )?;
-    debug_assert_eq!(d.len(), core::env::STEP_INFO.len());
+    for field in &STEP_INFO {
+        let v = (field.get)(i);
+        match field.shape {
+            InfoShape::Float => d.set_item(field.name, v[0])?,
+            InfoShape::Int => d.set_item(field.name, v[0] as i64)?,
+            InfoShape::Point => d.set_item(field.name, (v[0], v[1]))?,
+            InfoShape::Float3 => d.set_item(field.name, PyArray1::from_slice(py, &v))?,
+            InfoShape::Action3 => {
+                d.set_item(field.name, PyArray1::from_slice(py, &v.map(|x| x as f32)))?
+            }
+        }
+    }
     Ok(d)
 }
 
-/// Per-env info arrays of a batch, keys in `STEP_INFO` order.
+/// Per-env info arrays of a batch, from the `STEP_INFO` table: one value per env, or an
+/// (n, width) array.
 pub fn info_arrays<'py>(
     py: Python<'py>,
     infos: &[StepInfo],
     d: &Bound<'py, PyDict>,
 ) -> PyResult<()> {
     let n = infos.len();
-    let col = |f: &dyn Fn(&StepInfo) -> f64| {
-        PyArray1::from_vec(py, infos.iter().map(f).collect::<Vec<f64>>())
-    };
-    d.set_item("seam_error_mm", col(&|i| i.seam_error_mm))?;
-    d.set_item("weld_speed_mm_s", col(&|i| i.weld_speed_mm_s))?;
-    let tips: Vec<f64> = infos.iter().flat_map(|i| i.tip).collect();
-    d.set_item(
-        "tip_position",
-        PyArray1::from_vec(py, tips).reshape([n, 2])?,
-    )?;
-    d.set_item(
-        "phase",
-        PyArray1::from_vec(
-            py,
-            infos.iter().map(|i| i.phase as i64).collect::<Vec<i64>>(),
-        ),
-    )?;
-    d.set_item("progress_m", col(&|i| i.progress))?;
-    d.set_item("p0_drift_mm", col(&|i| i.p0_drift_mm))?;
-    let torque: Vec<f64> = infos.iter().flat_map(|i| i.torque).collect();
-    d.set_item("torque", PyArray1::from_vec(py, torque).reshape([n, 3])?)?;
-    let applied: Vec<f32> = infos.iter().flat_map(|i| i.applied_action).collect();
-    d.set_item(
-        "applied_action",
-        PyArray1::from_vec(py, applied).reshape([n, 3])?,
-    )?;
+    for field in &STEP_INFO {
+        let width = field.shape.width();
+        let values = infos
+            .iter()
+            .flat_map(|i| (field.get)(i).into_iter().take(width));
+        let column = match field.shape {
+            InfoShape::Int => column(py, values.map(|v| v as i64).collect(), n, width)?,
+            InfoShape::Action3 => column(py, values.map(|v| v as f32).collect(), n, width)?,
+            _ => column(py, values.collect::<Vec<f64>>(), n, width)?,
+        };
+        d.set_item(field.name, column)?;
+    }
     Ok(())
+}
+
+/// `values` of n envs as a 1-D array (width 1) or an (n, width) array.
+fn column<'py, T: numpy::Element>(
+    py: Python<'py>,
+    values: Vec<T>,
+    n: usize,
+    width: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    let flat = PyArray1::from_vec(py, values);
+    Ok(match width {
+        1 => flat.into_any(),
+        _ => flat.reshape([n, width])?.into_any(),
+    })
 }
 
 /// One episode's metrics as a dict from the `METRICS` table, plus `termination_reason`.

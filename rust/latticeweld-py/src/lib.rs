@@ -86,7 +86,9 @@ fn add_tables(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("METRICS", metrics)?;
     let outcomes: Vec<(&str, &str)> = OUTCOMES.iter().map(|o| (o.1, o.2)).collect();
     m.add("OUTCOMES", outcomes)?;
-    m.add("STEP_INFO", STEP_INFO.to_vec())?;
+    let step_info: Vec<(&str, &str, &str)> =
+        STEP_INFO.iter().map(|f| (f.name, f.unit, f.doc)).collect();
+    m.add("STEP_INFO", step_info)?;
     let options: Vec<(&str, &str, String, &str, bool, bool)> = OPTIONS
         .iter()
         .map(|o| {

@@ -24,7 +24,7 @@ impl BatchMpc {
         num_envs: usize,
         threads: usize,
     ) -> Result<Self> {
-        crate::batch::check_num_envs(num_envs)?;
+        crate::pool::check_num_envs(num_envs)?;
         let p = MpcPolicy::new(variant, settings, config)?;
         Ok(Self {
             policies: vec![p; num_envs],
