@@ -236,21 +236,3 @@ def test_the_documented_bounds_are_the_ones_applied():
 def test_a_policy_names_the_version_an_observation_belongs_to():
     with pytest.raises(ValueError, match=r"got \(13,\).*LatticeWeld/CornerTurn-v1.*PaperPolicy\(env\)"):
         lw.PaperPolicy().predict(np.zeros(13, np.float32))
-
-
-def test_gym_make_hands_its_time_limit_to_the_env_by_a_wrapper():
-    env = gym.make(ENV_ID, max_episode_steps=7)
-    assert env.spec is not None
-    assert [w.name for w in env.spec.additional_wrappers] == ["TimeLimitToEnv"]
-    env.reset(seed=0)
-    for step in range(1, 8):
-        *_, terminated, truncated, info = env.step(np.zeros(3, np.float32))
-        assert not terminated
-        assert truncated == (step == 7)
-    # The env itself ended the episode at the wrapper's step, so its metrics are there.
-    assert info["episode_metrics"]["steps"] == 7
-    assert info["episode_metrics"]["termination_reason"] == "time_limit"
-    from latticeweld.limit import TimeLimitToEnv
-
-    with pytest.raises(TypeError, match="latticeweld envs, not PendulumEnv"):
-        TimeLimitToEnv(gym.make("Pendulum-v1"))

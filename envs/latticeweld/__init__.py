@@ -9,7 +9,6 @@ Importing the package registers every task of the core's table (``latticeweld.sp
 from __future__ import annotations
 
 import gymnasium
-from gymnasium.envs.registration import WrapperSpec
 
 from . import spec
 from ._core import (
@@ -52,8 +51,6 @@ __all__ = [
     "spec",
 ]
 
-_LIMIT_WRAPPER = WrapperSpec("TimeLimitToEnv", "latticeweld.limit:TimeLimitToEnv", {})
-
 for _task in spec.TASKS:
     if _task.id not in gymnasium.registry:
         gymnasium.register(
@@ -61,8 +58,7 @@ for _task in spec.TASKS:
             entry_point=f"latticeweld.envs:{_task.env_class}",
             vector_entry_point=f"latticeweld.vector:{_task.vector_class}",
             max_episode_steps=_task.max_episode_steps,
-            # The env truncates itself at the TimeLimit's step (TimeLimitToEnv tells it the
-            # limit), so that its info carries the metrics then.
+            # The task's own limit is the same, so the env truncates itself at that step and its
+            # info carries the metrics; a user's max_episode_steps keyword is then the user's.
             kwargs={"task": _task.name},
-            additional_wrappers=(_LIMIT_WRAPPER,),
         )

@@ -4,11 +4,14 @@ spaces, tables and docs come from the core's tables through :mod:`latticeweld.sp
 from __future__ import annotations
 
 import importlib.util
+import sys
+from types import FrameType
 from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.wrappers import TimeLimit
 
 from . import _core
 from ._checks import check_seed, merge_options, replay_options
@@ -97,8 +100,6 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
         self._option_log: dict[str, Any] = {}
         # Whether the user chose max_episode_steps (then it wins over a TimeLimit's limit).
         self._limit_chosen = "max_episode_steps" in config
-        # The limit of the TimeLimit around this env (gym.make), told by `TimeLimitToEnv`.
-        self._wrapper_limit: int | None = None
         if render_mode is not None:
             self._core.keep_bead = True
 
@@ -110,9 +111,7 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
         Options fixed at construction raise ``ValueError`` and change nothing.
         ``max_episode_steps`` chosen here or at construction is applied as given; under a
         Gymnasium ``TimeLimit`` (``gym.make``) it must not exceed the wrapper's limit, which
-        otherwise sets it, so that the env ends the episode at that step with its metrics
-        (``gym.make`` adds :class:`latticeweld.limit.TimeLimitToEnv`, which tells the env the
-        limit)."""
+        otherwise sets it, so that the env ends the episode at that step with its metrics."""
         if seed is not None:
             seed = check_seed(seed)
         if options and "reset_mask" in options:
@@ -120,7 +119,7 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
                 "invalid option 'reset_mask': it is a vector-env option (LatticeWeldVectorEnv.reset); "
                 "a single env resets as a whole"
             )
-        limit = self._wrapper_limit
+        limit = _time_limit_of_caller(self)
         requested = (options or {}).get("max_episode_steps")
         if limit is not None and requested is not None and not isinstance(requested, bool):
             if isinstance(requested, (int, np.integer)) and requested > limit:
@@ -232,6 +231,27 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
         for call in replay_options(self._option_log):
             self._core.set_options(**call)
         self._core.restore(snapshot)
+
+
+def _time_limit_of_caller(env: gym.Env) -> int | None:
+    """The step limit of a Gymnasium ``TimeLimit`` whose ``reset`` is calling ``env.reset``
+    (the smallest, if several), found on the call stack: the env itself never sees it."""
+    limit = None
+    frame: FrameType | None = sys._getframe(2)
+    for _ in range(_WRAPPER_FRAMES):
+        if frame is None:
+            break
+        owner = frame.f_locals.get("self")
+        if isinstance(owner, TimeLimit) and owner.unwrapped is env:
+            k = owner._max_episode_steps
+            limit = k if limit is None else min(limit, k)
+        frame = frame.f_back
+    return limit
+
+
+#: Frames searched: gym.make's wrapper stack (checker, order, time limit, their
+#: ``super().reset`` calls) is well inside this.
+_WRAPPER_FRAMES = 16
 
 
 def _docstring(description: str, starting_state: str, episode_end: str, versions: str, obs_dim: int) -> str:
