@@ -207,28 +207,7 @@ impl BatchEnv {
     pub fn step(&mut self, actions: &[f32], out: BatchOut<'_>) -> Result<()> {
         self.check_actions(actions)?;
         let (n, d) = (self.len(), self.obs_dim());
-        check_len(
-            "observation buffer",
-            out.obs.len(),
-            n * d,
-            &format!("shape ({n}, {d})"),
-        )?;
-        check_len(
-            "final observation buffer",
-            out.final_obs.len(),
-            n * d,
-            &format!("shape ({n}, {d})"),
-        )?;
-        for (name, len) in [
-            ("rewards", out.rewards.len()),
-            ("terminated", out.terminated.len()),
-            ("truncated", out.truncated.len()),
-            ("infos", out.infos.len()),
-            ("metrics", out.metrics.len()),
-            ("was_reset", out.was_reset.len()),
-        ] {
-            check_len(name, len, n, &format!("{n} entries"))?;
-        }
+        out.check(n, d)?;
         let mode = self.mode;
         struct Slot<'a> {
             env: &'a mut Env,
@@ -240,40 +219,13 @@ impl BatchEnv {
             .envs
             .iter_mut()
             .zip(actions.chunks(ACT_DIM))
-            .zip(out.obs.chunks_mut(d))
-            .zip(out.rewards.iter_mut())
-            .zip(out.terminated.iter_mut())
-            .zip(out.truncated.iter_mut())
-            .zip(out.infos.iter_mut())
-            .zip(out.metrics.iter_mut())
-            .zip(out.final_obs.chunks_mut(d))
-            .zip(out.was_reset.iter_mut())
-            .map(
-                |(
-                    (
-                        (
-                            ((((((env, action), obs), reward), terminated), truncated), info),
-                            metrics,
-                        ),
-                        final_obs,
-                    ),
-                    was_reset,
-                )| Slot {
-                    env,
-                    action,
-                    out: StepSlot {
-                        obs,
-                        reward,
-                        terminated,
-                        truncated,
-                        info,
-                        metrics,
-                        final_obs,
-                        was_reset,
-                    },
-                    error: None,
-                },
-            )
+            .zip(out.into_slots(d))
+            .map(|((env, action), out)| Slot {
+                env,
+                action,
+                out,
+                error: None,
+            })
             .collect();
         self.workers.for_chunks(&mut slots, |part| {
             for s in part.iter_mut() {
@@ -290,6 +242,55 @@ impl BatchEnv {
             Some(e) => Err(e),
             None => Ok(()),
         }
+    }
+}
+
+impl<'a> BatchOut<'a> {
+    /// Every buffer sized for `n` envs with `d` observation channels, or an error naming it.
+    fn check(&self, n: usize, d: usize) -> Result<()> {
+        let rows = format!("shape ({n}, {d})");
+        check_len("observation buffer", self.obs.len(), n * d, &rows)?;
+        check_len(
+            "final observation buffer",
+            self.final_obs.len(),
+            n * d,
+            &rows,
+        )?;
+        for (name, len) in [
+            ("rewards", self.rewards.len()),
+            ("terminated", self.terminated.len()),
+            ("truncated", self.truncated.len()),
+            ("infos", self.infos.len()),
+            ("metrics", self.metrics.len()),
+            ("was_reset", self.was_reset.len()),
+        ] {
+            check_len(name, len, n, &format!("{n} entries"))?;
+        }
+        Ok(())
+    }
+
+    /// One slot per env over the checked buffers.
+    fn into_slots(self, d: usize) -> impl Iterator<Item = StepSlot<'a>> {
+        let mut obs = self.obs.chunks_mut(d);
+        let mut final_obs = self.final_obs.chunks_mut(d);
+        let mut rewards = self.rewards.iter_mut();
+        let mut terminated = self.terminated.iter_mut();
+        let mut truncated = self.truncated.iter_mut();
+        let mut infos = self.infos.iter_mut();
+        let mut metrics = self.metrics.iter_mut();
+        let mut was_reset = self.was_reset.iter_mut();
+        std::iter::from_fn(move || {
+            Some(StepSlot {
+                obs: obs.next()?,
+                reward: rewards.next()?,
+                terminated: terminated.next()?,
+                truncated: truncated.next()?,
+                info: infos.next()?,
+                metrics: metrics.next()?,
+                final_obs: final_obs.next()?,
+                was_reset: was_reset.next()?,
+            })
+        })
     }
 }
 

@@ -3,8 +3,11 @@
 //! per physics substep, or once per control step under `sampling = "control_step"`) →
 //! observe → reward → finish. The pieces live in their own modules.
 
+mod actuation;
 mod choices;
 pub mod config;
+mod episode_end;
+mod measurement;
 pub mod metrics;
 pub mod observation;
 mod options;
@@ -22,10 +25,9 @@ use std::fmt::Debug;
 use rand::{Rng as _, SeedableRng};
 
 use crate::error::{Error, Result};
-use crate::geometry::{substep_geometry_at, tip_geometry};
+use crate::geometry::tip_geometry;
 use crate::plant::{idx, Plant, State};
 use crate::rng::Xoshiro256PlusPlus;
-use crate::sensors::{measure, measured_weld_speed, read_sensors_at, Measured};
 
 pub use config::{ActionMode, ConfigValue, EnvConfig, Residual, Sampling, OPTIONS};
 pub use metrics::{EpisodeMetrics, StepInfo, WeldPhase, METRICS, STEP_INFO};
@@ -35,7 +37,7 @@ pub use reward::RewardVersion;
 pub use seam::SeamPath;
 pub use tasks::{Layout, TaskDef, TASKS};
 
-use metrics::{Accumulator, SectionMetrics, Sections};
+use metrics::{Accumulator, Sections};
 use observation::CornerCounter;
 use reward::{reward, RewardScales, StepSummary};
 
@@ -356,135 +358,6 @@ impl Env {
         }
     }
 
-    fn measure(&mut self) -> Measured {
-        let mut r = read_sensors_at(
-            &self.plant.params,
-            &self.layout.cell,
-            &self.state,
-            self.phi_sin_cos(),
-            &self.episode.noise,
-            &mut self.rng,
-        );
-        let (counts, dt) = (self.episode.encoder_counts, self.config.control_dt);
-        self.realism.count_wheels(&mut r, &self.state, counts, dt);
-        let mut m = measure(
-            &self.config.nominal,
-            &r,
-            self.layout.first_seam_heading,
-            self.episode.v_ref,
-        );
-        if self.config.task.cell_loop {
-            // The weld speed along the current seam or the next, as the robot's corner count
-            // says, not by the heading alone (which cannot tell the seams of a cell apart).
-            let heading = CornerCounter::heading_to(self.counter.corners, m.heading);
-            m.weld_speed = measured_weld_speed(&self.config.nominal, heading, &r);
-        }
-        m
-    }
-
-    fn observe(&mut self) -> Obs {
-        let m = self.measure();
-        if self.config.task.cell_loop {
-            self.count_corners(&m);
-        }
-        let obs = observation::observation(&self.episode, &m, &self.odometry, &self.counter);
-        self.realism.delay(obs, self.episode.measurement_delay)
-    }
-
-    /// The robot's supervisor on one measurement; its proximity trigger restarts the
-    /// odometry and clock, so a corner skill sees what CornerTurn-v1 shows it. True on a trigger.
-    fn count_corners(&mut self, m: &Measured) -> bool {
-        let trigger = self.episode.turn_offset - self.config.nominal.a;
-        let started = self.counter.update(m, trigger);
-        if started {
-            self.odometry = Odometry::default();
-        }
-        started
-    }
-
-    /// Progress of the tip along the seam: near the current progress on a closed seam.
-    fn progress_of(&self, tip: crate::geometry::Vec2) -> f64 {
-        self.layout.progress(tip, self.progress)
-    }
-
-    /// Distance of P0 from where it must be, at the current progress.
-    fn p0_drift(&self, p0: crate::geometry::Vec2) -> f64 {
-        self.layout.p0_drift(p0, self.progress)
-    }
-
-    fn info(&self) -> StepInfo {
-        let sub = substep_geometry_at(
-            &self.plant.params,
-            self.plant.c(),
-            &self.layout.cell,
-            &self.state,
-            self.phi_sin_cos(),
-        );
-        let len = self.path_length;
-        let phase = if self.progress < self.layout.weld_start {
-            WeldPhase::Approach
-        } else if self.progress >= len - 1e-9 {
-            WeldPhase::Done
-        } else if self.config.task.turning_point
-            && !self.config.task.cell_loop
-            && self.progress >= len / 2.0
-        {
-            WeldPhase::SecondSeam
-        } else {
-            WeldPhase::FirstSeam
-        };
-        StepInfo {
-            seam_error_mm: sub.tip.seam_error * 1e3,
-            weld_speed_mm_s: sub.tip.weld_speed * 1e3,
-            tip: sub.tip.tip,
-            phase,
-            progress: self.progress,
-            p0_drift_mm: self.p0_drift(sub.p0) * 1e3,
-            torque: self.last_torque,
-            applied_action: self.last_action,
-        }
-    }
-
-    /// The action the plant receives: the policy's, plus the prior's when residual, clipped.
-    fn applied_action(&mut self, action: &[f32]) -> [f64; 3] {
-        // The policy's action is clipped to [-1, 1] first, residual or not.
-        let mut a =
-            [action[0] as f64, action[1] as f64, action[2] as f64].map(|v| v.clamp(-1.0, 1.0));
-        if let Some(prior) = self.prior.as_mut() {
-            let base = prior.act(&self.last_obs[..self.config.obs_dim()]);
-            let k = self.config.residual_scale;
-            for i in 0..ACT_DIM {
-                a[i] = base[i] as f64 + k * a[i];
-            }
-        }
-        a.map(|v| v.clamp(-1.0, 1.0))
-    }
-
-    /// Torques the actuators apply for a clipped action. The computed-torque action uses the
-    /// wheel speeds the robot measured at the start of the step (in the last observation).
-    fn torques(&self, a: [f64; 3]) -> [f64; 3] {
-        let c = &self.config;
-        let tau_s = a[2] * c.tau_slider_max;
-        let (tr, tl) = match c.action_mode {
-            ActionMode::Torque => (a[0] * c.tau_wheel_max, a[1] * c.tau_wheel_max),
-            ActionMode::ComputedTorque => {
-                let scale = |i: usize| (CHANNELS[i].scale)(c);
-                let m_eta = [
-                    self.last_obs[4] as f64 * scale(4),
-                    self.last_obs[5] as f64 * scale(5),
-                ];
-                let t = self.nominal_plant.computed_torque(
-                    0.0,
-                    m_eta,
-                    [a[0] * c.u_p_max, a[1] * c.u_p_max],
-                );
-                (t[0], t[1])
-            }
-        };
-        let lim = c.tau_wheel_max;
-        [tr.clamp(-lim, lim), tl.clamp(-lim, lim), tau_s]
-    }
-
     /// One control step. On an invalid action returns an error and changes nothing.
     pub fn step(&mut self, action: &[f32]) -> Result<StepResult> {
         check_action(action)?;
@@ -522,79 +395,5 @@ impl Env {
         let r = reward(self.config.task.reward, &scales, &summary);
         self.acc.ret += r;
         Ok(self.finish(outcome, obs, r))
-    }
-
-    /// Odometry advances with the measurement that ends the step, then the observation.
-    fn observe_after_step(&mut self) -> Obs {
-        let m = self.measure();
-        let (r_w, dt) = (self.config.nominal.r_w, self.config.control_dt);
-        if self.config.task.cell_loop {
-            if !self.count_corners(&m) {
-                // In the frame of the seam the last turn started from, as in CornerTurn-v1.
-                let heading = CornerCounter::heading_to(self.counter.frame, m.heading);
-                self.odometry.advance(r_w, &Measured { heading, ..m }, dt);
-            }
-        } else if self.config.obs_dim() > BASE_OBS_DIM {
-            self.odometry.advance(r_w, &m, dt);
-        }
-        let obs = observation::observation(&self.episode, &m, &self.odometry, &self.counter);
-        let obs = self.realism.delay(obs, self.episode.measurement_delay);
-        self.last_obs = obs;
-        obs
-    }
-
-    /// Ends the episode on a terminal outcome or the time limit.
-    fn finish(&mut self, outcome: Outcome, obs: Obs, reward: f64) -> StepResult {
-        let terminated = outcome != Outcome::Running;
-        let truncated = !terminated && self.steps >= self.episode.max_episode_steps;
-        let outcome = if truncated {
-            Outcome::TimeLimit
-        } else {
-            outcome
-        };
-        let metrics = if terminated || truncated {
-            self.done = true;
-            self.needs_reset = true;
-            self.outcome = outcome;
-            Some(self.episode_metrics())
-        } else {
-            None
-        };
-        StepResult {
-            obs,
-            reward,
-            terminated,
-            truncated,
-            info: self.info(),
-            metrics,
-        }
-    }
-
-    /// Metrics of the current (or just finished) episode, available at any step.
-    pub fn episode_metrics(&self) -> EpisodeMetrics {
-        let mut m = self
-            .acc
-            .metrics(self.outcome, self.steps, self.config.control_dt);
-        let (straight, apex) = self.sections.straight_rms_and_apex_max();
-        m.closure_gap_mm = if m.completed {
-            0.0
-        } else {
-            (self.path_length - self.front).max(0.0) * 1e3
-        };
-        m.straight_seam_rms_mm = straight * 1e3;
-        m.apex_seam_max_mm = apex * 1e3;
-        let e = &self.episode;
-        m.apex_over_bound =
-            m.vertex_seam_max_mm * 1e-3 / weld::apex_bound(&e.nominal, e.tau_slider_max, e.v_ref);
-        m.v_ref_mm_s = e.v_ref * 1e3;
-        m.acceptable_weld = weld::acceptable_weld(&m, e.v_ref);
-        m.corners_done = self.layout.corners_behind(self.front);
-        m
-    }
-
-    /// Metrics of every section of the seam (straight runs and corners, in welding order).
-    pub fn section_metrics(&self) -> Vec<SectionMetrics> {
-        self.sections
-            .metrics(self.layout.corners.len(), self.config.sample_dt())
     }
 }

@@ -24,6 +24,9 @@ pub const ACT_DIM: usize = 3;
 pub type Obs = [f32; MAX_OBS_DIM];
 /// The channel that shows the episode's v_ref (and scales the weld-speed channel 8).
 pub const V_REF_CHANNEL: usize = 9;
+/// The measured wheel speeds (channels `dtheta_r`, `dtheta_l`).
+pub const DTHETA_R_CHANNEL: usize = 4;
+pub const DTHETA_L_CHANNEL: usize = 5;
 /// The channel that shows the job's turning offset (CornerTurn-v3).
 pub const TURN_OFFSET_CHANNEL: usize = 15;
 

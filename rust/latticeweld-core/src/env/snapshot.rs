@@ -166,85 +166,21 @@ impl Env {
 
     /// Restores a snapshot of an env with the same config; on error nothing changes.
     pub fn restore(&mut self, s: &[f64]) -> Result<()> {
-        let bad = |why: &str| {
-            Error::shape(
-                "snapshot",
-                format!("a snapshot of this env's config ({why})"),
-                format!("{} words", s.len()),
-            )
-        };
-        if s.len() < HEADER + FIXED {
-            return Err(bad("too short"));
-        }
-        if s[0] != SNAPSHOT_FORMAT {
-            return Err(bad(&format!(
-                "format {SNAPSHOT_FORMAT}, this one says {}",
-                s[0]
-            )));
-        }
-        let fp = fingerprint(&self.config);
-        if s[1] != (fp >> 32) as f64 || s[2] != (fp & 0xffff_ffff) as f64 {
-            return Err(bad(&format!(
-                "of task {} with the same options fixed at construction and nominal params; this one is of another task or config",
-                self.config.task.name
-            )));
-        }
-        if let Some(i) = (0..s.len()).find(|i| !RNG_WORDS.contains(i) && !s[*i].is_finite()) {
-            return Err(Error::invalid(
-                &format!("snapshot word {i}"),
-                s[i],
-                "finite numbers (a corrupted snapshot)",
-            ));
-        }
-        let s = &s[HEADER..];
-        let mut it = s.iter().copied();
-        let mut next = || it.next().expect("length checked");
-        let mut state = [0.0; 9];
-        state.iter_mut().for_each(|v| *v = next());
-        crate::error::check_finite("snapshot state", &state)?;
-        let rng = [
-            next().to_bits(),
-            next().to_bits(),
-            next().to_bits(),
-            next().to_bits(),
-        ];
-        let mut fields = [0.0; 9];
-        fields.iter_mut().for_each(|v| *v = next());
-        let steps = next() as u32;
-        let progress = next();
-        let front = next();
-        let mut acc = [0.0; ACC_WORDS];
-        acc.iter_mut().for_each(|v| *v = next());
-        let mut last_obs = [0f32; MAX_OBS_DIM];
-        last_obs.iter_mut().for_each(|v| *v = next() as f32);
-        let last_torque = [next(), next(), next()];
-        let last_action = [next() as f32, next() as f32, next() as f32];
-        let odometry = Odometry {
-            forward: next(),
-            lateral: next(),
-            elapsed: next(),
-        };
-        let counter = CornerCounter::from_words([next(), next(), next()]);
-        let mut section_words = [0.0; SECTION_WORDS * MAX_SECTIONS];
-        section_words.iter_mut().for_each(|v| *v = next());
-        let sections = Sections::from_words(&section_words);
-        let mut realism_words = [0.0; REALISM_WORDS];
-        realism_words.iter_mut().for_each(|v| *v = next());
-        let (done, needs_reset, keep_bead) = (next() != 0.0, next() != 0.0, next() != 0.0);
-        let outcome = Outcome::from_code(next() as u8)?;
-        let (n_episode, n_prior, n_bead) = (next() as usize, next() as usize, next() as usize);
-        let var = &s[FIXED..];
+        self.check_header(s)?;
+        let fixed = FixedWords::read(&s[HEADER..HEADER + FIXED])?;
+        let var = &s[HEADER + FIXED..];
+        let (n_episode, n_prior, n_bead) = fixed.lengths;
         if n_episode != EPISODE_WORDS || var.len() < n_episode + n_prior + 3 * n_bead {
-            return Err(bad("lengths disagree"));
+            return Err(bad_snapshot(s, "lengths disagree"));
         }
         let episode = episode_from_words(&self.config, &var[..n_episode])?;
         // The delayed observations: none before the first reset, else the episode's delay.
-        let pending_len = var.len() - (n_episode + n_prior + 3 * n_bead);
-        if pending_len != 0 && pending_len != episode.measurement_delay as usize * MAX_OBS_DIM {
-            return Err(bad("lengths disagree"));
-        }
         let bead_end = n_episode + n_prior + 3 * n_bead;
-        let realism = Realism::from_words(&realism_words, &var[bead_end..]);
+        let pending_len = var.len() - bead_end;
+        if pending_len != 0 && pending_len != episode.measurement_delay as usize * MAX_OBS_DIM {
+            return Err(bad_snapshot(s, "lengths disagree"));
+        }
+        let realism = Realism::from_words(&fixed.realism, &var[bead_end..]);
         let mut prior = self.prior.clone();
         match prior.as_mut() {
             Some(p) => {
@@ -253,7 +189,10 @@ impl Env {
                 p.set_state_words(&var[n_episode..n_episode + n_prior])?
             }
             None if n_prior > 0 => {
-                return Err(bad("a residual prior's state for an env without one"))
+                return Err(bad_snapshot(
+                    s,
+                    "a residual prior's state for an env without one",
+                ))
             }
             None => {}
         }
@@ -261,7 +200,7 @@ impl Env {
         p.wheel_friction = episode.wheel_friction;
         p.slider_friction = episode.slider_friction;
         p.magnet_hold = episode.magnet_hold;
-        for (slot, v) in p.mismatch_fields_mut().into_iter().zip(fields) {
+        for (slot, v) in p.mismatch_fields_mut().into_iter().zip(fixed.mismatch) {
             *slot = v;
         }
         let plant = Plant::new(p)?;
@@ -274,24 +213,129 @@ impl Env {
         self.layout = layout;
         self.episode = episode;
         self.prior = prior;
-        self.state = state;
-        self.rng = Xoshiro256PlusPlus::from_state(rng);
         self.plant = plant;
-        self.steps = steps;
-        self.progress = progress;
-        self.front = front;
-        self.acc = Accumulator::from_words(acc);
-        self.last_obs = last_obs;
-        self.last_torque = last_torque;
-        self.last_action = last_action;
-        self.odometry = odometry;
-        self.counter = counter;
-        self.sections = sections;
         self.realism = realism;
-        self.done = done;
-        self.needs_reset = needs_reset;
-        self.keep_bead = keep_bead;
-        self.outcome = outcome;
+        fixed.apply(self);
         Ok(())
+    }
+
+    /// The format, the fingerprint of this env's config, and finite words outside the RNG's.
+    fn check_header(&self, s: &[f64]) -> Result<()> {
+        if s.len() < HEADER + FIXED {
+            return Err(bad_snapshot(s, "too short"));
+        }
+        if s[0] != SNAPSHOT_FORMAT {
+            let why = format!("format {SNAPSHOT_FORMAT}, this one says {}", s[0]);
+            return Err(bad_snapshot(s, &why));
+        }
+        let fp = fingerprint(&self.config);
+        if s[1] != (fp >> 32) as f64 || s[2] != (fp & 0xffff_ffff) as f64 {
+            let why = format!(
+                "of task {} with the same options fixed at construction and nominal params; this one is of another task or config",
+                self.config.task.name
+            );
+            return Err(bad_snapshot(s, &why));
+        }
+        if let Some(i) = (0..s.len()).find(|i| !RNG_WORDS.contains(i) && !s[*i].is_finite()) {
+            return Err(Error::invalid(
+                &format!("snapshot word {i}"),
+                s[i],
+                "finite numbers (a corrupted snapshot)",
+            ));
+        }
+        Ok(())
+    }
+}
+
+fn bad_snapshot(s: &[f64], why: &str) -> Error {
+    Error::shape(
+        "snapshot",
+        format!("a snapshot of this env's config ({why})"),
+        format!("{} words", s.len()),
+    )
+}
+
+/// The fixed-length part of a snapshot, in the order `Env::snapshot` writes it.
+struct FixedWords {
+    state: [f64; 9],
+    rng: [u64; 4],
+    mismatch: [f64; 9],
+    steps: u32,
+    progress: f64,
+    front: f64,
+    acc: Accumulator,
+    last_obs: [f32; MAX_OBS_DIM],
+    last_torque: [f64; 3],
+    last_action: [f32; ACT_DIM],
+    odometry: Odometry,
+    counter: CornerCounter,
+    sections: Sections,
+    realism: [f64; REALISM_WORDS],
+    flags: [bool; 3],
+    outcome: Outcome,
+    lengths: (usize, usize, usize),
+}
+
+/// Reads consecutive words; the caller has checked the length.
+struct Words<'a>(std::slice::Iter<'a, f64>);
+
+impl Words<'_> {
+    fn one(&mut self) -> f64 {
+        *self.0.next().expect("length checked")
+    }
+
+    fn take<const N: usize>(&mut self) -> [f64; N] {
+        std::array::from_fn(|_| self.one())
+    }
+}
+
+impl FixedWords {
+    fn read(words: &[f64]) -> Result<Self> {
+        let mut w = Words(words.iter());
+        let state = w.take::<9>();
+        crate::error::check_finite("snapshot state", &state)?;
+        Ok(Self {
+            state,
+            rng: w.take::<4>().map(f64::to_bits),
+            mismatch: w.take(),
+            steps: w.one() as u32,
+            progress: w.one(),
+            front: w.one(),
+            acc: Accumulator::from_words(w.take()),
+            last_obs: w.take::<MAX_OBS_DIM>().map(|v| v as f32),
+            last_torque: w.take(),
+            last_action: w.take::<ACT_DIM>().map(|v| v as f32),
+            odometry: {
+                let [forward, lateral, elapsed] = w.take();
+                Odometry {
+                    forward,
+                    lateral,
+                    elapsed,
+                }
+            },
+            counter: CornerCounter::from_words(w.take()),
+            sections: Sections::from_words(&w.take::<{ SECTION_WORDS * MAX_SECTIONS }>()),
+            realism: w.take(),
+            flags: w.take::<3>().map(|v| v != 0.0),
+            outcome: Outcome::from_code(w.one() as u8)?,
+            lengths: (w.one() as usize, w.one() as usize, w.one() as usize),
+        })
+    }
+
+    fn apply(self, env: &mut Env) {
+        env.state = self.state;
+        env.rng = Xoshiro256PlusPlus::from_state(self.rng);
+        env.steps = self.steps;
+        env.progress = self.progress;
+        env.front = self.front;
+        env.acc = self.acc;
+        env.last_obs = self.last_obs;
+        env.last_torque = self.last_torque;
+        env.last_action = self.last_action;
+        env.odometry = self.odometry;
+        env.counter = self.counter;
+        env.sections = self.sections;
+        [env.done, env.needs_reset, env.keep_bead] = self.flags;
+        env.outcome = self.outcome;
     }
 }

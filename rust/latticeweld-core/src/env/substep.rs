@@ -5,7 +5,7 @@
 use super::outcome::{check_failure, Checks, Outcome};
 use super::reward::{seam_penalty, speed_penalty, StepSummary, CORNER_EXCLUSION};
 use super::{Env, Sampling};
-use crate::geometry::{substep_geometry_at, SubstepGeometry};
+use crate::geometry::{substep_geometry_at, SubstepGeometry, TipGeometry};
 use crate::plant::idx;
 
 /// The failure checks on one sampled state (pure; `check_failure` orders them).
@@ -104,11 +104,13 @@ impl Env {
     fn sample(&mut self, sin_cos: (f64, f64), energy: f64, summary: &mut StepSummary) -> Outcome {
         let sample_dt = self.config.sample_dt();
         let len = self.path_length;
-        let bound = self.episode.seam_lost_bound;
-        let p = &self.plant.params;
-        let x = &self.state;
-        let sub: SubstepGeometry =
-            substep_geometry_at(p, self.plant.c(), &self.layout.cell, x, sin_cos);
+        let sub: SubstepGeometry = substep_geometry_at(
+            &self.plant.params,
+            self.plant.c(),
+            &self.layout.cell,
+            &self.state,
+            sin_cos,
+        );
         let geo = sub.tip;
         let s = self.progress_of(geo.tip);
         let section = self.layout.section_at(s);
@@ -131,48 +133,19 @@ impl Env {
         self.progress = s;
         let welding = s >= self.layout.weld_start && s < len;
         let drift = self.p0_drift(sub.p0);
-        let mut broken = None;
-        if welding {
-            let e = geo.seam_error;
-            // The seam turns by 90° at an inside corner, where the tangential speed is not
-            // defined: weld-speed errors are not scored within CORNER_EXCLUSION of it.
-            let ev = if self.layout.path.near_vertex(geo.tip, CORNER_EXCLUSION) {
-                0.0
-            } else {
-                geo.weld_speed - self.episode.v_ref
-            };
-            self.acc.add_weld_sample(e, ev);
-            self.acc.add_settled(e, ev);
-            if version == super::reward::RewardVersion::V3 {
-                broken = super::weld::tolerance_broken(
-                    e,
-                    ev,
-                    self.acc.settled(),
-                    self.episode.v_ref,
-                    &super::weld::DEFAULT_TOLERANCE,
-                );
-            }
-            // Near a vertex along the seam, or jumping across it (a tip that cuts the corner
-            // by more than the radius projects onto one wall, then onto the other).
-            if self.layout.near_vertex_arc(s, super::weld::VERTEX_RADIUS)
-                || self.layout.crosses_vertex(previous, s)
-            {
-                self.acc.vertex_max = self.acc.vertex_max.max(e.abs());
-            }
-            self.sections.add(section, e, ev, drift);
-            if version.uses_front() {
-                summary.seam_log_sum += seam_penalty(version, e, bound);
-            } else {
-                summary.seam_sq_sum += e * e;
-                summary.speed_sq_sum += ev * ev;
-            }
-            summary.weld_samples += 1;
-            if self.keep_bead {
-                self.bead.push([geo.tip[0], geo.tip[1], e]);
-            }
-        }
+        let broken = match welding {
+            true => self.weld_sample(&geo, (previous, s), section, drift, summary),
+            false => None,
+        };
         self.acc.p0_drift_max = self.acc.p0_drift_max.max(drift);
-        let outcome = failure_at(p, &sub, x, welding, &self.episode, drift);
+        let outcome = failure_at(
+            &self.plant.params,
+            &sub,
+            &self.state,
+            welding,
+            &self.episode,
+            drift,
+        );
         if outcome != Outcome::Running {
             return outcome;
         }
@@ -183,5 +156,59 @@ impl Env {
             return Outcome::Success;
         }
         Outcome::Running
+    }
+
+    /// One welding sample at arc length `arc.1` (the last sample's at `arc.0`): the metrics'
+    /// and the reward's sums, the bead, and under v3 the tolerance check.
+    fn weld_sample(
+        &mut self,
+        geo: &TipGeometry,
+        arc: (f64, f64),
+        section: usize,
+        drift: f64,
+        summary: &mut StepSummary,
+    ) -> Option<Outcome> {
+        let version = self.config.task.reward;
+        let e = geo.seam_error;
+        // The seam turns by 90° at an inside corner, where the tangential speed is not
+        // defined: weld-speed errors are not scored within CORNER_EXCLUSION of it.
+        let ev = if self.layout.path.near_vertex(geo.tip, CORNER_EXCLUSION) {
+            0.0
+        } else {
+            geo.weld_speed - self.episode.v_ref
+        };
+        self.acc.add_weld_sample(e, ev);
+        self.acc.add_settled(e, ev);
+        let broken = match version {
+            super::reward::RewardVersion::V3 => super::weld::tolerance_broken(
+                e,
+                ev,
+                self.acc.settled(),
+                self.episode.v_ref,
+                &super::weld::DEFAULT_TOLERANCE,
+            ),
+            _ => None,
+        };
+        // Near a vertex along the seam, or jumping across it (a tip that cuts the corner
+        // by more than the radius projects onto one wall, then onto the other).
+        if self
+            .layout
+            .near_vertex_arc(arc.1, super::weld::VERTEX_RADIUS)
+            || self.layout.crosses_vertex(arc.0, arc.1)
+        {
+            self.acc.vertex_max = self.acc.vertex_max.max(e.abs());
+        }
+        self.sections.add(section, e, ev, drift);
+        if version.uses_front() {
+            summary.seam_log_sum += seam_penalty(version, e, self.episode.seam_lost_bound);
+        } else {
+            summary.seam_sq_sum += e * e;
+            summary.speed_sq_sum += ev * ev;
+        }
+        summary.weld_samples += 1;
+        if self.keep_bead {
+            self.bead.push([geo.tip[0], geo.tip[1], e]);
+        }
+        broken
     }
 }

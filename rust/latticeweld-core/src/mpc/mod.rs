@@ -20,6 +20,7 @@
 
 mod batch;
 pub mod estimator;
+mod measured;
 pub mod model;
 mod settings;
 
@@ -32,13 +33,12 @@ use std::time::Instant;
 use optimization_engine::{constraints::Rectangle, panoc::PANOCCache, panoc::PANOCOptimizer};
 
 use crate::control::Variant;
-use crate::env::observation::measured_from_obs;
 use crate::env::{ActionMode, Env, EnvConfig, Layout, ACT_DIM};
 use crate::error::{Error, Result};
 use crate::geometry::Vec2;
 use crate::plant::{idx, Plant};
 use crate::policy::AnalyticPolicy;
-use estimator::{Estimator, Reading};
+use estimator::Estimator;
 use model::{ModelConstants, Problem, Reference, A_DIM, SAMPLES_PER_BLOCK, Z};
 
 /// Which state the MPC plans from.
@@ -169,116 +169,6 @@ impl MpcPolicy {
         self.turning_point = None;
         self.rates = None;
         self.applied.clear();
-    }
-
-    /// At an episode's first observation: where the task observes the job's turning offset
-    /// (CornerTurn-v3), the map and the fallback follow it, as they follow v_ref's channel.
-    fn adopt_observed_job(&mut self, obs: &[f32]) {
-        use crate::env::observation::{CHANNELS, TURN_OFFSET_CHANNEL};
-        if obs.len() <= TURN_OFFSET_CHANNEL || !self.config.task.turning_point {
-            return;
-        }
-        let x0 =
-            obs[TURN_OFFSET_CHANNEL] as f64 * (CHANNELS[TURN_OFFSET_CHANNEL].scale)(&self.config);
-        if (x0 - self.config.turn_offset).abs() > 1e-6 {
-            self.config.turn_offset = x0;
-            self.layout = Arc::new((self.config.task.layout)(&self.config));
-            self.tuned.controller.gains.x0 = x0;
-        }
-    }
-
-    /// The action for an observation (the measured variant).
-    pub fn act(&mut self, obs: &[f32]) -> Result<[f32; ACT_DIM]> {
-        if self.variant != MpcVariant::Measured {
-            return Err(Error::InvalidState(
-                "mpc_oracle acts on the env's true state: use act_true(env)".into(),
-            ));
-        }
-        if self.estimator.is_none() {
-            self.adopt_observed_job(obs);
-        }
-        let tuned = self.tuned.act(obs);
-        let c = &self.config;
-        let mut m = measured_from_obs(c, obs);
-        let measured = [m.dtheta_r, m.dtheta_l];
-        let delay = c.measurement_delay as usize;
-        // The input that changed the wheel speeds between the last two measurements: applied
-        // delay + 1 control steps ago.
-        let u_max = self.model.wheel_accel_max;
-        let u_seen = match self.applied.len().checked_sub(delay + 1) {
-            Some(k) => [self.applied[k][0] * u_max, self.applied[k][1] * u_max],
-            None => [0.0; 2],
-        };
-        let eta = match self.rates {
-            Some(r) => std::array::from_fn(|i| {
-                let predicted = r[i] + u_seen[i] * c.control_dt;
-                predicted + RATE_FILTER_GAIN * (measured[i] - predicted)
-            }),
-            None => measured,
-        };
-        self.rates = Some(eta);
-        (m.dtheta_r, m.dtheta_l) = (eta[0], eta[1]);
-        let first = self.layout.first_seam_heading;
-        let est = self.estimator.get_or_insert_with(|| {
-            let prior = self.layout.turning_point.unwrap_or([0.0, 0.0]);
-            Estimator::new(prior, m.heading + first)
-        });
-        est.step(
-            &c.nominal,
-            &self.layout.cell,
-            &Reading {
-                m: &m,
-                first_seam_heading: first,
-            },
-            c.control_dt,
-        );
-        let mut z = [
-            est.mean[0],
-            est.mean[1],
-            est.mean[2],
-            self.nominal.yaw_rate(eta),
-            self.nominal.forward_speed(eta),
-            m.x_ts,
-            m.dx_ts,
-        ];
-        // Where the robot starts is its turning point (it is placed there).
-        let tp = *self.turning_point.get_or_insert([z[0], z[1]]);
-        // The measurement shows the state `delay` control steps ago: predict it to now with
-        // the inputs applied since, on the nominal model.
-        let h = c.control_dt / SAMPLES_PER_BLOCK as f64;
-        for a in self
-            .applied
-            .iter()
-            .skip(self.applied.len().saturating_sub(delay))
-        {
-            for _ in 0..SAMPLES_PER_BLOCK {
-                z = model::advance(&self.model, &z, a, h);
-            }
-        }
-        let eta = if delay > 0 {
-            // Wheel speeds from the predicted yaw rate and forward speed (eq 14 inverted).
-            let (w, v) = (z[model::zi::OMEGA], z[model::zi::V]);
-            let (r_w, k) = (c.nominal.r_w, self.model.c);
-            [v / r_w + w / (2.0 * k), v / r_w - w / (2.0 * k)]
-        } else {
-            eta
-        };
-        let layout = Arc::clone(&self.layout);
-        let action = self.decide(
-            &Situation {
-                z,
-                eta,
-                layout: &layout,
-                v_ref: m.v_ref,
-                turning_point: Some(tp),
-            },
-            tuned,
-        );
-        self.applied.push_back(self.current_block());
-        if self.applied.len() > delay + 1 {
-            self.applied.pop_front();
-        }
-        Ok(action)
     }
 
     /// The normalised input block being applied (zeros before the first plan).
