@@ -148,7 +148,7 @@ def test_sb3_set_attr_reaches_the_envs_and_get_attr_reads_it():
     with pytest.raises(ValueError, match=r"noise = -1: valid range is \[0, inf\]"):
         venv.set_attr("noise", -1.0)
     assert venv.get_attr("noise") == [0.0, 1.0]
-    # A range reads None until it is drawn from, then the range (it used to raise).
+    # A range reads None until it is drawn from, then the range (no error).
     assert venv.get_attr("start_rotation_range") == [None, None]
     venv.set_attr("start_rotation_range", [0.0, 1.4], indices=[0])
     assert venv.get_attr("start_rotation_range") == [(0.0, 1.4), None]

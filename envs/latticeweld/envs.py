@@ -385,8 +385,8 @@ class CornerTurnEnv(LatticeWeldEnv):
       turning offset (channels 13 and 14, LatticeCell's supervisor state, read 0).
     * v2: the v2 reward (a success earns 50 once instead of 0.5 per step left, which paid for
       racing once the seam error reached a few mm); everything else as v1. The
-      ``start_rotation`` option (all versions; 0 by default) is new. Later, without a
-      version change (the defaults behave as before): the ``sampling`` option.
+      ``start_rotation`` option (all versions; 0 by default) is new. The ``sampling``
+      option (its default keeps every version's results) came without a version change.
     * v1: ``turn_point_tolerance = 0.02`` m by default (failure ``left_turning_point``, on the
       true P0); observation channels 10–12 (odometric P0 displacement along and across the
       first seam, elapsed time); the v1 reward (the v0 reward's five faults fixed, see

@@ -12,7 +12,7 @@ from .types import PaperScenario, Variant
 
 __all__ = ["run", "write_csv", "plot", "reproduce", "claims_markdown", "CSV_COLUMNS"]
 
-#: The CSV columns the issue asks for, SI units, in this order; extra columns follow.
+#: The CSV columns, SI units, in this order: the state and inputs first, then the seam quantities.
 CSV_COLUMNS = ["t", "x_c", "y_c", "phi", "phi_dot", "v_c", "v_weld", "x_s", "x_ts", "tau_r", "tau_l", "tau_s"]
 
 

@@ -11,6 +11,7 @@ from typing import Any
 from . import _core
 
 __all__ = [
+    "CLASSES_BY_KIND",
     "TASKS",
     "TASK_BY_ID",
     "TASK_BY_NAME",
@@ -39,19 +40,35 @@ __all__ = [
 ]
 
 
+#: The Python classes of each task family (``TaskSpec.kind``): the single env in
+#: :mod:`latticeweld.envs`, the vector env in :mod:`latticeweld.vector`. The core knows the
+#: families, this package owns the classes (and registers the ids from both).
+CLASSES_BY_KIND: dict[str, tuple[str, str]] = {
+    "corner_turn": ("CornerTurnEnv", "CornerTurnVectorEnv"),
+    "straight_seam": ("StraightSeamEnv", "StraightSeamVectorEnv"),
+    "lattice_cell": ("LatticeCellEnv", "LatticeCellVectorEnv"),
+}
+
+
 @dataclass(frozen=True)
 class TaskSpec:
-    """One registered task: its Gymnasium id, core name, classes and limits."""
+    """One registered task: its Gymnasium id, core name, family and limits."""
 
     name: str
     id: str
-    env_class: str
-    vector_class: str
+    kind: str
     max_episode_steps: int
     obs_dim: int
     turning_point: bool
-    cell_loop: bool
     summary: str
+
+    @property
+    def env_class(self) -> str:
+        return CLASSES_BY_KIND[self.kind][0]
+
+    @property
+    def vector_class(self) -> str:
+        return CLASSES_BY_KIND[self.kind][1]
 
 
 TASKS: tuple[TaskSpec, ...] = tuple(TaskSpec(**t) for t in _core.TASKS)

@@ -22,13 +22,13 @@ pub struct AnalyticPolicy {
 impl AnalyticPolicy {
     pub fn new(variant: Variant, config: &EnvConfig) -> Result<Self> {
         config.validate()?;
-        let phase = if config.task.starts_turning {
+        let phase = if config.task.kind.starts_turning() {
             Phase::Turning
         } else {
             Phase::Straight
         };
         let mut gains = crate::control::Gains::default();
-        if config.task.turning_point {
+        if config.task.kind.has_turning_point() {
             gains.x0 = config.turn_offset;
         }
         let mut controller = AnalyticController::new(
@@ -88,7 +88,7 @@ impl ActionPrior for AnalyticPolicy {
     fn reset(&mut self, episode: &EnvConfig) {
         AnalyticPolicy::reset(self);
         // The env tells its prior the episode's drawn job settings, so nothing is measured.
-        if episode.task.turning_point {
+        if episode.task.kind.has_turning_point() {
             self.controller.gains.x0 = episode.turn_offset;
         }
         self.config.v_ref = episode.v_ref;

@@ -1,5 +1,4 @@
-//! Behaviour lock: SHA-256 digests of seeded rollouts recorded before the env refactor
-//! (both v0 tasks, several option sets, both action modes, single and batch, random and
+//! Behaviour lock: SHA-256 digests of seeded rollouts (both v0 tasks, several option sets, both action modes, single and batch, random and
 //! analytic actions). A digest changes only if a trajectory changes in any bit.
 
 mod common;
@@ -114,9 +113,8 @@ const GOLDEN: &[&str] = &[
     "d921fd8072ea037589d7c8f48ef9453943fe992be705d4b57f59692a08c3ee9c",
     "32628178700e1a92d475bea8c6b3ce8214d40ab7d0598ee8bf4c012aa5a4c114",
     "7eb3738f16397fb78697184951f21f4a59c51e3cc77a8423f0dae37b43d39ebe",
-    // Rollouts 6 and 10 re-recorded when the tuned controller's straight law got its
-    // post-turn line (LatticeCell's handover): in CornerTurn its turn can end a few steps
-    // before the section does. The env and every other rollout are unchanged.
+    // Rollouts 6 and 10 run the tuned controller, whose post-turn line (LatticeCell's
+    // handover) can act in CornerTurn's last steps: they lock the controller as well.
     "3c7151bcb0237b49bc7e3e83f2fbf1a2f32416f9fe8e99e2f109793860436e65",
     "1db60cc41ad86b61de59178d78852e0eaec8677cf4607a2db03414684684178e",
     "eba645ce85789c011706a0c14cd0e6ced4cf958d2631f60fec8e4f401e88b584",

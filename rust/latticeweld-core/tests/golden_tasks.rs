@@ -1,8 +1,7 @@
-//! Behaviour lock for the tasks and options added after `golden.rs` was recorded:
+//! Behaviour lock for the tasks and options beyond `golden.rs`'s v0 rollouts:
 //! CornerTurn-v2 (with the start-state curriculum, the magnet, a residual agent) and
 //! LatticeCell-v0. Each digest covers every observation channel, the step info, the episode
 //! metrics and the per-section metrics, so any change of a trajectory in any bit shows.
-//! Recorded before the fifth session's per-substep savings (docs/performance.md).
 
 mod common;
 

@@ -139,7 +139,7 @@ fn infeasible_starts_are_redrawn_and_infeasible_geometry_is_refused() {
         let ended_at_once = r.metrics.is_some_and(|m| m.outcome != Outcome::TimeLimit);
         assert!(!ended_at_once, "seed {seed} started infeasible");
     }
-    // The same seeds as before wherever the first draw was feasible: bit-identical.
+    // Where the first draw is feasible no redraw happens: two envs agree bit for bit.
     let mut plain = built(&CORNER_TURN_V2, &[]);
     let mut again = built(&CORNER_TURN_V2, &[]);
     assert_eq!(rollout(&mut plain, 4, 10), rollout(&mut again, 4, 10));

@@ -151,7 +151,7 @@ impl PyCoreEnv {
         let info = info_dict(py, &r.info)?;
         if let Some(m) = &r.metrics {
             info.set_item("episode_metrics", metrics_dict(py, m)?)?;
-            if this.env.config.task.cell_loop {
+            if this.env.config.task.kind.is_cell() {
                 info.set_item(
                     "section_metrics",
                     section_dicts(py, &this.env.section_metrics())?,

@@ -44,8 +44,7 @@ fn add_tables(m: &Bound<'_, PyModule>) -> PyResult<()> {
                 &[
                     ("name", t.name.into_pyobject(py)?.into_any()),
                     ("id", t.id.into_pyobject(py)?.into_any()),
-                    ("env_class", t.env_class.into_pyobject(py)?.into_any()),
-                    ("vector_class", t.vector_class.into_pyobject(py)?.into_any()),
+                    ("kind", t.kind.name().into_pyobject(py)?.into_any()),
                     (
                         "max_episode_steps",
                         t.max_episode_steps.into_pyobject(py)?.into_any(),
@@ -53,13 +52,7 @@ fn add_tables(m: &Bound<'_, PyModule>) -> PyResult<()> {
                     ("obs_dim", t.obs_dim.into_pyobject(py)?.into_any()),
                     (
                         "turning_point",
-                        pyo3::types::PyBool::new(py, t.turning_point)
-                            .to_owned()
-                            .into_any(),
-                    ),
-                    (
-                        "cell_loop",
-                        pyo3::types::PyBool::new(py, t.cell_loop)
+                        pyo3::types::PyBool::new(py, t.kind.has_turning_point())
                             .to_owned()
                             .into_any(),
                     ),

@@ -25,7 +25,7 @@ impl Env {
             self.layout.first_seam_heading,
             self.episode.v_ref,
         );
-        if self.config.task.cell_loop {
+        if self.config.task.kind.is_cell() {
             // The weld speed along the current seam or the next, as the robot's corner count
             // says, not by the heading alone (which cannot tell the seams of a cell apart).
             let heading = CornerCounter::heading_to(self.counter.corners, m.heading);
@@ -36,7 +36,7 @@ impl Env {
 
     pub(super) fn observe(&mut self) -> Obs {
         let m = self.measure();
-        if self.config.task.cell_loop {
+        if self.config.task.kind.is_cell() {
             self.count_corners(&m);
         }
         let obs = observation::observation(&self.episode, &m, &self.odometry, &self.counter);
@@ -77,10 +77,7 @@ impl Env {
             WeldPhase::Approach
         } else if self.progress >= len - 1e-9 {
             WeldPhase::Done
-        } else if self.config.task.turning_point
-            && !self.config.task.cell_loop
-            && self.progress >= len / 2.0
-        {
+        } else if self.config.task.kind.is_corner() && self.progress >= len / 2.0 {
             WeldPhase::SecondSeam
         } else {
             WeldPhase::FirstSeam
@@ -101,7 +98,7 @@ impl Env {
     pub(super) fn observe_after_step(&mut self) -> Obs {
         let m = self.measure();
         let (r_w, dt) = (self.config.nominal.r_w, self.config.control_dt);
-        if self.config.task.cell_loop {
+        if self.config.task.kind.is_cell() {
             if !self.count_corners(&m) {
                 // In the frame of the seam the last turn started from, as in CornerTurn-v1.
                 let heading = CornerCounter::heading_to(self.counter.frame, m.heading);

@@ -264,7 +264,7 @@ impl Odometry {
 /// Scales and clips measurements (and odometry and the supervisor state, where observed)
 /// into the observation box.
 pub fn observation(c: &EnvConfig, m: &Measured, odo: &Odometry, counter: &CornerCounter) -> Obs {
-    let heading = if c.task.cell_loop {
+    let heading = if c.task.kind.is_cell() {
         CornerCounter::heading_to(counter.corners, m.heading)
     } else {
         m.heading
@@ -313,7 +313,7 @@ pub fn measured_from_obs(c: &EnvConfig, obs: &[f32]) -> Measured {
     } else {
         v(V_REF_CHANNEL)
     };
-    let heading = if c.task.cell_loop {
+    let heading = if c.task.kind.is_cell() {
         v(3) - v(13) * FRAC_PI_2
     } else {
         v(3)

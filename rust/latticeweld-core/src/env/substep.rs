@@ -61,7 +61,7 @@ impl Env {
         // the next substep's first RK4 stage starts from the same state.
         let mut sin_cos = self.state[idx::PHI].sin_cos();
         // Energy since the last sample, for the section it is booked to (0 + x is x, so
-        // per-substep sampling books each substep's energy exactly as before).
+        // per-substep sampling books each substep's own energy, bit for bit).
         let mut energy_since_sample = 0.0;
         let mut outcome = Outcome::Running;
         let lag = self.episode.actuator_lag;

@@ -16,7 +16,7 @@ impl MpcPolicy {
     /// (CornerTurn-v3), the map and the fallback follow it, as they follow v_ref's channel.
     pub(super) fn adopt_observed_job(&mut self, obs: &[f32]) {
         use crate::env::observation::{CHANNELS, TURN_OFFSET_CHANNEL};
-        if obs.len() <= TURN_OFFSET_CHANNEL || !self.config.task.turning_point {
+        if obs.len() <= TURN_OFFSET_CHANNEL || !self.config.task.kind.has_turning_point() {
             return;
         }
         let x0 =

@@ -112,7 +112,7 @@ struct Situation<'a> {
 impl MpcPolicy {
     pub fn new(variant: MpcVariant, settings: MpcSettings, config: &EnvConfig) -> Result<Self> {
         config.validate()?;
-        if !config.task.turning_point || config.task.cell_loop {
+        if !config.task.kind.is_corner() {
             return Err(Error::invalid(
                 "task",
                 config.task.name,

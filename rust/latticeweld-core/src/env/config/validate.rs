@@ -21,7 +21,9 @@ impl EnvConfig {
             }
         }
         self.validate_periods()?;
-        if self.magnet_hold > 0.0 && (!self.task.turning_point || self.task.cell_loop) {
+        if self.magnet_hold > 0.0
+            && (!self.task.kind.has_turning_point() || self.task.kind.is_cell())
+        {
             return Err(Error::invalid(
                 "magnet_hold",
                 self.magnet_hold,
@@ -96,7 +98,7 @@ impl EnvConfig {
 
     /// Every turning offset an episode can have within the feasible range.
     fn validate_turn_offsets(&self) -> Result<()> {
-        if !self.task.turning_point {
+        if !self.task.kind.has_turning_point() {
             return Ok(());
         }
         let TurnGeometry { low, high } = TurnGeometry::feasible(&self.nominal);
@@ -140,7 +142,7 @@ impl EnvConfig {
             range("cell_width", self.cell_width),
             range("cell_length", self.cell_length),
         );
-        if !self.task.cell_loop {
+        if !self.task.kind.is_cell() {
             for (name, (lo, hi)) in [("cell_width", width), ("cell_length", length)] {
                 if lo != 1.0 || hi != 1.0 {
                     return Err(Error::invalid(
@@ -172,7 +174,7 @@ impl EnvConfig {
     /// `start_rotation` places the robot part-way through CornerTurn's one turn; other tasks
     /// start on a straight run and have no such start.
     fn validate_start_rotation(&self) -> Result<()> {
-        let corner_turn = self.task.turning_point && !self.task.cell_loop;
+        let corner_turn = self.task.kind.is_corner();
         let drawn = self.draws.iter().any(|d| d.0 == "start_rotation");
         if !corner_turn && (self.start_rotation != 0.0 || drawn) {
             return Err(Error::invalid(

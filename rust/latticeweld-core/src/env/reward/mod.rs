@@ -1,9 +1,6 @@
-//! The reward as a pure function of what one control step did. Three versions: v0 as first
-//! released (kept so that old results reproduce); v1, which fixes the faults policies found
-//! in v0; v2, which fixes the one they found in v1: its success term (0.5 per step left)
-//! makes the weld speed almost free once the seam error is a few mm, so PPO drifted into
-//! racing (docs/envs.md, "Rewards"). The properties each version promises are unit tests
-//! below, on this function alone.
+//! The reward as a pure function of what one control step did, one function per version
+//! (v0-v3; each task version names its reward, docs/envs.md "Rewards" compares them). The
+//! properties each version promises are unit tests (`tests.rs`) on this function alone.
 
 use super::outcome::Outcome;
 

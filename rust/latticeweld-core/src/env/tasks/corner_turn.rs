@@ -2,7 +2,7 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use super::{spread_draw, start_state, CornerZone, Layout, TaskDef};
+use super::{spread_draw, start_state, CornerZone, Layout, TaskDef, TaskKind};
 use crate::env::config::EnvConfig;
 use crate::env::observation::{BASE_OBS_DIM, JOB_OBS_DIM, ODOMETRY_OBS_DIM};
 use crate::env::reward::RewardVersion;
@@ -15,14 +15,10 @@ use crate::rng::Xoshiro256PlusPlus;
 pub const CORNER_TURN_V0: TaskDef = TaskDef {
     name: "corner_turn",
     id: "LatticeWeld/CornerTurn-v0",
-    env_class: "CornerTurnEnv",
-    vector_class: "CornerTurnVectorEnv",
+    kind: TaskKind::CornerTurn,
     max_episode_steps: 1200,
     obs_dim: BASE_OBS_DIM,
     reward: RewardVersion::V0,
-    turning_point: true,
-    starts_turning: true,
-    cell_loop: false,
     defaults: &[],
     layout,
     initial_state,

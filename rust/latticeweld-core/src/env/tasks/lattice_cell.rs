@@ -3,7 +3,7 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use super::{spread_draw, start_state, CornerZone, Layout, TaskDef};
+use super::{spread_draw, start_state, CornerZone, Layout, TaskDef, TaskKind};
 use crate::env::config::EnvConfig;
 use crate::env::observation::CELL_OBS_DIM;
 use crate::env::reward::RewardVersion;
@@ -23,15 +23,11 @@ pub const MIN_STRAIGHT: f64 = 0.20;
 pub const LATTICE_CELL_V0: TaskDef = TaskDef {
     name: "lattice_cell",
     id: "LatticeWeld/LatticeCell-v0",
-    env_class: "LatticeCellEnv",
-    vector_class: "LatticeCellVectorEnv",
+    kind: TaskKind::LatticeCell,
     // 900 s: a 1.5 m x 1.5 m cell (6 m of seam, 800 s at 7.5 mm/s) plus the approach.
     max_episode_steps: 9000,
     obs_dim: CELL_OBS_DIM,
     reward: RewardVersion::V1,
-    turning_point: true,
-    starts_turning: false,
-    cell_loop: true,
     defaults: &[("turn_point_tolerance", 0.02)],
     layout,
     initial_state,

@@ -1,6 +1,6 @@
 //! StraightSeam: acquire the seam and weld a straight run from the paper's Fig. 5 start.
 
-use super::{spread_draw, start_state, Layout, TaskDef};
+use super::{spread_draw, start_state, Layout, TaskDef, TaskKind};
 use crate::env::config::EnvConfig;
 use crate::env::observation::BASE_OBS_DIM;
 use crate::env::reward::RewardVersion;
@@ -12,14 +12,10 @@ use crate::rng::Xoshiro256PlusPlus;
 pub const STRAIGHT_SEAM_V0: TaskDef = TaskDef {
     name: "straight_seam",
     id: "LatticeWeld/StraightSeam-v0",
-    env_class: "StraightSeamEnv",
-    vector_class: "StraightSeamVectorEnv",
+    kind: TaskKind::StraightSeam,
     max_episode_steps: 800,
     obs_dim: BASE_OBS_DIM,
     reward: RewardVersion::V0,
-    turning_point: false,
-    starts_turning: false,
-    cell_loop: false,
     defaults: &[],
     layout,
     initial_state,
