@@ -1,88 +1,9 @@
 //! Model parameters, modelled on rapier's `IntegrationParameters`: one `Default`
 //! holding the paper's Table 1 values (SI units), every field documented with its
-//! unit, default and source, and overridable by name.
+//! unit, default and source, and overridable by name. Each field is declared once
+//! (`robot_params!`); the struct, the table and the accessors follow from it.
 
 use crate::error::{Error, Result};
-
-/// Physical parameters of the robot (Jeon, Kim & Park 2002, Table 1) plus the
-/// sensor and torch geometry that the paper leaves implicit.
-#[derive(Clone, Debug, PartialEq)]
-pub struct RobotParams {
-    /// Half track: distance from each driving wheel to the symmetry axis. m, default 0.1045, Table 1.
-    pub b: f64,
-    /// Longitudinal offset of the rear compensating sensor behind P0 and of the front
-    /// proximity sensor ahead of P0. m, default 0.105, Table 1 (`a`, undefined in the text: our reading).
-    pub a: f64,
-    /// Distance from P0 (wheel-axle centre) to the mass centre Pc, ahead of P0. m, default 0.01, Table 1.
-    pub d: f64,
-    /// Driving-wheel radius. m, default 0.025, Table 1.
-    pub r_w: f64,
-    /// Slider pinion radius. m, default 0.02, Table 1.
-    pub r_p: f64,
-    /// Slider stroke: x_ts must stay in [0, l_ts]. m, default 0.3, Table 1.
-    pub l_ts: f64,
-    /// Seam-tracking sensor range; the reading saturates at l_s. m, default 0.1, Table 1.
-    pub l_s: f64,
-    /// Mass of the body without wheels and rotors. kg, default 16.9, Table 1.
-    pub m_c: f64,
-    /// Mass of one driving wheel with its motor rotor. kg, default 0.3, Table 1.
-    pub m_w: f64,
-    /// Body yaw inertia about the vertical axis through P0. kg m^2, default 0.2801, Table 1.
-    pub i_c: f64,
-    /// Wheel-and-rotor inertia about a wheel diameter. kg m^2, default 3.75e-4, Table 1.
-    pub i_m: f64,
-    /// Wheel-and-rotor inertia about the wheel axle. kg m^2, default 4.96e-4, Table 1.
-    pub i_w: f64,
-    /// Slider rotor inertia J of eq (21). kg m^2 (printed "Nm/s^2"), default 100, Table 1.
-    pub j_slider: f64,
-    /// Slider viscous friction D of eq (21). N m s/rad (unit not printed), default 0.01, Table 1.
-    pub d_slider: f64,
-    /// Horizontal reach of the inclined torch beyond the seam sensor's zero point: the tip is
-    /// on the seam when x_s = l_torch. m, default 0.08 (= Table 2's x_s^d), our assumption.
-    pub l_torch: f64,
-    /// Range of the rear compensating distance sensor. m, default 0.4, our assumption.
-    pub l_rear: f64,
-    /// Range of the front proximity sensor. m, default 0.5, our assumption.
-    pub l_prox: f64,
-    /// Radius of the body's footprint circle about P0, for wall contact. m, default 0.15, our assumption.
-    pub r_body: f64,
-    /// Viscous friction at each wheel axle (disturbance option). N m s/rad, default 0, our addition.
-    pub wheel_friction: f64,
-    /// Viscous friction on the slider rack (disturbance option), added to D. N s/m, default 0, our addition.
-    pub slider_friction: f64,
-    /// Holding force of §3.3's electric magnet on P0's forward motion while turning: the
-    /// magnet's pull times the friction coefficient it creates (Coulomb friction with
-    /// stiction, docs/model.md §8). N, default 0 (off), our addition.
-    pub magnet_hold: f64,
-}
-
-impl Default for RobotParams {
-    fn default() -> Self {
-        Self {
-            b: 0.1045,
-            a: 0.105,
-            d: 0.01,
-            r_w: 0.025,
-            r_p: 0.02,
-            l_ts: 0.3,
-            l_s: 0.1,
-            m_c: 16.9,
-            m_w: 0.3,
-            i_c: 0.2801,
-            i_m: 3.75e-4,
-            i_w: 4.96e-4,
-            j_slider: 100.0,
-            d_slider: 0.01,
-            l_torch: 0.08,
-            l_rear: 0.4,
-            l_prox: 0.5,
-            r_body: 0.15,
-            wheel_friction: 0.0,
-            slider_friction: 0.0,
-            magnet_hold: 0.0,
-        }
-    }
-}
 
 /// Whether a field must be strictly positive or may be zero.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -91,79 +12,128 @@ pub enum Bound {
     NonNegative,
 }
 
-/// Name, unit, bound and source of every field, in declaration order.
-pub const FIELDS: &[(&str, &str, Bound, &str)] = &[
-    ("b", "m", Bound::Positive, "Table 1"),
-    ("a", "m", Bound::Positive, "Table 1 (meaning assumed)"),
-    ("d", "m", Bound::Positive, "Table 1"),
-    ("r_w", "m", Bound::Positive, "Table 1"),
-    ("r_p", "m", Bound::Positive, "Table 1"),
-    ("l_ts", "m", Bound::Positive, "Table 1"),
-    ("l_s", "m", Bound::Positive, "Table 1"),
-    ("m_c", "kg", Bound::Positive, "Table 1"),
-    ("m_w", "kg", Bound::Positive, "Table 1"),
-    ("i_c", "kg m^2", Bound::Positive, "Table 1"),
-    ("i_m", "kg m^2", Bound::Positive, "Table 1"),
-    ("i_w", "kg m^2", Bound::Positive, "Table 1"),
-    ("j_slider", "kg m^2", Bound::Positive, "Table 1 (J)"),
-    ("d_slider", "N m s/rad", Bound::NonNegative, "Table 1 (D)"),
-    (
-        "l_torch",
-        "m",
-        Bound::Positive,
-        "assumption (Table 2 x_s^d)",
-    ),
-    ("l_rear", "m", Bound::Positive, "assumption"),
-    ("l_prox", "m", Bound::Positive, "assumption"),
-    ("r_body", "m", Bound::Positive, "assumption"),
-    (
-        "wheel_friction",
-        "N m s/rad",
-        Bound::NonNegative,
-        "disturbance option",
-    ),
-    (
-        "slider_friction",
-        "N s/m",
-        Bound::NonNegative,
-        "disturbance option",
-    ),
-    (
-        "magnet_hold",
-        "N",
-        Bound::NonNegative,
-        "plant option (§3.3's magnet)",
-    ),
-];
+/// Declares every field once: its doc, name, default, unit, bound, source, and whether the
+/// env's `mismatch` option perturbs it. The struct, `Default`, [`FIELDS`], access by name
+/// and the mismatch fields all follow, in declaration order.
+macro_rules! robot_params {
+    ($(
+        $(#[doc = $doc:literal])+
+        $name:ident = $default:expr, $unit:literal, $bound:ident, $source:literal, mismatch: $mismatch:literal;
+    )+) => {
+        /// Physical parameters of the robot (Jeon, Kim & Park 2002, Table 1) plus the
+        /// sensor and torch geometry that the paper leaves implicit.
+        #[derive(Clone, Debug, PartialEq)]
+        pub struct RobotParams {
+            $($(#[doc = $doc])+ pub $name: f64,)+
+        }
+
+        impl Default for RobotParams {
+            fn default() -> Self {
+                Self { $($name: $default,)+ }
+            }
+        }
+
+        /// Name, unit, bound and source of every field, in declaration order.
+        pub const FIELDS: &[(&str, &str, Bound, &str)] =
+            &[$((stringify!($name), $unit, Bound::$bound, $source),)+];
+
+        /// How many fields `mismatch` perturbs.
+        const MISMATCH_COUNT: usize = 0 $(+ $mismatch as usize)+;
+
+        impl RobotParams {
+            fn slot(&mut self, name: &str) -> Option<&mut f64> {
+                match name {
+                    $(stringify!($name) => Some(&mut self.$name),)+
+                    _ => None,
+                }
+            }
+
+            /// Names of [`RobotParams::mismatch_fields_mut`], same order.
+            pub const MISMATCH_FIELD_NAMES: [&'static str; MISMATCH_COUNT] = {
+                let all = [$((stringify!($name), $mismatch),)+];
+                let mut out = [""; MISMATCH_COUNT];
+                let (mut i, mut k) = (0, 0);
+                while i < all.len() {
+                    if all[i].1 {
+                        out[k] = all[i].0;
+                        k += 1;
+                    }
+                    i += 1;
+                }
+                out
+            };
+
+            /// The fields the env's `mismatch` option perturbs per episode (masses,
+            /// inertias, slider J and D, frictions), in declaration order (also the
+            /// snapshot order).
+            pub fn mismatch_fields_mut(&mut self) -> [&mut f64; MISMATCH_COUNT] {
+                let mut fields: Vec<&mut f64> = Vec::with_capacity(MISMATCH_COUNT);
+                $(if $mismatch { fields.push(&mut self.$name); })+
+                match fields.try_into() {
+                    Ok(array) => array,
+                    Err(_) => unreachable!("MISMATCH_COUNT counts the same flags"),
+                }
+            }
+
+            /// Values of [`RobotParams::mismatch_fields_mut`], same order.
+            pub fn mismatch_fields(&self) -> [f64; MISMATCH_COUNT] {
+                let mut copy = self.clone();
+                copy.mismatch_fields_mut().map(|v| *v)
+            }
+        }
+    };
+}
+
+robot_params! {
+    /// Half track: distance from each driving wheel to the symmetry axis. m, default 0.1045, Table 1.
+    b = 0.1045, "m", Positive, "Table 1", mismatch: false;
+    /// Longitudinal offset of the rear compensating sensor behind P0 and of the front
+    /// proximity sensor ahead of P0. m, default 0.105, Table 1 (`a`, undefined in the text: our reading).
+    a = 0.105, "m", Positive, "Table 1 (meaning assumed)", mismatch: false;
+    /// Distance from P0 (wheel-axle centre) to the mass centre Pc, ahead of P0. m, default 0.01, Table 1.
+    d = 0.01, "m", Positive, "Table 1", mismatch: false;
+    /// Driving-wheel radius. m, default 0.025, Table 1.
+    r_w = 0.025, "m", Positive, "Table 1", mismatch: false;
+    /// Slider pinion radius. m, default 0.02, Table 1.
+    r_p = 0.02, "m", Positive, "Table 1", mismatch: false;
+    /// Slider stroke: x_ts must stay in [0, l_ts]. m, default 0.3, Table 1.
+    l_ts = 0.3, "m", Positive, "Table 1", mismatch: false;
+    /// Seam-tracking sensor range; the reading saturates at l_s. m, default 0.1, Table 1.
+    l_s = 0.1, "m", Positive, "Table 1", mismatch: false;
+    /// Mass of the body without wheels and rotors. kg, default 16.9, Table 1.
+    m_c = 16.9, "kg", Positive, "Table 1", mismatch: true;
+    /// Mass of one driving wheel with its motor rotor. kg, default 0.3, Table 1.
+    m_w = 0.3, "kg", Positive, "Table 1", mismatch: true;
+    /// Body yaw inertia about the vertical axis through P0. kg m^2, default 0.2801, Table 1.
+    i_c = 0.2801, "kg m^2", Positive, "Table 1", mismatch: true;
+    /// Wheel-and-rotor inertia about a wheel diameter. kg m^2, default 3.75e-4, Table 1.
+    i_m = 3.75e-4, "kg m^2", Positive, "Table 1", mismatch: true;
+    /// Wheel-and-rotor inertia about the wheel axle. kg m^2, default 4.96e-4, Table 1.
+    i_w = 4.96e-4, "kg m^2", Positive, "Table 1", mismatch: true;
+    /// Slider rotor inertia J of eq (21). kg m^2 (printed "Nm/s^2"), default 100, Table 1.
+    j_slider = 100.0, "kg m^2", Positive, "Table 1 (J)", mismatch: true;
+    /// Slider viscous friction D of eq (21). N m s/rad (unit not printed), default 0.01, Table 1.
+    d_slider = 0.01, "N m s/rad", NonNegative, "Table 1 (D)", mismatch: true;
+    /// Horizontal reach of the inclined torch beyond the seam sensor's zero point: the tip is
+    /// on the seam when x_s = l_torch. m, default 0.08 (= Table 2's x_s^d), our assumption.
+    l_torch = 0.08, "m", Positive, "assumption (Table 2 x_s^d)", mismatch: false;
+    /// Range of the rear compensating distance sensor. m, default 0.4, our assumption.
+    l_rear = 0.4, "m", Positive, "assumption", mismatch: false;
+    /// Range of the front proximity sensor. m, default 0.5, our assumption.
+    l_prox = 0.5, "m", Positive, "assumption", mismatch: false;
+    /// Radius of the body's footprint circle about P0, for wall contact. m, default 0.15, our assumption.
+    r_body = 0.15, "m", Positive, "assumption", mismatch: false;
+    /// Viscous friction at each wheel axle (disturbance option). N m s/rad, default 0, our addition.
+    wheel_friction = 0.0, "N m s/rad", NonNegative, "disturbance option", mismatch: true;
+    /// Viscous friction on the slider rack (disturbance option), added to D. N s/m, default 0, our addition.
+    slider_friction = 0.0, "N s/m", NonNegative, "disturbance option", mismatch: true;
+    /// Holding force of §3.3's electric magnet on P0's forward motion while turning: the
+    /// magnet's pull times the friction coefficient it creates (Coulomb friction with
+    /// stiction, docs/model.md §8). N, default 0 (off), our addition.
+    magnet_hold = 0.0, "N", NonNegative, "plant option (§3.3's magnet)", mismatch: false;
+}
 
 impl RobotParams {
-    fn slot(&mut self, name: &str) -> Option<&mut f64> {
-        Some(match name {
-            "b" => &mut self.b,
-            "a" => &mut self.a,
-            "d" => &mut self.d,
-            "r_w" => &mut self.r_w,
-            "r_p" => &mut self.r_p,
-            "l_ts" => &mut self.l_ts,
-            "l_s" => &mut self.l_s,
-            "m_c" => &mut self.m_c,
-            "m_w" => &mut self.m_w,
-            "i_c" => &mut self.i_c,
-            "i_m" => &mut self.i_m,
-            "i_w" => &mut self.i_w,
-            "j_slider" => &mut self.j_slider,
-            "d_slider" => &mut self.d_slider,
-            "l_torch" => &mut self.l_torch,
-            "l_rear" => &mut self.l_rear,
-            "l_prox" => &mut self.l_prox,
-            "r_body" => &mut self.r_body,
-            "wheel_friction" => &mut self.wheel_friction,
-            "slider_friction" => &mut self.slider_friction,
-            "magnet_hold" => &mut self.magnet_hold,
-            _ => return None,
-        })
-    }
-
     /// Value of a field by name.
     pub fn get(&self, name: &str) -> Result<f64> {
         let mut copy = self.clone();
@@ -199,41 +169,6 @@ impl RobotParams {
             ));
         }
         Ok(())
-    }
-
-    /// Names of [`RobotParams::mismatch_fields_mut`], same order.
-    pub const MISMATCH_FIELD_NAMES: [&'static str; 9] = [
-        "m_c",
-        "m_w",
-        "i_c",
-        "i_m",
-        "i_w",
-        "j_slider",
-        "d_slider",
-        "wheel_friction",
-        "slider_friction",
-    ];
-
-    /// The fields the env's `mismatch` option perturbs per episode (masses, inertias,
-    /// slider J and D, frictions), in a fixed order (also the snapshot order).
-    pub fn mismatch_fields_mut(&mut self) -> [&mut f64; 9] {
-        [
-            &mut self.m_c,
-            &mut self.m_w,
-            &mut self.i_c,
-            &mut self.i_m,
-            &mut self.i_w,
-            &mut self.j_slider,
-            &mut self.d_slider,
-            &mut self.wheel_friction,
-            &mut self.slider_friction,
-        ]
-    }
-
-    /// Values of [`RobotParams::mismatch_fields_mut`], same order.
-    pub fn mismatch_fields(&self) -> [f64; 9] {
-        let mut copy = self.clone();
-        copy.mismatch_fields_mut().map(|v| *v)
     }
 
     /// Derived total mass m = m_c + 2 m_w (eq 6).
@@ -295,5 +230,30 @@ mod tests {
         p.validate().unwrap();
         p.b = 0.0;
         assert!(p.validate().unwrap_err().to_string().contains("b"));
+    }
+
+    #[test]
+    fn mismatch_names_and_fields_agree_in_order() {
+        assert_eq!(
+            RobotParams::MISMATCH_FIELD_NAMES,
+            [
+                "m_c",
+                "m_w",
+                "i_c",
+                "i_m",
+                "i_w",
+                "j_slider",
+                "d_slider",
+                "wheel_friction",
+                "slider_friction"
+            ]
+        );
+        for (i, name) in RobotParams::MISMATCH_FIELD_NAMES.iter().enumerate() {
+            let mut p = RobotParams::default();
+            p.set(name, 7.25).unwrap();
+            assert_eq!(p.mismatch_fields()[i], 7.25, "{name}");
+            *p.mismatch_fields_mut()[i] = 1.5;
+            assert_eq!(p.get(name).unwrap(), 1.5, "{name}");
+        }
     }
 }
