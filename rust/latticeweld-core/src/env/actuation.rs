@@ -1,7 +1,7 @@
 //! Action → torques: the residual prior added and clipped, then torque or computed-torque
 //! mode (25) with the limits of the actuators.
 
-use super::observation::{ACT_DIM, CHANNELS, DTHETA_L_CHANNEL, DTHETA_R_CHANNEL};
+use super::observation::{ch, ACT_DIM, CHANNELS};
 use super::{ActionMode, Env};
 
 impl Env {
@@ -29,7 +29,7 @@ impl Env {
             ActionMode::Torque => (a[0] * c.tau_wheel_max, a[1] * c.tau_wheel_max),
             ActionMode::ComputedTorque => {
                 let measured = |i: usize| self.last_obs[i] as f64 * (CHANNELS[i].scale)(c);
-                let m_eta = [measured(DTHETA_R_CHANNEL), measured(DTHETA_L_CHANNEL)];
+                let m_eta = [measured(ch::DTHETA_R), measured(ch::DTHETA_L)];
                 let t = self.nominal_plant.computed_torque(
                     0.0,
                     m_eta,

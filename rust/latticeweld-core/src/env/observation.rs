@@ -22,13 +22,41 @@ pub const MAX_OBS_DIM: usize = 16;
 pub const ACT_DIM: usize = 3;
 
 pub type Obs = [f32; MAX_OBS_DIM];
-/// The channel that shows the episode's v_ref (and scales the weld-speed channel 8).
-pub const V_REF_CHANNEL: usize = 9;
-/// The measured wheel speeds (channels `dtheta_r`, `dtheta_l`).
-pub const DTHETA_R_CHANNEL: usize = 4;
-pub const DTHETA_L_CHANNEL: usize = 5;
-/// The channel that shows the job's turning offset (CornerTurn-v3).
-pub const TURN_OFFSET_CHANNEL: usize = 15;
+
+/// Each channel's index by name, in `CHANNELS` order (a test checks every name), so that no
+/// code names a channel by a literal index.
+pub mod ch {
+    pub const X_S: usize = 0;
+    pub const REAR: usize = 1;
+    pub const PROX: usize = 2;
+    pub const HEADING: usize = 3;
+    pub const DTHETA_R: usize = 4;
+    pub const DTHETA_L: usize = 5;
+    pub const X_TS: usize = 6;
+    pub const DX_TS: usize = 7;
+    /// Scaled by the episode's v_ref, which `V_REF` shows.
+    pub const V_WELD: usize = 8;
+    pub const V_REF: usize = 9;
+    pub const ODO_FORWARD: usize = 10;
+    pub const ODO_LATERAL: usize = 11;
+    pub const ELAPSED: usize = 12;
+    pub const CORNER_COUNT: usize = 13;
+    pub const TURNING: usize = 14;
+    /// The job's turning offset (CornerTurn-v3).
+    pub const TURN_OFFSET: usize = 15;
+}
+pub use ch::{TURN_OFFSET as TURN_OFFSET_CHANNEL, V_REF as V_REF_CHANNEL};
+
+/// What a channel's value is read from: the measurement, the robot's odometry and
+/// supervisor state, and the job's settings.
+pub struct Sources<'a> {
+    pub config: &'a EnvConfig,
+    pub measured: &'a Measured,
+    /// The heading the channel shows: relative to the current seam in a cell.
+    pub heading: f64,
+    pub odometry: &'a Odometry,
+    pub counter: &'a CornerCounter,
+}
 
 /// One observation channel.
 #[derive(Clone, Copy, Debug)]
@@ -41,6 +69,8 @@ pub struct Channel {
     pub scale: fn(&EnvConfig) -> f64,
     pub low: f32,
     pub high: f32,
+    /// The channel's value in SI units, before scaling.
+    pub value: fn(&Sources<'_>) -> f64,
 }
 
 /// Every channel, in observation order.
@@ -53,6 +83,7 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
         scale: |c| c.nominal.l_s,
         low: 0.0,
         high: 1.0,
+        value: |s| s.measured.x_s,
     },
     Channel {
         name: "rear",
@@ -62,6 +93,7 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
         scale: |c| c.nominal.l_rear,
         low: 0.0,
         high: 1.0,
+        value: |s| s.measured.rear,
     },
     Channel {
         name: "prox",
@@ -71,6 +103,7 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
         scale: |c| c.nominal.l_prox,
         low: 0.0,
         high: 1.0,
+        value: |s| s.measured.prox,
     },
     Channel {
         name: "heading",
@@ -80,6 +113,7 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
         scale: |_| FRAC_PI_2,
         low: -2.0,
         high: 2.0,
+        value: |s| s.heading,
     },
     Channel {
         name: "dtheta_r",
@@ -89,6 +123,7 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
         scale: |_| 1.0,
         low: -20.0,
         high: 20.0,
+        value: |s| s.measured.dtheta_r,
     },
     Channel {
         name: "dtheta_l",
@@ -98,6 +133,7 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
         scale: |_| 1.0,
         low: -20.0,
         high: 20.0,
+        value: |s| s.measured.dtheta_l,
     },
     Channel {
         name: "x_ts",
@@ -107,6 +143,7 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
         scale: |c| c.nominal.l_ts,
         low: -0.5,
         high: 1.5,
+        value: |s| s.measured.x_ts,
     },
     Channel {
         name: "dx_ts",
@@ -116,6 +153,7 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
         scale: |_| 0.01,
         low: -20.0,
         high: 20.0,
+        value: |s| s.measured.dx_ts,
     },
     Channel {
         name: "v_weld",
@@ -125,6 +163,7 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
         scale: |c| c.v_ref,
         low: -20.0,
         high: 20.0,
+        value: |s| s.measured.weld_speed,
     },
     Channel {
         name: "v_ref",
@@ -134,6 +173,7 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
         scale: |_| 0.01,
         low: 0.0,
         high: 5.0,
+        value: |s| s.measured.v_ref,
     },
     Channel {
         name: "odo_forward",
@@ -143,6 +183,7 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
         scale: |_| 0.01,
         low: -20.0,
         high: 20.0,
+        value: |s| s.odometry.forward,
     },
     Channel {
         name: "odo_lateral",
@@ -152,6 +193,7 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
         scale: |_| 0.01,
         low: -20.0,
         high: 20.0,
+        value: |s| s.odometry.lateral,
     },
     Channel {
         name: "elapsed",
@@ -161,6 +203,7 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
         scale: |_| 60.0,
         low: 0.0,
         high: 10.0,
+        value: |s| s.odometry.elapsed,
     },
     Channel {
         name: "corner_count",
@@ -170,6 +213,7 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
         scale: |_| 1.0,
         low: 0.0,
         high: 8.0,
+        value: |s| s.counter.corners as f64,
     },
     Channel {
         name: "turning",
@@ -179,6 +223,7 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
         scale: |_| 1.0,
         low: 0.0,
         high: 1.0,
+        value: |s| s.counter.turning as u8 as f64,
     },
     Channel {
         name: "turn_offset",
@@ -188,6 +233,7 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
         scale: |_| 0.1,
         low: 0.0,
         high: 10.0,
+        value: |s| s.config.turn_offset,
     },
 ];
 
@@ -269,28 +315,17 @@ pub fn observation(c: &EnvConfig, m: &Measured, odo: &Odometry, counter: &Corner
     } else {
         m.heading
     };
-    let raw = [
-        m.x_s,
-        m.rear,
-        m.prox,
+    let sources = Sources {
+        config: c,
+        measured: m,
         heading,
-        m.dtheta_r,
-        m.dtheta_l,
-        m.x_ts,
-        m.dx_ts,
-        m.weld_speed,
-        m.v_ref,
-        odo.forward,
-        odo.lateral,
-        odo.elapsed,
-        counter.corners as f64,
-        counter.turning as u8 as f64,
-        c.turn_offset,
-    ];
+        odometry: odo,
+        counter,
+    };
     let mut obs = [0f32; MAX_OBS_DIM];
     for i in 0..c.obs_dim() {
         let ch = &CHANNELS[i];
-        let v = (raw[i] / (ch.scale)(c)) as f32;
+        let v = ((ch.value)(&sources) / (ch.scale)(c)) as f32;
         obs[i] = if v.is_finite() {
             v.clamp(ch.low, ch.high)
         } else {
@@ -305,8 +340,9 @@ pub fn observation(c: &EnvConfig, m: &Measured, odo: &Odometry, counter: &Corner
 /// (LatticeCell's current-seam heading plus its corner count), unwrapped.
 pub fn measured_from_obs(c: &EnvConfig, obs: &[f32]) -> Measured {
     let v = |i: usize| obs[i] as f64 * (CHANNELS[i].scale)(c);
-    // Channel 8 is scaled by the episode's v_ref, which channel 9 shows: the configured
-    // v_ref when channel 9 encodes exactly that (bit-exact decoding), else channel 9's.
+    // The weld speed is scaled by the episode's v_ref, which its own channel shows: the
+    // configured v_ref when that channel encodes exactly it (bit-exact decoding), else the
+    // channel's.
     let v_ref_scale = if obs[V_REF_CHANNEL] == (c.v_ref / (CHANNELS[V_REF_CHANNEL].scale)(c)) as f32
     {
         c.v_ref
@@ -314,21 +350,21 @@ pub fn measured_from_obs(c: &EnvConfig, obs: &[f32]) -> Measured {
         v(V_REF_CHANNEL)
     };
     let heading = if c.task.kind.is_cell() {
-        v(3) - v(13) * FRAC_PI_2
+        v(ch::HEADING) - v(ch::CORNER_COUNT) * FRAC_PI_2
     } else {
-        v(3)
+        v(ch::HEADING)
     };
     Measured {
-        x_s: v(0),
-        rear: v(1),
-        prox: v(2),
+        x_s: v(ch::X_S),
+        rear: v(ch::REAR),
+        prox: v(ch::PROX),
         heading,
-        dtheta_r: v(4),
-        dtheta_l: v(5),
-        x_ts: v(6),
-        dx_ts: v(7),
-        weld_speed: obs[8] as f64 * v_ref_scale,
-        v_ref: v(V_REF_CHANNEL),
+        dtheta_r: v(ch::DTHETA_R),
+        dtheta_l: v(ch::DTHETA_L),
+        x_ts: v(ch::X_TS),
+        dx_ts: v(ch::DX_TS),
+        weld_speed: obs[ch::V_WELD] as f64 * v_ref_scale,
+        v_ref: v(ch::V_REF),
     }
 }
 
@@ -396,5 +432,31 @@ mod tests {
         let before = odo;
         odo.advance(0.025, &spin, 0.1);
         assert_eq!((odo.forward, odo.lateral), (before.forward, before.lateral));
+    }
+
+    #[test]
+    fn the_named_indices_name_their_channels() {
+        let named = [
+            (ch::X_S, "x_s"),
+            (ch::REAR, "rear"),
+            (ch::PROX, "prox"),
+            (ch::HEADING, "heading"),
+            (ch::DTHETA_R, "dtheta_r"),
+            (ch::DTHETA_L, "dtheta_l"),
+            (ch::X_TS, "x_ts"),
+            (ch::DX_TS, "dx_ts"),
+            (ch::V_WELD, "v_weld"),
+            (ch::V_REF, "v_ref"),
+            (ch::ODO_FORWARD, "odo_forward"),
+            (ch::ODO_LATERAL, "odo_lateral"),
+            (ch::ELAPSED, "elapsed"),
+            (ch::CORNER_COUNT, "corner_count"),
+            (ch::TURNING, "turning"),
+            (ch::TURN_OFFSET, "turn_offset"),
+        ];
+        assert_eq!(named.len(), CHANNELS.len());
+        for (i, name) in named {
+            assert_eq!(CHANNELS[i].name, name);
+        }
     }
 }
