@@ -116,7 +116,7 @@ robot_params! {
     d_slider = 0.01, "N m s/rad", NonNegative, "Table 1 (D)", mismatch: true;
     /// Horizontal reach of the inclined torch beyond the seam sensor's zero point: the tip is
     /// on the seam when x_s = l_torch. m, default 0.08 (= Table 2's x_s^d), our assumption.
-    l_torch = 0.08, "m", Positive, "assumption (Table 2 x_s^d)", mismatch: false;
+    l_torch = table2::X_S_REF, "m", Positive, "assumption (Table 2 x_s^d)", mismatch: false;
     /// Range of the rear compensating distance sensor. m, default 0.4, our assumption.
     l_rear = 0.4, "m", Positive, "assumption", mismatch: false;
     /// Range of the front proximity sensor. m, default 0.5, our assumption.
@@ -131,6 +131,17 @@ robot_params! {
     /// magnet's pull times the friction coefficient it creates (Coulomb friction with
     /// stiction, docs/model.md §8). N, default 0 (off), our addition.
     magnet_hold = 0.0, "N", NonNegative, "plant option (§3.3's magnet)", mismatch: false;
+}
+
+/// The paper's operating point (Table 2), used wherever the project means it: the
+/// defaults of the env options, the controllers' gains and the §4 runs.
+pub mod table2 {
+    /// Reference weld speed, m/s.
+    pub const V_REF: f64 = 0.0075;
+    /// Turning offset x0: P0's distance from both walls at the turning point, m.
+    pub const TURN_OFFSET: f64 = 0.255;
+    /// Desired seam-sensor reading x_s^d, m (= the torch reach `l_torch`).
+    pub const X_S_REF: f64 = 0.08;
 }
 
 impl RobotParams {

@@ -106,8 +106,8 @@ impl Default for Gains {
             straight_kd: 2.95,
             turn_kp: 10.0,
             turn_kd: 100.0,
-            x_s_ref: 0.08,
-            x0: 0.255,
+            x_s_ref: crate::params::table2::X_S_REF,
+            x0: crate::params::table2::TURN_OFFSET,
             turn_derivative: TurnDerivative::Implicit,
         }
     }

@@ -1,9 +1,10 @@
 //! The paper's §4 claims as data (what it states, in its words) beside the checks that
 //! measure each on our plant, with the paper's controllers and with the tuned one.
 
-use super::{scenario_setup, simulate, Run, Scenario, V_REF};
+use super::{scenario_setup, simulate, Run, Scenario, TURN_OFFSET, V_REF};
 use crate::control::{TurnDerivative, Variant};
 use crate::error::Result;
+use crate::params::table2::X_S_REF;
 use crate::params::RobotParams;
 
 /// One §4 claim: key, what is measured, the paper's value in its words, unit.
@@ -142,7 +143,7 @@ fn straight_claims(s: &Run) -> [f64; 5] {
         .iter()
         .zip(&xc)
         .rev()
-        .find(|(_, x)| (**x - 0.255).abs() >= 0.0005)
+        .find(|(_, x)| (**x - TURN_OFFSET).abs() >= 0.0005)
         .map(|(t, _)| *t + 0.01)
         .unwrap_or(0.0);
     let after = |from: f64, v: &[f64], target: f64| {
@@ -158,7 +159,7 @@ fn straight_claims(s: &Run) -> [f64; 5] {
         after(10.0, &vc, V_REF),
         after(10.0, &vw, V_REF),
         after(5.0, &vw, V_REF),
-        after(10.0, &xs, 0.08),
+        after(10.0, &xs, X_S_REF),
     ]
 }
 

@@ -15,8 +15,7 @@ mod claims;
 
 pub use claims::{claims, ClaimRow, ClaimSpec, CLAIMS};
 
-/// Reference weld speed of §4: 7.5 mm/s.
-pub const V_REF: f64 = 0.0075;
+pub use crate::params::table2::{TURN_OFFSET, V_REF};
 
 /// Columns of a run, SI units: the state and inputs first, then the seam quantities.
 pub const COLUMNS: [&str; 19] = [
@@ -87,13 +86,13 @@ pub fn scenario_setup(p: &RobotParams, scenario: Scenario) -> (State, Cell, Phas
             (x, Cell::new(0.0, 2.0, -1.0, 3.0).unwrap(), Phase::Straight)
         }
         Scenario::Turning => {
-            x[idx::X_C] = 0.255;
+            x[idx::X_C] = TURN_OFFSET;
             x[idx::PHI] = FRAC_PI_2;
             x[idx::X_TS] = 0.175;
             let p0_y = -p.d * heading_dir(FRAC_PI_2)[1];
             (
                 x,
-                Cell::new(0.0, 2.0, -1.0, p0_y + 0.255).unwrap(),
+                Cell::new(0.0, 2.0, -1.0, p0_y + TURN_OFFSET).unwrap(),
                 Phase::Turning,
             )
         }

@@ -97,7 +97,7 @@ impl EnvConfig {
             tau_wheel_max: 0.1,
             tau_slider_max: crate::control::SLIDER_INPUT_MAX,
             u_p_max: 8.0,
-            v_ref: 0.0075,
+            v_ref: crate::params::table2::V_REF,
             seam_lost_bound: 0.015,
             noise: SensorNoise::default(),
             noise_scale: 0.0,

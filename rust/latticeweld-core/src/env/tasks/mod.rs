@@ -20,9 +20,7 @@ use super::config::EnvConfig;
 use super::reward::RewardVersion;
 use super::seam::SeamPath;
 
-/// The paper's turning offset x0: P0's distance from both walls at the turning point
-/// (Table 2), m.
-pub const TURN_OFFSET: f64 = 0.255;
+pub use crate::params::table2::TURN_OFFSET;
 
 /// Where the task's seam section lies and where welding starts.
 #[derive(Clone, Debug)]
