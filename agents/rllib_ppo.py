@@ -21,22 +21,25 @@ import argparse
 import json
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
 from agents.cli_args import non_negative_int, positive_int
 from agents.common import DEFAULT_ENV, load_config, plain_doc
 
+if TYPE_CHECKING:
+    from latticeweld.types import TaskName
+
 ENV_ID = DEFAULT_ENV
 ENV_NAME = ENV_ID.replace("/", "-").lower()
 ENV_OPTIONS = {"action_mode": "computed_torque"}
 
 
-def task_name() -> str:
+def task_name() -> TaskName:
     from latticeweld.spec import TASK_BY_ID
 
-    return TASK_BY_ID[ENV_ID].name
+    return cast("TaskName", TASK_BY_ID[ENV_ID].name)
 
 
 def make_env(ctx: dict[str, Any]):

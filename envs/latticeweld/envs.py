@@ -6,7 +6,7 @@ from __future__ import annotations
 import importlib.util
 import sys
 from types import FrameType
-from typing import Any, cast
+from typing import Any, Unpack, cast
 
 import gymnasium as gym
 import numpy as np
@@ -25,7 +25,7 @@ from .spec import (
     options_table,
     outcomes_table,
 )
-from .types import EpisodeMetrics, SectionMetrics, TaskName
+from .types import EnvOptions, EpisodeMetrics, EpisodeOptions, RenderMode, SectionMetrics, TaskName
 
 __all__ = ["LatticeWeldEnv", "CornerTurnEnv", "StraightSeamEnv", "LatticeCellEnv", "check_action"]
 
@@ -72,7 +72,12 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
     metadata = {"render_modes": RENDER_MODES, "render_fps": 10}
     _task = "corner_turn"
 
-    def __init__(self, render_mode: str | None = None, task: str | None = None, **config: Any):
+    def __init__(
+        self,
+        render_mode: RenderMode | None = None,
+        task: TaskName | None = None,
+        **config: Unpack[EnvOptions],
+    ):
         if render_mode == "human" and not HUMAN_RENDERING:
             raise ImportError(
                 "render_mode='human' opens a window with pygame; install it with "
@@ -104,7 +109,9 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
             self._core.keep_bead = True
 
     # -- Gymnasium API -----------------------------------------------------------------
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+    def reset(  # type: ignore[override]  # options typed by name (EpisodeOptions)
+        self, *, seed: int | None = None, options: EpisodeOptions | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         """Starts an episode. ``options`` changes per-episode options (``EPISODE_OPTIONS`` in
         :mod:`latticeweld.spec`: weld speed, noise, mismatch, start spread, turning offset,
         their ``_range`` draws, …) from this episode on; they stay in effect until changed.
@@ -141,16 +148,16 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
         obs, info = self._core.reset(None if seed is None else int(seed) % 2**64)
         if self.render_mode == "human":
             self.render()
-        return obs, info
+        return obs, cast(dict[str, Any], info)
 
-    def step(self, action: Any):
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         a = check_action(action)
         obs, reward, terminated, truncated, info = self._core.step(a)
         if self.render_mode == "human":
             self.render()
         return obs, float(reward), bool(terminated), bool(truncated), info
 
-    def render(self):
+    def render(self) -> np.ndarray | None:  # type: ignore[override]  # one frame, rgb_array
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; set render_mode='rgb_array' or 'human'.")
             return None
@@ -166,7 +173,7 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
             self._renderer = None
 
     # -- extras ------------------------------------------------------------------------
-    def set_options(self, **options: Any) -> None:
+    def set_options(self, **options: Unpack[EpisodeOptions]) -> None:
         """Changes per-episode options from the next reset on (see :meth:`reset`)."""
         self._set_options(**options)
         if "max_episode_steps" in options:

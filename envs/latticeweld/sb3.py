@@ -17,7 +17,7 @@ from .types import TaskName
 from .vector import batch_getstate, batch_setstate, check_actions, env_mask, set_logged_options
 
 try:
-    from stable_baselines3.common.vec_env.base_vec_env import VecEnv
+    from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvObs, VecEnvStepReturn
 except ImportError as exc:  # pragma: no cover - depends on the install
     raise ImportError("latticeweld.sb3 needs stable-baselines3: pip install latticeweld[agents]") from exc
 
@@ -81,14 +81,14 @@ class LatticeWeldVecEnv(VecEnv):
         }
 
     # -- core VecEnv API ---------------------------------------------------------------
-    def reset(self):
+    def reset(self) -> VecEnvObs:
         self._check_open()
-        seeds = list(self._seeds)
-        if all(s is None for s in seeds):
+        given = list(self._seeds)
+        if all(s is None for s in given):
             base = int(self._rng.integers(0, 2**63 - 1))
             seeds = [base + i for i in range(self.num_envs)]
         else:
-            seeds = [int(s) if s is not None else int(self._rng.integers(0, 2**63 - 1)) for s in seeds]
+            seeds = [int(s) if s is not None else int(self._rng.integers(0, 2**63 - 1)) for s in given]
         obs, _info = self._core.reset([s % 2**64 for s in seeds], None)
         self._reset_seeds()
         self._reset_options()
@@ -122,7 +122,7 @@ class LatticeWeldVecEnv(VecEnv):
         self._check_open()
         self._actions = check_actions(actions, self.num_envs)
 
-    def step_wait(self):
+    def step_wait(self) -> VecEnvStepReturn:
         self._check_open()
         if self._actions is None:
             raise RuntimeError("step_wait() called without step_async()")

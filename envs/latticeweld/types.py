@@ -24,6 +24,11 @@ __all__ = [
     "TerminationReason",
     "StepInfo",
     "EpisodeMetrics",
+    "RenderMode",
+    "NoiseChannel",
+    "EpisodeOptions",
+    "EnvOptions",
+    "VectorResetOptions",
 ]
 
 #: Core task names (``CoreEnv(task, ...)``).
@@ -31,6 +36,7 @@ TaskName = Literal[
     "corner_turn", "corner_turn_v1", "corner_turn_v2", "corner_turn_v3", "straight_seam", "lattice_cell"
 ]
 Variant = Literal["paper", "tuned", "tuned_band"]
+RenderMode = Literal["rgb_array", "human"]
 AutoresetModeName = Literal["next_step", "same_step", "disabled"]
 PaperScenario = Literal["straight", "turning"]
 TurnDerivative = Literal["implicit", "backward_difference"]
@@ -52,6 +58,67 @@ TerminationReason = Literal[
     "seam_out_of_tolerance",
     "speed_out_of_band",
 ]
+
+
+NoiseChannel = Literal["x_s", "rear", "prox", "heading", "wheel_speed", "slider_position", "slider_speed"]
+Range = tuple[float, float]
+
+
+class EpisodeOptions(TypedDict, total=False):
+    """Options that may change between episodes (``reset(options=...)``, ``set_options``):
+    each option not fixed at construction, its ``<name>_range`` draw where it has one, and
+    ``noise`` per channel. Units and ranges: :data:`latticeweld.spec.OPTIONS`."""
+
+    max_episode_steps: int
+    v_ref: float
+    v_ref_range: Range
+    seam_lost_bound: float
+    noise: float | dict[NoiseChannel, float]
+    noise_range: Range
+    mismatch: float
+    mismatch_range: Range
+    measurement_delay: int
+    measurement_delay_range: Range
+    actuator_lag: float
+    actuator_lag_range: Range
+    encoder_counts: int
+    encoder_counts_range: Range
+    wheel_friction: float
+    slider_friction: float
+    magnet_hold: float
+    init_spread: float
+    init_spread_range: Range
+    turn_offset: float
+    turn_offset_range: Range
+    start_rotation: float
+    start_rotation_range: Range
+    turn_point_tolerance: float
+    cell_width: float
+    cell_width_range: Range
+    cell_length: float
+    cell_length_range: Range
+
+
+class EnvOptions(EpisodeOptions, total=False):
+    """Every option an env takes at construction: the episode options, those fixed at
+    construction, and nominal parameter overrides (``params={"m_c": 18.0}``)."""
+
+    control_dt: float
+    physics_dt: float
+    action_mode: ActionMode
+    sampling: Sampling
+    tau_wheel_max: float
+    tau_slider_max: float
+    u_p_max: float
+    residual: Residual
+    residual_scale: float
+    params: dict[str, float]
+
+
+class VectorResetOptions(EpisodeOptions, total=False):
+    """``reset(options=...)`` of a vector env: the episode options and which envs to reset."""
+
+    reset_mask: npt.NDArray[np.bool_] | list[bool]
 
 
 class StepInfo(TypedDict):

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any, cast
+from typing import Any, Unpack, cast
 
 import numpy as np
 from gymnasium import spaces
@@ -14,7 +14,7 @@ from . import _core
 from ._checks import merge_options, replay_options, seeds_for
 from .envs import as_float32_actions
 from .spec import METRIC_NAMES, OUTCOME_NAMES, STEP_INFO_KEYS, TASK_BY_NAME
-from .types import AutoresetModeName, SectionMetrics, TaskName
+from .types import AutoresetModeName, EnvOptions, EpisodeOptions, SectionMetrics, TaskName, VectorResetOptions
 
 _OUTCOME_NAME_ARRAY = np.array(OUTCOME_NAMES, dtype=object)
 # Each key with its Gymnasium mask key, built once rather than per step.
@@ -83,8 +83,8 @@ class LatticeWeldVectorEnv(VectorEnv):
         num_threads: int | None = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         render_mode: str | None = None,
-        task: str | None = None,
-        **config: Any,
+        task: TaskName | None = None,
+        **config: Unpack[EnvOptions],
     ):
         mode = AutoresetMode(autoreset_mode) if isinstance(autoreset_mode, str) else autoreset_mode
         if mode not in _MODES:
@@ -129,12 +129,14 @@ class LatticeWeldVectorEnv(VectorEnv):
     def num_threads(self, n: int) -> None:
         self._core.num_threads = n
 
-    def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
+    def reset(  # type: ignore[override]  # options typed by name (VectorResetOptions)
+        self, *, seed: int | list[int] | None = None, options: VectorResetOptions | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         self._check_open()
         seeds = seeds_for(seed, self.num_envs)
         super().reset(seed=seeds[0] if isinstance(seed, (int, np.integer)) and seeds else None)
-        options = dict(options or {})
-        mask = options.pop("reset_mask", None)
+        given: dict[str, Any] = dict(options or {})
+        mask = given.pop("reset_mask", None)
         if seeds is None and not self._seeded:
             base = int(self.np_random.integers(0, 2**63 - 1))
             seeds = seeds_for(base, self.num_envs)
@@ -147,23 +149,25 @@ class LatticeWeldVectorEnv(VectorEnv):
                     f"got shape {mask.shape} dtype {mask.dtype}"
                 )
             mask = mask.tolist()
-        if options:
-            self._set_options(mask, options)
+        if given:
+            self._set_options(mask, given)
         obs, info = self._core.reset(seeds, mask)
         return obs, self._with_masks(info)
 
-    def set_options(self, indices: int | Sequence[int] | None = None, **options: Any) -> None:
+    def set_options(
+        self, indices: int | Sequence[int] | None = None, **options: Unpack[EpisodeOptions]
+    ) -> None:
         """Changes per-episode options (``latticeweld.spec.EPISODE_OPTIONS``) of the envs in
         ``indices`` (all when None) from their next reset on, autoresets included: a
         curriculum calls it between rollouts. ``reset(options=...)`` does the same for the
         envs it resets. Options fixed at construction raise ``ValueError``, changing nothing."""
         self._check_open()
-        self._set_options(env_mask(indices, self.num_envs), options)
+        self._set_options(env_mask(indices, self.num_envs), dict(options))
 
     def _set_options(self, mask: list[bool] | None, options: dict[str, Any]) -> None:
         set_logged_options(self, mask, options)
 
-    def step(self, actions: Any):
+    def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         self._check_open()
         a = check_actions(actions, self.num_envs)
         obs, rewards, terminated, truncated, raw, final_obs, _was_reset = self._core.step(a)
