@@ -98,7 +98,7 @@ def test_restore_refuses_a_non_finite_state_and_policies_non_finite_observations
         env._core.restore(snap)
     env.step(np.zeros(3, np.float32))  # still usable
     policy = lw.PaperPolicy(env)
-    obs = np.zeros(10, np.float32)
+    obs = np.zeros(env.observation_space.shape, np.float32)
     obs[3] = np.inf
     with pytest.raises(ValueError, match=r"observation\[3\]"):
         policy.predict(obs)

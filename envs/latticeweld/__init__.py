@@ -2,8 +2,8 @@
 Gymnasium environments, with a Rust core.
 
 Importing the package registers every task of the core's table (``latticeweld.spec.TASKS``):
-``LatticeWeld/CornerTurn-v0``, ``-v1``, ``-v2``, ``LatticeWeld/StraightSeam-v0`` and
-``LatticeWeld/LatticeCell-v0``.
+``LatticeWeld/CornerTurn-v0`` to ``-v3``, ``LatticeWeld/StraightSeam-v0`` and
+``LatticeWeld/LatticeCell-v0``. The classes build their family's latest version by default.
 """
 
 from __future__ import annotations

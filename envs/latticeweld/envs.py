@@ -16,6 +16,7 @@ from gymnasium.wrappers import TimeLimit
 from . import _core
 from ._checks import check_seed, merge_options, replay_options
 from .spec import (
+    LATEST_BY_KIND,
     OBS_CHANNELS,
     TASK_BY_NAME,
     V_REF_CHANNEL,
@@ -70,7 +71,7 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
     """Common shell of the lattice-welding envs; see :class:`CornerTurnEnv`."""
 
     metadata = {"render_modes": RENDER_MODES, "render_fps": 10}
-    _task = "corner_turn"
+    _task = LATEST_BY_KIND["corner_turn"].name
 
     def __init__(
         self,
@@ -344,7 +345,10 @@ def _docstring(description: str, starting_state: str, episode_end: str, versions
     per channel (``x_s``, ``rear``, ``prox``, ``heading``, ``wheel_speed``,
     ``slider_position``, ``slider_speed``). ``<option>_range=(low, high)`` draws the option
     per episode, seeded (domain randomisation). Invalid values raise ``ValueError`` naming
-    the option and its valid range.
+    the option and its valid range. Built directly (``CornerTurnEnv(task=..., **options)``),
+    ``task`` picks the version and defaults to the family's latest
+    (``latticeweld.spec.LATEST_BY_KIND``); an analytic policy built without an env assumes
+    the latest corner too and names the version an observation of another size belongs to.
 
 {options_table()}
 
@@ -403,7 +407,7 @@ class CornerTurnEnv(LatticeWeldEnv):
 """,
         obs_dim=TASK_BY_NAME["corner_turn_v3"].obs_dim,
     )
-    _task = "corner_turn"
+    _task = LATEST_BY_KIND["corner_turn"].name
 
 
 class StraightSeamEnv(LatticeWeldEnv):
@@ -427,7 +431,7 @@ class StraightSeamEnv(LatticeWeldEnv):
 """,
         obs_dim=TASK_BY_NAME["straight_seam"].obs_dim,
     )
-    _task = "straight_seam"
+    _task = LATEST_BY_KIND["straight_seam"].name
 
 
 class LatticeCellEnv(LatticeWeldEnv):
@@ -472,7 +476,7 @@ class LatticeCellEnv(LatticeWeldEnv):
 """,
         obs_dim=TASK_BY_NAME["lattice_cell"].obs_dim,
     )
-    _task = "lattice_cell"
+    _task = LATEST_BY_KIND["lattice_cell"].name
 
     def section_metrics(self) -> list[SectionMetrics]:
         """Metrics of every straight run and corner of the current (or last) episode."""

@@ -11,7 +11,7 @@ from typing import Any, cast
 import numpy as np
 
 from . import _core
-from .spec import TASKS, task_of
+from .spec import LATEST_CORNER_ID, TASKS, task_of
 from .types import TaskName, Variant
 
 __all__ = ["AnalyticPolicy", "MpcPolicy", "PaperPolicy", "TunedPolicy"]
@@ -70,7 +70,7 @@ class AnalyticPolicy:
     ``evaluate_policy`` does) or call :meth:`reset` at each new episode.
     """
 
-    def __init__(self, variant: Variant = "paper", env: Any = "LatticeWeld/CornerTurn-v0", **config: Any):
+    def __init__(self, variant: Variant = "paper", env: Any = LATEST_CORNER_ID, **config: Any):
         if variant not in ("paper", "tuned", "tuned_band"):
             raise ValueError(
                 f"invalid variant = {variant!r}: valid values are 'paper', 'tuned', 'tuned_band'"
@@ -122,14 +122,14 @@ class AnalyticPolicy:
 class PaperPolicy(AnalyticPolicy):
     """The paper's controllers: ``AnalyticPolicy("paper", env)``."""
 
-    def __init__(self, env: Any = "LatticeWeld/CornerTurn-v0", **config: Any):
+    def __init__(self, env: Any = LATEST_CORNER_ID, **config: Any):
         super().__init__("paper", env, **config)
 
 
 class TunedPolicy(AnalyticPolicy):
     """The tuned analytic baseline: ``AnalyticPolicy("tuned", env)``."""
 
-    def __init__(self, env: Any = "LatticeWeld/CornerTurn-v0", **config: Any):
+    def __init__(self, env: Any = LATEST_CORNER_ID, **config: Any):
         super().__init__("tuned", env, **config)
 
 
@@ -155,7 +155,7 @@ class MpcPolicy:
 
     def __init__(
         self,
-        env: Any = "LatticeWeld/CornerTurn-v2",
+        env: Any = LATEST_CORNER_ID,
         oracle: bool = False,
         settings: dict[str, float] | None = None,
         **config: Any,

@@ -12,7 +12,7 @@ from gymnasium import spaces
 
 from . import _core
 from ._checks import check_seed
-from .spec import EPISODE_OPTIONS, METRIC_NAMES, OUTCOME_NAMES, task_of
+from .spec import EPISODE_OPTIONS, LATEST_CORNER_ID, METRIC_NAMES, OUTCOME_NAMES, task_of
 from .types import TaskName
 from .vector import batch_getstate, batch_setstate, check_actions, env_mask, set_logged_options
 
@@ -44,7 +44,7 @@ class LatticeWeldVecEnv(VecEnv):
 
     def __init__(
         self,
-        env: str = "LatticeWeld/CornerTurn-v0",
+        env: str = LATEST_CORNER_ID,
         num_envs: int = 8,
         num_threads: int | None = None,
         render_mode: str | None = None,

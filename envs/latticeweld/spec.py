@@ -11,6 +11,8 @@ from typing import Any
 from . import _core
 
 __all__ = [
+    "LATEST_BY_KIND",
+    "LATEST_CORNER_ID",
     "CLASSES_BY_KIND",
     "TASKS",
     "TASK_BY_ID",
@@ -72,6 +74,10 @@ class TaskSpec:
 
 
 TASKS: tuple[TaskSpec, ...] = tuple(TaskSpec(**t) for t in _core.TASKS)
+#: The latest version of each family (the last of its kind in the core's table): what a class
+#: builds, and a policy assumes, when no task or env is given.
+LATEST_BY_KIND: dict[str, TaskSpec] = {t.kind: t for t in TASKS}
+LATEST_CORNER_ID = LATEST_BY_KIND["corner_turn"].id
 TASK_BY_ID = {t.id: t for t in TASKS}
 TASK_BY_NAME = {t.name: t for t in TASKS}
 

@@ -13,7 +13,7 @@ from gymnasium.vector.utils import batch_space
 from . import _core
 from ._checks import merge_options, replay_options, seeds_for
 from .envs import as_float32_actions
-from .spec import METRIC_NAMES, OUTCOME_NAMES, STEP_INFO_KEYS, TASK_BY_NAME
+from .spec import LATEST_BY_KIND, METRIC_NAMES, OUTCOME_NAMES, STEP_INFO_KEYS, TASK_BY_NAME
 from .types import AutoresetModeName, EnvOptions, EpisodeOptions, SectionMetrics, TaskName, VectorResetOptions
 
 _OUTCOME_NAME_ARRAY = np.array(OUTCOME_NAMES, dtype=object)
@@ -75,7 +75,7 @@ class LatticeWeldVectorEnv(VectorEnv):
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10, "autoreset_mode": AutoresetMode.NEXT_STEP}
-    _task = "corner_turn"
+    _task = LATEST_BY_KIND["corner_turn"].name
 
     def __init__(
         self,
@@ -318,18 +318,19 @@ class _LazyFrames(Sequence):
 
 
 class CornerTurnVectorEnv(LatticeWeldVectorEnv):
-    """Batched ``LatticeWeld/CornerTurn-v0`` and ``-v1``; see :class:`LatticeWeldVectorEnv`."""
+    """Batched ``LatticeWeld/CornerTurn-v0`` to ``-v3`` (the latest by default); see
+    :class:`LatticeWeldVectorEnv`."""
 
-    _task = "corner_turn"
+    _task = LATEST_BY_KIND["corner_turn"].name
 
 
 class LatticeCellVectorEnv(LatticeWeldVectorEnv):
     """Batched ``LatticeWeld/LatticeCell-v0``; see :class:`LatticeWeldVectorEnv`."""
 
-    _task = "lattice_cell"
+    _task = LATEST_BY_KIND["lattice_cell"].name
 
 
 class StraightSeamVectorEnv(LatticeWeldVectorEnv):
     """Batched ``LatticeWeld/StraightSeam-v0``; see :class:`LatticeWeldVectorEnv`."""
 
-    _task = "straight_seam"
+    _task = LATEST_BY_KIND["straight_seam"].name

@@ -84,6 +84,128 @@ fn every_module_uses_only_the_layers_below_it() {
     );
 }
 
+/// The env's submodules, bottom to top; the env's body (`env/mod.rs` and the modules that
+/// implement `Env`'s methods) sits on top of them all.
+const ENV_LAYERS: [&str; 12] = [
+    "choices",
+    "dims",
+    "seam",
+    "outcome",
+    "weld",
+    "metrics",
+    "reward",
+    "layout",
+    "config",
+    "tasks",
+    "observation",
+    "realism",
+];
+const ENV_BODY: [&str; 6] = [
+    "mod",
+    "actuation",
+    "measurement",
+    "episode_end",
+    "substep",
+    "snapshot",
+];
+
+/// The env submodules a file names: `crate::env::x`, `super::x` from `env/x.rs` or
+/// `env/x/mod.rs`, `super::super::x` deeper; an item (`super::Env`) of the env's own root
+/// counts as its body.
+fn env_uses(text: &str, depth: usize) -> Vec<String> {
+    let code = text.split("#[cfg(test)]").next().unwrap_or("");
+    let mut out = Vec::new();
+    let up = if depth == 1 {
+        "super::"
+    } else {
+        "super::super::"
+    };
+    for line in code.lines() {
+        let line = line.split("//").next().unwrap_or("");
+        for prefix in ["crate::env::", up] {
+            let mut rest = line;
+            while let Some(i) = rest.find(prefix) {
+                // `super::super::x` also contains `super::x`: skip the inner match.
+                let before = &rest[..i];
+                rest = &rest[i + prefix.len()..];
+                if prefix == "super::" && before.ends_with("super::") {
+                    continue;
+                }
+                let names: Vec<&str> = match rest.strip_prefix('{') {
+                    Some(group) => group.split('}').next().unwrap_or("").split(',').collect(),
+                    None => vec![rest],
+                };
+                for name in names {
+                    let name: String = name
+                        .trim()
+                        .chars()
+                        .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                        .collect();
+                    match name.chars().next() {
+                        _ if name == "super" => {}
+                        Some(c) if c.is_ascii_lowercase() => out.push(name),
+                        Some(c) if c.is_ascii_uppercase() && prefix != "crate::env::" => {
+                            out.push("mod".into())
+                        }
+                        _ => {}
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_env_submodules_form_layers_too() {
+    let env = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/env");
+    let mut files = Vec::new();
+    sources(&env, &mut files);
+    let rank = |m: &str| {
+        ENV_LAYERS
+            .iter()
+            .position(|l| *l == m)
+            .or_else(|| ENV_BODY.contains(&m).then_some(ENV_LAYERS.len()))
+    };
+    let mut broken = Vec::new();
+    for file in &files {
+        let rel = file.strip_prefix(&env).unwrap();
+        if rel.file_name().is_some_and(|n| n == "tests.rs") {
+            continue; // unit tests may use any module
+        }
+        let parts: Vec<&str> = rel.iter().map(|p| p.to_str().unwrap()).collect();
+        let module = parts[0].trim_end_matches(".rs");
+        let depth = if parts.len() == 1 || parts[1] == "mod.rs" {
+            1
+        } else {
+            2
+        };
+        let Some(own) = rank(module) else {
+            broken.push(format!("env::{module} is not in ENV_LAYERS or ENV_BODY"));
+            continue;
+        };
+        for used in env_uses(&fs::read_to_string(file).unwrap(), depth) {
+            let Some(theirs) = rank(&used) else { continue };
+            let body = own == ENV_LAYERS.len();
+            if used != module && !body && theirs >= own {
+                broken.push(format!("{} uses env::{used}", file.display()));
+            }
+        }
+    }
+    assert!(
+        broken.is_empty(),
+        "edges against the env's layer order {ENV_LAYERS:?}:\n{}",
+        broken.join("\n")
+    );
+}
+
+#[test]
+fn the_env_check_sees_modules_groups_and_the_body() {
+    let code = "use super::{weld, Env};\nuse crate::env::tasks::X; // super::seam";
+    assert_eq!(env_uses(code, 1), ["weld", "mod", "tasks"]);
+    assert_eq!(env_uses("use super::super::seam::P;", 2), ["seam"]);
+}
+
 #[test]
 fn the_check_sees_an_upward_edge() {
     let code = "use crate::batch::X; // crate::mpc in a comment\n#[cfg(test)]\nuse crate::bench;";

@@ -51,7 +51,7 @@ impl Env {
         m.apex_over_bound =
             m.vertex_seam_max_mm * 1e-3 / weld::apex_bound(&e.nominal, e.tau_slider_max, e.v_ref);
         m.v_ref_mm_s = e.v_ref * 1e3;
-        m.acceptable_weld = weld::acceptable_weld(&m, e.v_ref);
+        m.acceptable_weld = m.acceptable_at(e.v_ref);
         m.corners_done = self.layout.corners_behind(self.front);
         m
     }

@@ -6,11 +6,12 @@
 mod actuation;
 mod choices;
 pub mod config;
+mod dims;
 mod episode_end;
+pub mod layout;
 mod measurement;
 pub mod metrics;
 pub mod observation;
-mod options;
 pub mod outcome;
 pub mod realism;
 pub mod reward;

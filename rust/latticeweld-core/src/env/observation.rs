@@ -8,18 +8,9 @@ use std::f64::consts::FRAC_PI_2;
 use super::config::EnvConfig;
 use crate::sensors::Measured;
 
-/// Channels of the v0 observation (sensors and encoders).
-pub const BASE_OBS_DIM: usize = 10;
-/// CornerTurn-v1's observation: the base channels, odometry and clock.
-pub const ODOMETRY_OBS_DIM: usize = 13;
-/// LatticeCell's: v1's, plus the robot's own supervisor state (corner counter, turning).
-pub const CELL_OBS_DIM: usize = 15;
-/// CornerTurn-v3's: LatticeCell's channels (the supervisor channels read 0 in CornerTurn),
-/// plus the job's turning offset.
-pub const JOB_OBS_DIM: usize = 16;
-/// The largest observation over all tasks; buffers are this long, envs use `obs_dim()`.
-pub const MAX_OBS_DIM: usize = 16;
-pub const ACT_DIM: usize = 3;
+pub use super::dims::{
+    ACT_DIM, BASE_OBS_DIM, CELL_OBS_DIM, JOB_OBS_DIM, MAX_OBS_DIM, ODOMETRY_OBS_DIM,
+};
 
 pub type Obs = [f32; MAX_OBS_DIM];
 

@@ -5,7 +5,7 @@
 
 use crate::params::RobotParams;
 
-use super::metrics::EpisodeMetrics;
+use super::outcome::Outcome;
 
 /// Welding tolerances.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -95,25 +95,14 @@ pub fn tolerance_broken(
     (seam_settled, speed_settled): (bool, bool),
     v_ref: f64,
     tol: &WeldTolerance,
-) -> Option<super::Outcome> {
+) -> Option<Outcome> {
     if seam_settled && seam_error.abs() * 1e3 > tol.seam_mm {
-        return Some(super::Outcome::SeamOutOfTolerance);
+        return Some(Outcome::SeamOutOfTolerance);
     }
     if speed_settled && speed_error.abs() * 1e3 > tol.speed_band * v_ref * 1e3 {
-        return Some(super::Outcome::SpeedOutOfBand);
+        return Some(Outcome::SpeedOutOfBand);
     }
     None
-}
-
-/// [`acceptable`] on an episode's metrics with the default tolerances.
-pub fn acceptable_weld(m: &EpisodeMetrics, v_ref: f64) -> bool {
-    acceptable(
-        m.completed,
-        m.seam_max_settled_mm,
-        m.speed_max_err_settled_mm_s,
-        v_ref,
-        &DEFAULT_TOLERANCE,
-    )
 }
 
 /// The seam error's lower bound at a 90° apex welded at v: v² / (8 a_max), a_max = C_m τ_s,max

@@ -1,8 +1,8 @@
 //! Options set by name (the `OPTIONS` table), per call or per episode, and the
 //! per-episode draws of `<name>_range` options.
 
+use super::task_def::TaskDef;
 use super::{ConfigValue, DrawRange, EnvConfig, OptionSpec, Valid, OPTIONS};
-use crate::env::tasks::TaskDef;
 use crate::error::{Error, Result};
 
 pub(super) fn option(name: &str) -> Result<&'static OptionSpec> {

@@ -8,10 +8,13 @@ use std::fmt;
 use crate::params::RobotParams;
 use crate::sensors::SensorNoise;
 
-use super::tasks::TaskDef;
+pub mod task_def;
+
+use task_def::TaskDef;
 
 pub use super::choices::{ActionMode, Residual, Sampling};
-pub use super::options::{OptionSpec, Valid, OPTIONS};
+mod options;
+pub use options::{OptionSpec, Valid, OPTIONS};
 
 mod by_name;
 use by_name::option;
@@ -109,7 +112,7 @@ impl EnvConfig {
             slider_friction: 0.0,
             magnet_hold: 0.0,
             init_spread: 0.0,
-            turn_offset: super::tasks::TURN_OFFSET,
+            turn_offset: crate::params::table2::TURN_OFFSET,
             start_rotation: 0.0,
             turn_point_tolerance: 0.0,
             cell_width: 1.0,

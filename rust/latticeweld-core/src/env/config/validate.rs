@@ -2,7 +2,7 @@
 //! and the task's own (cell size, start rotation, the feasible turning offsets).
 
 use super::{EnvConfig, OPTIONS};
-use crate::env::tasks::TurnGeometry;
+use crate::env::layout::TurnGeometry;
 use crate::error::{Error, Result};
 use crate::params::RobotParams;
 
@@ -155,7 +155,7 @@ impl EnvConfig {
             return Ok(());
         }
         let x0_max = range("turn_offset", self.turn_offset).1;
-        let (w_min, l_min) = crate::env::tasks::lattice_cell::min_size(x0_max);
+        let (w_min, l_min) = crate::env::layout::cell::min_size(x0_max);
         for (name, lo, min) in [
             ("cell_width", width.0, w_min),
             ("cell_length", length.0, l_min),

@@ -5,6 +5,7 @@
 use crate::geometry::Vec2;
 
 use super::outcome::Outcome;
+use super::weld;
 
 mod accumulator;
 mod sections;
@@ -183,6 +184,19 @@ pub struct EpisodeMetrics {
     pub outcome: Outcome,
     pub episode_return: f64,
     pub steps: u32,
+}
+
+impl EpisodeMetrics {
+    /// [`weld::acceptable`] on these metrics with the default tolerances.
+    pub fn acceptable_at(&self, v_ref: f64) -> bool {
+        weld::acceptable(
+            self.completed,
+            self.seam_max_settled_mm,
+            self.speed_max_err_settled_mm_s,
+            v_ref,
+            &weld::DEFAULT_TOLERANCE,
+        )
+    }
 }
 
 /// How a metric is typed when it crosses into Python.

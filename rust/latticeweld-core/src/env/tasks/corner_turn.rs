@@ -4,7 +4,7 @@ use std::f64::consts::FRAC_PI_2;
 
 use super::{spread_draw, start_state, CornerZone, Layout, TaskDef, TaskKind};
 use crate::env::config::EnvConfig;
-use crate::env::observation::{BASE_OBS_DIM, JOB_OBS_DIM, ODOMETRY_OBS_DIM};
+use crate::env::dims::{BASE_OBS_DIM, JOB_OBS_DIM, ODOMETRY_OBS_DIM};
 use crate::env::reward::RewardVersion;
 use crate::env::seam::SeamPath;
 use crate::geometry::Cell;

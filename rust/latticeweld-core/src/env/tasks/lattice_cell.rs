@@ -5,20 +5,14 @@ use std::f64::consts::FRAC_PI_2;
 
 use super::{spread_draw, start_state, CornerZone, Layout, TaskDef, TaskKind};
 use crate::env::config::EnvConfig;
-use crate::env::observation::CELL_OBS_DIM;
+use crate::env::dims::CELL_OBS_DIM;
 use crate::env::reward::RewardVersion;
 use crate::env::seam::SeamPath;
 use crate::geometry::{heading_dir, Cell};
 use crate::plant::State;
 use crate::rng::Xoshiro256PlusPlus;
 
-/// The start's distance from the South wall: Fig. 5's start (Pc at 257 mm from the West
-/// wall, heading 80°, slider 175 mm), placed this far north of the South wall's root, m.
-pub const START_OFFSET: f64 = 0.10;
-/// Tip distance past the start where the arc starts (Fig. 5: Y = 80 mm), m.
-pub const ARC_START: f64 = 0.08;
-/// Shortest straight run between two turning zones that the cell must leave, m.
-pub const MIN_STRAIGHT: f64 = 0.20;
+pub use crate::env::layout::cell::{min_size, ARC_START, MIN_STRAIGHT, START_OFFSET};
 
 pub const LATTICE_CELL_V0: TaskDef = TaskDef {
     name: "lattice_cell",
@@ -33,15 +27,6 @@ pub const LATTICE_CELL_V0: TaskDef = TaskDef {
     initial_state,
     summary: "weld a whole rectangular cell: four seams and four corners, until the bead closes",
 };
-
-/// The cell's smallest feasible (width, length) for a turning offset x0: a straight run of
-/// MIN_STRAIGHT between the turning zones (2 x0 wide) on every wall; the West wall also
-/// holds the start (x0 + START_OFFSET from the South wall, welding ARC_START later).
-pub fn min_size(x0: f64) -> (f64, f64) {
-    let width = 2.0 * x0 + MIN_STRAIGHT;
-    let length = (x0 + START_OFFSET + ARC_START) + MIN_STRAIGHT + x0;
-    (width, length.max(width))
-}
 
 /// The cell [0, W] × [0, L]; the seam goes round it clockwise from the West wall's start,
 /// through the four corners, back to the start.

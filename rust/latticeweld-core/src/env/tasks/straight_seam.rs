@@ -2,7 +2,7 @@
 
 use super::{spread_draw, start_state, Layout, TaskDef, TaskKind};
 use crate::env::config::EnvConfig;
-use crate::env::observation::BASE_OBS_DIM;
+use crate::env::dims::BASE_OBS_DIM;
 use crate::env::reward::RewardVersion;
 use crate::env::seam::SeamPath;
 use crate::geometry::{heading_dir, Cell};

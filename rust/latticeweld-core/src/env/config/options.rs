@@ -4,7 +4,7 @@
 
 use std::fmt;
 
-use super::config::{ActionMode, EnvConfig, Residual, Sampling};
+use super::{ActionMode, EnvConfig, Residual, Sampling};
 use crate::sensors::SensorNoise;
 
 /// How an option's valid range is written and checked.
