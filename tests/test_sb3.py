@@ -30,7 +30,7 @@ def test_terminal_observation_and_timelimit_truncated():
     venv = LatticeWeldVecEnv("LatticeWeld/CornerTurn-v0", num_envs=2, max_episode_steps=3)
     venv.seed(1)
     venv.reset()
-    ref = lw.CornerTurnEnv(max_episode_steps=3)
+    ref = lw.CornerTurnEnv(task="corner_turn", max_episode_steps=3)
     ref.reset(seed=1)
     for _ in range(2):
         _, _, dones, infos = venv.step(np.zeros((2, 3), np.float32))
@@ -70,7 +70,7 @@ def test_env_method_get_set_attr_seed_render():
     metrics = venv.env_method("episode_metrics", indices=[0, 2])
     assert len(metrics) == 2 and "seam_rms_mm" in metrics[0]
     obs = venv.env_method("reset", seed=11, indices=[0])
-    ref, _ = lw.CornerTurnEnv().reset(seed=11)
+    ref, _ = lw.CornerTurnEnv(task="corner_turn").reset(seed=11)
     np.testing.assert_array_equal(obs[0], ref)
     frame = venv.render()
     assert frame.ndim == 3 and frame.shape[2] == 3

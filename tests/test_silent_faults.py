@@ -165,7 +165,8 @@ def test_the_option_log_keeps_the_latest_value_per_option():
 
 
 def test_a_second_thread_gets_the_documented_message_on_every_entry_point():
-    env = lw.CornerTurnEnv(max_episode_steps=100_000)
+    # v0: zero actions keep its episode going (v3's would end out of the speed band).
+    env = lw.CornerTurnEnv(task="corner_turn", max_episode_steps=100_000)
     env.reset(seed=0)
     core = env._core
     stop = threading.Event()

@@ -100,3 +100,19 @@ def test_the_literal_types_list_the_core_names():
         assert options[name] == "one of " + ", ".join(f"'{v}'" for v in get_args(literal))
     assert set(types.EpisodeMetrics.__annotations__) == set(spec.METRIC_NAMES) | {"termination_reason"}
     assert tuple(types.StepInfo.__annotations__) == spec.STEP_INFO_KEYS
+
+
+def test_defaults_follow_the_latest_version_of_each_family():
+    assert spec.LATEST_CORNER_ID == "LatticeWeld/CornerTurn-v3"
+    env = lw.CornerTurnEnv()
+    assert env.unwrapped._task == spec.LATEST_BY_KIND["corner_turn"].name == "corner_turn_v3"
+    assert lw.CornerTurnVectorEnv(num_envs=1)._task == "corner_turn_v3"
+    assert lw.LatticeCellEnv()._task == "lattice_cell" and lw.StraightSeamEnv()._task == "straight_seam"
+    obs, _ = env.reset(seed=0)
+    for policy in (lw.PaperPolicy(), lw.TunedPolicy(), lw.MpcPolicy()):
+        action, _ = policy.predict(obs)
+        assert action.shape == (3,)
+    # An observation of another version is named as such.
+    old, _ = lw.CornerTurnEnv(task="corner_turn_v2").reset(seed=0)
+    with pytest.raises(ValueError, match=r"13-channel observation is that of \['LatticeWeld/CornerTurn-v1', "):
+        lw.PaperPolicy().predict(old)

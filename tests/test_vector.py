@@ -173,7 +173,7 @@ def test_batched_policy_runs_in_rust_and_matches_single():
     venv = lw.CornerTurnVectorEnv(num_envs=n)
     obs, _ = venv.reset(seed=0)
     batched = lw.TunedPolicy(venv)
-    singles = [lw.TunedPolicy("LatticeWeld/CornerTurn-v0") for _ in range(n)]
+    singles = [lw.TunedPolicy(lw.spec.LATEST_CORNER_ID) for _ in range(n)]
     for _ in range(20):
         a, _ = batched.predict(obs)
         for i in range(n):
