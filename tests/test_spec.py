@@ -114,5 +114,5 @@ def test_defaults_follow_the_latest_version_of_each_family():
         assert action.shape == (3,)
     # An observation of another version is named as such.
     old, _ = lw.CornerTurnEnv(task="corner_turn_v2").reset(seed=0)
-    with pytest.raises(ValueError, match=r"13-channel observation is that of \['LatticeWeld/CornerTurn-v1', "):
+    with pytest.raises(ValueError, match=r"13-channel observation is that of \['LatticeWeld/CornerTurn-v1'"):
         lw.PaperPolicy().predict(old)
