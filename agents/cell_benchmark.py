@@ -180,7 +180,9 @@ def write_gif(path: Path, policy: str, seed: int) -> None:
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(
-        description=plain_doc(__doc__), formatter_class=argparse.RawDescriptionHelpFormatter
+        prog="python -m agents.cell_benchmark",
+        description=plain_doc(__doc__),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     ap.add_argument(
         "--episodes",

@@ -107,7 +107,7 @@ def card(run: Path, episodes: int) -> Path:
 | files | `{model.name}` (model), `{params.name}/vecnormalize.pkl` (and `.json`: observation statistics), `{params.name}/config.yml`, `args.yml` (RL Zoo), `meta.json`, `eval.csv` |
 
 Play it: `python -m rl_zoo3.enjoy --algo {meta["algo"]} --env {env_id} -f agents/pretrained --exp-id {run.name.rsplit("_", 1)[1]} --gym-packages latticeweld`;
-evaluate it: `latticeweld evaluate --policy agents/pretrained/{run.parent.name}/{run.name}`.
+evaluate it: `python -m agents.evaluate --policy agents/pretrained/{run.parent.name}/{run.name}`.
 
 ## Evaluation
 
@@ -124,7 +124,9 @@ on top of each scenario's. docs/benchmark.md compares it with the analytic contr
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(
-        description=plain_doc(__doc__), formatter_class=argparse.RawDescriptionHelpFormatter
+        prog="python -m agents.model_card",
+        description=plain_doc(__doc__),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     ap.add_argument(
         "--episodes", type=positive_int, default=100, help="seeded episodes per scenario (default 100)"

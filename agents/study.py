@@ -167,7 +167,9 @@ def curve_table(run: Path, every: int = 1) -> str:
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(
-        description=plain_doc(__doc__), formatter_class=argparse.RawDescriptionHelpFormatter
+        prog="python -m agents.study",
+        description=plain_doc(__doc__),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     ap.add_argument("--agent", choices=sorted(AGENTS), required=True, help="agent to train")
     ap.add_argument("--env", default=DEFAULT_ENV, help=f"env id (default {DEFAULT_ENV})")

@@ -68,7 +68,9 @@ def sweep(
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(
-        description=plain_doc(__doc__), formatter_class=argparse.RawDescriptionHelpFormatter
+        prog="python -m agents.sweep",
+        description=plain_doc(__doc__),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     ap.add_argument("--agent", choices=sorted(AGENTS), required=True, help="agent to train")
     ap.add_argument("--env", default=DEFAULT_ENV, help=f"env id (default {DEFAULT_ENV})")

@@ -305,7 +305,9 @@ def write_zoo_files(params: Path, cfg: dict, algo: str, env_id: str, seed: int, 
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(
-        description=plain_doc(__doc__), formatter_class=argparse.RawDescriptionHelpFormatter
+        prog="python -m agents.train",
+        description=plain_doc(__doc__),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     ap.add_argument(
         "--agent",

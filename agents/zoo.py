@@ -3,9 +3,8 @@
     .venv/bin/python -m agents.zoo record_video --algo ppo --env LatticeWeld/CornerTurn-v1 \\
         -f agents/pretrained --exp-id 1 -n 1300 -o out/videos
 
-``rl_zoo3.record_video`` (and ``record_training``) has no ``--gym-packages`` option, so this
-imports latticeweld (registering the envs) and then runs the named RL Zoo script with the
-remaining arguments.
+It runs the script through :mod:`latticeweld.zoo` (the envs registered, which
+``rl_zoo3.record_video`` and ``enjoy`` cannot do themselves).
 
 ``train`` through the shim also applies the config's training-only options
 (``train_only_env_kwargs`` under ``latticeweld:``, such as the start-state curriculum) as
@@ -19,12 +18,9 @@ alone as ``--eval-env-kwargs``. A command line that sets either flag itself is r
 
 from __future__ import annotations
 
-import runpy
 import sys
 from pathlib import Path
 from typing import Any
-
-SCRIPTS = ("train", "enjoy", "record_video", "record_training")
 
 
 def _flag_value(args: list[str], names: tuple[str, ...]) -> str | None:
@@ -73,16 +69,15 @@ def curriculum_args(args: list[str]) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> None:
+    from latticeweld.zoo import SCRIPTS, run
+
     args = list(sys.argv[1:] if argv is None else argv)
     if not args or args[0] not in SCRIPTS:
         sys.exit(f"usage: python -m agents.zoo {{{','.join(SCRIPTS)}}} [RL Zoo arguments]\n{__doc__}")
-    import latticeweld  # noqa: F401  (registers the envs)
-
     script, rest = args[0], args[1:]
     if script == "train":
         rest = rest + curriculum_args(rest)
-    sys.argv = [f"rl_zoo3.{script}", *rest]
-    runpy.run_module(f"rl_zoo3.{script}", run_name="__main__", alter_sys=True)
+    run(script, rest)
 
 
 if __name__ == "__main__":

@@ -1,5 +1,7 @@
-"""The one command line: `latticeweld` and `python -m latticeweld`, with subcommands."""
+"""The installed command line (`latticeweld`, `python -m latticeweld`: the package alone) and
+the repository's commands (`python -m agents.<command>`)."""
 
+import os
 import shutil
 import subprocess
 import sys
@@ -16,12 +18,34 @@ def run(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
     )
 
 
+def agent(command: str, *args: str, cwd: Path = ROOT, env: dict | None = None) -> subprocess.CompletedProcess:
+    """A repository command, run from the clone's root as documented (``cwd`` elsewhere finds
+    the clone's agents/ through PYTHONPATH)."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT), **(env or {})}
+    return subprocess.run(
+        [sys.executable, "-m", f"agents.{command}", *args], cwd=cwd, capture_output=True, text=True, env=env
+    )
+
+
 def test_help_lists_every_command_without_rst_markup():
     out = run("--help")
     assert out.returncode == 0
-    for command in ("paper", "envs", "benchmark", "train", "evaluate", "study", "zoo"):
+    for command in ("paper", "envs", "zoo"):
         assert f"    {command}" in out.stdout
     assert "``" not in out.stdout
+    assert "python -m agents.<command>" in out.stdout.replace("\n", " ").replace("-m  ", "-m ")
+
+
+def test_the_installed_package_never_imports_the_repositorys_agents():
+    import latticeweld.cli
+    import latticeweld.zoo
+
+    for module in (latticeweld.cli, latticeweld.zoo):
+        assert "import agents" not in Path(module.__file__).read_text()
+        assert "from agents" not in Path(module.__file__).read_text()
+    out = run("benchmark", "--episodes", "3")
+    assert out.returncode == 2
+    assert "python -m agents.benchmark" in out.stderr and "Traceback" not in out.stderr
 
 
 def test_the_console_script_is_the_same_command():
@@ -31,11 +55,11 @@ def test_the_console_script_is_the_same_command():
     assert out.returncode == 0 and "LatticeWeld/CornerTurn-v2" in out.stdout
 
 
-@pytest.mark.parametrize("command", ["train", "evaluate", "benchmark", "study"])
-def test_agent_commands_show_their_arguments_with_help_from_anywhere(command, tmp_path):
-    out = run(command, "--help", cwd=tmp_path)
+@pytest.mark.parametrize("command", ["train", "evaluate", "benchmark", "study", "cell_benchmark"])
+def test_repository_commands_show_their_arguments_with_help(command):
+    out = agent(command, "--help")
     assert out.returncode == 0, out.stderr
-    assert out.stdout.startswith(f"usage: latticeweld {command}") and "``" not in out.stdout
+    assert out.stdout.startswith(f"usage: python -m agents.{command}") and "``" not in out.stdout
     # Every argument has a help text: on its line, or on the next (argparse wraps long names).
     lines = out.stdout.split("options:")[1].splitlines()
     for i, line in enumerate(lines):
@@ -54,7 +78,7 @@ def test_an_unknown_command_is_a_clear_error():
     [
         (("evaluate", "--policy", "paper", "--episodes", "0"), "--episodes"),
         (("benchmark", "--episodes", "-1"), "--episodes"),
-        (("cell-benchmark", "--episodes", "0"), "--episodes"),
+        (("cell_benchmark", "--episodes", "0"), "--episodes"),
         (("train", "--agent", "ppo", "--timesteps", "-1"), "--timesteps"),
         (("train", "--agent", "ppo", "--torch-threads", "0"), "--torch-threads"),
         (("train", "--agent", "ppo", "--seed", "-1"), "--seed"),
@@ -63,7 +87,7 @@ def test_an_unknown_command_is_a_clear_error():
     ],
 )
 def test_bad_arguments_fail_at_parsing_and_write_nothing(args, flag, tmp_path):
-    out = run(*args, cwd=tmp_path)
+    out = agent(*args, cwd=tmp_path)
     assert out.returncode == 2, (out.returncode, out.stderr)
     assert "usage:" in out.stderr and f"error: argument {flag}" in out.stderr, out.stderr
     assert list(tmp_path.iterdir()) == []
@@ -73,12 +97,6 @@ def test_a_missing_agents_dependency_names_the_extra(tmp_path):
     # A clone without the agents extra: yaml cannot be imported.
     blocker = tmp_path / "sitecustomize.py"
     blocker.write_text("import sys\nsys.modules['yaml'] = None\n")
-    env = {**__import__("os").environ, "PYTHONPATH": str(tmp_path)}
-    out = subprocess.run(
-        [sys.executable, "-m", "latticeweld", "benchmark", "--help"],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        env=env,
-    )
-    assert out.returncode == 2 and "latticeweld[agents]" in out.stderr and "Traceback" not in out.stderr
+    out = agent("benchmark", "--help", env={"PYTHONPATH": f"{tmp_path}:{ROOT}"})
+    assert out.returncode != 0
+    assert "latticeweld[agents]" in out.stderr and "No module named 'yaml'" not in out.stderr.splitlines()[-1]

@@ -1,33 +1,31 @@
-"""The latticeweld command line.
+"""The latticeweld command line: what the installed package does by itself.
 
     latticeweld paper --out DIR          reproduce the paper's section 4 runs (CSV and plots)
     latticeweld envs                     list the registered envs and their options
-    latticeweld benchmark|cell-benchmark|train|evaluate|study|zoo ...
-                                         the agents' commands (from a clone of the repository,
-                                         where agents/ sits beside the package)
+    latticeweld zoo SCRIPT ...           an RL Zoo script with the envs registered
+                                         (latticeweld.zoo; needs rl_zoo3)
 
 ``python -m latticeweld`` is the same command. ``latticeweld <command> --help`` shows each
-command's arguments.
+command's arguments. Training, evaluation and the benchmarks are the repository's commands,
+``python -m agents.<command>`` in a clone (``REPOSITORY_COMMANDS``): the package never
+imports ``agents/``.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
 from pathlib import Path
 
-#: Commands run by the agents package of a clone: name -> (module, help).
-AGENT_COMMANDS = {
-    "benchmark": ("agents.benchmark", "learned vs analytic policies on seeded scenarios (the main job)"),
-    "cell-benchmark": (
-        "agents.cell_benchmark",
-        "the whole-cell benchmark on randomised LatticeCell-v0 cells",
-    ),
-    "train": ("agents.train", "train an agent (PPO, SAC, residual PPO) on the native batched env"),
-    "evaluate": ("agents.evaluate", "evaluate one policy on seeded episodes of a scenario"),
-    "study": ("agents.study", "train several seeds of an agent and report their learning curves"),
-    "zoo": ("agents.zoo", "run an RL Zoo script (train, enjoy, record_video) with the envs registered"),
+#: The repository's commands (agents/ of a clone), named here only to point at them.
+REPOSITORY_COMMANDS = {
+    "benchmark": "benchmark",
+    "cell-benchmark": "cell_benchmark",
+    "train": "train",
+    "evaluate": "evaluate",
+    "study": "study",
+    "imitate": "imitate",
+    "sweep": "sweep",
 }
 
 
@@ -67,40 +65,13 @@ def _envs(argv: list[str]) -> int:
     return 0
 
 
-def _clone_root() -> Path | None:
-    """The clone holding agents/: the package's own checkout (an editable install from
-    scripts/setup.sh), else the working directory."""
-    for root in (Path(__file__).resolve().parents[2], Path.cwd()):
-        if (root / "agents" / "__init__.py").exists():
-            return root
-    return None
+def _zoo(argv: list[str]) -> int:
+    from .zoo import SCRIPTS, run
 
-
-def _agent_command(name: str, argv: list[str]) -> int:
-    module_name, _ = AGENT_COMMANDS[name]
-    root = _clone_root()
-    if root is not None and str(root) not in sys.path:
-        sys.path.insert(0, str(root))
-    try:
-        module = importlib.import_module(module_name)
-    except ModuleNotFoundError as exc:
-        top = (exc.name or "").split(".")[0]
-        if top in ("agents", module_name.split(".")[0]):
-            print(
-                f"latticeweld {name}: needs the agents/ directory of a clone of the repository "
-                "(run it from the clone's root, after `bash scripts/setup.sh`)",
-                file=sys.stderr,
-            )
-        else:
-            # A dependency of the agents (yaml, stable_baselines3, torch, ...) is missing.
-            print(
-                f"latticeweld {name}: needs the agents extra (missing module {exc.name!r}): "
-                "pip install 'latticeweld[agents]', or `bash scripts/setup.sh` in the clone",
-                file=sys.stderr,
-            )
-        return 2
-    sys.argv = [f"latticeweld {name}", *argv]
-    module.main(argv)
+    if not argv or argv[0] not in SCRIPTS or argv[0] in ("-h", "--help"):
+        print(f"usage: latticeweld zoo {{{','.join(SCRIPTS)}}} [RL Zoo arguments]", file=sys.stderr)
+        return 0 if argv[:1] in (["-h"], ["--help"]) else 2
+    run(argv[0], argv[1:])
     return 0
 
 
@@ -108,17 +79,20 @@ def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = argparse.ArgumentParser(
         prog="latticeweld",
-        description="The lattice-welding robot simulator: the paper's runs, the envs, and (from a clone) "
-        "the agents.",
-        epilog="Run `latticeweld <command> --help` for a command's arguments.",
+        description="The lattice-welding robot simulator: the paper's runs, the envs and RL Zoo's scripts.",
+        epilog="Run `latticeweld <command> --help` for a command's arguments. Training, evaluation "
+        "and the benchmarks are the repository's commands: `python -m agents.<command>` in a clone.",
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="command")
     sub.add_parser(
         "paper", help="reproduce the paper's section 4 simulations (CSV and plots)", add_help=False
     )
     sub.add_parser("envs", help="list the registered envs and their options", add_help=False)
-    for name, (_, help_text) in AGENT_COMMANDS.items():
-        sub.add_parser(name, help=help_text + " [clone only]", add_help=False)
+    sub.add_parser(
+        "zoo",
+        help="run an RL Zoo script (train, enjoy, record_video) with the envs registered",
+        add_help=False,
+    )
     if not argv or argv[0] in ("-h", "--help"):
         parser.parse_args(argv)
         return 0
@@ -127,8 +101,15 @@ def main(argv: list[str] | None = None) -> int:
         return _paper(rest)
     if command == "envs":
         return _envs(rest)
-    if command in AGENT_COMMANDS:
-        return _agent_command(command, rest)
+    if command == "zoo":
+        return _zoo(rest)
+    if command in REPOSITORY_COMMANDS:
+        print(
+            f"latticeweld: '{command}' is a repository command; in a clone of the repository "
+            f"run `python -m agents.{REPOSITORY_COMMANDS[command]}` (after `bash scripts/setup.sh`)",
+            file=sys.stderr,
+        )
+        return 2
     parser.parse_args(argv)  # prints the error and the valid commands
     return 2
 
