@@ -79,9 +79,21 @@ def test_rl_zoo_enjoy_plays_every_shipped_model(agent, env_id):
     assert f"Loading agents/pretrained/{a.algo}/" in out
 
 
-def test_record_video_through_the_shim(tmp_path):
+def test_record_video_with_the_installed_package_alone(tmp_path):
+    # latticeweld.zoo is part of the package: no agents/, no PYTHONPATH.
     run(
-        "agents.zoo", "record_video", "--algo", "ppo", "--env", common.DEFAULT_ENV, "-f", "agents/pretrained",
-        "--exp-id", "1", "-n", "10", "-o", str(tmp_path), "--deterministic",
+        "latticeweld.zoo", "record_video", "--algo", "ppo", "--env", common.DEFAULT_ENV,
+        "-f", "agents/pretrained", "--exp-id", "1", "-n", "10", "-o", str(tmp_path), "--deterministic",
     )  # fmt: skip
     assert list(tmp_path.glob("*.mp4"))
+
+
+def test_the_tuning_recipe_finishes_two_trials_at_a_small_budget(tmp_path):
+    out = run(
+        "rl_zoo3.train", "--algo", "ppo", "--env", "LatticeWeld/CornerTurn-v3",
+        "--gym-packages", "latticeweld", "-conf", "agents/configs/ppo_tune.yml", "-optimize", "--n-trials", "2", "--n-jobs", "1",
+        "--sampler", "random", "--pruner", "none", "-n", "2048", "--n-evaluations", "1",
+        "--eval-episodes", "1", "--no-optim-plots", "-f", str(tmp_path), "--vec-env", "dummy", "--seed", "0",
+    )  # fmt: skip
+    assert "Number of finished trials:  2" in out  # RL Zoo prints two spaces
+    assert list((tmp_path / "ppo").glob("report_LatticeWeld-CornerTurn-v3_2-trials-*.csv"))
