@@ -91,7 +91,8 @@ def test_record_video_with_the_installed_package_alone(tmp_path):
 def test_the_tuning_recipe_finishes_two_trials_at_a_small_budget(tmp_path):
     out = run(
         "rl_zoo3.train", "--algo", "ppo", "--env", "LatticeWeld/CornerTurn-v3",
-        "--gym-packages", "latticeweld", "-conf", "agents/configs/ppo_tune.yml", "-optimize", "--n-trials", "2", "--n-jobs", "1",
+        "--gym-packages", "latticeweld", "-conf", "agents/configs/ppo_tune.yml", "-optimize",
+        "--n-trials", "2", "--n-jobs", "1",
         "--sampler", "random", "--pruner", "none", "-n", "2048", "--n-evaluations", "1",
         "--eval-episodes", "1", "--no-optim-plots", "-f", str(tmp_path), "--vec-env", "dummy", "--seed", "0",
     )  # fmt: skip
