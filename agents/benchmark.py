@@ -20,7 +20,7 @@ import argparse
 import csv
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -37,22 +37,20 @@ from agents.common import (
     run_files,
 )
 from agents.evaluate import (
-    ANALYTIC,
     CELL_STATS,
-    GENERALISATION,
-    ORACLES,
-    SCENARIOS,
-    SEED_BASE,
     STAT_BY_NAME,
     SUMMARY,
     apply_tolerance,
     evaluate,
-    load_policy,
-    parse_mpc,
-    policy_env,
     summarize,
     summary_table,
 )
+from agents.policies import ANALYTIC, ORACLES, load_policy, parse_mpc, policy_env
+from agents.scenarios import GENERALISATION, SCENARIOS, SEED_BASE
+
+if TYPE_CHECKING:
+    from latticeweld.envs import LatticeWeldEnv
+    from latticeweld.types import TaskName
 
 #: The report's columns: every summary statistic but the duration and the cell's own.
 COLUMNS = [st for st in SUMMARY if st.name != "duration_s" and st.name not in CELL_STATS]
@@ -125,7 +123,9 @@ def timeseries(policy_name: str, env_id: str, seed: int) -> dict[str, np.ndarray
     import gymnasium as gym
 
     policy = load_policy(policy_name, env_id)
-    env = gym.make(policy_env(policy, env_id), **getattr(policy, "env_kwargs", {})).unwrapped
+    env = cast(
+        "LatticeWeldEnv", gym.make(policy_env(policy, env_id), **getattr(policy, "env_kwargs", {})).unwrapped
+    )
     if policy_name in ANALYTIC or parse_mpc(policy_name) is not None:
         policy = load_policy(policy_name, env_id, env)
     obs, info = env.reset(seed=seed)
@@ -225,7 +225,7 @@ def apex_bound_mm(env_id: str, **options: Any) -> float:
     (docs/model.md §8.4), for an env's nominal config and `options`, mm."""
     import latticeweld as lw
 
-    return lw._core.apex_bound_mm(lw.spec.task_of(env_id)[0].name, **options)
+    return lw._core.apex_bound_mm(cast("TaskName", lw.spec.task_of(env_id)[0].name), **options)
 
 
 def plot_tradeoff(
@@ -241,7 +241,7 @@ def plot_tradeoff(
 
     bound = apex_bound_mm(env_id)
     fig, ax = plt.subplots(figsize=(11, 6.5), constrained_layout=True)
-    colors = plt.get_cmap("tab20").colors
+    colors = plt.get_cmap("tab20")(np.linspace(0, 1, 20))
     for k, (name, episodes) in enumerate(rows.items()):
         x = np.array([r["speed_max_err_settled_mm_s"] for r in episodes])
         y = np.array([r["vertex_seam_max_mm"] for r in episodes])
@@ -312,9 +312,9 @@ def run(
         distributed.init(ray_address)
         results = distributed.evaluate_many(work, episodes, env_id, ray_block)
     else:
-        results = (
+        results = [
             evaluate(p, s, episodes, env_id, solve_times=solve_times.setdefault((p, s), [])) for p, s in work
-        )
+        ]
     for (p, s), rows in zip(work, results, strict=True):
         apply_tolerance(rows, seam_tol, band)
         per_episode[(p, s)] = rows
@@ -363,7 +363,7 @@ def run(
     for s in scenarios:
         kind = "generalisation, outside the training distribution" if s in GENERALISATION else "scenario"
         lines += [f"## {s} ({kind}): `{SCENARIOS.get(s, GENERALISATION.get(s))}`", ""]
-        table_rows = [{**r, "policy": label(r["policy"])} for r in summary_rows if r["scenario"] == s]
+        table_rows = [{**r, "policy": label(str(r["policy"]))} for r in summary_rows if r["scenario"] == s]
         lines += summary_table(table_rows, COLUMNS)
         lines.append("")
     lines += solver_lines(summary_rows, solve_times) + [""]

@@ -16,13 +16,18 @@ import argparse
 import csv
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
 from agents.cli_args import positive_int
 from agents.common import plain_doc
-from agents.evaluate import SCENARIOS, SEED_BASE, SUMMARY, evaluate, load_policy, summarize, summary_table
+from agents.evaluate import SUMMARY, evaluate, summarize, summary_table
+from agents.policies import load_policy
+from agents.scenarios import SCENARIOS, SEED_BASE
+
+if TYPE_CHECKING:
+    from latticeweld.envs import LatticeWeldEnv
 
 ENV_ID = "LatticeWeld/LatticeCell-v0"
 POLICIES = ("paper", "tuned", "hybrid_mpc", "hybrid_ppo", "hybrid_ppo_dr")
@@ -112,10 +117,14 @@ def one_cell(policy_name: str, seed: int, frames_every: int = 0) -> dict[str, An
     import gymnasium as gym
 
     policy = load_policy(policy_name, ENV_ID)
-    env = gym.make(ENV_ID, render_mode="rgb_array", **CELLS, **getattr(policy, "env_kwargs", {}))
-    policy = policy.bind(env.unwrapped)
+    options: dict[str, Any] = {**CELLS, **getattr(policy, "env_kwargs", {})}
+    env = gym.make(ENV_ID, render_mode="rgb_array", **options)
+    base = cast("LatticeWeldEnv", env.unwrapped)
+    policy = policy.bind(base)
     obs, _ = env.reset(seed=seed)
-    frames, k, done, info = [], 0, False, {}
+    frames: list[Any] = []
+    k, done = 0, False
+    info: dict[str, Any] = {}
     while not done:
         action, _ = policy.predict(obs[None], episode_start=np.array([k == 0]), deterministic=True)
         obs, _, te, tr, info = env.step(action[0])
@@ -125,8 +134,8 @@ def one_cell(policy_name: str, seed: int, frames_every: int = 0) -> dict[str, An
         k += 1
     frames.append(env.render())
     return {
-        "bead": env.unwrapped.bead.copy(),
-        "cell": env.unwrapped.cell,
+        "bead": base.bead.copy(),
+        "cell": base.cell,
         "reason": info["termination_reason"],
         "metrics": info["episode_metrics"],
         "frames": frames,
@@ -149,7 +158,7 @@ def plot_topview(beads: dict[str, dict[str, Any]], path: Path) -> None:
         ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], color="0.3", lw=3)
         b = run["bead"][::10]
         if len(b) > 1:
-            segments = np.stack([b[:-1, :2], b[1:, :2]], axis=1)
+            segments = list(np.stack([b[:-1, :2], b[1:, :2]], axis=1))
             lc = LineCollection(segments, cmap="viridis", norm=norm, linewidths=3)
             lc.set_array(np.abs(b[1:, 2]) * 1e3)
             ax.add_collection(lc)

@@ -2,7 +2,7 @@
 local Ray instance or on a cluster (``ray start --head`` on one machine, ``ray start
 --address=<head>:6379`` on the others, every node with this clone and its .venv). Episodes
 depend only on their seed, and a learned policy's inference does not depend on the batch
-(agents.common.INFERENCE_CHUNK), so the results equal the single-process run's exactly.
+(agents.policies.INFERENCE_CHUNK), so the results equal the single-process run's exactly.
 
     .venv/bin/python -m agents.benchmark --ray [ADDRESS] [--ray-block 25]
     .venv/bin/python -m agents.evaluate --policy tuned --ray [ADDRESS]
@@ -64,7 +64,7 @@ def evaluate_many(
     seeds each (call :func:`init` first)."""
     import ray
 
-    from agents.evaluate import SEED_BASE
+    from agents.scenarios import SEED_BASE
 
     base = SEED_BASE if seed_base is None else seed_base
     remote = ray.remote(num_cpus=1)(_evaluate_block)

@@ -16,125 +16,15 @@ from __future__ import annotations
 import argparse
 import json
 from dataclasses import dataclass
-from pathlib import Path
-from typing import Any, Literal, cast
+from typing import Any, cast
 
 import numpy as np
 
 from agents import distributed
 from agents.cli_args import positive_int
-from agents.common import (
-    AGENTS,
-    DEFAULT_ENV,
-    HYBRIDS,
-    IMITATED,
-    HybridCellPolicy,
-    LearnedPolicy,
-    imitated_dir,
-    plain_doc,
-    pretrained_dir,
-    run_files,
-)
-
-#: The env a hybrid's corner skill was trained on.
-CORNER_SKILL_ENV = DEFAULT_ENV
-
-#: Benchmark scenarios: name -> env options (on top of the env defaults). `model_mismatch`
-#: perturbs the plant's inertial and geometric parameters (±20%) against the controllers'
-#: nominal model; `friction` adds axle and rack friction that slows a robot whose controller
-#: does not integrate its speed error; `realistic` adds a measurement delay, actuator lag and
-#: counting encoders (docs/benchmark.md says why each controller fails where).
-SCENARIOS: dict[str, dict[str, Any]] = {
-    "nominal": {},
-    "sensor_noise": {"noise": 1.0},
-    "model_mismatch": {"mismatch": 0.2},
-    "friction": {"wheel_friction": 0.001, "slider_friction": 2.0},
-    "init_spread": {"init_spread": 1.0},
-    "paper_period": {"control_dt": 0.01},
-    "magnet": {"magnet_hold": 5.0},
-    # A robot as built (docs/benchmark.md): the seam sensor's reading one control period
-    # late, 10 ms actuator lag, 20000-count wheel encoders (500 lines, x4, 10:1 gear).
-    "realistic": {"measurement_delay": 1, "actuator_lag": 0.01, "encoder_counts": 20000},
-}
-#: Generalisation: weld speeds and turning offsets outside the training distribution.
-GENERALISATION: dict[str, dict[str, Any]] = {
-    "v_ref_5mm_s": {"v_ref": 0.005},
-    "v_ref_10mm_s": {"v_ref": 0.010},
-    "x0_200mm": {"turn_offset": 0.200},
-    "x0_235mm": {"turn_offset": 0.235},
-}
-#: Seeds of the evaluation episodes: the same for every policy, disjoint from the seeds
-#: training and checkpoint selection use.
-SEED_BASE = 10_000
-#: Seeds of checkpoint selection (validation), disjoint from SEED_BASE's block.
-VALIDATION_SEED_BASE = 20_000
-
-
-#: The analytic policies (no training): the paper's controllers, the tuned controller, its
-#: band-holding variant, the MPC on measurements and the MPC on the true state (an upper
-#: reference, labelled as such in every table).
-ANALYTIC = ("paper", "tuned", "tuned_band", "mpc", "mpc_oracle")
-#: Policies that read the true state: never a fair competitor.
-ORACLES = ("mpc_oracle",)
-
-
-def parse_mpc(name: str) -> tuple[bool, dict[str, float]] | None:
-    """(oracle, settings) of an MPC policy name ("mpc", "mpc_oracle", "mpc:w_speed=1,..."), else None."""
-    base, _, args = name.partition(":")
-    if base not in ("mpc", "mpc_oracle"):
-        return None
-    settings: dict[str, float] = {}
-    for item in filter(None, args.split(",")):
-        key, eq, value = item.partition("=")
-        if not eq:
-            raise ValueError(f"invalid MPC setting {item!r} in {name!r}: expected name=value")
-        try:
-            settings[key] = float(value)
-        except ValueError:
-            raise ValueError(f"invalid MPC setting {item!r} in {name!r}: {value!r} is not a number") from None
-    return base == "mpc_oracle", settings
-
-
-def load_policy(name: str, env_id: str = DEFAULT_ENV, venv=None):
-    import latticeweld as lw
-
-    target = venv if venv is not None else env_id
-    if name in ("paper", "tuned", "tuned_band"):
-        return lw.AnalyticPolicy(cast(Literal["paper", "tuned", "tuned_band"], name), target)
-    mpc = parse_mpc(name)
-    if mpc is not None:
-        return lw.MpcPolicy(target, oracle=mpc[0], settings=mpc[1])
-    if name in HYBRIDS:
-        return HybridCellPolicy(load_policy(HYBRIDS[name], CORNER_SKILL_ENV))
-    if name in IMITATED:
-        path = imitated_dir(name)
-    else:
-        path = pretrained_dir(name, env_id) if name in AGENTS else Path(name)
-    if (path / "rllib_checkpoint.json").exists():  # a checkpoint of agents.rllib_ppo
-        from agents.rllib_ppo import RLlibPolicy
-
-        return RLlibPolicy.load(path)
-    if not run_files(path)[0].exists():
-        if name in AGENTS:
-            hint = f"train one with `python -m agents.train --agent {name} --export`"
-        else:
-            valid = [*ANALYTIC, *AGENTS, *IMITATED, *HYBRIDS, "mpc:<setting>=<value>,..."]
-            hint = f"valid policies are {valid}, or the directory of a training run"
-        raise FileNotFoundError(f"no trained model at {path}: {hint}")
-    return LearnedPolicy(path)
-
-
-def policy_env(predictor: Any, env_id: str) -> str:
-    """The env a policy is evaluated on: `env_id`, unless the policy was trained on a task
-    with another observation (a CornerTurn-v3 policy on a v2 benchmark); then its own. The
-    seeded episodes (plant, start, disturbances) are the same on every CornerTurn version."""
-    import latticeweld as lw
-
-    own = getattr(predictor, "env_id", None)
-    by_id = lw.spec.TASK_BY_ID
-    if own in by_id and env_id in by_id and by_id[own].obs_dim != by_id[env_id].obs_dim:
-        return own
-    return env_id
+from agents.common import DEFAULT_ENV, plain_doc
+from agents.policies import load_policy, policy_env
+from agents.scenarios import GENERALISATION, SCENARIOS, SEED_BASE
 
 
 def episode_limit(env_id: str, options: dict[str, Any]) -> int:

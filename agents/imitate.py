@@ -25,7 +25,8 @@ from typing import Any
 import numpy as np
 
 from agents.cli_args import non_negative_int, positive_int
-from agents.common import IMITATION_ENV, imitated_dir, next_run_dir, run_files, save_vecnormalize_json
+from agents.common import IMITATION_ENV, imitated_dir, next_run_dir, run_files
+from agents.policies import save_vecnormalize_json
 
 ENV_ID = IMITATION_ENV
 #: The training distribution: weld speeds 4-12 mm/s, the whole feasible turning-offset range,
@@ -125,8 +126,9 @@ def imitate(
     from latticeweld.sb3 import LatticeWeldVecEnv
     from stable_baselines3 import PPO
 
-    from agents.common import LearnedPolicy
-    from agents.evaluate import VALIDATION_SEED_BASE, evaluate, summarize
+    from agents.evaluate import evaluate, summarize
+    from agents.policies import LearnedPolicy
+    from agents.scenarios import VALIDATION_SEED_BASE
 
     torch.manual_seed(seed)
     torch.set_num_threads(1)

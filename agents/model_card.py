@@ -18,7 +18,8 @@ from pathlib import Path
 
 from agents.cli_args import positive_int
 from agents.common import AGENTS, IMITATED, PRETRAINED, imitated_dir, plain_doc, run_files
-from agents.evaluate import SCENARIOS, SEED_BASE, STAT_BY_NAME, evaluate, summarize
+from agents.evaluate import STAT_BY_NAME, evaluate, summarize
+from agents.scenarios import SCENARIOS, SEED_BASE
 
 CARD_STATS = (
     "completion_rate",

@@ -198,7 +198,8 @@ def train(
 ) -> dict[str, Any]:
     import ray
 
-    from agents.evaluate import CURVE_STATS, VALIDATION_SEED_BASE, evaluate, summarize
+    from agents.evaluate import CURVE_STATS, evaluate, summarize
+    from agents.scenarios import VALIDATION_SEED_BASE
 
     ray.init(ignore_reinit_error=True, include_dashboard=False, log_to_driver=False)
     out.mkdir(parents=True, exist_ok=True)

@@ -62,7 +62,7 @@ def train_seeds(
             if p.poll() is not None:
                 running.remove(p)
                 if p.returncode != 0:
-                    raise RuntimeError(f"training failed ({p.returncode}): {p.args}")
+                    raise RuntimeError(f"training failed ({p.returncode}): {p.args!r}")
 
 
 def read_curve(d: Path) -> list[dict[str, float]]:

@@ -59,7 +59,7 @@ def sweep(
         run_config=tune.RunConfig(storage_path=str(out / "tune"), name=f"{agent}-seeds", verbose=0),
     )
     results = tuner.fit()
-    errors = [r.error for r in results if r.error]
+    errors = [results[i].error for i in range(len(results)) if results[i].error]
     if errors:
         raise RuntimeError(f"{len(errors)} trials failed: {errors[0]}")
     print(f"{len(seeds)} trials in {time.perf_counter() - t0:.0f} s")

@@ -39,15 +39,14 @@ from agents.common import (
     OWN_KEYS,
     TRAINING_SETTINGS,
     ZOO_KEYS,
-    algo_class,
     load_config,
     next_run_dir,
     plain_doc,
     pretrained_dir,
     run_files,
-    save_vecnormalize_json,
     split_env_kwargs,
 )
+from agents.policies import algo_class, save_vecnormalize_json
 
 
 def make_timed_venv_class():
@@ -87,8 +86,9 @@ def make_selection_callback(
     statistics are read from the training env at each evaluation (kept in sync)."""
     from stable_baselines3.common.callbacks import BaseCallback
 
-    from agents.common import LearnedPolicy
-    from agents.evaluate import CURVE_STATS, VALIDATION_SEED_BASE, evaluate, summarize
+    from agents.evaluate import CURVE_STATS, evaluate, summarize
+    from agents.policies import LearnedPolicy
+    from agents.scenarios import VALIDATION_SEED_BASE
 
     class SelectByEvaluation(BaseCallback):
         def __init__(self):

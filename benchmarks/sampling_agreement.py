@@ -17,7 +17,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # agents/, as in ray_scaling.py
 
-from agents.evaluate import SCENARIOS, SUMMARY, evaluate, summarize, summary_table  # noqa: E402
+from agents.evaluate import SUMMARY, evaluate, summarize, summary_table  # noqa: E402
+from agents.scenarios import SCENARIOS  # noqa: E402
 
 SAMPLINGS = ("substep", "control_step")
 

@@ -7,7 +7,7 @@ import pytest
 
 pytest.importorskip("stable_baselines3")
 
-from agents import benchmark, common, evaluate, train  # noqa: E402
+from agents import benchmark, common, evaluate, policies, scenarios, train  # noqa: E402
 
 
 @pytest.mark.parametrize("agent", common.AGENTS)
@@ -50,7 +50,7 @@ def test_env_kwargs_split_into_interface_and_training_distribution():
 def test_analytic_evaluation_uses_the_shared_seeds():
     a = evaluate.evaluate("tuned", "nominal", episodes=4)
     b = evaluate.evaluate("tuned", "nominal", episodes=4)
-    assert [r["seed"] for r in a] == [evaluate.SEED_BASE + i for i in range(4)]
+    assert [r["seed"] for r in a] == [scenarios.SEED_BASE + i for i in range(4)]
     assert a == b
     s = evaluate.summarize(a)
     assert s["completion_rate"] == 1.0 and s["seam_rms_mm"] < 0.5
@@ -140,7 +140,7 @@ def test_a_run_without_the_json_statistics_loads_the_pickled_ones(tmp_path):
     src, dst = _copy_of_the_shipped_ppo(tmp_path)
     params = common.run_files(dst)[1]
     (params / "vecnormalize.json").unlink()
-    shipped, copy = evaluate.load_policy("ppo"), evaluate.load_policy(str(dst))
+    shipped, copy = policies.load_policy("ppo"), policies.load_policy(str(dst))
     np.testing.assert_allclose(copy.obs_mean, shipped.obs_mean)
     obs = np.random.default_rng(0).normal(size=(4, len(shipped.obs_mean))).astype(np.float32)
     np.testing.assert_array_equal(
@@ -148,7 +148,7 @@ def test_a_run_without_the_json_statistics_loads_the_pickled_ones(tmp_path):
     )
     (params / "vecnormalize.pkl").unlink()
     with pytest.raises(ValueError, match="vecnormalize"):
-        evaluate.load_policy(str(dst))
+        policies.load_policy(str(dst))
 
 
 def test_damaged_runs_are_refused_naming_the_file(tmp_path):
@@ -156,13 +156,13 @@ def test_damaged_runs_are_refused_naming_the_file(tmp_path):
     model, params = common.run_files(dst)
     (params / "meta.json").write_text("{not json")
     with pytest.raises(ValueError, match="meta.json"):
-        evaluate.load_policy(str(dst))
+        policies.load_policy(str(dst))
     (params / "meta.json").write_text((common.run_files(src)[1] / "meta.json").read_text())
     model.write_bytes(model.read_bytes()[:1000])
     with pytest.raises(ValueError, match=f"invalid model file {model}"):
-        evaluate.load_policy(str(dst))
+        policies.load_policy(str(dst))
     with pytest.raises(FileNotFoundError, match="valid policies are"):
-        evaluate.load_policy("/nope")
+        policies.load_policy("/nope")
 
 
 def test_imitation_writes_a_loadable_run_that_is_evaluated_on_its_own_task(tmp_path):
@@ -175,8 +175,8 @@ def test_imitation_writes_a_loadable_run_that_is_evaluated_on_its_own_task(tmp_p
     assert model.exists() and (params / "vecnormalize.json").exists() and (run / "README.md").exists()
     meta = json.loads((params / "meta.json").read_text())
     assert meta["env_id"] == "LatticeWeld/CornerTurn-v3" and meta["selected_round"] == 0
-    policy = evaluate.load_policy(str(run))
+    policy = policies.load_policy(str(run))
     # A v3 policy on the v2 benchmark runs on v3 (its observation), the same seeded episodes.
-    assert evaluate.policy_env(policy, "LatticeWeld/CornerTurn-v2") == "LatticeWeld/CornerTurn-v3"
+    assert policies.policy_env(policy, "LatticeWeld/CornerTurn-v2") == "LatticeWeld/CornerTurn-v3"
     rows = evaluate.evaluate(policy, "nominal", 2)
     assert len(rows) == 2 and all(r["completed"] == r["acceptable_weld"] for r in rows)

@@ -85,7 +85,7 @@ def test_the_trainer_builds_only_the_training_envs_with_a_training_setting(tmp_p
 
     import yaml
 
-    from agents import evaluate
+    from agents import policies
     from agents.common import CONFIGS
     from agents.train import train
 
@@ -99,4 +99,4 @@ def test_the_trainer_builds_only_the_training_envs_with_a_training_setting(tmp_p
     meta = json.loads(next(run.rglob("meta.json")).read_text())
     assert meta["config"]["train_only_env_kwargs"]["sampling"] == "control_step"
     # The policy's interface, which evaluation builds its envs with, has no sampling in it.
-    assert "sampling" not in evaluate.load_policy(str(run)).env_kwargs
+    assert "sampling" not in policies.load_policy(str(run)).env_kwargs

@@ -8,7 +8,8 @@ import pytest
 ray = pytest.importorskip("ray")
 
 from agents import distributed  # noqa: E402
-from agents.evaluate import evaluate, load_policy, summarize  # noqa: E402
+from agents.evaluate import evaluate, summarize  # noqa: E402
+from agents.policies import load_policy  # noqa: E402
 
 
 @pytest.fixture(scope="module", autouse=True)

@@ -9,7 +9,8 @@ from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.type_aliases import PolicyPredictor
 from stable_baselines3.common.vec_env import VecMonitor
 
-from agents.common import LearnedPolicy, pretrained_dir
+from agents.common import pretrained_dir
+from agents.policies import LearnedPolicy
 
 
 def main() -> None:

@@ -1,0 +1,311 @@
+"""Every predictor the agents evaluate: the analytic controllers and the MPC (from the
+package), learned SB3 models with their frozen observation statistics, the hybrid cell
+policies, and ``load_policy``, which builds any of them by name or run directory."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any, Literal, cast
+
+import numpy as np
+
+from agents.common import (
+    AGENTS,
+    DEFAULT_ENV,
+    IMITATED,
+    imitated_dir,
+    pretrained_dir,
+    run_files,
+    split_env_kwargs,
+)
+
+#: Rows per forward pass of a learned policy's deterministic inference (see LearnedPolicy.predict).
+INFERENCE_CHUNK = 64
+
+#: The env a hybrid's corner skill was trained on.
+CORNER_SKILL_ENV = DEFAULT_ENV
+
+#: The analytic policies (no training): the paper's controllers, the tuned controller, its
+#: band-holding variant, the MPC on measurements and the MPC on the true state (an upper
+#: reference, labelled as such in every table).
+ANALYTIC = ("paper", "tuned", "tuned_band", "mpc", "mpc_oracle")
+#: Policies that read the true state: never a fair competitor.
+ORACLES = ("mpc_oracle",)
+
+
+def parse_mpc(name: str) -> tuple[bool, dict[str, float]] | None:
+    """(oracle, settings) of an MPC policy name ("mpc", "mpc_oracle", "mpc:w_speed=1,..."), else None."""
+    base, _, args = name.partition(":")
+    if base not in ("mpc", "mpc_oracle"):
+        return None
+    settings: dict[str, float] = {}
+    for item in filter(None, args.split(",")):
+        key, eq, value = item.partition("=")
+        if not eq:
+            raise ValueError(f"invalid MPC setting {item!r} in {name!r}: expected name=value")
+        try:
+            settings[key] = float(value)
+        except ValueError:
+            raise ValueError(f"invalid MPC setting {item!r} in {name!r}: {value!r} is not a number") from None
+    return base == "mpc_oracle", settings
+
+
+def load_policy(name: str, env_id: str = DEFAULT_ENV, venv=None):
+    import latticeweld as lw
+
+    target = venv if venv is not None else env_id
+    if name in ("paper", "tuned", "tuned_band"):
+        return lw.AnalyticPolicy(cast(Literal["paper", "tuned", "tuned_band"], name), target)
+    mpc = parse_mpc(name)
+    if mpc is not None:
+        return lw.MpcPolicy(target, oracle=mpc[0], settings=mpc[1])
+    if name in HYBRIDS:
+        return HybridCellPolicy(load_policy(HYBRIDS[name], CORNER_SKILL_ENV))
+    if name in IMITATED:
+        path = imitated_dir(name)
+    else:
+        path = pretrained_dir(name, env_id) if name in AGENTS else Path(name)
+    if (path / "rllib_checkpoint.json").exists():  # a checkpoint of agents.rllib_ppo
+        from agents.rllib_ppo import RLlibPolicy
+
+        return RLlibPolicy.load(path)
+    if not run_files(path)[0].exists():
+        if name in AGENTS:
+            hint = f"train one with `python -m agents.train --agent {name} --export`"
+        else:
+            valid = [*ANALYTIC, *AGENTS, *IMITATED, *HYBRIDS, "mpc:<setting>=<value>,..."]
+            hint = f"valid policies are {valid}, or the directory of a training run"
+        raise FileNotFoundError(f"no trained model at {path}: {hint}")
+    return LearnedPolicy(path)
+
+
+def policy_env(predictor: Any, env_id: str) -> str:
+    """The env a policy is evaluated on: `env_id`, unless the policy was trained on a task
+    with another observation (a CornerTurn-v3 policy on a v2 benchmark); then its own. The
+    seeded episodes (plant, start, disturbances) are the same on every CornerTurn version."""
+    import latticeweld as lw
+
+    own = getattr(predictor, "env_id", None)
+    by_id = lw.spec.TASK_BY_ID
+    if own in by_id and env_id in by_id and by_id[own].obs_dim != by_id[env_id].obs_dim:
+        return own
+    return env_id
+
+
+def algo_class(algo: str):
+    from stable_baselines3 import PPO, SAC
+
+    return {"ppo": PPO, "sac": SAC}[algo]
+
+
+class LearnedPolicy:
+    """A trained SB3 model plus its VecNormalize statistics, with SB3's ``predict`` signature,
+    acting on raw env observations (the statistics are applied here, frozen).
+
+    ``model_dir`` is an RL Zoo run directory (``<EnvName>.zip`` and ``<EnvName>/`` with
+    meta.json and the statistics). ``env_kwargs`` are the options fixed at construction the
+    policy was trained with (action mode, residual): an evaluation builds its env with them,
+    on top of the scenario's options.
+    """
+
+    def __init__(
+        self,
+        model_dir: Path | None = None,
+        device: str = "cpu",
+        *,
+        model=None,
+        obs_rms=None,
+        clip_obs: float = 10.0,
+        epsilon: float = 1e-8,
+        env_kwargs: dict[str, Any] | None = None,
+    ):
+        self.obs_mean: np.ndarray | None = None
+        self.obs_var: np.ndarray | None = None
+        self.clip, self.eps = clip_obs, epsilon
+        if model is not None:
+            self.model, self.env_kwargs, self.meta = model, dict(env_kwargs or {}), {}
+            if obs_rms is not None:
+                self.obs_mean, self.obs_var = np.asarray(obs_rms.mean), np.asarray(obs_rms.var)
+            return
+        model_file, params = run_files(Path(model_dir))  # type: ignore[arg-type]
+        meta_file = params / "meta.json"
+        try:
+            meta = json.loads(meta_file.read_text())
+            algo = meta["algo"]
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            raise ValueError(
+                f"invalid run {model_dir}: {meta_file} is not a readable run record ({exc})"
+            ) from None
+        self.meta = meta
+        #: The env the policy was trained on (its observation is that task's).
+        self.env_id: str | None = meta.get("env_id")
+        self.env_kwargs = split_env_kwargs(meta["config"].get("env_kwargs", {}))[0]
+        try:
+            self.model = algo_class(algo).load(model_file, device=device)
+        except Exception as exc:  # SB3 raises several types for a damaged zip
+            raise ValueError(f"invalid model file {model_file}: cannot be loaded ({exc})") from None
+        self._load_normalization(params, meta)
+
+    def _load_normalization(self, params: Path, meta: dict[str, Any]) -> None:
+        """The observation statistics the policy was trained with: the JSON, else SB3's
+        pickle; a run trained with ``norm_obs`` and neither file is refused."""
+        norm, pkl = params / "vecnormalize.json", params / "vecnormalize.pkl"
+        if norm.exists():
+            stats = json.loads(norm.read_text())
+            mean, var = stats["mean"], stats["var"]
+            self.clip, self.eps = float(stats["clip_obs"]), float(stats["epsilon"])
+        elif pkl.exists():
+            import pickle
+
+            with pkl.open("rb") as f:
+                vec_normalize = pickle.load(f)
+            mean, var = vec_normalize.obs_rms.mean, vec_normalize.obs_rms.var
+            self.clip, self.eps = float(vec_normalize.clip_obs), float(vec_normalize.epsilon)
+        else:
+            normalize = meta.get("config", {}).get("normalize") or {}
+            if isinstance(normalize, dict) and normalize.get("norm_obs", True) and normalize:
+                raise ValueError(
+                    f"invalid run {params}: trained with observation normalisation, but neither "
+                    "vecnormalize.json nor vecnormalize.pkl is there"
+                )
+            return
+        self.obs_mean, self.obs_var = np.asarray(mean, np.float64), np.asarray(var, np.float64)
+
+    def normalize(self, obs: np.ndarray) -> np.ndarray:
+        if self.obs_mean is None or self.obs_var is None:
+            return obs
+        z = (obs - self.obs_mean) / np.sqrt(self.obs_var + self.eps)
+        return np.clip(z, -self.clip, self.clip).astype(np.float32)
+
+    def predict(
+        self,
+        observation: np.ndarray | dict[str, np.ndarray],
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        obs = np.asarray(observation, np.float32)
+        if not deterministic or obs.ndim != 2:
+            action, state = self.model.predict(
+                self.normalize(obs), state, episode_start, deterministic=deterministic
+            )
+            return np.clip(action, -1.0, 1.0).astype(np.float32), state
+        # Fixed-shape chunks, zero-padded: a row's action then depends on that row only, not
+        # on how many envs share the batch (torch picks other kernels for other shapes), so a
+        # benchmark split into blocks of seeds reproduces the single run bit for bit.
+        z = self.normalize(obs)
+        n = len(z)
+        padded = np.zeros((-(-n // INFERENCE_CHUNK) * INFERENCE_CHUNK, z.shape[1]), np.float32)
+        padded[:n] = z
+        chunks = [
+            self.model.predict(padded[i : i + INFERENCE_CHUNK], deterministic=True)[0]
+            for i in range(0, len(padded), INFERENCE_CHUNK)
+        ]
+        return np.clip(np.concatenate(chunks)[:n], -1.0, 1.0).astype(np.float32), None
+
+    def reset(self) -> None:
+        pass
+
+
+def save_vecnormalize_json(vec_normalize, path: Path) -> None:
+    """Observation statistics in a small, portable JSON (the pickle is saved alongside)."""
+    rms = vec_normalize.obs_rms
+    path.write_text(
+        json.dumps(
+            {
+                "mean": rms.mean.tolist(),
+                "var": rms.var.tolist(),
+                "count": float(rms.count),
+                "clip_obs": float(vec_normalize.clip_obs),
+                "epsilon": float(vec_normalize.epsilon),
+            },
+            indent=1,
+        )
+    )
+
+
+#: Hybrid LatticeCell policies: name -> the CornerTurn agent (on DEFAULT_ENV) used as the corner skill.
+HYBRIDS = {"hybrid_ppo": "ppo", "hybrid_ppo_dr": "ppo_dr", "hybrid_mpc": "mpc"}
+#: Options of a cell env that the MPC corner skill's CornerTurn config takes over: the action's
+#: meaning, the timing, the speed, the turning offset and what the robot knows of itself.
+MPC_SKILL_OPTIONS = (
+    "action_mode",
+    "control_dt",
+    "physics_dt",
+    "tau_wheel_max",
+    "tau_slider_max",
+    "u_p_max",
+    "v_ref",
+    "turn_offset",
+    "measurement_delay",
+    "params",
+)
+
+
+class HybridCellPolicy:
+    """LatticeCell with a learned corner skill: the analytic supervisor (``straight``, the
+    tuned one by default) runs every step, so its own Fig. 4 state stays current, and its
+    straight law and slider loop act on the straights; while the robot's supervisor is
+    turning (the observation's ``turning`` channel), the CornerTurn policy ``corner`` acts
+    on the first channels, which mean at each corner what CornerTurn-v1 and v2 meant (heading to the
+    seam being left, odometry and clock since the proximity trigger).
+
+    ``env_kwargs`` are the corner skill's construction options (its action mode): the cell
+    env is built with them, and :meth:`bind` configures the analytic part for it.
+
+    The corner skill may be the MPC (``latticeweld.MpcPolicy``), which keeps a plan and an
+    estimate per env: it is reset when a turn starts and steps only while the robot turns,
+    on a CornerTurn config with the cell's action mode, timing, speed and turning offset.
+    """
+
+    def __init__(self, corner: Any, straight: str = "tuned", env: Any = None):
+        import latticeweld as lw
+        from latticeweld.spec import OBS_CHANNELS, TASK_BY_NAME, task_of
+
+        self.corner = corner
+        self.straight_variant = straight
+        self.env_kwargs = dict(getattr(corner, "env_kwargs", {}))
+        self._straight = None if env is None else lw.AnalyticPolicy(straight, env)  # type: ignore[arg-type]
+        self._turning = [c[0] for c in OBS_CHANNELS].index("turning")
+        self._corner_dim = TASK_BY_NAME["corner_turn_v2"].obs_dim
+        self._mpc = None
+        self._was_turning: np.ndarray | None = None
+        if isinstance(corner, lw.MpcPolicy) and env is not None:
+            config = {k: v for k, v in task_of(env)[1].items() if k in MPC_SKILL_OPTIONS}
+            self._mpc = lw.MpcPolicy("LatticeWeld/CornerTurn-v2", settings=corner.settings, **config)
+
+    def bind(self, env: Any) -> HybridCellPolicy:
+        return HybridCellPolicy(self.corner, self.straight_variant, env)
+
+    def reset(self) -> None:
+        if self._straight is not None:
+            self._straight.reset()
+
+    def predict(
+        self,
+        observation: np.ndarray | dict[str, np.ndarray],
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        if self._straight is None:
+            raise RuntimeError("HybridCellPolicy: call bind(env) first, with the LatticeCell env")
+        obs = np.asarray(observation, np.float32)
+        actions, _ = self._straight.predict(obs, episode_start=episode_start)
+        batch = obs.reshape(-1, obs.shape[-1])
+        out = np.array(actions, np.float32).reshape(-1, 3)
+        turning = batch[:, self._turning] > 0.5
+        if self._mpc is not None:
+            was = self._was_turning
+            if was is None or was.shape != turning.shape:
+                was = np.zeros_like(turning)
+            if episode_start is not None:
+                was = was & ~np.asarray(episode_start, bool).reshape(-1)
+            started = turning & ~was
+            skill = self._mpc.predict_active(batch[:, : self._corner_dim], started, turning)
+            out[turning] = skill[turning]
+            self._was_turning = turning
+        elif turning.any():
+            out[turning], _ = self.corner.predict(batch[turning, : self._corner_dim], deterministic=True)
+        return out.reshape(np.shape(actions)), None

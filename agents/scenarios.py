@@ -1,0 +1,35 @@
+"""The benchmark's scenarios and the seed blocks: what every policy is evaluated on."""
+
+from __future__ import annotations
+
+from typing import Any
+
+#: Benchmark scenarios: name -> env options (on top of the env defaults). `model_mismatch`
+#: perturbs the plant's inertial and geometric parameters (±20%) against the controllers'
+#: nominal model; `friction` adds axle and rack friction that slows a robot whose controller
+#: does not integrate its speed error; `realistic` adds a measurement delay, actuator lag and
+#: counting encoders (docs/benchmark.md says why each controller fails where).
+SCENARIOS: dict[str, dict[str, Any]] = {
+    "nominal": {},
+    "sensor_noise": {"noise": 1.0},
+    "model_mismatch": {"mismatch": 0.2},
+    "friction": {"wheel_friction": 0.001, "slider_friction": 2.0},
+    "init_spread": {"init_spread": 1.0},
+    "paper_period": {"control_dt": 0.01},
+    "magnet": {"magnet_hold": 5.0},
+    # A robot as built (docs/benchmark.md): the seam sensor's reading one control period
+    # late, 10 ms actuator lag, 20000-count wheel encoders (500 lines, x4, 10:1 gear).
+    "realistic": {"measurement_delay": 1, "actuator_lag": 0.01, "encoder_counts": 20000},
+}
+#: Generalisation: weld speeds and turning offsets outside the training distribution.
+GENERALISATION: dict[str, dict[str, Any]] = {
+    "v_ref_5mm_s": {"v_ref": 0.005},
+    "v_ref_10mm_s": {"v_ref": 0.010},
+    "x0_200mm": {"turn_offset": 0.200},
+    "x0_235mm": {"turn_offset": 0.235},
+}
+#: Seeds of the evaluation episodes: the same for every policy, disjoint from the seeds
+#: training and checkpoint selection use.
+SEED_BASE = 10_000
+#: Seeds of checkpoint selection (validation), disjoint from SEED_BASE's block.
+VALIDATION_SEED_BASE = 20_000
