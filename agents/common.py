@@ -93,10 +93,18 @@ def pretrained_dir(agent: str, env_id: str = DEFAULT_ENV) -> Path:
     return run_dir(PRETRAINED, a.algo, env_id, a.exp_id)
 
 
-def run_files(run: Path) -> tuple[Path, Path]:
-    """(model file, params directory) of an RL Zoo run directory: <EnvName>.zip and <EnvName>/."""
-    name = Path(run).name.rsplit("_", 1)[0]
-    return Path(run) / f"{name}.zip", Path(run) / name
+def run_files(run: Path, env_id: str | None = None) -> tuple[Path, Path]:
+    """(model file, params directory) of an RL Zoo run directory: <EnvName>.zip and <EnvName>/,
+    named after the env (RL Zoo's layout) whatever the directory is called. A writer gives
+    `env_id`; a reader finds the name in the run (the one <X>.zip beside an <X>/), else takes
+    RL Zoo's <EnvName>_<exp id> directory name."""
+    run = Path(run)
+    if env_id is not None:
+        name = env_name(env_id)
+    else:
+        found = sorted(z.stem for z in run.glob("*.zip") if (run / z.stem).is_dir())
+        name = found[0] if len(found) == 1 else run.name.rsplit("_", 1)[0]
+    return run / f"{name}.zip", run / name
 
 
 def load_config(agent: str, env_id: str = DEFAULT_ENV, path: Path | None = None) -> dict[str, Any]:

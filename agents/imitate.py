@@ -146,7 +146,7 @@ def imitate(
     shell = LatticeWeldVecEnv(ENV_ID, num_envs=1, num_threads=1, **INTERFACE)
     model = PPO("MlpPolicy", shell, seed=seed, learning_rate=1e-3, policy_kwargs={"net_arch": NET_ARCH})
     out = Path(out or next_run_dir(Path("runs") / "dagger_mpc", "ppo", ENV_ID))
-    model_file, params = run_files(out)
+    model_file, params = run_files(out, ENV_ID)
     params.mkdir(parents=True, exist_ok=True)
 
     xs: list[np.ndarray] = []

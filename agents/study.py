@@ -16,7 +16,6 @@ import csv
 import json
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 from agents import common
@@ -30,39 +29,47 @@ def run_dir(out: Path, agent: str, env_id: str, seed: int) -> Path:
 
 
 def train_seeds(
-    agent: str, env_id: str, seeds: list[int], out: Path, parallel: int, config: Path | None = None
+    agent: str,
+    env_id: str,
+    seeds: list[int],
+    out: Path,
+    parallel: int,
+    config: Path | None = None,
+    timesteps: int | None = None,
 ) -> None:
-    pending = list(seeds)
-    running: list[subprocess.Popen] = []
-    while pending or running:
-        while pending and len(running) < parallel:
-            s = pending.pop(0)
-            d = run_dir(out, agent, env_id, s)
-            d.mkdir(parents=True, exist_ok=True)
-            log = open(d / "train.log", "w")  # noqa: SIM115  (closed with the process)
-            cmd = [
-                sys.executable,
-                "-m",
-                "agents.train",
-                "--agent",
-                agent,
-                "--env",
-                env_id,
-                "--seed",
-                str(s),
-                "--out",
-                str(d),
-                "--no-progress-bar",
-                *(["--config", str(config)] if config else []),
-            ]
-            running.append(subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT))
-            print(f"started seed {s}: {' '.join(cmd)}", flush=True)
-        time.sleep(2)
-        for p in list(running):
-            if p.poll() is not None:
-                running.remove(p)
-                if p.returncode != 0:
-                    raise RuntimeError(f"training failed ({p.returncode}): {p.args!r}")
+    """Trains each seed as its own `agents.train` process, `parallel` at a time (one core each),
+    its output in the run's train.log; a failed seed is an error once every seed has ended."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    def one(s: int) -> int:
+        d = run_dir(out, agent, env_id, s)
+        d.mkdir(parents=True, exist_ok=True)
+        cmd = [
+            sys.executable,
+            "-m",
+            "agents.train",
+            "--agent",
+            agent,
+            "--env",
+            env_id,
+            "--seed",
+            str(s),
+            "--out",
+            str(d),
+            "--no-progress-bar",
+            *(["--config", str(config)] if config else []),
+            *(["--timesteps", str(timesteps)] if timesteps else []),
+        ]
+        print(f"started seed {s}: {' '.join(cmd)}", flush=True)
+        with open(d / "train.log", "w") as log:
+            return subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT, check=False).returncode
+
+    with ThreadPoolExecutor(max_workers=parallel) as pool:
+        codes = dict(zip(seeds, pool.map(one, seeds), strict=True))
+    failed = {s: c for s, c in codes.items() if c != 0}
+    if failed:
+        logs = ", ".join(str(run_dir(out, agent, env_id, s) / "train.log") for s in failed)
+        raise RuntimeError(f"training failed for seeds {sorted(failed)} (exit codes {failed}); see {logs}")
 
 
 def read_curve(d: Path) -> list[dict[str, float]]:
@@ -81,6 +88,18 @@ def report(agent: str, env_id: str, seeds: list[int], out: Path, parallel: int) 
 
     rows = []
     fig, ax = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
+    # The validation the runs actually used (their configs), not an assumed 100 episodes.
+    episodes = sorted(
+        {
+            int(
+                json.loads((common.run_files(run_dir(out, agent, env_id, s))[1] / "meta.json").read_text())[
+                    "config"
+                ].get("eval_episodes", 100)
+            )
+            for s in seeds
+        }
+    )
+    n_eval = "/".join(str(e) for e in episodes)
     for s in seeds:
         d = run_dir(out, agent, env_id, s)
         curve = read_curve(d)
@@ -105,7 +124,7 @@ def report(agent: str, env_id: str, seeds: list[int], out: Path, parallel: int) 
             }
         )
     ax[0].set(xlabel="training steps", ylabel="validation completion (%)", title=f"{agent} on {env_id}")
-    ax[1].set(xlabel="training steps", ylabel="validation return (100 seeded episodes)")
+    ax[1].set(xlabel="training steps", ylabel=f"validation return ({n_eval} seeded episodes)")
     for a in ax:
         a.grid(alpha=0.3)
         a.legend(fontsize=8)
@@ -119,7 +138,7 @@ def report(agent: str, env_id: str, seeds: list[int], out: Path, parallel: int) 
     lines = [
         f"# {agent} on {env_id}: {len(seeds)} training seeds",
         "",
-        "Validation: 100 seeded nominal episodes (seeds 20000–20099) every `eval_freq` steps; the"
+        f"Validation: {n_eval} seeded nominal episodes (seeds from 20000) every `eval_freq` steps; the"
         " selected checkpoint is the best (completion, return) among them."
         + (
             f" Seeds ran {parallel} at a time on 2 cores, so wall times are those of a shared machine."
@@ -191,6 +210,9 @@ def main(argv: list[str] | None = None) -> None:
     )
     ap.add_argument("--report-only", action="store_true", help="only rebuild the report from existing runs")
     ap.add_argument(
+        "--timesteps", type=positive_int, default=None, help="training steps per seed (default: the config's)"
+    )
+    ap.add_argument(
         "--config", type=Path, default=None, help="a config file other than agents/configs/<agent>.yml"
     )
     ap.add_argument(
@@ -211,7 +233,7 @@ def main(argv: list[str] | None = None) -> None:
         return
     args.out.mkdir(parents=True, exist_ok=True)
     if not args.report_only:
-        train_seeds(args.agent, args.env, args.seeds, args.out, args.parallel, args.config)
+        train_seeds(args.agent, args.env, args.seeds, args.out, args.parallel, args.config, args.timesteps)
     report(args.agent, args.env, args.seeds, args.out, args.parallel)
     if args.export_best:
         from agents.train import export_run

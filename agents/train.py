@@ -124,12 +124,12 @@ def make_selection_callback(
             key = (s["completion_rate"], s["episode_return"])
             if self.best is None or key > self.best:
                 self.best, self.best_step = key, int(self.num_timesteps)
-                model_file, params = run_files(out)
+                model_file, params = run_files(out, env_id)
                 self.model.save(model_file)
                 shutil.copy(model_file, out / "best_model.zip")
                 venv_norm.save(str(params / "vecnormalize.pkl"))
                 save_vecnormalize_json(venv_norm, params / "vecnormalize.json")
-            with open(run_files(out)[1] / "eval.csv", "w") as f:
+            with open(run_files(out, env_id)[1] / "eval.csv", "w") as f:
                 f.write(",".join(self.rows[0]) + "\n")
                 for r in self.rows:
                     f.write(",".join(str(v) for v in r.values()) + "\n")
@@ -166,7 +166,7 @@ def train(
     algo = AGENTS[agent].algo
     timesteps = int(timesteps or cfg["n_timesteps"])
     out = Path(out or next_run_dir(Path("runs") / agent, algo, env_id))
-    model_file, params = run_files(out)
+    model_file, params = run_files(out, env_id)
     params.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(torch_threads)
     # The training env's options: the interface (action mode, residual) goes with the policy
@@ -273,7 +273,7 @@ def train(
 def export_run(run: Path, agent: str, env_id: str = DEFAULT_ENV) -> Path:
     """Ships a run's selected checkpoint as the agent's model:
     agents/pretrained/<algo>/<EnvName>_<exp id>/, replacing what was there."""
-    model_file, params = run_files(run)
+    model_file, params = run_files(run, env_id)
     dest = pretrained_dir(agent, env_id)
     if dest.exists():
         shutil.rmtree(dest)

@@ -180,3 +180,39 @@ def test_imitation_writes_a_loadable_run_that_is_evaluated_on_its_own_task(tmp_p
     assert policies.policy_env(policy, "LatticeWeld/CornerTurn-v2") == "LatticeWeld/CornerTurn-v3"
     rows = evaluate.evaluate(policy, "nominal", 2)
     assert len(rows) == 2 and all(r["completed"] == r["acceptable_weld"] for r in rows)
+
+
+def test_a_run_is_named_after_its_env_whatever_its_directory(tmp_path):
+    run = tmp_path / "train"  # `--out train`: not RL Zoo's <EnvName>_<id> name
+    model, params = common.run_files(run, "LatticeWeld/CornerTurn-v2")
+    assert (model.name, params.name) == ("LatticeWeld-CornerTurn-v2.zip", "LatticeWeld-CornerTurn-v2")
+    params.mkdir(parents=True)
+    model.write_bytes(b"")
+    assert common.run_files(run) == (model, params)  # a reader finds it in the run
+    zoo = tmp_path / "LatticeWeld-CornerTurn-v3_4"
+    assert common.run_files(zoo)[0].name == "LatticeWeld-CornerTurn-v3.zip"  # RL Zoo's layout
+
+
+def test_a_study_at_a_small_budget_reports_what_it_ran(tmp_path):
+    import yaml
+
+    from agents import study
+
+    cfg = yaml.safe_load((common.CONFIGS / "ppo.yml").read_text())
+    own = cfg["latticeweld"]["LatticeWeld/CornerTurn-v2"]
+    own["eval_freq"], own["eval_episodes"] = 256, 3
+    config = tmp_path / "small.yml"
+    config.write_text(yaml.safe_dump(cfg))
+    out = tmp_path / "study"
+    study.main(
+        ["--agent", "ppo", "--seeds", "0", "--timesteps", "512", "--config", str(config), "--out", str(out)]
+    )
+    import json
+
+    meta = json.loads(
+        (common.run_files(study.run_dir(out, "ppo", common.DEFAULT_ENV, 0))[1] / "meta.json").read_text()
+    )
+    section = cfg["LatticeWeld/CornerTurn-v2"]
+    assert meta["timesteps"] == section["n_envs"] * section["n_steps"]  # one rollout: the budget reached
+    report = next(out.glob("*.md")).read_text()
+    assert "Validation: 3 seeded nominal episodes" in report and "100 seeded" not in report
