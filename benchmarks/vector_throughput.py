@@ -59,7 +59,7 @@ def v1_overhead(repeats: int, seconds: float) -> None:
 
 
 def vector_env(n, threads, actions, seconds, **options):
-    venv = lw.CornerTurnVectorEnv(num_envs=n, num_threads=threads, **options)
+    venv = lw.CornerTurnVectorEnv(num_envs=n, num_threads=threads, task=TASK, **options)
     obs, _ = venv.reset(seed=0)
     steps = budget_steps(n, 3.0, seconds)
     rng = np.random.default_rng(0)
@@ -75,7 +75,7 @@ def vector_env(n, threads, actions, seconds, **options):
 
 
 def sync_vector_env(n, actions, seconds):
-    venv = gym.vector.SyncVectorEnv([lambda: lw.CornerTurnEnv() for _ in range(n)])
+    venv = gym.vector.SyncVectorEnv([lambda: lw.CornerTurnEnv(task=TASK) for _ in range(n)])
     obs, _ = venv.reset(seed=0)
     steps = budget_steps(n, 8.0, seconds)
     rng = np.random.default_rng(0)
@@ -130,7 +130,7 @@ def rss_kib() -> int:
 def memory_per_env(n=100_000) -> tuple[float, int]:
     gc.collect()
     before = rss_kib()
-    venv = lw.CornerTurnVectorEnv(num_envs=n)
+    venv = lw.CornerTurnVectorEnv(num_envs=n, task=TASK)
     venv.reset(seed=0)
     venv.step(np.zeros((n, 3), np.float32))
     after = rss_kib()
