@@ -89,19 +89,20 @@ def test_the_tuned_band_variant_is_an_analytic_policy():
 
 
 agents = pytest.importorskip("agents.evaluate")
+policies = pytest.importorskip("agents.policies")
 
 
 def test_agents_name_the_mpc_and_its_settings():
-    assert agents.parse_mpc("mpc") == (False, {})
-    assert agents.parse_mpc("mpc_oracle:w_speed=2,horizon_blocks=20") == (
+    assert policies.parse_mpc("mpc") == (False, {})
+    assert policies.parse_mpc("mpc_oracle:w_speed=2,horizon_blocks=20") == (
         True,
         {"w_speed": 2.0, "horizon_blocks": 20.0},
     )
-    assert agents.parse_mpc("tuned") is None
+    assert policies.parse_mpc("tuned") is None
     with pytest.raises(ValueError, match="w_speed"):
-        agents.parse_mpc("mpc:w_speed")
+        policies.parse_mpc("mpc:w_speed")
     with pytest.raises(ValueError, match="w_speed"):
-        agents.load_policy("mpc:w_speed=-1")
+        policies.load_policy("mpc:w_speed=-1")
     rows = agents.evaluate("mpc", "nominal", episodes=2)
     assert all(r["acceptable_weld"] and r["mpc_solves"] > 600 and r["mpc_fallbacks"] == 0 for r in rows)
     s = agents.summarize(rows)
