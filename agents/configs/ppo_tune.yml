@@ -1,5 +1,5 @@
 # A tuning config for RL Zoo's optimiser (-optimize): one env, so that a trial's rollout is
-# Zoo's sampled n_steps (up to 2048) and not 16 times that. The recipe (README, "Tuning"):
+# Zoo's sampled n_steps (up to 2048) and not 16 times that. The recipe (README, "Agents"):
 #   python -m rl_zoo3.train --algo ppo --env LatticeWeld/CornerTurn-v3 --gym-packages latticeweld \
 #     -conf agents/configs/ppo_tune.yml -optimize --n-trials 20 --n-jobs 1 --sampler tpe \
 #     --pruner median -n 200000 --n-evaluations 4 --eval-episodes 4 --vec-env dummy
