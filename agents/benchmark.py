@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import csv
 import time
+from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
@@ -308,13 +309,15 @@ def run(
     t0 = time.perf_counter()
     work = [(p, s) for s in scenarios for p in policies]
     solve_times: dict[tuple[str, str], list[float]] = {}
+    results: Iterable[list[dict[str, Any]]]
     if ray_address is not None:
         distributed.init(ray_address)
         results = distributed.evaluate_many(work, episodes, env_id, ray_block)
     else:
-        results = [
+        # Lazily, so that each pair's line is printed as it finishes.
+        results = (
             evaluate(p, s, episodes, env_id, solve_times=solve_times.setdefault((p, s), [])) for p, s in work
-        ]
+        )
     for (p, s), rows in zip(work, results, strict=True):
         apply_tolerance(rows, seam_tol, band)
         per_episode[(p, s)] = rows

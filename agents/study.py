@@ -89,21 +89,12 @@ def report(agent: str, env_id: str, seeds: list[int], out: Path, parallel: int) 
     rows = []
     fig, ax = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
     # The validation the runs actually used (their configs), not an assumed 100 episodes.
-    episodes = sorted(
-        {
-            int(
-                json.loads((common.run_files(run_dir(out, agent, env_id, s))[1] / "meta.json").read_text())[
-                    "config"
-                ].get("eval_episodes", 100)
-            )
-            for s in seeds
-        }
-    )
-    n_eval = "/".join(str(e) for e in episodes)
+    episodes: set[int] = set()
     for s in seeds:
         d = run_dir(out, agent, env_id, s)
         curve = read_curve(d)
         meta = json.loads((common.run_files(d)[1] / "meta.json").read_text())
+        episodes.add(int(meta["config"].get("eval_episodes", 100)))
         steps = [r["timesteps"] for r in curve]
         ax[0].plot(steps, [100 * r["completion_rate"] for r in curve], marker=".", label=f"seed {s}")
         ax[1].plot(steps, [r["episode_return"] for r in curve], marker=".", label=f"seed {s}")
@@ -123,6 +114,7 @@ def report(agent: str, env_id: str, seeds: list[int], out: Path, parallel: int) 
                 "wall_s": meta["wall_time_s"],
             }
         )
+    n_eval = "/".join(str(e) for e in sorted(episodes))
     ax[0].set(xlabel="training steps", ylabel="validation completion (%)", title=f"{agent} on {env_id}")
     ax[1].set(xlabel="training steps", ylabel=f"validation return ({n_eval} seeded episodes)")
     for a in ax:

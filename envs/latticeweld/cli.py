@@ -68,7 +68,7 @@ def _envs(argv: list[str]) -> int:
 def _zoo(argv: list[str]) -> int:
     from .zoo import SCRIPTS, run
 
-    if not argv or argv[0] not in SCRIPTS or argv[0] in ("-h", "--help"):
+    if not argv or argv[0] not in SCRIPTS:
         print(f"usage: latticeweld zoo {{{','.join(SCRIPTS)}}} [RL Zoo arguments]", file=sys.stderr)
         return 0 if argv[:1] in (["-h"], ["--help"]) else 2
     run(argv[0], argv[1:])

@@ -15,12 +15,11 @@ impl MpcPolicy {
     /// At an episode's first observation: where the task observes the job's turning offset
     /// (CornerTurn-v3), the map and the fallback follow it, as they follow v_ref's channel.
     pub(super) fn adopt_observed_job(&mut self, obs: &[f32]) {
-        use crate::env::observation::{CHANNELS, TURN_OFFSET_CHANNEL};
-        if obs.len() <= TURN_OFFSET_CHANNEL || !self.config.task.kind.has_turning_point() {
+        use crate::env::observation::{ch, CHANNELS};
+        if obs.len() <= ch::TURN_OFFSET || !self.config.task.kind.has_turning_point() {
             return;
         }
-        let x0 =
-            obs[TURN_OFFSET_CHANNEL] as f64 * (CHANNELS[TURN_OFFSET_CHANNEL].scale)(&self.config);
+        let x0 = obs[ch::TURN_OFFSET] as f64 * (CHANNELS[ch::TURN_OFFSET].scale)(&self.config);
         if (x0 - self.config.turn_offset).abs() > 1e-6 {
             self.config.turn_offset = x0;
             self.layout = Arc::new((self.config.task.layout)(&self.config));

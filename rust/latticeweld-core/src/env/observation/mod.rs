@@ -36,7 +36,6 @@ pub mod ch {
     /// The job's turning offset (CornerTurn-v3).
     pub const TURN_OFFSET: usize = 15;
 }
-pub use ch::{TURN_OFFSET as TURN_OFFSET_CHANNEL, V_REF as V_REF_CHANNEL};
 
 /// What a channel's value is read from: the measurement, the robot's odometry and
 /// supervisor state, and the job's settings.
@@ -334,11 +333,10 @@ pub fn measured_from_obs(c: &EnvConfig, obs: &[f32]) -> Measured {
     // The weld speed is scaled by the episode's v_ref, which its own channel shows: the
     // configured v_ref when that channel encodes exactly it (bit-exact decoding), else the
     // channel's.
-    let v_ref_scale = if obs[V_REF_CHANNEL] == (c.v_ref / (CHANNELS[V_REF_CHANNEL].scale)(c)) as f32
-    {
+    let v_ref_scale = if obs[ch::V_REF] == (c.v_ref / (CHANNELS[ch::V_REF].scale)(c)) as f32 {
         c.v_ref
     } else {
-        v(V_REF_CHANNEL)
+        v(ch::V_REF)
     };
     let heading = if c.task.kind.is_cell() {
         v(ch::HEADING) - v(ch::CORNER_COUNT) * FRAC_PI_2
