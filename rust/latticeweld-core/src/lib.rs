@@ -29,6 +29,7 @@ pub mod policy;
 pub mod pool;
 pub mod rng;
 pub mod sensors;
+pub mod supervisor;
 
 pub use error::{Error, Result};
 pub use factory::make_env;

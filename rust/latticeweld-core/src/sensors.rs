@@ -196,14 +196,14 @@ pub struct Measured {
 
 /// Index of the seam whose welding direction is nearest the heading, counting clockwise
 /// quarter turns from the first seam: k = round(−ψ / (π/2)), clamped to ≥ 0.
-pub fn seam_index(heading_rel: f64) -> i32 {
+pub fn seam_index(heading_rel: f64) -> u32 {
     (-heading_rel / std::f64::consts::FRAC_PI_2)
         .round()
-        .max(0.0) as i32
+        .max(0.0) as u32
 }
 
 /// Heading relative to seam k: ψ_k = ψ + k π/2.
-pub fn heading_to_seam(heading_rel: f64, k: i32) -> f64 {
+pub fn heading_to_seam(heading_rel: f64, k: u32) -> f64 {
     heading_rel + k as f64 * std::f64::consts::FRAC_PI_2
 }
 

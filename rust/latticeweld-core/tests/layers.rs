@@ -6,9 +6,23 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 /// Bottom to top.
-const LAYERS: [&str; 15] = [
-    "error", "rng", "params", "plant", "geometry", "sensors", "control", "pool", "env", "policy",
-    "factory", "batch", "mpc", "paper", "bench",
+const LAYERS: [&str; 16] = [
+    "error",
+    "rng",
+    "params",
+    "plant",
+    "geometry",
+    "sensors",
+    "supervisor",
+    "control",
+    "pool",
+    "env",
+    "policy",
+    "factory",
+    "batch",
+    "mpc",
+    "paper",
+    "bench",
 ];
 
 fn sources(dir: &Path, out: &mut Vec<PathBuf>) {

@@ -94,7 +94,7 @@ impl AnalyticController {
                 self.line_offset = Some(next);
                 next
             }
-            (Variant::Tuned | Variant::TunedBand, None) if self.seam > 0 => {
+            (Variant::Tuned | Variant::TunedBand, None) if self.supervisor.corners > 0 => {
                 // The first straight step after a turn (the switch clears the line): start it at Pc.
                 let here = wall_distance + d * co;
                 self.line_offset = Some(here);

@@ -12,6 +12,7 @@ use crate::error::{Error, Result};
 use crate::params::RobotParams;
 use crate::plant::Plant;
 use crate::sensors::{heading_to_seam, Measured};
+use crate::supervisor::{Supervisor, Transition};
 
 mod laws;
 
@@ -161,8 +162,8 @@ pub struct AnalyticController {
     model: Plant,
     dt: f64,
     initial_phase: Phase,
-    phase: Phase,
-    seam: i32,
+    /// The Fig. 4 supervisor: the phase, and the seam being welded.
+    supervisor: Supervisor,
     slider_integral: f64,
     prev_slider_error: Option<f64>,
     prev_turn_error: Option<f64>,
@@ -189,8 +190,7 @@ impl AnalyticController {
             model: Plant::new(model)?,
             dt,
             initial_phase,
-            phase: initial_phase,
-            seam: 0,
+            supervisor: Supervisor::new(initial_phase == Phase::Turning),
             slider_integral: 0.0,
             prev_slider_error: None,
             prev_turn_error: None,
@@ -222,8 +222,7 @@ impl AnalyticController {
     }
 
     pub fn reset(&mut self) {
-        self.phase = self.initial_phase;
-        self.seam = 0;
+        self.supervisor = Supervisor::new(self.initial_phase == Phase::Turning);
         self.slider_integral = 0.0;
         self.prev_slider_error = None;
         self.prev_turn_error = None;
@@ -231,7 +230,11 @@ impl AnalyticController {
     }
 
     pub fn phase(&self) -> Phase {
-        self.phase
+        if self.supervisor.turning {
+            Phase::Turning
+        } else {
+            Phase::Straight
+        }
     }
 
     /// The controller's internal state as finite f64 words, for snapshots: each optional
@@ -242,8 +245,8 @@ impl AnalyticController {
         let [c, d] = opt(self.prev_turn_error);
         let [e, f] = opt(self.line_offset);
         [
-            self.phase as u8 as f64,
-            self.seam as f64,
+            self.supervisor.turning as u8 as f64,
+            self.supervisor.corners as f64,
             self.slider_integral,
             a,
             b,
@@ -271,12 +274,13 @@ impl AnalyticController {
             ));
         }
         let opt = |present: f64, v: f64| (present == 1.0).then_some(v);
-        self.phase = if w[0] == 0.0 {
-            Phase::Straight
-        } else {
-            Phase::Turning
+        let corners = w[1] as u32;
+        self.supervisor = Supervisor {
+            corners,
+            turning: w[0] == 1.0,
+            // The seam the last turn started from (the controller does not use it).
+            frame: corners.saturating_sub(u32::from(w[0] == 0.0)),
         };
-        self.seam = w[1] as i32;
         self.slider_integral = w[2];
         self.prev_slider_error = opt(w[3], w[4]);
         self.prev_turn_error = opt(w[5], w[6]);
@@ -295,20 +299,19 @@ impl AnalyticController {
 
         // Fig. 4 supervisor: the proximity sensor marks the turning point; the turn ends
         // when the heading has come round to the next seam.
-        let mut phi_p = heading_to_seam(m.heading, self.seam) + FRAC_PI_2;
-        match self.phase {
-            Phase::Straight if m.prox <= self.gains.x0 - sensor_offset => {
-                self.phase = Phase::Turning;
-                self.prev_turn_error = None;
-            }
-            Phase::Turning if phi_p <= 0.0 => {
-                self.phase = Phase::Straight;
-                self.seam += 1;
+        let mut phi_p = heading_to_seam(m.heading, self.supervisor.corners) + FRAC_PI_2;
+        match self
+            .supervisor
+            .update(m.prox, m.heading, self.gains.x0 - sensor_offset)
+        {
+            Transition::TurnStarted => self.prev_turn_error = None,
+            Transition::TurnEnded => {
                 self.line_offset = None;
                 phi_p += FRAC_PI_2;
             }
-            _ => {}
+            Transition::Stay => {}
         }
+        let phase = self.phase();
         // Heading relative to the seam the slider ray meets: the current seam, or in the
         // second half of a turn (φ_p < 45°) the next one.
         let psi = if phi_p >= std::f64::consts::FRAC_PI_4 {
@@ -320,12 +323,12 @@ impl AnalyticController {
         let ray = m.x_ts + m.x_s;
         let wall_distance = ray * psi.cos();
 
-        let blend = match (self.variant, self.phase) {
+        let blend = match (self.variant, phase) {
             (Variant::TunedBand, Phase::Turning) => self.apex_blend(m.v_ref, phi_p, phi_dot),
             _ => None,
         };
         let u_s = self.slider_input(m, psi, ray, phi_dot, v, blend);
-        let (u_p, phi_dot_ref) = match self.phase {
+        let (u_p, phi_dot_ref) = match phase {
             Phase::Straight => (self.straight(m, phi_p, wall_distance, eta, phi_dot, v), 0.0),
             Phase::Turning => self.turning(m, phi_p, wall_distance, phi_dot, v, c),
         };
@@ -333,7 +336,7 @@ impl AnalyticController {
         Command {
             tau: [tau_p[0], tau_p[1], u_s],
             u_p,
-            phase: self.phase,
+            phase,
             phi_dot_ref,
         }
     }

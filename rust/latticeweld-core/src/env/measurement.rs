@@ -2,10 +2,11 @@
 //! count, odometry, the observation, and the per-step info of true quantities.
 
 use super::metrics::{StepInfo, WeldPhase};
-use super::observation::{self, CornerCounter, Obs, Odometry, BASE_OBS_DIM};
+use super::observation::{self, Obs, BASE_OBS_DIM};
 use super::Env;
 use crate::geometry::substep_geometry_at;
 use crate::sensors::{measure, measured_weld_speed, read_sensors_at, Measured};
+use crate::supervisor::{Odometry, Transition};
 
 impl Env {
     pub(super) fn measure(&mut self) -> Measured {
@@ -28,7 +29,7 @@ impl Env {
         if self.config.task.kind.is_cell() {
             // The weld speed along the current seam or the next, as the robot's corner count
             // says, not by the heading alone (which cannot tell the seams of a cell apart).
-            let heading = CornerCounter::heading_to(self.counter.corners, m.heading);
+            let heading = self.supervisor.seam_heading(m.heading);
             m.weld_speed = measured_weld_speed(&self.config.nominal, heading, &r);
         }
         m
@@ -39,7 +40,7 @@ impl Env {
         if self.config.task.kind.is_cell() {
             self.count_corners(&m);
         }
-        let obs = observation::observation(&self.episode, &m, &self.odometry, &self.counter);
+        let obs = observation::observation(&self.episode, &m, &self.odometry, &self.supervisor);
         self.realism.delay(obs, self.episode.measurement_delay)
     }
 
@@ -47,7 +48,7 @@ impl Env {
     /// odometry and clock, so a corner skill sees what CornerTurn-v1 shows it. True on a trigger.
     pub(super) fn count_corners(&mut self, m: &Measured) -> bool {
         let trigger = self.episode.turn_offset - self.config.nominal.a;
-        let started = self.counter.update(m, trigger);
+        let started = self.supervisor.update(m.prox, m.heading, trigger) == Transition::TurnStarted;
         if started {
             self.odometry = Odometry::default();
         }
@@ -101,13 +102,13 @@ impl Env {
         if self.config.task.kind.is_cell() {
             if !self.count_corners(&m) {
                 // In the frame of the seam the last turn started from, as in CornerTurn-v1.
-                let heading = CornerCounter::heading_to(self.counter.frame, m.heading);
+                let heading = self.supervisor.frame_heading(m.heading);
                 self.odometry.advance(r_w, &Measured { heading, ..m }, dt);
             }
         } else if self.config.obs_dim() > BASE_OBS_DIM {
             self.odometry.advance(r_w, &m, dt);
         }
-        let obs = observation::observation(&self.episode, &m, &self.odometry, &self.counter);
+        let obs = observation::observation(&self.episode, &m, &self.odometry, &self.supervisor);
         let obs = self.realism.delay(obs, self.episode.measurement_delay);
         self.last_obs = obs;
         obs

@@ -32,14 +32,14 @@ use crate::rng::Xoshiro256PlusPlus;
 
 pub use config::{ActionMode, ConfigValue, EnvConfig, Residual, Sampling, OPTIONS};
 pub use metrics::{EpisodeMetrics, StepInfo, WeldPhase, METRICS, STEP_INFO};
-pub use observation::{Obs, Odometry, ACT_DIM, BASE_OBS_DIM, CHANNELS, MAX_OBS_DIM};
+pub use observation::{Obs, ACT_DIM, BASE_OBS_DIM, CHANNELS, MAX_OBS_DIM};
 pub use outcome::{Outcome, OUTCOMES};
 pub use reward::RewardVersion;
 pub use seam::SeamPath;
 pub use tasks::{Layout, TaskDef, TASKS};
 
+use crate::supervisor::{Odometry, Supervisor};
 use metrics::{Accumulator, Sections};
-use observation::CornerCounter;
 use reward::{reward, RewardScales, StepSummary};
 
 /// An action the env adds to the policy's (residual learning). Implemented by the analytic
@@ -96,7 +96,7 @@ pub struct Env {
     front: f64,
     odometry: Odometry,
     /// The robot's own supervisor state (LatticeCell observes it).
-    counter: CornerCounter,
+    supervisor: Supervisor,
     acc: Accumulator,
     sections: Sections,
     last_obs: Obs,
@@ -176,7 +176,7 @@ impl Env {
             progress: 0.0,
             front: 0.0,
             odometry: Odometry::default(),
-            counter: CornerCounter::default(),
+            supervisor: Supervisor::default(),
             acc: Accumulator::default(),
             sections: Sections::default(),
             last_obs: [0.0; MAX_OBS_DIM],
@@ -327,7 +327,7 @@ impl Env {
         self.acc = Accumulator::default();
         self.sections = Sections::default();
         self.odometry = Odometry::default();
-        self.counter = CornerCounter::default();
+        self.supervisor = Supervisor::default();
         self.last_torque = [0.0; 3];
         self.last_action = [0.0; ACT_DIM];
         self.realism.reset();

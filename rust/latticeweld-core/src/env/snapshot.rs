@@ -5,14 +5,14 @@
 
 use super::config::{EnvConfig, OPTIONS};
 use super::metrics::{Accumulator, Sections, ACC_WORDS, MAX_SECTIONS, SECTION_WORDS};
-use super::observation::CornerCounter;
-use super::observation::{Odometry, ACT_DIM, MAX_OBS_DIM};
+use super::observation::{ACT_DIM, MAX_OBS_DIM};
 use super::outcome::Outcome;
 use super::realism::{Realism, REALISM_WORDS};
 use super::Env;
 use crate::error::{Error, Result};
 use crate::plant::Plant;
 use crate::rng::Xoshiro256PlusPlus;
+use crate::supervisor::{Odometry, Supervisor};
 
 /// Words before the variable part: state, RNG, plant fields, steps, progress, accumulator,
 /// observation, torque, action, odometry, flags, outcome, and the three variable lengths.
@@ -64,7 +64,7 @@ fn episode_from_words(config: &EnvConfig, words: &[f64]) -> Result<EnvConfig> {
     Ok(episode)
 }
 
-// Odometry (3), corner counter (3), sections, flags (3), outcome, lengths (3).
+// Odometry (3), supervisor (3), sections, flags (3), outcome, lengths (3).
 const FIXED: usize = 9
     + 4
     + 9
@@ -134,7 +134,7 @@ impl Env {
             self.odometry.lateral,
             self.odometry.elapsed,
         ]);
-        out.extend_from_slice(&self.counter.to_words());
+        out.extend_from_slice(&self.supervisor.to_words());
         out.extend_from_slice(&self.sections.to_words());
         out.extend_from_slice(&self.realism.to_words());
         out.extend_from_slice(&[
@@ -268,7 +268,7 @@ struct FixedWords {
     last_torque: [f64; 3],
     last_action: [f32; ACT_DIM],
     odometry: Odometry,
-    counter: CornerCounter,
+    supervisor: Supervisor,
     sections: Sections,
     realism: [f64; REALISM_WORDS],
     flags: [bool; 3],
@@ -313,7 +313,7 @@ impl FixedWords {
                     elapsed,
                 }
             },
-            counter: CornerCounter::from_words(w.take()),
+            supervisor: Supervisor::from_words(w.take()),
             sections: Sections::from_words(&w.take::<{ SECTION_WORDS * MAX_SECTIONS }>()),
             realism: w.take(),
             flags: w.take::<3>().map(|v| v != 0.0),
@@ -333,7 +333,7 @@ impl FixedWords {
         env.last_torque = self.last_torque;
         env.last_action = self.last_action;
         env.odometry = self.odometry;
-        env.counter = self.counter;
+        env.supervisor = self.supervisor;
         env.sections = self.sections;
         [env.done, env.needs_reset, env.keep_bead] = self.flags;
         env.outcome = self.outcome;

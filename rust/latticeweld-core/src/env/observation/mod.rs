@@ -7,6 +7,7 @@ use std::f64::consts::FRAC_PI_2;
 
 use super::config::EnvConfig;
 use crate::sensors::Measured;
+use crate::supervisor::{Odometry, Supervisor};
 
 pub use super::dims::{
     ACT_DIM, BASE_OBS_DIM, CELL_OBS_DIM, JOB_OBS_DIM, MAX_OBS_DIM, ODOMETRY_OBS_DIM,
@@ -45,7 +46,7 @@ pub struct Sources<'a> {
     /// The heading the channel shows: relative to the current seam in a cell.
     pub heading: f64,
     pub odometry: &'a Odometry,
-    pub counter: &'a CornerCounter,
+    pub supervisor: &'a Supervisor,
 }
 
 /// One observation channel.
@@ -203,7 +204,7 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
         scale: |_| 1.0,
         low: 0.0,
         high: 8.0,
-        value: |s| s.counter.corners as f64,
+        value: |s| s.supervisor.corners as f64,
     },
     Channel {
         name: "turning",
@@ -213,7 +214,7 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
         scale: |_| 1.0,
         low: 0.0,
         high: 1.0,
-        value: |s| s.counter.turning as u8 as f64,
+        value: |s| s.supervisor.turning as u8 as f64,
     },
     Channel {
         name: "turn_offset",
@@ -227,81 +228,11 @@ pub const CHANNELS: [Channel; MAX_OBS_DIM] = [
     },
 ];
 
-/// The robot's own Fig. 4 supervisor, from its measurements only (LatticeCell): the proximity
-/// trigger starts a turn, the heading reaching the next seam ends it and counts the corner.
-/// The analytic controllers keep the same state internally; a learned policy sees it.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct CornerCounter {
-    pub corners: u32,
-    pub turning: bool,
-    /// The seam the odometry's frame is aligned with: the one the last turn started from.
-    pub frame: u32,
-}
-
-impl CornerCounter {
-    /// A heading relative to the first seam, made relative to seam `k` (wrapped).
-    pub fn heading_to(k: u32, heading_first: f64) -> f64 {
-        crate::sensors::wrap_angle(heading_first + k as f64 * FRAC_PI_2)
-    }
-
-    /// Advances on one measurement; true when a turn starts (the proximity trigger, P0 at
-    /// `trigger` + a from the wall ahead: the turning point).
-    pub fn update(&mut self, m: &Measured, trigger: f64) -> bool {
-        if !self.turning && m.prox <= trigger {
-            self.turning = true;
-            self.frame = self.corners;
-            return true;
-        }
-        if self.turning && Self::heading_to(self.corners, m.heading) <= -FRAC_PI_2 {
-            self.turning = false;
-            self.corners += 1;
-        }
-        false
-    }
-
-    pub fn to_words(self) -> [f64; 3] {
-        [
-            self.corners as f64,
-            self.turning as u8 as f64,
-            self.frame as f64,
-        ]
-    }
-
-    pub fn from_words(w: [f64; 3]) -> Self {
-        Self {
-            corners: w[0] as u32,
-            turning: w[1] != 0.0,
-            frame: w[2] as u32,
-        }
-    }
-}
-
-/// Odometric estimate of P0's displacement since reset, in the first seam's frame, m.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Odometry {
-    pub forward: f64,
-    pub lateral: f64,
-    pub elapsed: f64,
-}
-
-impl Odometry {
-    /// Dead reckoning over one control period from the measured (noisy) wheel speeds and
-    /// heading: P0 moves at v = r (θ̇_r + θ̇_l)/2 along the heading ψ relative to the seam,
-    /// forward is along the seam, lateral towards the wall (the slider's side).
-    pub fn advance(&mut self, r_w: f64, m: &Measured, dt: f64) {
-        let v = 0.5 * r_w * (m.dtheta_r + m.dtheta_l);
-        let (s, c) = m.heading.sin_cos();
-        self.forward += v * c * dt;
-        self.lateral += v * s * dt;
-        self.elapsed += dt;
-    }
-}
-
 /// Scales and clips measurements (and odometry and the supervisor state, where observed)
 /// into the observation box.
-pub fn observation(c: &EnvConfig, m: &Measured, odo: &Odometry, counter: &CornerCounter) -> Obs {
+pub fn observation(c: &EnvConfig, m: &Measured, odo: &Odometry, supervisor: &Supervisor) -> Obs {
     let heading = if c.task.kind.is_cell() {
-        CornerCounter::heading_to(counter.corners, m.heading)
+        supervisor.seam_heading(m.heading)
     } else {
         m.heading
     };
@@ -310,7 +241,7 @@ pub fn observation(c: &EnvConfig, m: &Measured, odo: &Odometry, counter: &Corner
         measured: m,
         heading,
         odometry: odo,
-        counter,
+        supervisor,
     };
     let mut obs = [0f32; MAX_OBS_DIM];
     for i in 0..c.obs_dim() {

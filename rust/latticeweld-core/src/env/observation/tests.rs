@@ -16,7 +16,7 @@ fn observation_round_trips_through_measured() {
         weld_speed: 0.007,
         v_ref: 0.0075,
     };
-    let obs = observation(&c, &m, &Odometry::default(), &CornerCounter::default());
+    let obs = observation(&c, &m, &Odometry::default(), &Supervisor::default());
     let back = measured_from_obs(&c, &obs);
     for (a, b) in [
         (m.x_s, back.x_s),
