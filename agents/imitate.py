@@ -27,32 +27,58 @@ import numpy as np
 from agents.cli_args import non_negative_int, positive_int
 from agents.common import IMITATION_ENV, imitated_dir, next_run_dir, run_files
 from agents.policies import save_vecnormalize_json
+from agents.scenarios import SCENARIOS
 
 ENV_ID = IMITATION_ENV
-#: The training distribution: weld speeds 4-12 mm/s, the whole feasible turning-offset range,
-#: sensor noise, plant mismatch and start spread, drawn per episode (the frictions and the
-#: realism options are not drawable per episode; the benchmark's scenarios test them).
 #: The policy's interface, fixed at construction: the wheel accelerations of the
 #: computed-torque law (25) and the slider input, as the project's PPO agents act.
 INTERFACE: dict[str, Any] = {"action_mode": "computed_torque"}
-TRAIN_OPTIONS: dict[str, Any] = {
+#: The training distributions, drawn per episode, each with its rollout sets: (share of the
+#: envs, options on top). ``narrow``: weld speeds 4-12 mm/s, the whole feasible turning-offset
+#: range, sensor noise up to 0.5, plant mismatch and start spread, on the ideal robot.
+#: ``wide``: noise up to the benchmark's 1.0, and besides the ideal robot a quarter of robots
+#: as built (a measurement delay of 0 or 1 control period, actuator lag up to 10 ms,
+#: 15000-40000-count encoders) and a quarter turning with the paper's magnet holding P0 (a
+#: plant option, not drawable per episode).
+_COMMON: dict[str, Any] = {
     # 510 mm of seam at 4 mm/s is 128 s: a longer limit than the registered 120 s.
     "max_episode_steps": 1500,
     "v_ref_range": (0.004, 0.012),
     "turn_offset_range": (0.165, 0.265),
-    "noise_range": (0.0, 0.5),
     "mismatch_range": (0.0, 0.2),
     "init_spread_range": (0.0, 1.0),
 }
-#: Validation: the training distribution, and the extremes the benchmark tests.
+_AS_BUILT: dict[str, Any] = {
+    "measurement_delay_range": (0.0, 1.0),
+    "actuator_lag_range": (0.0, 0.01),
+    "encoder_counts_range": (15000.0, 40000.0),
+}
+DISTRIBUTIONS: dict[str, tuple[dict[str, Any], tuple[tuple[float, dict[str, Any]], ...]]] = {
+    "narrow": ({**_COMMON, "noise_range": (0.0, 0.5)}, ((1.0, {}),)),
+    "wide": (
+        {**_COMMON, "noise_range": (0.0, 1.0)},
+        ((0.5, {}), (0.25, _AS_BUILT), (0.25, {"magnet_hold": 5.0})),
+    ),
+}
+DEFAULT_DISTRIBUTION = "narrow"
+#: Past observations and actions the policy sees besides the observation (agents.policies.History).
+DEFAULT_HISTORY = 0
+#: Validation: the training distribution, and the extremes and disturbances the benchmark
+#: tests.
 VALIDATION: dict[str, dict[str, Any]] = {
-    "distribution": TRAIN_OPTIONS,
+    "distribution": {},  # the run's training distribution
     "nominal": {},
     "v_ref_5": {"v_ref": 0.005},
     "v_ref_10": {"v_ref": 0.010},
     "x0_low": {"turn_offset": 0.17},
     "x0_high": {"turn_offset": 0.26},
+    "noise": SCENARIOS["sensor_noise"],
+    "realistic": SCENARIOS["realistic"],
+    "magnet": SCENARIOS["magnet"],
 }
+#: Each round's refit: Adam with the learning rate decayed linearly from LR_START to LR_END
+#: over the round's epochs, so a round ends at a settled fit rather than at a noisy iterate.
+LR_START, LR_END = 1e-3, 1e-5
 NET_ARCH = [256, 256]
 
 
@@ -69,37 +95,66 @@ def _normalize(obs: np.ndarray, rms: _Obs, clip: float = 10.0) -> np.ndarray:
     return np.clip((obs - rms.mean) / np.sqrt(rms.var + 1e-8), -clip, clip).astype(np.float32)
 
 
-def _rollout(venv, expert, learner, beta: float, steps: int, rng: np.random.Generator, seed: int):
-    """States the mixed policy visits and the expert's action in each."""
+def _rollout(
+    venv, expert, learner, history: int, beta: float, steps: int, rng: np.random.Generator, seed: int
+):
+    """The inputs (observation and History) of the states the mixed policy visits, and the
+    expert's action in each."""
+    from agents.policies import History
+
+    memory = History(history)
     obs, _ = venv.reset(seed=seed)
     start = np.ones(venv.num_envs, bool)
     xs, ys = [], []
     for _ in range(steps):
         expert_action, _ = expert.predict(obs, episode_start=start)
-        xs.append(obs.copy())
+        x = memory.features(obs, start)
+        xs.append(x.copy())
         ys.append(expert_action.copy())
         action = expert_action
         if learner is not None:
-            own = learner(obs)
+            own = learner(x)
             use_expert = rng.random(venv.num_envs) < beta
             action = np.where(use_expert[:, None], expert_action, own).astype(np.float32)
+        memory.push(obs, action)
         obs, _, terminated, truncated, _ = venv.step(action)
         start = terminated | truncated
     return np.concatenate(xs), np.concatenate(ys)
 
 
+def _model(seed: int, obs_space, history: int):
+    """An SB3 PPO model whose policy takes the observation and its History."""
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+
+    act = gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
+    low = np.concatenate([obs_space.low] * (history + 1) + [act.low] * history)
+    high = np.concatenate([obs_space.high] * (history + 1) + [act.high] * history)
+    inputs = gym.spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
+
+    class Shell(gym.Env):  # the spaces only: the model is fitted by regression, never stepped
+        observation_space, action_space = inputs, act
+
+    return PPO("MlpPolicy", Shell(), seed=seed, learning_rate=LR_START, policy_kwargs={"net_arch": NET_ARCH})
+
+
 def _fit(policy, x: np.ndarray, y: np.ndarray, epochs: int, rng: np.random.Generator) -> float:
     """Regression of the policy's mean action on the expert's, each action weighted by the
-    inverse of its spread in the data (the slider input varies less than the wheels')."""
+    inverse of its spread in the data (the slider input varies less than the wheels'); the
+    learning rate decays from LR_START to LR_END over the epochs."""
     import torch
 
     opt = policy.optimizer
     xt, yt = torch.as_tensor(x), torch.as_tensor(y)
     weight = torch.as_tensor(1.0 / (y.std(axis=0) + 1e-3) ** 2, dtype=torch.float32)
+    batches = -(-len(x) // 512)
+    total, done = epochs * batches, 0
     loss_value = 0.0
     for _ in range(epochs):
         order = torch.as_tensor(rng.permutation(len(x)))
         for i in range(0, len(x), 512):
+            for group in opt.param_groups:
+                group["lr"] = LR_START + (LR_END - LR_START) * done / max(total - 1, 1)
             batch = order[i : i + 512]
             mean = policy.get_distribution(xt[batch]).distribution.mean
             loss = (((mean - yt[batch]) ** 2) * weight).mean()
@@ -107,7 +162,17 @@ def _fit(policy, x: np.ndarray, y: np.ndarray, epochs: int, rng: np.random.Gener
             loss.backward()
             opt.step()
             loss_value = float(loss.detach())
+            done += 1
     return loss_value
+
+
+def _split(num_envs: int, sets: tuple[tuple[float, dict[str, Any]], ...]) -> list[int]:
+    """Envs per rollout set: their shares, at least one each."""
+    counts = [max(1, round(share * num_envs)) for share, _ in sets]
+    counts[0] += num_envs - sum(counts)
+    if counts[0] < 1:
+        raise ValueError(f"num_envs must be at least {len(sets)} (one per rollout set), got {num_envs}")
+    return counts
 
 
 def imitate(
@@ -119,32 +184,39 @@ def imitate(
     val_episodes: int = 32,
     out: Path | None = None,
     export: bool = False,
+    distribution: str = DEFAULT_DISTRIBUTION,
+    history: int = DEFAULT_HISTORY,
 ) -> Path:
     import latticeweld as lw
     import torch
     from gymnasium.vector import AutoresetMode
-    from latticeweld.sb3 import LatticeWeldVecEnv
-    from stable_baselines3 import PPO
 
     from agents.evaluate import evaluate, summarize
     from agents.policies import LearnedPolicy
     from agents.scenarios import VALIDATION_SEED_BASE
 
+    if distribution not in DISTRIBUTIONS:
+        raise ValueError(f"distribution must be one of {sorted(DISTRIBUTIONS)}, got {distribution!r}")
+    train_options, sets = DISTRIBUTIONS[distribution]
+    validation = {**VALIDATION, "distribution": train_options}
     torch.manual_seed(seed)
     torch.set_num_threads(1)
     rng = np.random.default_rng(seed)
     t0 = time.perf_counter()
-    venv = lw.CornerTurnVectorEnv(
-        num_envs=num_envs,
-        num_threads=1,
-        task="corner_turn_v3",
-        autoreset_mode=AutoresetMode.SAME_STEP,
-        **INTERFACE,
-        **TRAIN_OPTIONS,
-    )
-    expert = lw.MpcPolicy(venv, oracle=True)
-    shell = LatticeWeldVecEnv(ENV_ID, num_envs=1, num_threads=1, **INTERFACE)
-    model = PPO("MlpPolicy", shell, seed=seed, learning_rate=1e-3, policy_kwargs={"net_arch": NET_ARCH})
+    venvs = [
+        lw.CornerTurnVectorEnv(
+            num_envs=n,
+            num_threads=1,
+            task="corner_turn_v3",
+            autoreset_mode=AutoresetMode.SAME_STEP,
+            **INTERFACE,
+            **train_options,
+            **extra,
+        )
+        for n, (_, extra) in zip(_split(num_envs, sets), sets, strict=True)
+    ]
+    experts = [lw.MpcPolicy(v, oracle=True) for v in venvs]
+    model = _model(seed, venvs[0].single_observation_space, history)
     out = Path(out or next_run_dir(Path("runs") / "dagger_mpc", "ppo", ENV_ID))
     model_file, params = run_files(out, ENV_ID)
     params.mkdir(parents=True, exist_ok=True)
@@ -152,35 +224,36 @@ def imitate(
     xs: list[np.ndarray] = []
     ys: list[np.ndarray] = []
     rms: _Obs | None = None
-    history: list[dict[str, Any]] = []
+    log: list[dict[str, Any]] = []
     best: tuple[tuple[float, float], int] = ((-1.0, -1.0), -1)
     for k in range(rounds):
         learner = None
         if k > 0 and rms is not None:
             frozen = rms
 
-            def learner(obs: np.ndarray, frozen: _Obs = frozen) -> np.ndarray:
-                action, _ = model.predict(_normalize(obs, frozen), deterministic=True)
+            def learner(x: np.ndarray, frozen: _Obs = frozen) -> np.ndarray:
+                action, _ = model.predict(_normalize(x, frozen), deterministic=True)
                 return np.clip(action, -1.0, 1.0).astype(np.float32)
 
         beta = 0.5**k
-        x, y = _rollout(venv, expert, learner, beta, steps, rng, seed * 1000 + k)
-        xs.append(x)
-        ys.append(y)
+        for j, (venv, expert) in enumerate(zip(venvs, experts, strict=True)):
+            x, y = _rollout(venv, expert, learner, history, beta, steps, rng, seed * 1000 + 100 * j + k)
+            xs.append(x)
+            ys.append(y)
         data_x, data_y = np.concatenate(xs), np.concatenate(ys)
         if rms is None:
             rms = _Obs(data_x)
         loss = _fit(model.policy, _normalize(data_x, rms), data_y, epochs, rng)
-        predictor = LearnedPolicy(model=model, obs_rms=rms, env_kwargs=INTERFACE)
+        predictor = LearnedPolicy(model=model, obs_rms=rms, env_kwargs=INTERFACE, history=history)
         rates = {
             name: summarize(
                 evaluate(predictor, options, val_episodes, ENV_ID, seed_base=VALIDATION_SEED_BASE)
             )["acceptable_rate"]
-            for name, options in VALIDATION.items()
+            for name, options in validation.items()
         }
         # Selection: the worst case first, then the mean over the validation cases.
         score = (min(rates.values()), float(np.mean(list(rates.values()))))
-        history.append(
+        log.append(
             {
                 "round": k,
                 "samples": len(data_x),
@@ -205,17 +278,23 @@ def imitate(
         "seed": seed,
         "rounds": rounds,
         "selected_round": best[1],
-        "selected_validation": history[best[1]],
-        "history": history,
+        "selected_validation": log[best[1]],
+        "history": log,
         "wall_time_s": round(wall, 1),
         "torch_threads": 1,
         "config": {
             "env_kwargs": INTERFACE,
-            "train_options": TRAIN_OPTIONS,
+            "distribution": distribution,
+            "train_options": train_options,
+            "train_sets": [{"share": share, **extra} for share, extra in sets],
+            "history": history,
+            "learning_rate": [LR_START, LR_END],
             "net_arch": NET_ARCH,
             "normalize": {},
         },
-        "command": f"python -m agents.imitate --seed {seed}",
+        "command": (
+            f"python -m agents.imitate --seed {seed} --distribution {distribution} --history {history}"
+        ),
         "machine": "x86_64, 2 cores",
     }
     (params / "meta.json").write_text(json.dumps(meta, indent=1, default=str))
@@ -223,7 +302,8 @@ def imitate(
         f"dagger_mpc seed {seed}: {rounds} rounds in {wall:.0f} s; selected round {best[1]} "
         f"(validation acceptable rate: worst case {best[0][0]:.0%}, mean {best[0][1]:.0%}); saved to {out}"
     )
-    venv.close()
+    for venv in venvs:
+        venv.close()
     write_card(out)
     if export:
         _export(out)
@@ -292,6 +372,18 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument(
         "--val-episodes", type=positive_int, default=32, help="validation episodes per case (default 32)"
     )
+    ap.add_argument(
+        "--distribution",
+        choices=sorted(DISTRIBUTIONS),
+        default=DEFAULT_DISTRIBUTION,
+        help=f"training distribution (default {DEFAULT_DISTRIBUTION})",
+    )
+    ap.add_argument(
+        "--history",
+        type=non_negative_int,
+        default=DEFAULT_HISTORY,
+        help=f"past observations and actions the policy sees (default {DEFAULT_HISTORY})",
+    )
     ap.add_argument("--out", type=Path, default=None, help="run directory (default runs/dagger_mpc/...)")
     ap.add_argument("--export", action="store_true", help="ship the run as the dagger_mpc agent")
     ap.add_argument("--card", type=Path, metavar="RUN", help="only write the model card of a run")
@@ -299,7 +391,17 @@ def main(argv: list[str] | None = None) -> None:
     if a.card:
         print(write_card(a.card))
         return
-    imitate(a.seed, a.rounds, a.envs, a.steps, val_episodes=a.val_episodes, out=a.out, export=a.export)
+    imitate(
+        a.seed,
+        a.rounds,
+        a.envs,
+        a.steps,
+        val_episodes=a.val_episodes,
+        out=a.out,
+        export=a.export,
+        distribution=a.distribution,
+        history=a.history,
+    )
 
 
 if __name__ == "__main__":

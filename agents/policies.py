@@ -99,9 +99,54 @@ def algo_class(algo: str):
     return {"ppo": PPO, "sac": SAC}[algo]
 
 
+class History:
+    """A policy's input with memory: each env's observation, then its ``depth`` previous
+    observations and the ``depth`` actions it applied last (newest first). Both are what a
+    robot has: its own measurements and its own commands. An episode's start fills the
+    past with its first observation and zero actions."""
+
+    def __init__(self, depth: int):
+        if depth < 0:
+            raise ValueError(f"history must be >= 0, got {depth}")
+        self.depth = depth
+        self._obs: np.ndarray | None = None  # (depth, n, obs_dim)
+        self._act: np.ndarray | None = None  # (depth, n, act_dim)
+
+    def features(self, obs: np.ndarray, episode_start: np.ndarray | None, act_dim: int = 3) -> np.ndarray:
+        if self.depth == 0:
+            return obs
+        n = len(obs)
+        if self._obs is None or self._act is None or self._obs.shape[1:] != obs.shape:
+            self._obs = np.repeat(obs[None], self.depth, axis=0)
+            self._act = np.zeros((self.depth, n, act_dim), np.float32)
+        elif episode_start is None:
+            raise ValueError("a policy with history needs episode_start at every step")
+        else:
+            rows = np.asarray(episode_start, bool)
+            self._obs[:, rows] = obs[rows]
+            self._act[:, rows] = 0.0
+        return np.concatenate([obs, *self._obs, *self._act], axis=1).astype(np.float32)
+
+    @property
+    def started(self) -> bool:
+        """Whether the history holds a batch (the first ``features`` call starts one)."""
+        return self._obs is not None
+
+    def push(self, obs: np.ndarray, action: np.ndarray) -> None:
+        """Records the observation acted on and the action applied to it."""
+        if self.depth == 0 or self._obs is None or self._act is None:
+            return
+        self._obs = np.concatenate([obs[None], self._obs[:-1]])
+        self._act = np.concatenate([np.asarray(action, np.float32)[None], self._act[:-1]])
+
+    def reset(self) -> None:
+        self._obs = self._act = None
+
+
 class LearnedPolicy:
     """A trained SB3 model plus its VecNormalize statistics, with SB3's ``predict`` signature,
-    acting on raw env observations (the statistics are applied here, frozen).
+    acting on raw env observations (the statistics are applied here, frozen). A run trained
+    with ``history`` (its meta's config) acts on the observation and its :class:`History`.
 
     ``model_dir`` is an RL Zoo run directory (``<EnvName>.zip`` and ``<EnvName>/`` with
     meta.json and the statistics). ``env_kwargs`` are the options fixed at construction the
@@ -119,10 +164,12 @@ class LearnedPolicy:
         clip_obs: float = 10.0,
         epsilon: float = 1e-8,
         env_kwargs: dict[str, Any] | None = None,
+        history: int = 0,
     ):
         self.obs_mean: np.ndarray | None = None
         self.obs_var: np.ndarray | None = None
         self.clip, self.eps = clip_obs, epsilon
+        self.history = History(history)
         if model is not None:
             self.model, self.env_kwargs, self.meta = model, dict(env_kwargs or {}), {}
             if obs_rms is not None:
@@ -141,6 +188,7 @@ class LearnedPolicy:
         #: The env the policy was trained on (its observation is that task's).
         self.env_id: str | None = meta.get("env_id")
         self.env_kwargs = split_env_kwargs(meta["config"].get("env_kwargs", {}))[0]
+        self.history = History(int(meta["config"].get("history", 0)))
         try:
             self.model = algo_class(algo).load(model_file, device=device)
         except Exception as exc:  # SB3 raises several types for a damaged zip
@@ -186,15 +234,29 @@ class LearnedPolicy:
         deterministic: bool = False,
     ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
         obs = np.asarray(observation, np.float32)
-        if not deterministic or obs.ndim != 2:
+        if self.history.depth:
+            if obs.ndim != 2:
+                raise ValueError(f"a policy with history acts on a batch (n, obs_dim), got {obs.shape}")
+            if episode_start is None and self.history.started:
+                episode_start = np.zeros(len(obs), bool)
+            x = self.history.features(obs, episode_start)
+        else:
+            x = obs
+        if not deterministic or x.ndim != 2:
             action, state = self.model.predict(
-                self.normalize(obs), state, episode_start, deterministic=deterministic
+                self.normalize(x), state, episode_start, deterministic=deterministic
             )
-            return np.clip(action, -1.0, 1.0).astype(np.float32), state
+            action = np.clip(action, -1.0, 1.0).astype(np.float32)
+        else:
+            action = self._deterministic(x)
+        self.history.push(obs, action)
+        return action, state
+
+    def _deterministic(self, x: np.ndarray) -> np.ndarray:
         # Fixed-shape chunks, zero-padded: a row's action then depends on that row only, not
         # on how many envs share the batch (torch picks other kernels for other shapes), so a
         # benchmark split into blocks of seeds reproduces the single run bit for bit.
-        z = self.normalize(obs)
+        z = self.normalize(x)
         n = len(z)
         padded = np.zeros((-(-n // INFERENCE_CHUNK) * INFERENCE_CHUNK, z.shape[1]), np.float32)
         padded[:n] = z
@@ -202,10 +264,10 @@ class LearnedPolicy:
             self.model.predict(padded[i : i + INFERENCE_CHUNK], deterministic=True)[0]
             for i in range(0, len(padded), INFERENCE_CHUNK)
         ]
-        return np.clip(np.concatenate(chunks)[:n], -1.0, 1.0).astype(np.float32), None
+        return np.clip(np.concatenate(chunks)[:n], -1.0, 1.0).astype(np.float32)
 
     def reset(self) -> None:
-        pass
+        self.history.reset()
 
 
 def save_vecnormalize_json(vec_normalize, path: Path) -> None:

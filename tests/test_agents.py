@@ -169,7 +169,7 @@ def test_imitation_writes_a_loadable_run_that_is_evaluated_on_its_own_task(tmp_p
     from agents import imitate
 
     run = imitate.imitate(
-        seed=0, rounds=1, num_envs=2, steps=20, epochs=1, val_episodes=2, out=tmp_path / "r_1"
+        seed=0, rounds=1, num_envs=3, steps=20, epochs=1, val_episodes=2, out=tmp_path / "r_1"
     )
     model, params = common.run_files(run)
     assert model.exists() and (params / "vecnormalize.json").exists() and (run / "README.md").exists()
@@ -180,6 +180,45 @@ def test_imitation_writes_a_loadable_run_that_is_evaluated_on_its_own_task(tmp_p
     assert policies.policy_env(policy, "LatticeWeld/CornerTurn-v2") == "LatticeWeld/CornerTurn-v3"
     rows = evaluate.evaluate(policy, "nominal", 2)
     assert len(rows) == 2 and all(r["completed"] == r["acceptable_weld"] for r in rows)
+
+
+def test_history_shows_each_envs_own_past_and_restarts_with_its_episode():
+    h = policies.History(2)
+    o0 = np.array([[1.0, 1.0], [2.0, 2.0]], np.float32)
+    x = h.features(o0, np.array([True, True]))
+    # At the start the past is the first observation, and no action has been applied.
+    assert x.tolist() == [[1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0], [2, 2, 2, 2, 2, 2, 0, 0, 0, 0, 0, 0]]
+    a0 = np.array([[0.1, 0.2, 0.3], [0.4, 0.5, 0.6]], np.float32)
+    h.push(o0, a0)
+    o1 = o0 + 10
+    x = h.features(o1, np.array([False, True]))  # env 1's episode restarts
+    np.testing.assert_array_equal(x[0], np.float32([11, 11, 1, 1, 1, 1, 0.1, 0.2, 0.3, 0, 0, 0]))
+    np.testing.assert_array_equal(x[1], [12, 12, 12, 12, 12, 12, 0, 0, 0, 0, 0, 0])
+    h.push(o1, a0 * 2)
+    x = h.features(o1 + 10, np.array([False, False]))
+    np.testing.assert_array_equal(x[0, 2:6], [11, 11, 1, 1])  # newest first, the oldest dropped
+    np.testing.assert_allclose(x[0, 6:], [0.2, 0.4, 0.6, 0.1, 0.2, 0.3])
+    with pytest.raises(ValueError, match="episode_start"):
+        h.features(o1, None)
+    assert policies.History(0).features(o0, None) is o0
+    with pytest.raises(ValueError, match="history must be >= 0"):
+        policies.History(-1)
+
+
+def test_a_policy_with_history_gives_the_same_actions_whatever_the_batch_split(tmp_path):
+    from agents import imitate
+
+    run = imitate.imitate(
+        seed=0, rounds=1, num_envs=2, steps=20, epochs=1, val_episodes=2, out=tmp_path / "r_1", history=2
+    )
+    policy = policies.load_policy(str(run))
+    assert policy.history.depth == 2
+    whole = evaluate.evaluate(policy, "nominal", 4)
+    halves = evaluate.evaluate(policy, "nominal", 2) + evaluate.evaluate(
+        policy, "nominal", 2, seed_base=scenarios.SEED_BASE + 2
+    )
+    key = ("episode_return", "seam_rms_mm", "steps")
+    assert [[r[k] for k in key] for r in whole] == [[r[k] for k in key] for r in halves]
 
 
 def test_a_run_is_named_after_its_env_whatever_its_directory(tmp_path):

@@ -10,9 +10,9 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from . import _core
+from . import _core, _episode_end
 from ._checks import check_seed
-from .spec import EPISODE_OPTIONS, LATEST_CORNER_ID, METRIC_NAMES, OUTCOME_NAMES, task_of
+from .spec import EPISODE_OPTIONS, LATEST_CORNER_ID, task_of
 from .types import TaskName
 from .vector import batch_getstate, batch_setstate, check_actions, env_mask, set_logged_options
 
@@ -28,8 +28,9 @@ class LatticeWeldVecEnv(VecEnv):
     """SB3 ``VecEnv`` stepping N envs in Rust (same-step autoreset, as SB3 expects).
 
     On done, ``infos[i]`` holds ``terminal_observation``, ``TimeLimit.truncated`` (True when
-    the time limit, not a termination, ended the episode, so PPO bootstraps),
-    ``episode_metrics`` and ``termination_reason``.
+    the time limit, not a termination, ended the episode, so PPO bootstraps), and the single
+    env's end info: ``episode_metrics``, ``termination_reason``, ``termination_code`` and
+    ``numerical_blowup``.
 
     ``set_attr(option, value, indices)`` changes a per-episode option (a curriculum), from
     the next reset of those envs on; ``get_attr(option)`` reads it. ``evaluate_policy`` warns
@@ -134,11 +135,7 @@ class LatticeWeldVecEnv(VecEnv):
             infos[i] = {
                 "terminal_observation": final_obs[i].copy(),
                 "TimeLimit.truncated": bool(truncated[i] and not terminated[i]),
-                "episode_metrics": {
-                    **{k: raw[k][i].item() for k in METRIC_NAMES},
-                    "termination_reason": OUTCOME_NAMES[int(raw["termination_code"][i])],
-                },
-                "termination_reason": OUTCOME_NAMES[int(raw["termination_code"][i])],
+                **_episode_end.row(raw, int(i)),
             }
         return obs, rewards.astype(np.float32), dones, infos
 

@@ -10,15 +10,13 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from . import _core
+from . import _core, _episode_end
 from ._checks import merge_options, replay_options, seeds_for
 from .envs import as_float32_actions
-from .spec import LATEST_BY_KIND, METRIC_NAMES, OUTCOME_NAMES, STEP_INFO_KEYS, TASK_BY_NAME
+from .spec import LATEST_BY_KIND, STEP_INFO_KEYS, TASK_BY_NAME
 from .types import AutoresetModeName, EnvOptions, EpisodeOptions, SectionMetrics, TaskName, VectorResetOptions
 
-_OUTCOME_NAME_ARRAY = np.array(OUTCOME_NAMES, dtype=object)
 # Each key with its Gymnasium mask key, built once rather than per step.
-_METRIC_KEYS = tuple((k, "_" + k) for k in METRIC_NAMES)
 _STEP_INFO_KEYS = tuple((k, "_" + k) for k in STEP_INFO_KEYS)
 
 __all__ = [
@@ -174,7 +172,7 @@ class LatticeWeldVectorEnv(VectorEnv):
         info = self._with_masks(raw)
         done_mask = raw["_metrics"]
         if done_mask.any():
-            end = self._episode_end_info(raw, done_mask)
+            end = _episode_end.columns(raw, done_mask)
             if self.autoreset_mode == AutoresetMode.SAME_STEP:
                 fo = np.full(self.num_envs, None, dtype=object)
                 for i in np.flatnonzero(done_mask):
@@ -186,30 +184,6 @@ class LatticeWeldVectorEnv(VectorEnv):
             else:
                 info.update(end)
         return obs, rewards, terminated, truncated, info
-
-    def _episode_end_info(self, raw: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:
-        # One read-only copy of the mask serves every "_<key>" (it must not alias `raw`'s).
-        mask = mask.copy()
-        mask.flags.writeable = False
-        metrics: dict[str, Any] = {}
-        for k, masked in _METRIC_KEYS:
-            metrics[k] = raw[k]
-            metrics[masked] = mask
-        reasons = _OUTCOME_NAME_ARRAY[raw["termination_code"]]  # one take, not N lookups
-        reasons[~mask] = None
-        # The single env's metrics carry their termination_reason too: the same keys.
-        metrics["termination_reason"] = reasons
-        metrics["_termination_reason"] = mask
-        return {
-            "episode_metrics": metrics,
-            "_episode_metrics": mask,
-            "termination_reason": reasons,
-            "_termination_reason": mask,
-            "termination_code": raw["termination_code"],
-            "_termination_code": mask,
-            "numerical_blowup": raw["numerical_blowup"],
-            "_numerical_blowup": mask,
-        }
 
     def _with_masks(self, info: dict[str, np.ndarray]) -> dict[str, Any]:
         out: dict[str, Any] = {}
