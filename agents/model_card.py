@@ -1,12 +1,14 @@
-"""Write a model card (README.md and a learning-curve PNG) beside every shipped model.
+"""Write a model card (README.md, a learning-curve PNG and a GIF) beside every shipped model,
+in the form of Hugging Face's stable-baselines3 cards: YAML front matter (``library_name``,
+tags, a ``model-index`` with the mean return ± std per scenario), a load snippet with the
+VecNormalize statistics, the hyperparameters inline, a GIF of one nominal episode.
 
-    .venv/bin/python -m agents.model_card [--episodes 100]
+    .venv/bin/python -m agents.model_card [--episodes 100] [--reuse]
 
-Each card gives the algorithm, env version, training command, seed, budget and wall time,
-the versions it was trained with, its evaluation in every benchmark scenario (the seeded
-episodes of agents.evaluate, measured by this command) and its learning curve (from the
-run's eval.csv). Models without an eval.csv (the v0 ones, trained before checkpoint
-selection) get the card without the curve.
+Everything comes from the run's ``meta.json`` and the evaluation this command runs (every
+benchmark scenario on the seeded episodes of agents.evaluate), saved beside it as
+``evaluation.json`` (``--reuse`` rewrites the cards from it without evaluating again). Models
+without an eval.csv (the v0 ones, trained before checkpoint selection) get no curve.
 """
 
 from __future__ import annotations
@@ -15,6 +17,9 @@ import argparse
 import csv
 import json
 from pathlib import Path
+from typing import Any
+
+import numpy as np
 
 from agents.cli_args import positive_int
 from agents.common import AGENTS, IMITATED, PRETRAINED, imitated_dir, plain_doc, run_files
@@ -22,6 +27,7 @@ from agents.evaluate import STAT_BY_NAME, evaluate, summarize
 from agents.scenarios import SCENARIOS, SEED_BASE
 
 CARD_STATS = (
+    "acceptable_rate",
     "completion_rate",
     "seam_rms_mm",
     "seam_max_mm",
@@ -29,6 +35,11 @@ CARD_STATS = (
     "p0_drift_max_mm",
     "episode_return",
 )
+#: What an action means, by the training env's ``action_mode`` (docs/envs.md).
+ACTION_MEANING = {
+    "torque": "wheel and slider torques",
+    "computed_torque": "computed-torque actions (wheel accelerations of eq 25, slider torque)",
+}
 
 
 def shipped_runs() -> list[Path]:
@@ -57,21 +68,146 @@ def learning_curve(eval_csv: Path, png: Path, title: str) -> None:
     plt.close(fig)
 
 
-def card(run: Path, episodes: int) -> Path:
+def evaluation(run: Path, env_id: str, episodes: int) -> dict[str, dict[str, float]]:
+    """Every scenario's summary, and its return's standard deviation (``episode_return_std``)."""
+    out = {}
+    for scenario in SCENARIOS:
+        rows = evaluate(str(run), scenario, episodes, env_id)
+        out[scenario] = {
+            **summarize(rows),
+            "episode_return_std": float(np.std([r["episode_return"] for r in rows])),
+            "v_ref_mm_s": float(np.mean([r["v_ref_mm_s"] for r in rows])),
+        }
+    return out
+
+
+def episode_gif(run: Path, env_id: str, path: Path, every: int = 20) -> None:
+    """One nominal episode (the benchmark's first seed), a frame every ``every`` steps."""
+    import gymnasium as gym
+    import latticeweld  # noqa: F401  (registers the envs)
+    from PIL import Image
+
+    from agents.policies import load_policy
+
+    policy = load_policy(str(run), env_id)
+    env = gym.make(env_id, render_mode="rgb_array", **policy.env_kwargs)
+    obs, _ = env.reset(seed=SEED_BASE)
+    frames, start, step, done = [], True, 0, False
+    while not done:
+        if step % every == 0:
+            frames.append(env.render())
+        action, _ = policy.predict(obs[None], episode_start=np.array([start]), deterministic=True)
+        obs, _, terminated, truncated, _ = env.step(action[0])
+        start, step, done = False, step + 1, terminated or truncated
+    frames.append(env.render())
+    env.close()
+    images = [Image.fromarray(f).resize((320, int(320 * f.shape[0] / f.shape[1]))) for f in frames]
+    images[0].save(path, save_all=True, append_images=images[1:], duration=80, loop=0, optimize=True)
+
+
+def front_matter(meta: dict[str, Any], results: dict[str, dict[str, float]]) -> str:
+    """Hugging Face's model-card metadata: one model-index result per scenario."""
+    import yaml
+
+    env_id = meta["env_id"]
+    entries = []
+    for scenario, s in results.items():
+        metrics = [
+            {
+                "type": "mean_reward",
+                "value": f"{s['episode_return']:.2f} +/- {s['episode_return_std']:.2f}",
+                "name": "mean_reward",
+                "verified": False,
+            },
+            {
+                "type": "acceptable_weld_rate",
+                "value": f"{s['acceptable_rate']:.0%}",
+                "name": "acceptable weld rate",
+                "verified": False,
+            },
+        ]
+        entries.append(
+            {
+                "task": {"type": "reinforcement-learning", "name": "reinforcement-learning"},
+                "dataset": {"name": f"{env_id} ({scenario})", "type": env_id},
+                "metrics": metrics,
+            }
+        )
+    data = {
+        "library_name": "stable-baselines3",
+        "tags": [env_id, "deep-reinforcement-learning", "reinforcement-learning", "stable-baselines3"],
+        "model-index": [{"name": meta["algo"].upper(), "results": entries}],
+    }
+    return "---\n" + yaml.safe_dump(data, sort_keys=False, allow_unicode=True) + "---\n"
+
+
+def caveats(meta: dict[str, Any], results: dict[str, dict[str, float]]) -> list[str]:
+    """What the table alone would hide: a completion without an acceptable weld, a weld speed
+    far from v_ref, returns on another scale."""
+    notes = []
+    nominal = results.get("nominal")
+    if nominal is not None:
+        if nominal["completion_rate"] > 0 and nominal["acceptable_rate"] < nominal["completion_rate"]:
+            notes.append(
+                f"**Completion is not an acceptable weld.** Nominal: {nominal['completion_rate']:.0%} "
+                f"completed, {nominal['acceptable_rate']:.0%} inside the welding tolerances "
+                "(±1.5 mm, v_ref ± 10% after start-up; docs/model.md §11)."
+            )
+        v_ref_mm_s = nominal["v_ref_mm_s"]
+        if nominal["speed_rmse_mm_s"] > 0.1 * v_ref_mm_s:
+            notes.append(
+                f"**It does not hold the weld speed:** nominal weld-speed RMSE "
+                f"{nominal['speed_rmse_mm_s']:.1f} mm/s against v_ref = {v_ref_mm_s} mm/s (largest "
+                f"error {nominal.get('speed_max_err_mm_s', float('nan')):.1f} mm/s)."
+            )
+    if "paper_period" in results:
+        notes.append(
+            "Returns are sums over control steps: `paper_period` (control_dt = 0.01 s) takes 10× "
+            "the steps of the other scenarios (0.1 s), so its return is on a 10× scale."
+        )
+    return notes
+
+
+def load_snippet(run: Path, meta: dict[str, Any]) -> str:
+    model, params = run_files(run)
+    kwargs = ", ".join(f"{k}={v!r}" for k, v in meta["config"].get("env_kwargs", {}).items())
+    kwargs = f", {kwargs}" if kwargs else ""
+    algo = meta["algo"].upper()
+    where = f"agents/pretrained/{run.parent.name}/{run.name}"
+    return f"""```python
+from stable_baselines3 import {algo}
+from stable_baselines3.common.vec_env import VecNormalize
+
+from latticeweld.sb3 import LatticeWeldVecEnv
+
+venv = LatticeWeldVecEnv("{meta["env_id"]}", num_envs=1{kwargs})
+venv = VecNormalize.load("{where}/{params.name}/vecnormalize.pkl", venv)
+venv.training, venv.norm_reward = False, False  # frozen statistics, raw rewards
+model = {algo}.load("{where}/{model.name}")
+obs = venv.reset()
+action, _ = model.predict(obs, deterministic=True)
+```"""
+
+
+def card(run: Path, episodes: int, reuse: bool = False, gif: bool = True) -> Path:
+    import yaml
+
     model, params = run_files(run)
     meta = json.loads((params / "meta.json").read_text())
     env_id = meta["env_id"]
     agent = meta.get("agent", meta["algo"])
-    rows = []
-    for scenario in SCENARIOS:
-        s = summarize(evaluate(str(run), scenario, episodes, env_id))
-        rows.append((scenario, s))
+    saved = params / "evaluation.json"
+    if reuse and saved.exists():
+        results = json.loads(saved.read_text())
+    else:
+        results = evaluation(run, env_id, episodes)
+        saved.write_text(json.dumps(results, indent=1))
+    episodes = int(next(iter(results.values()))["episodes"])
     header = " | ".join(STAT_BY_NAME[k].header for k in CARD_STATS)
-    table = [f"| scenario | {header} |", "|---" * (len(CARD_STATS) + 1) + "|"]
-    for scenario, s in rows:
-        table.append(
-            f"| {scenario} | " + " | ".join(STAT_BY_NAME[k].fmt.format(s[k]) for k in CARD_STATS) + " |"
-        )
+    table = [f"| scenario | {header} | return std |", "|---" * (len(CARD_STATS) + 2) + "|"]
+    for scenario, s in results.items():
+        cells = " | ".join(STAT_BY_NAME[k].fmt.format(s[k]) for k in CARD_STATS)
+        table.append(f"| {scenario} | {cells} | {s['episode_return_std']:.1f} |")
     curve = ""
     if (params / "eval.csv").exists():
         learning_curve(params / "eval.csv", params / "learning_curve.png", f"{agent} on {env_id}")
@@ -81,6 +217,10 @@ def card(run: Path, episodes: int) -> Path:
             "the checkpoint with the best (completion, return) is this model.\n\n"
             f"![learning curve]({params.name}/learning_curve.png)\n"
         )
+    video = ""
+    if gif:
+        episode_gif(run, env_id, params / "episode.gif")
+        video = f"![one nominal episode]({params.name}/episode.gif)\n\n"
     extra = meta["config"].get("train_only_env_kwargs")
     train_only = (
         f"; training envs only: `{json.dumps(extra)}` (share {meta['config'].get('train_only_share', 1)})"
@@ -91,10 +231,16 @@ def card(run: Path, episodes: int) -> Path:
     first = meta.get("first_95pct")
     versions = ", ".join(f"{k} {v}" for k, v in meta.get("versions", {}).items())
     summary = AGENTS[agent].summary if agent in AGENTS else agent
-    text = f"""# {agent} on {env_id}
+    mode = meta["config"].get("env_kwargs", {}).get("action_mode", "torque")
+    notes = "".join(f"- {n}\n" for n in caveats(meta, results))
+    hyperparameters = yaml.safe_dump(meta["config"], sort_keys=False).strip()
+    text = f"""{front_matter(meta, results)}
+# {agent}: {meta["algo"].upper()} on {env_id}
 
-{summary}. Generated by `python -m agents.model_card`; the numbers below are measured by it.
+{summary}; it acts with {ACTION_MEANING[mode]}. Generated by `python -m agents.model_card`
+from the run's `meta.json`; the numbers below are measured by it.
 
+{video}{notes}
 | | |
 |---|---|
 | algorithm | stable-baselines3 {meta["algo"].upper()}, `{meta["config"].get("policy", "MlpPolicy")}` |
@@ -105,10 +251,20 @@ def card(run: Path, episodes: int) -> Path:
 | selected checkpoint | {f"{selected:,} steps" if selected else "the final model (no selection)"} |
 | first ≥ 95% validation | {f"{int(first['timesteps']):,} steps, {first['wall_s']:.0f} s" if first else "—"} |
 | versions | {versions} |
-| files | `{model.name}` (model), `{params.name}/vecnormalize.pkl` (and `.json`: observation statistics), `{params.name}/config.yml`, `args.yml` (RL Zoo), `meta.json`, `eval.csv` |
+| files | `{model.name}` (model), `{params.name}/vecnormalize.pkl` (and `.json`: observation statistics), `{params.name}/config.yml`, `args.yml` (RL Zoo), `meta.json`, `eval.csv`, `evaluation.json` |
 
-Play it: `python -m rl_zoo3.enjoy --algo {meta["algo"]} --env {env_id} -f agents/pretrained --exp-id {run.name.rsplit("_", 1)[1]} --gym-packages latticeweld`;
+## Usage
+
+{load_snippet(run, meta)}
+
+Play it: `python -m latticeweld.zoo enjoy --algo {meta["algo"]} --env {env_id} -f agents/pretrained --exp-id {run.name.rsplit("_", 1)[1]}`;
 evaluate it: `python -m agents.evaluate --policy agents/pretrained/{run.parent.name}/{run.name}`.
+
+## Hyperparameters
+
+```yaml
+{hyperparameters}
+```
 
 ## Evaluation
 
@@ -132,9 +288,10 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument(
         "--episodes", type=positive_int, default=100, help="seeded episodes per scenario (default 100)"
     )
+    ap.add_argument("--reuse", action="store_true", help="rewrite the cards from each run's evaluation.json")
     args = ap.parse_args(argv)
     for run in shipped_runs():
-        print(f"wrote {card(run, args.episodes)}", flush=True)
+        print(f"wrote {card(run, args.episodes, args.reuse)}", flush=True)
 
 
 if __name__ == "__main__":

@@ -94,7 +94,11 @@ def test_model_card_reports_the_models_evaluation(tmp_path):
     run = tmp_path / "ppo" / src.name
     shutil.copytree(src, run)
     text = model_card.card(run, episodes=2).read_text()
-    assert "| model_mismatch | 100% |" in text and "learning_curve.png" in text
+    assert "| model_mismatch | 0% | 100% |" in text and "learning_curve.png" in text
+    assert text.startswith("---\nlibrary_name: stable-baselines3\n") and "mean_reward" in text
+    assert "episode.gif" in text and "VecNormalize.load(" in text and "10× scale" in text
+    assert "computed-torque actions" in text and "Completion is not an acceptable weld" in text
+    exec(compile(text.split("```python\n")[1].split("```")[0], "card's load snippet", "exec"), {})
     assert (run / "LatticeWeld-CornerTurn-v2" / "learning_curve.png").stat().st_size > 0
 
 
