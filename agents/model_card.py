@@ -92,14 +92,15 @@ def episode_gif(run: Path, env_id: str, path: Path, every: int = 20) -> None:
     policy = load_policy(str(run), env_id)
     env = gym.make(env_id, render_mode="rgb_array", **policy.env_kwargs)
     obs, _ = env.reset(seed=SEED_BASE)
-    frames, start, step, done = [], True, 0, False
+    frames: list[np.ndarray] = []
+    start, step, done = True, 0, False
     while not done:
         if step % every == 0:
-            frames.append(env.render())
+            frames.append(np.asarray(env.render()))
         action, _ = policy.predict(obs[None], episode_start=np.array([start]), deterministic=True)
         obs, _, terminated, truncated, _ = env.step(action[0])
         start, step, done = False, step + 1, terminated or truncated
-    frames.append(env.render())
+    frames.append(np.asarray(env.render()))
     env.close()
     images = [Image.fromarray(f).resize((320, int(320 * f.shape[0] / f.shape[1]))) for f in frames]
     images[0].save(path, save_all=True, append_images=images[1:], duration=80, loop=0, optimize=True)
