@@ -39,7 +39,7 @@ INTERFACE: dict[str, Any] = {"action_mode": "computed_torque"}
 #: ``wide``: noise up to the benchmark's 1.0, and besides the ideal robot a quarter of robots
 #: as built (a measurement delay of 0 or 1 control period, actuator lag up to 10 ms,
 #: 15000-40000-count encoders) and a quarter turning with the paper's magnet holding P0 (a
-#: plant option, not drawable per episode).
+#: plant option, not drawable per episode). ``noisy``: ``narrow`` with noise up to 1.0.
 _COMMON: dict[str, Any] = {
     # 510 mm of seam at 4 mm/s is 128 s: a longer limit than the registered 120 s.
     "max_episode_steps": 1500,
@@ -55,6 +55,7 @@ _AS_BUILT: dict[str, Any] = {
 }
 DISTRIBUTIONS: dict[str, tuple[dict[str, Any], tuple[tuple[float, dict[str, Any]], ...]]] = {
     "narrow": ({**_COMMON, "noise_range": (0.0, 0.5)}, ((1.0, {}),)),
+    "noisy": ({**_COMMON, "noise_range": (0.0, 1.0)}, ((1.0, {}),)),
     "wide": (
         {**_COMMON, "noise_range": (0.0, 1.0)},
         ((0.5, {}), (0.25, _AS_BUILT), (0.25, {"magnet_hold": 5.0})),
@@ -95,14 +96,10 @@ def _normalize(obs: np.ndarray, rms: _Obs, clip: float = 10.0) -> np.ndarray:
     return np.clip((obs - rms.mean) / np.sqrt(rms.var + 1e-8), -clip, clip).astype(np.float32)
 
 
-def _rollout(
-    venv, expert, learner, history: int, beta: float, steps: int, rng: np.random.Generator, seed: int
-):
+def _rollout(venv, expert, learner, memory, beta: float, steps: int, rng: np.random.Generator, seed: int):
     """The inputs (observation and History) of the states the mixed policy visits, and the
     expert's action in each."""
-    from agents.policies import History
-
-    memory = History(history)
+    memory.reset()
     obs, _ = venv.reset(seed=seed)
     start = np.ones(venv.num_envs, bool)
     xs, ys = [], []
@@ -122,14 +119,15 @@ def _rollout(
     return np.concatenate(xs), np.concatenate(ys)
 
 
-def _model(seed: int, obs_space, history: int):
+def _model(seed: int, obs_space, history: int, history_actions: bool):
     """An SB3 PPO model whose policy takes the observation and its History."""
     import gymnasium as gym
     from stable_baselines3 import PPO
 
     act = gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
-    low = np.concatenate([obs_space.low] * (history + 1) + [act.low] * history)
-    high = np.concatenate([obs_space.high] * (history + 1) + [act.high] * history)
+    past_actions = history if history_actions else 0
+    low = np.concatenate([obs_space.low] * (history + 1) + [act.low] * past_actions)
+    high = np.concatenate([obs_space.high] * (history + 1) + [act.high] * past_actions)
     inputs = gym.spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
 
     class Shell(gym.Env):  # the spaces only: the model is fitted by regression, never stepped
@@ -186,13 +184,14 @@ def imitate(
     export: bool = False,
     distribution: str = DEFAULT_DISTRIBUTION,
     history: int = DEFAULT_HISTORY,
+    history_actions: bool = True,
 ) -> Path:
     import latticeweld as lw
     import torch
     from gymnasium.vector import AutoresetMode
 
     from agents.evaluate import evaluate, summarize
-    from agents.policies import LearnedPolicy
+    from agents.policies import History, LearnedPolicy
     from agents.scenarios import VALIDATION_SEED_BASE
 
     if distribution not in DISTRIBUTIONS:
@@ -216,7 +215,7 @@ def imitate(
         for n, (_, extra) in zip(_split(num_envs, sets), sets, strict=True)
     ]
     experts = [lw.MpcPolicy(v, oracle=True) for v in venvs]
-    model = _model(seed, venvs[0].single_observation_space, history)
+    model = _model(seed, venvs[0].single_observation_space, history, history_actions)
     out = Path(out or next_run_dir(Path("runs") / "dagger_mpc", "ppo", ENV_ID))
     model_file, params = run_files(out, ENV_ID)
     params.mkdir(parents=True, exist_ok=True)
@@ -237,14 +236,21 @@ def imitate(
 
         beta = 0.5**k
         for j, (venv, expert) in enumerate(zip(venvs, experts, strict=True)):
-            x, y = _rollout(venv, expert, learner, history, beta, steps, rng, seed * 1000 + 100 * j + k)
+            memory = History(history, history_actions)
+            x, y = _rollout(venv, expert, learner, memory, beta, steps, rng, seed * 1000 + 100 * j + k)
             xs.append(x)
             ys.append(y)
         data_x, data_y = np.concatenate(xs), np.concatenate(ys)
         if rms is None:
             rms = _Obs(data_x)
         loss = _fit(model.policy, _normalize(data_x, rms), data_y, epochs, rng)
-        predictor = LearnedPolicy(model=model, obs_rms=rms, env_kwargs=INTERFACE, history=history)
+        predictor = LearnedPolicy(
+            model=model,
+            obs_rms=rms,
+            env_kwargs=INTERFACE,
+            history=history,
+            history_actions=history_actions,
+        )
         rates = {
             name: summarize(
                 evaluate(predictor, options, val_episodes, ENV_ID, seed_base=VALIDATION_SEED_BASE)
@@ -288,12 +294,14 @@ def imitate(
             "train_options": train_options,
             "train_sets": [{"share": share, **extra} for share, extra in sets],
             "history": history,
+            "history_actions": history_actions,
             "learning_rate": [LR_START, LR_END],
             "net_arch": NET_ARCH,
             "normalize": {},
         },
         "command": (
             f"python -m agents.imitate --seed {seed} --distribution {distribution} --history {history}"
+            + ("" if history_actions else " --no-history-actions")
         ),
         "machine": "x86_64, 2 cores",
     }
@@ -384,6 +392,11 @@ def main(argv: list[str] | None = None) -> None:
         default=DEFAULT_HISTORY,
         help=f"past observations and actions the policy sees (default {DEFAULT_HISTORY})",
     )
+    ap.add_argument(
+        "--no-history-actions",
+        action="store_true",
+        help="the history holds past observations only, not the actions applied",
+    )
     ap.add_argument("--out", type=Path, default=None, help="run directory (default runs/dagger_mpc/...)")
     ap.add_argument("--export", action="store_true", help="ship the run as the dagger_mpc agent")
     ap.add_argument("--card", type=Path, metavar="RUN", help="only write the model card of a run")
@@ -401,6 +414,7 @@ def main(argv: list[str] | None = None) -> None:
         export=a.export,
         distribution=a.distribution,
         history=a.history,
+        history_actions=not a.no_history_actions,
     )
 
 

@@ -101,14 +101,14 @@ def algo_class(algo: str):
 
 class History:
     """A policy's input with memory: each env's observation, then its ``depth`` previous
-    observations and the ``depth`` actions it applied last (newest first). Both are what a
-    robot has: its own measurements and its own commands. An episode's start fills the
-    past with its first observation and zero actions."""
+    observations and, with ``actions``, the ``depth`` actions it applied last (newest first).
+    Both are what a robot has: its own measurements and its own commands. An episode's start
+    fills the past with its first observation and zero actions."""
 
-    def __init__(self, depth: int):
+    def __init__(self, depth: int, actions: bool = True):
         if depth < 0:
             raise ValueError(f"history must be >= 0, got {depth}")
-        self.depth = depth
+        self.depth, self.actions = depth, actions
         self._obs: np.ndarray | None = None  # (depth, n, obs_dim)
         self._act: np.ndarray | None = None  # (depth, n, act_dim)
 
@@ -125,7 +125,8 @@ class History:
             rows = np.asarray(episode_start, bool)
             self._obs[:, rows] = obs[rows]
             self._act[:, rows] = 0.0
-        return np.concatenate([obs, *self._obs, *self._act], axis=1).astype(np.float32)
+        past = [*self._obs, *self._act] if self.actions else [*self._obs]
+        return np.concatenate([obs, *past], axis=1).astype(np.float32)
 
     @property
     def started(self) -> bool:
@@ -165,11 +166,12 @@ class LearnedPolicy:
         epsilon: float = 1e-8,
         env_kwargs: dict[str, Any] | None = None,
         history: int = 0,
+        history_actions: bool = True,
     ):
         self.obs_mean: np.ndarray | None = None
         self.obs_var: np.ndarray | None = None
         self.clip, self.eps = clip_obs, epsilon
-        self.history = History(history)
+        self.history = History(history, history_actions)
         if model is not None:
             self.model, self.env_kwargs, self.meta = model, dict(env_kwargs or {}), {}
             if obs_rms is not None:
@@ -188,7 +190,8 @@ class LearnedPolicy:
         #: The env the policy was trained on (its observation is that task's).
         self.env_id: str | None = meta.get("env_id")
         self.env_kwargs = split_env_kwargs(meta["config"].get("env_kwargs", {}))[0]
-        self.history = History(int(meta["config"].get("history", 0)))
+        config = meta["config"]
+        self.history = History(int(config.get("history", 0)), bool(config.get("history_actions", True)))
         try:
             self.model = algo_class(algo).load(model_file, device=device)
         except Exception as exc:  # SB3 raises several types for a damaged zip
