@@ -35,6 +35,7 @@ from agents.common import (
     imitated_dir,
     plain_doc,
     pretrained_dir,
+    progress,
     run_files,
 )
 from agents.evaluate import (
@@ -318,15 +319,17 @@ def run(
         results = (
             evaluate(p, s, episodes, env_id, solve_times=solve_times.setdefault((p, s), [])) for p, s in work
         )
+    bar = progress(total=len(work), desc="benchmark", unit="pair")
     for (p, s), rows in zip(work, results, strict=True):
         apply_tolerance(rows, seam_tol, band)
         per_episode[(p, s)] = rows
         summary_rows.append({"scenario": s, "policy": p, **summarize(rows)})
         r = summary_rows[-1]
-        print(
-            f"{s:>15} {p:>10}: acceptable {r['acceptable_rate']:.0%}, completion {r['completion_rate']:.0%}",
-            flush=True,
+        bar.update()
+        bar.write(
+            f"{s:>15} {p:>10}: acceptable {r['acceptable_rate']:.0%}, completion {r['completion_rate']:.0%}"
         )
+    bar.close()
     elapsed = time.perf_counter() - t0
 
     with open(out / "episodes.csv", "w", newline="") as f:

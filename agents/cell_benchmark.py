@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any, cast
 import numpy as np
 
 from agents.cli_args import positive_int
-from agents.common import plain_doc
+from agents.common import plain_doc, progress
 from agents.evaluate import SUMMARY, evaluate, summarize, summary_table
 from agents.policies import load_policy
 from agents.scenarios import SCENARIOS, SEED_BASE
@@ -43,6 +43,7 @@ def run(episodes: int, out: Path, policies=POLICIES, scenarios=tuple(CELL_SCENAR
     t0 = time.perf_counter()
     summary_rows, episode_rows = [], []
     nominal_sections: dict[str, list[list[dict[str, Any]]]] = {}
+    bar = progress(total=len(scenarios) * len(policies), desc="cell benchmark", unit="pair")
     for scenario in scenarios:
         for policy in policies:
             rows = evaluate(policy, {**CELL_SCENARIOS[scenario], **CELLS}, episodes, ENV_ID, sections=True)
@@ -58,7 +59,9 @@ def run(episodes: int, out: Path, policies=POLICIES, scenarios=tuple(CELL_SCENAR
                 )
             if scenario == "nominal":
                 nominal_sections[policy] = [r["sections"] for r in rows]
-            print(f"{scenario:>15} {policy:>14}: completion {s['completion_rate']:.0%}", flush=True)
+            bar.update()
+            bar.write(f"{scenario:>15} {policy:>14}: completion {s['completion_rate']:.0%}")
+    bar.close()
     wall = time.perf_counter() - t0
     write_csv(out / "summary.csv", summary_rows)
     write_csv(out / "episodes.csv", episode_rows)

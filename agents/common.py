@@ -63,6 +63,19 @@ OWN_KEYS = ("eval_freq", "eval_episodes", "zero_init_actor", "train_only_env_kwa
 ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "env_wrapper", "frame_stack")
 
 
+def progress(
+    iterable: Any = None, total: int | None = None, desc: str = "", unit: str = "it", disable: bool = False
+) -> Any:
+    """A progress bar with an ETA on stderr (tqdm, as SB3's own), off when stderr is not a
+    terminal, so logs and CI output stay clean. Print through ``bar.write`` beside it."""
+    import sys
+
+    from tqdm import tqdm  # type: ignore[import-untyped]
+
+    off = disable or not sys.stderr.isatty()
+    return tqdm(iterable, total=total, desc=desc, unit=unit, file=sys.stderr, disable=off)
+
+
 def plain_doc(doc: str | None) -> str:
     """A module docstring for --help: reStructuredText's double backticks removed."""
     return (doc or "").replace("``", "")

@@ -22,7 +22,7 @@ import numpy as np
 
 from agents import distributed
 from agents.cli_args import positive_int
-from agents.common import DEFAULT_ENV, plain_doc
+from agents.common import DEFAULT_ENV, plain_doc, progress
 from agents.policies import load_policy, policy_env
 from agents.scenarios import GENERALISATION, SCENARIOS, SEED_BASE
 
@@ -47,6 +47,7 @@ def evaluate(
     seed_base: int = SEED_BASE,
     sections: bool = False,
     solve_times: list[float] | None = None,
+    show_progress: bool = False,
 ) -> list[dict[str, Any]]:
     """Runs `episodes` seeded episodes in parallel; returns one metrics dict per episode
     (with ``sections``, the per-section metrics too, under "sections"). `policy` is a name
@@ -75,7 +76,11 @@ def evaluate(
     obs, _ = venv.reset(seed=seed_base)
     results: list[dict[str, Any] | None] = [None] * episodes
     start = np.ones(episodes, bool)
+    bar = progress(
+        total=options["max_episode_steps"], desc="evaluate", unit="step", disable=not show_progress
+    )
     while any(r is None for r in results):
+        bar.update()
         action, _ = predictor.predict(obs, episode_start=start, deterministic=True)
         obs, _, te, tr, info = venv.step(action)
         start = te | tr
@@ -89,6 +94,7 @@ def evaluate(
                     if sections:  # read before the next step resets env i
                         row["sections"] = cast(Any, venv.unwrapped).section_metrics(int(i))
                     results[i] = row
+    bar.close()
     stats = getattr(predictor, "stats", None)
     if stats is not None:  # the MPC: solver counts per env's first episode
         st = stats()
@@ -230,7 +236,7 @@ def main(argv: list[str] | None = None) -> None:
             [(args.policy, args.scenario)], args.episodes, args.env, args.ray_block
         )[0]
     else:
-        rows = evaluate(args.policy, args.scenario, args.episodes, args.env)
+        rows = evaluate(args.policy, args.scenario, args.episodes, args.env, show_progress=True)
     print(json.dumps(summarize(rows), indent=1))
 
 

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from agents import common
 from agents.cli_args import existing_dir, non_negative_int, positive_int
-from agents.common import AGENTS, DEFAULT_ENV, env_name, plain_doc
+from agents.common import AGENTS, DEFAULT_ENV, env_name, plain_doc, progress
 
 
 def run_dir(out: Path, agent: str, env_id: str, seed: int) -> Path:
@@ -65,7 +65,7 @@ def train_seeds(
             return subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT, check=False).returncode
 
     with ThreadPoolExecutor(max_workers=parallel) as pool:
-        codes = dict(zip(seeds, pool.map(one, seeds), strict=True))
+        codes = dict(zip(seeds, progress(pool.map(one, seeds), len(seeds), "study", "seed"), strict=True))
     failed = {s: c for s, c in codes.items() if c != 0}
     if failed:
         logs = ", ".join(str(run_dir(out, agent, env_id, s) / "train.log") for s in failed)

@@ -259,3 +259,22 @@ def test_a_study_at_a_small_budget_reports_what_it_ran(tmp_path):
     assert meta["timesteps"] == section["n_envs"] * section["n_steps"]  # one rollout: the budget reached
     report = next(out.glob("*.md")).read_text()
     assert "Validation: 3 seeded nominal episodes" in report and "100 seeded" not in report
+
+
+def test_long_commands_show_progress_with_an_eta_on_a_terminal_only(monkeypatch):
+    import io
+    import sys
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    for stream, shown in ((Terminal(), True), (io.StringIO(), False)):
+        monkeypatch.setattr(sys, "stderr", stream)
+        bar = common.progress(total=4, desc="benchmark", unit="pair")
+        for _ in range(4):
+            bar.update()
+        bar.close()
+        text = stream.getvalue()
+        # tqdm's "elapsed<remaining" is the ETA.
+        assert ("benchmark: 100%" in text and "4/4" in text and "<" in text) == shown, text
