@@ -313,7 +313,7 @@ def run(
     results: Iterable[list[dict[str, Any]]]
     if ray_address is not None:
         distributed.init(ray_address)
-        results = distributed.evaluate_many(work, episodes, env_id, ray_block)
+        results = distributed.evaluate_many(work, episodes, env_id, ray_block, evaluate=evaluate)
     else:
         # Lazily, so that each pair's line is printed as it finishes.
         results = (

@@ -11,6 +11,7 @@ depend only on their seed, and a learned policy's inference does not depend on t
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -46,9 +47,15 @@ def init(address: str | None = None, num_cpus: int | None = None) -> None:
         ray.init(address=address, log_to_driver=False, runtime_env=runtime_env)
 
 
-def _evaluate_block(policy: str, scenario: Any, episodes: int, env_id: str, seed_base: int, sections: bool):
-    from agents.evaluate import evaluate
-
+def _evaluate_block(
+    evaluate: Callable[..., list[dict[str, Any]]],
+    policy: str,
+    scenario: Any,
+    episodes: int,
+    env_id: str,
+    seed_base: int,
+    sections: bool,
+):
     return evaluate(policy, scenario, episodes, env_id, num_threads=1, seed_base=seed_base, sections=sections)
 
 
@@ -59,9 +66,12 @@ def evaluate_many(
     block: int = 25,
     seed_base: int | None = None,
     sections: bool = False,
+    *,
+    evaluate: Callable[..., list[dict[str, Any]]],
 ) -> list[list[dict[str, Any]]]:
     """Rows of every (policy, scenario) in `work`, in seed order, from Ray tasks of `block`
-    seeds each (call :func:`init` first)."""
+    seeds each (call :func:`init` first). ``evaluate`` is ``agents.evaluate.evaluate`` (given
+    by the caller, which sits above this module)."""
     import ray
 
     from agents.scenarios import SEED_BASE
@@ -72,7 +82,10 @@ def evaluate_many(
     for policy, scenario in work:
         blocks = [(start, min(block, episodes - start)) for start in range(0, episodes, block)]
         refs.append(
-            [remote.remote(policy, scenario, n, env_id, base + start, sections) for start, n in blocks]
+            [
+                remote.remote(evaluate, policy, scenario, n, env_id, base + start, sections)
+                for start, n in blocks
+            ]
         )
     out = []
     for per_work in refs:

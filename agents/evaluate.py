@@ -233,7 +233,7 @@ def main(argv: list[str] | None = None) -> None:
     if args.ray is not None:
         distributed.init(args.ray)
         rows = distributed.evaluate_many(
-            [(args.policy, args.scenario)], args.episodes, args.env, args.ray_block
+            [(args.policy, args.scenario)], args.episodes, args.env, args.ray_block, evaluate=evaluate
         )[0]
     else:
         rows = evaluate(args.policy, args.scenario, args.episodes, args.env, show_progress=True)

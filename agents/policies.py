@@ -67,8 +67,6 @@ def load_policy(name: str, env_id: str = DEFAULT_ENV, venv=None):
     else:
         path = pretrained_dir(name, env_id) if name in AGENTS else Path(name)
     if (path / "rllib_checkpoint.json").exists():  # a checkpoint of agents.rllib_ppo
-        from agents.rllib_ppo import RLlibPolicy
-
         return RLlibPolicy.load(path)
     if not run_files(path)[0].exists():
         if name in AGENTS:
@@ -97,6 +95,58 @@ def algo_class(algo: str):
     from stable_baselines3 import PPO, SAC
 
     return {"ppo": PPO, "sac": SAC}[algo]
+
+
+#: The options of agents.rllib_ppo's training envs (so of its checkpoints' evaluation envs).
+RLLIB_ENV_OPTIONS: dict[str, Any] = {"action_mode": "computed_torque"}
+
+
+class RLlibPolicy:
+    """An RLlib RLModule with SB3's ``predict``: deterministic actions are the Gaussian's
+    mean, clipped to the action box. ``env_kwargs`` are the training env's options."""
+
+    def __init__(self, module, obs_stats: tuple[np.ndarray, np.ndarray] | None = None):
+        self.module = module
+        self.env_kwargs = dict(RLLIB_ENV_OPTIONS)
+        self.obs_stats = obs_stats
+
+    @classmethod
+    def load(cls, path: Path) -> RLlibPolicy:
+        """The policy of a checkpoint `train` saved, with its observation statistics."""
+        from ray.rllib.core.rl_module.rl_module import RLModule
+
+        path = Path(path).resolve()
+        module = RLModule.from_checkpoint(path / "learner_group" / "learner" / "rl_module" / "default_policy")
+        stats = path / "obs_stats.npz"
+        if not stats.exists():
+            return cls(module)
+        with np.load(stats) as s:
+            return cls(module, (s["mean"], s["var"]))
+
+    def predict(
+        self,
+        observation: np.ndarray | dict[str, np.ndarray],
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        import torch
+
+        obs = np.asarray(observation, np.float32)
+        x = obs.reshape(-1, obs.shape[-1])
+        if self.obs_stats is not None:  # the training envs' normaliser, frozen
+            mean, var = self.obs_stats
+            x = ((x - mean) / np.sqrt(var + 1e-8)).astype(np.float32)
+        batch = torch.from_numpy(np.ascontiguousarray(x))
+        with torch.no_grad():
+            out = self.module.forward_inference({"obs": batch})
+        inputs = out["action_dist_inputs"].numpy()
+        mean = inputs[:, : inputs.shape[1] // 2]
+        if not deterministic:
+            std = np.exp(inputs[:, inputs.shape[1] // 2 :])
+            mean = mean + std * np.random.default_rng().standard_normal(mean.shape)
+        actions = np.clip(mean, -1.0, 1.0).astype(np.float32)
+        return actions.reshape(*obs.shape[:-1], 3), None
 
 
 class History:

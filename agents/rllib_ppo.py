@@ -27,13 +27,14 @@ import numpy as np
 
 from agents.cli_args import non_negative_int, positive_int
 from agents.common import DEFAULT_ENV, load_config, plain_doc
+from agents.policies import RLLIB_ENV_OPTIONS as ENV_OPTIONS
+from agents.policies import RLlibPolicy
 
 if TYPE_CHECKING:
     from latticeweld.types import TaskName
 
 ENV_ID = DEFAULT_ENV
 ENV_NAME = ENV_ID.replace("/", "-").lower()
-ENV_OPTIONS = {"action_mode": "computed_torque"}
 
 
 def task_name() -> TaskName:
@@ -143,54 +144,6 @@ def set_log_std(algo, value: float) -> None:
             if "log_std" in name:
                 p.fill_(value)
     algo.env_runner_group.sync_weights(from_worker_or_learner_group=algo.learner_group)
-
-
-class RLlibPolicy:
-    """An RLlib RLModule with SB3's ``predict``: deterministic actions are the Gaussian's
-    mean, clipped to the action box. ``env_kwargs`` are the training env's options."""
-
-    def __init__(self, module, obs_stats: tuple[np.ndarray, np.ndarray] | None = None):
-        self.module = module
-        self.env_kwargs = dict(ENV_OPTIONS)
-        self.obs_stats = obs_stats
-
-    @classmethod
-    def load(cls, path: Path) -> RLlibPolicy:
-        """The policy of a checkpoint `train` saved, with its observation statistics."""
-        from ray.rllib.core.rl_module.rl_module import RLModule
-
-        path = Path(path).resolve()
-        module = RLModule.from_checkpoint(path / "learner_group" / "learner" / "rl_module" / "default_policy")
-        stats = path / "obs_stats.npz"
-        if not stats.exists():
-            return cls(module)
-        with np.load(stats) as s:
-            return cls(module, (s["mean"], s["var"]))
-
-    def predict(
-        self,
-        observation: np.ndarray | dict[str, np.ndarray],
-        state: tuple[np.ndarray, ...] | None = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = True,
-    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
-        import torch
-
-        obs = np.asarray(observation, np.float32)
-        x = obs.reshape(-1, obs.shape[-1])
-        if self.obs_stats is not None:  # the training envs' normaliser, frozen
-            mean, var = self.obs_stats
-            x = ((x - mean) / np.sqrt(var + 1e-8)).astype(np.float32)
-        batch = torch.from_numpy(np.ascontiguousarray(x))
-        with torch.no_grad():
-            out = self.module.forward_inference({"obs": batch})
-        inputs = out["action_dist_inputs"].numpy()
-        mean = inputs[:, : inputs.shape[1] // 2]
-        if not deterministic:
-            std = np.exp(inputs[:, inputs.shape[1] // 2 :])
-            mean = mean + std * np.random.default_rng().standard_normal(mean.shape)
-        actions = np.clip(mean, -1.0, 1.0).astype(np.float32)
-        return actions.reshape(*obs.shape[:-1], 3), None
 
 
 def train(

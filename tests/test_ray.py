@@ -21,7 +21,7 @@ def local_ray():
 
 def test_distributed_evaluation_equals_the_single_process_run_metric_for_metric():
     work = [("tuned", "nominal"), ("ppo", "sensor_noise"), ("residual_ppo", "model_mismatch")]
-    got = distributed.evaluate_many(work, 6, "LatticeWeld/CornerTurn-v2", block=4)
+    got = distributed.evaluate_many(work, 6, "LatticeWeld/CornerTurn-v2", block=4, evaluate=evaluate)
     for (policy, scenario), rows in zip(work, got, strict=True):
         ref = evaluate(policy, scenario, 6, "LatticeWeld/CornerTurn-v2")
         assert rows == ref, (policy, scenario)
