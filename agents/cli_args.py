@@ -30,6 +30,17 @@ def non_negative_int(text: str) -> int:
     return value
 
 
+def positive_float(text: str) -> float:
+    """A finite number > 0 (learning rates)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (0 < value < float("inf")):
+        raise argparse.ArgumentTypeError(f"{value} is out of range: valid values are finite numbers > 0")
+    return value
+
+
 def existing_dir(text: str) -> Path:
     """A directory that exists."""
     path = Path(text)

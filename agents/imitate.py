@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.cli_args import non_negative_int, positive_int
+from agents.cli_args import non_negative_int, positive_float, positive_int
 from agents.common import IMITATION_ENV, imitated_dir, next_run_dir, run_files
 from agents.policies import save_vecnormalize_json
 from agents.scenarios import SCENARIOS
@@ -136,10 +136,12 @@ def _model(seed: int, obs_space, history: int, history_actions: bool):
     return PPO("MlpPolicy", Shell(), seed=seed, learning_rate=LR_START, policy_kwargs={"net_arch": NET_ARCH})
 
 
-def _fit(policy, x: np.ndarray, y: np.ndarray, epochs: int, rng: np.random.Generator) -> float:
+def _fit(
+    policy, x: np.ndarray, y: np.ndarray, epochs: int, rng: np.random.Generator, lr_end: float = LR_END
+) -> float:
     """Regression of the policy's mean action on the expert's, each action weighted by the
     inverse of its spread in the data (the slider input varies less than the wheels'); the
-    learning rate decays from LR_START to LR_END over the epochs."""
+    learning rate decays from LR_START to ``lr_end`` over the epochs."""
     import torch
 
     opt = policy.optimizer
@@ -152,7 +154,7 @@ def _fit(policy, x: np.ndarray, y: np.ndarray, epochs: int, rng: np.random.Gener
         order = torch.as_tensor(rng.permutation(len(x)))
         for i in range(0, len(x), 512):
             for group in opt.param_groups:
-                group["lr"] = LR_START + (LR_END - LR_START) * done / max(total - 1, 1)
+                group["lr"] = LR_START + (lr_end - LR_START) * done / max(total - 1, 1)
             batch = order[i : i + 512]
             mean = policy.get_distribution(xt[batch]).distribution.mean
             loss = (((mean - yt[batch]) ** 2) * weight).mean()
@@ -185,6 +187,7 @@ def imitate(
     distribution: str = DEFAULT_DISTRIBUTION,
     history: int = DEFAULT_HISTORY,
     history_actions: bool = True,
+    lr_end: float = LR_END,
 ) -> Path:
     import latticeweld as lw
     import torch
@@ -243,7 +246,7 @@ def imitate(
         data_x, data_y = np.concatenate(xs), np.concatenate(ys)
         if rms is None:
             rms = _Obs(data_x)
-        loss = _fit(model.policy, _normalize(data_x, rms), data_y, epochs, rng)
+        loss = _fit(model.policy, _normalize(data_x, rms), data_y, epochs, rng, lr_end)
         predictor = LearnedPolicy(
             model=model,
             obs_rms=rms,
@@ -295,13 +298,14 @@ def imitate(
             "train_sets": [{"share": share, **extra} for share, extra in sets],
             "history": history,
             "history_actions": history_actions,
-            "learning_rate": [LR_START, LR_END],
+            "learning_rate": [LR_START, lr_end],
             "net_arch": NET_ARCH,
             "normalize": {},
         },
         "command": (
             f"python -m agents.imitate --seed {seed} --distribution {distribution} --history {history}"
             + ("" if history_actions else " --no-history-actions")
+            + ("" if lr_end == LR_END else f" --lr-end {lr_end}")
         ),
         "machine": "x86_64, 2 cores",
     }
@@ -397,6 +401,13 @@ def main(argv: list[str] | None = None) -> None:
         action="store_true",
         help="the history holds past observations only, not the actions applied",
     )
+    ap.add_argument(
+        "--lr-end",
+        type=positive_float,
+        default=LR_END,
+        help=f"learning rate at the end of each refit, from {LR_START} (default {LR_END}; "
+        f"{LR_START}: constant)",
+    )
     ap.add_argument("--out", type=Path, default=None, help="run directory (default runs/dagger_mpc/...)")
     ap.add_argument("--export", action="store_true", help="ship the run as the dagger_mpc agent")
     ap.add_argument("--card", type=Path, metavar="RUN", help="only write the model card of a run")
@@ -415,6 +426,7 @@ def main(argv: list[str] | None = None) -> None:
         distribution=a.distribution,
         history=a.history,
         history_actions=not a.no_history_actions,
+        lr_end=a.lr_end,
     )
 
 
