@@ -4,7 +4,9 @@ message and exit status 2, before anything is trained or written."""
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
+from typing import Any
 
 
 def _whole(text: str) -> int:
@@ -39,6 +41,18 @@ def positive_float(text: str) -> float:
     if not (0 < value < float("inf")):
         raise argparse.ArgumentTypeError(f"{value} is out of range: valid values are finite numbers > 0")
     return value
+
+
+def json_options(text: str) -> dict[str, Any]:
+    """A JSON object of env options; its arrays become tuples (``"v_ref_range": [0.005, 0.01]``).
+    The env validates the names and values when it is built."""
+    try:
+        value = json.loads(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"{text!r} is not JSON ({exc})") from None
+    if not isinstance(value, dict):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a JSON object of options")
+    return {k: tuple(v) if isinstance(v, list) else v for k, v in value.items()}
 
 
 def existing_dir(text: str) -> Path:

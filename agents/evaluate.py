@@ -21,7 +21,7 @@ from typing import Any, cast
 import numpy as np
 
 from agents import distributed
-from agents.cli_args import positive_int
+from agents.cli_args import json_options, positive_int
 from agents.common import DEFAULT_ENV, plain_doc, progress
 from agents.policies import load_policy, policy_env
 from agents.scenarios import GENERALISATION, SCENARIOS, SEED_BASE
@@ -226,10 +226,19 @@ def main(argv: list[str] | None = None) -> None:
         default="nominal",
         help="scenario (default nominal)",
     )
+    ap.add_argument(
+        "--options",
+        type=json_options,
+        default={},
+        metavar="JSON",
+        help='env options on top of the scenario\'s, e.g. \'{"measurement_delay": 1, "actuator_lag": 0.01}\'',
+    )
     ap.add_argument("--episodes", type=positive_int, default=100, help="seeded episodes (default 100)")
     ap.add_argument("--env", default=DEFAULT_ENV, help=f"env id (default {DEFAULT_ENV})")
     distributed.add_arguments(ap)
     args = ap.parse_args(argv)
+    if args.options:
+        args.scenario = {**(SCENARIOS | GENERALISATION)[args.scenario], **args.options}
     if args.ray is not None:
         distributed.init(args.ray)
         rows = distributed.evaluate_many(

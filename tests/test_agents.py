@@ -278,3 +278,18 @@ def test_long_commands_show_progress_with_an_eta_on_a_terminal_only(monkeypatch)
         text = stream.getvalue()
         # tqdm's "elapsed<remaining" is the ETA.
         assert ("benchmark: 100%" in text and "4/4" in text and "<" in text) == shown, text
+
+
+def test_evaluate_takes_options_on_top_of_the_scenario(capsys):
+    evaluate.main(
+        ["--policy", "tuned", "--scenario", "friction", "--options", '{"noise": 1.0}', "--episodes", "2"]
+    )
+    got = json.loads(capsys.readouterr().out)
+    want = evaluate.summarize(
+        evaluate.evaluate("tuned", {**scenarios.SCENARIOS["friction"], "noise": 1.0}, 2)
+    )
+    assert got == pytest.approx(want) and got != pytest.approx(
+        evaluate.summarize(evaluate.evaluate("tuned", "friction", 2))
+    )
+    with pytest.raises(SystemExit):
+        evaluate.main(["--policy", "tuned", "--options", "[1]"])
