@@ -4,12 +4,15 @@ the robot's observations, on ``LatticeWeld/CornerTurn-v3``.
 The expert is ``mpc_oracle``: a deterministic solve from the true state, so it can label any
 state the learner visits (the measured MPC's estimator assumes its own actions were
 applied). The learner is an SB3 PPO policy (an MLP on the normalised observation) trained by
-regression on the expert's actions; it acts on the observation alone, as every other policy
-does. Round 0 rolls out the expert; each later round rolls out the learner (mixed with the
+regression on the expert's actions; it acts on the observation alone (with ``--history``,
+also on its past observations and actions: :class:`agents.policies.History`), as every other
+policy does. Round 0 rolls out the expert; each later round rolls out the learner (mixed with the
 expert at probability ``beta``, halved per round), labels every visited state with the
-expert, aggregates and refits. Each round is validated on the acceptable-weld rate (v3
-completion) over seeded validation episodes of the training distribution and of the
-benchmark's generalisation extremes; the best round is kept.
+expert, aggregates and refits, the learning rate decaying over each refit. Each round is
+validated on the acceptable-weld rate (v3 completion) over seeded validation episodes of the
+training distribution, of the benchmark's generalisation extremes and of three of its
+disturbances (noise, the robot as built, the magnet); the best round is kept (the worst case
+first, then the mean).
 
     python -m agents.imitate --seed 0 [--export]
 """

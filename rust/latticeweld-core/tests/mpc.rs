@@ -247,3 +247,20 @@ fn bad_settings_and_tasks_are_refused_by_name() {
     let mut measured = MpcPolicy::new(MpcVariant::Measured, MpcSettings::default(), &cfg).unwrap();
     assert!(measured.act_true(&env).is_err());
 }
+
+#[test]
+fn counting_encoders_and_a_delay_keep_the_weld_speed_inside_half_the_band() {
+    // A count difference is the mean speed over the last period: the wheel-speed filter
+    // compares it with its predicted mean, so accelerations are not read as speed errors.
+    let cfg = corner(&[("measurement_delay", 1.0), ("encoder_counts", 20000.0)]);
+    for seed in [10_000, 10_001, 10_002] {
+        let (m, _) = episode(&cfg, MpcVariant::Measured, seed);
+        assert!(m.acceptable_weld, "seed {seed}: {m:?}");
+        let half_band = 0.5 * DEFAULT_TOLERANCE.speed_band * 7.5;
+        assert!(
+            m.speed_max_err_settled_mm_s <= half_band,
+            "seed {seed}: {} mm/s",
+            m.speed_max_err_settled_mm_s
+        );
+    }
+}

@@ -100,10 +100,19 @@ impl MpcPolicy {
             None => [0.0; 2],
         };
         let dt = self.config.control_dt;
+        // Counting encoders report the mean speed over the last period (count differences),
+        // not its end: the reading is compared with the predicted mean, half a period behind.
+        let counting = self.config.encoder_counts > 0.0
+            || self.config.draws.iter().any(|d| d.0 == "encoder_counts");
         let eta = match self.rates {
             Some(r) => std::array::from_fn(|i| {
                 let predicted = r[i] + u_seen[i] * dt;
-                predicted + RATE_FILTER_GAIN * (measured[i] - predicted)
+                let seen = if counting {
+                    r[i] + 0.5 * u_seen[i] * dt
+                } else {
+                    predicted
+                };
+                predicted + RATE_FILTER_GAIN * (measured[i] - seen)
             }),
             None => measured,
         };
