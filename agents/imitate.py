@@ -373,6 +373,32 @@ def write_card(run: Path) -> Path:
     return card
 
 
+def report(runs: list[Path]) -> str:
+    """A markdown table of DAgger runs, one row per run from its meta.json: the selected
+    round, its validation per case, the first round at >= 95% nominal and the wall time."""
+    metas = [json.loads((run_files(Path(run))[1] / "meta.json").read_text()) for run in runs]
+    # The cases of every run, in VALIDATION's order ("—" where a run was not validated on one).
+    cases = [c for c in VALIDATION if any(c in m["selected_validation"] for m in metas)]
+    rows = []
+    for meta in metas:
+        sel = meta["selected_validation"]
+        first = next((h for h in meta["history"] if h["nominal"] >= 0.95), None)
+        nominal = [f"{h['nominal']:.0%}" for h in meta["history"]]
+        rows.append(
+            f"| {meta['seed']} | {meta['selected_round']} | "
+            + " / ".join(f"{100 * sel[c]:.0f}" if c in sel else "—" for c in cases)
+            + f" | {', '.join(nominal)} | "
+            + (f"{first['round']} ({first['wall_s']:.0f})" if first else "never")
+            + f" | {meta['wall_time_s']:.0f} |"
+        )
+    head = [
+        "| seed | selected round | validation (%): " + " / ".join(cases) + " | nominal per round "
+        "| first round ≥ 95% nominal (wall s) | wall s |",
+        "|---|---|---|---|---|---|",
+    ]
+    return "\n".join(head + rows)
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m agents.imitate", description=__doc__.split("\n\n")[0])
     ap.add_argument("--seed", type=non_negative_int, default=0, help="training seed (default 0)")
@@ -414,7 +440,11 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--out", type=Path, default=None, help="run directory (default runs/dagger_mpc/...)")
     ap.add_argument("--export", action="store_true", help="ship the run as the dagger_mpc agent")
     ap.add_argument("--card", type=Path, metavar="RUN", help="only write the model card of a run")
+    ap.add_argument("--report", type=Path, nargs="+", metavar="RUN", help="only print a table of runs")
     a = ap.parse_args(argv)
+    if a.report:
+        print(report(a.report))
+        return
     if a.card:
         print(write_card(a.card))
         return

@@ -179,6 +179,8 @@ def test_imitation_writes_a_loadable_run_that_is_evaluated_on_its_own_task(tmp_p
     assert model.exists() and (params / "vecnormalize.json").exists() and (run / "README.md").exists()
     meta = json.loads((params / "meta.json").read_text())
     assert meta["env_id"] == "LatticeWeld/CornerTurn-v3" and meta["selected_round"] == 0
+    table = imitate.report([run, run]).splitlines()
+    assert len(table) == 4 and table[2].startswith("| 0 | 0 | ") and "noise / realistic / magnet" in table[0]
     policy = policies.load_policy(str(run))
     # A v3 policy on the v2 benchmark runs on v3 (its observation), the same seeded episodes.
     assert policies.policy_env(policy, "LatticeWeld/CornerTurn-v2") == "LatticeWeld/CornerTurn-v3"
