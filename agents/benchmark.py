@@ -437,6 +437,22 @@ def tradeoff_lines(picture: dict[str, list[dict[str, Any]]]) -> list[str]:
     return lines
 
 
+def acceptable_table(summaries: list[Path], stat: str = "acceptable_rate") -> str:
+    """A scenario x policy markdown table of one statistic from benchmark summary.csv files
+    (several runs of the benchmark side by side, e.g. one per training seed)."""
+    cells: dict[str, dict[str, str]] = {}
+    policies: list[str] = []
+    fmt = STAT_BY_NAME[stat].fmt
+    for path in summaries:
+        with open(path) as f:
+            for r in csv.DictReader(f):
+                policies += [] if r["policy"] in policies else [r["policy"]]
+                cells.setdefault(r["scenario"], {})[r["policy"]] = fmt.format(float(r[stat]))
+    head = ["| scenario | " + " | ".join(policies) + " |", "|---" * (len(policies) + 1) + "|"]
+    rows = [f"| {s} | " + " | ".join(row.get(p, "—") for p in policies) + " |" for s, row in cells.items()]
+    return "\n".join(head + rows)
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(
         prog="python -m agents.benchmark",
@@ -480,8 +496,19 @@ def main(argv: list[str] | None = None) -> None:
         help="acceptable weld's weld-speed band, a share of v_ref (default 0.1)",
     )
     ap.add_argument("--train", action="store_true", help="retrain the shipped agents from the configs first")
+    ap.add_argument(
+        "--table",
+        type=Path,
+        nargs="+",
+        metavar="SUMMARY_CSV",
+        help="only print the acceptable-weld rates of earlier runs' summary.csv, side by side",
+    )
+    ap.add_argument("--stat", default="acceptable_rate", choices=sorted(STAT_BY_NAME), help="with --table")
     distributed.add_arguments(ap)
     args = ap.parse_args(argv)
+    if args.table:
+        print(acceptable_table(args.table, args.stat))
+        return
     if args.train:
         from agents.train import train
 

@@ -295,3 +295,15 @@ def test_evaluate_takes_options_on_top_of_the_scenario(capsys):
     )
     with pytest.raises(SystemExit):
         evaluate.main(["--policy", "tuned", "--options", "[1]"])
+
+
+def test_benchmark_tables_put_runs_side_by_side(tmp_path):
+    for name, rate in (("a", 1.0), ("b", 0.37)):
+        (tmp_path / f"{name}.csv").write_text(
+            f"scenario,policy,acceptable_rate,seam_rms_mm\nnominal,{name},{rate},0.05\nmagnet,{name},0.5,0.07\n"
+        )
+    table = benchmark.acceptable_table([tmp_path / "a.csv", tmp_path / "b.csv"]).splitlines()
+    assert table[0] == "| scenario | a | b |"
+    assert table[2:] == ["| nominal | 100% | 37% |", "| magnet | 50% | 50% |"]
+    rms = benchmark.acceptable_table([tmp_path / "a.csv"], "seam_rms_mm").splitlines()
+    assert rms[2] == "| nominal | 0.050 |"
