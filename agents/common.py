@@ -28,10 +28,10 @@ class Agent:
 AGENTS: dict[str, Agent] = {
     a.name: a
     for a in (
-        Agent("ppo", "ppo", 1, "PPO with the start-state curriculum"),
+        Agent("ppo", "ppo", 1, "PPO"),
         Agent("ppo_dr", "ppo", 2, "PPO trained on weld speeds and turning offsets drawn per episode"),
         Agent("residual_ppo", "ppo", 3, "PPO residual on the paper's controller, trained under mismatch"),
-        Agent("sac", "sac", 1, "SAC with the start-state curriculum, rewards normalised"),
+        Agent("sac", "sac", 1, "SAC"),
     )
 }
 

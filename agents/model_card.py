@@ -220,7 +220,8 @@ def card(run: Path, episodes: int, reuse: bool = False, gif: bool = True) -> Pat
         )
     video = ""
     if gif:
-        episode_gif(run, env_id, params / "episode.gif")
+        if not (reuse and (params / "episode.gif").exists()):
+            episode_gif(run, env_id, params / "episode.gif")
         video = f"![one nominal episode]({params.name}/episode.gif)\n\n"
     extra = meta["config"].get("train_only_env_kwargs")
     train_only = (
@@ -232,6 +233,8 @@ def card(run: Path, episodes: int, reuse: bool = False, gif: bool = True) -> Pat
     first = meta.get("first_95pct")
     versions = ", ".join(f"{k} {v}" for k, v in meta.get("versions", {}).items())
     summary = AGENTS[agent].summary if agent in AGENTS else agent
+    if "start_rotation_range" in (extra or {}):
+        summary += ", trained with the start-state curriculum (docs/envs.md)"
     mode = meta["config"].get("env_kwargs", {}).get("action_mode", "torque")
     notes = "".join(f"- {n}\n" for n in caveats(meta, results))
     hyperparameters = yaml.safe_dump(meta["config"], sort_keys=False).strip()
