@@ -170,9 +170,14 @@ def caveats(meta: dict[str, Any], results: dict[str, dict[str, float]]) -> list[
 
 
 def load_snippet(run: Path, meta: dict[str, Any]) -> str:
+    """Python that loads the model with its frozen statistics, formatted as ruff formats it."""
     model, params = run_files(run)
-    kwargs = ", ".join(f"{k}={v!r}" for k, v in meta["config"].get("env_kwargs", {}).items())
-    kwargs = f", {kwargs}" if kwargs else ""
+
+    def literal(v: Any) -> str:
+        return f'"{v}"' if isinstance(v, str) else repr(v)
+
+    # One argument per line, with the trailing comma that keeps ruff from joining them.
+    kwargs = "".join(f"    {k}={literal(v)},\n" for k, v in meta["config"].get("env_kwargs", {}).items())
     algo = meta["algo"].upper()
     where = f"agents/pretrained/{run.parent.name}/{run.name}"
     return f"""```python
@@ -181,10 +186,14 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 from latticeweld.sb3 import LatticeWeldVecEnv
 
-venv = LatticeWeldVecEnv("{meta["env_id"]}", num_envs=1{kwargs})
-venv = VecNormalize.load("{where}/{params.name}/vecnormalize.pkl", venv)
+run = "{where}"
+venv = LatticeWeldVecEnv(
+    "{meta["env_id"]}",
+    num_envs=1,
+{kwargs})
+venv = VecNormalize.load(f"{{run}}/{params.name}/vecnormalize.pkl", venv)
 venv.training, venv.norm_reward = False, False  # frozen statistics, raw rewards
-model = {algo}.load("{where}/{model.name}")
+model = {algo}.load(f"{{run}}/{model.name}")
 obs = venv.reset()
 action, _ = model.predict(obs, deterministic=True)
 ```"""

@@ -98,7 +98,14 @@ def test_model_card_reports_the_models_evaluation(tmp_path):
     assert text.startswith("---\nlibrary_name: stable-baselines3\n") and "mean_reward" in text
     assert "episode.gif" in text and "VecNormalize.load(" in text and "10× scale" in text
     assert "computed-torque actions" in text and "Completion is not an acceptable weld" in text
-    exec(compile(text.split("```python\n")[1].split("```")[0], "card's load snippet", "exec"), {})
+    snippet = text.split("```python\n")[1].split("```")[0]
+    exec(compile(snippet, "card's load snippet", "exec"), {})
+    # The repository's lint formats the code blocks of markdown files too.
+    import subprocess
+    import sys
+
+    check = [sys.executable, "-m", "ruff", "format", "--check", "--stdin-filename", "snippet.py", "-"]
+    assert subprocess.run(check, input=snippet, text=True, capture_output=True).returncode == 0, snippet
     assert (run / "LatticeWeld-CornerTurn-v2" / "learning_curve.png").stat().st_size > 0
 
 
