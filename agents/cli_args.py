@@ -43,6 +43,17 @@ def positive_float(text: str) -> float:
     return value
 
 
+def unit_interval(text: str) -> float:
+    """A number in (0, 1] (filter gains)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (0 < value <= 1):
+        raise argparse.ArgumentTypeError(f"{value} is out of range: valid values are in (0, 1]")
+    return value
+
+
 def json_options(text: str) -> dict[str, Any]:
     """A JSON object of env options; its arrays become tuples (``"v_ref_range": [0.005, 0.01]``).
     The env validates the names and values when it is built."""

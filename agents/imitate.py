@@ -5,8 +5,10 @@ The expert is ``mpc_oracle``: a deterministic solve from the true state, so it c
 state the learner visits (the measured MPC's estimator assumes its own actions were
 applied). The learner is an SB3 PPO policy (an MLP on the normalised observation) trained by
 regression on the expert's actions; it acts on the observation alone (with ``--history``,
-also on its past observations and actions: :class:`agents.policies.History`), as every other
-policy does. Round 0 rolls out the expert; each later round rolls out the learner (mixed with the
+also on its past observations and actions: :class:`agents.policies.History`; with
+``--wheel-speed-filter``, on wheel speeds filtered against its own commands as the MPC's
+estimator filters them: :class:`agents.policies.WheelSpeedFilter`), as every other policy
+does. Round 0 rolls out the expert; each later round rolls out the learner (mixed with the
 expert at probability ``beta``, halved per round), labels every visited state with the
 expert, aggregates and refits, the learning rate decaying over each refit. Each round is
 validated on the acceptable-weld rate (v3 completion) over seeded validation episodes of the
@@ -27,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.cli_args import non_negative_int, positive_float, positive_int
+from agents.cli_args import non_negative_int, positive_float, positive_int, unit_interval
 from agents.common import IMITATION_ENV, imitated_dir, next_run_dir, run_files
 from agents.policies import save_vecnormalize_json
 from agents.scenarios import SCENARIOS
@@ -99,16 +101,21 @@ def _normalize(obs: np.ndarray, rms: _Obs, clip: float = 10.0) -> np.ndarray:
     return np.clip((obs - rms.mean) / np.sqrt(rms.var + 1e-8), -clip, clip).astype(np.float32)
 
 
-def _rollout(venv, expert, learner, memory, beta: float, steps: int, rng: np.random.Generator, seed: int):
-    """The inputs (observation and History) of the states the mixed policy visits, and the
-    expert's action in each."""
+def _rollout(
+    venv, expert, learner, memory, wheel_filter, beta: float, steps: int, rng: np.random.Generator, seed: int
+):
+    """The inputs (observation, filtered, and its History) of the states the mixed policy
+    visits, and the expert's action in each."""
     memory.reset()
+    if wheel_filter is not None:
+        wheel_filter.configure(venv)
     obs, _ = venv.reset(seed=seed)
     start = np.ones(venv.num_envs, bool)
     xs, ys = [], []
     for _ in range(steps):
         expert_action, _ = expert.predict(obs, episode_start=start)
-        x = memory.features(obs, start)
+        seen = obs if wheel_filter is None else wheel_filter.features(obs, start)
+        x = memory.features(seen, start)
         xs.append(x.copy())
         ys.append(expert_action.copy())
         action = expert_action
@@ -116,7 +123,9 @@ def _rollout(venv, expert, learner, memory, beta: float, steps: int, rng: np.ran
             own = learner(x)
             use_expert = rng.random(venv.num_envs) < beta
             action = np.where(use_expert[:, None], expert_action, own).astype(np.float32)
-        memory.push(obs, action)
+        memory.push(seen, action)
+        if wheel_filter is not None:
+            wheel_filter.push(action)
         obs, _, terminated, truncated, _ = venv.step(action)
         start = terminated | truncated
     return np.concatenate(xs), np.concatenate(ys)
@@ -191,13 +200,14 @@ def imitate(
     history: int = DEFAULT_HISTORY,
     history_actions: bool = True,
     lr_end: float = LR_END,
+    wheel_speed_filter: float | None = None,
 ) -> Path:
     import latticeweld as lw
     import torch
     from gymnasium.vector import AutoresetMode
 
     from agents.evaluate import evaluate, summarize
-    from agents.policies import History, LearnedPolicy
+    from agents.policies import History, LearnedPolicy, WheelSpeedFilter
     from agents.scenarios import VALIDATION_SEED_BASE
 
     if distribution not in DISTRIBUTIONS:
@@ -243,7 +253,10 @@ def imitate(
         beta = 0.5**k
         for j, (venv, expert) in enumerate(zip(venvs, experts, strict=True)):
             memory = History(history, history_actions)
-            x, y = _rollout(venv, expert, learner, memory, beta, steps, rng, seed * 1000 + 100 * j + k)
+            wheel_filter = None if wheel_speed_filter is None else WheelSpeedFilter(wheel_speed_filter, venv)
+            x, y = _rollout(
+                venv, expert, learner, memory, wheel_filter, beta, steps, rng, seed * 1000 + 100 * j + k
+            )
             xs.append(x)
             ys.append(y)
         data_x, data_y = np.concatenate(xs), np.concatenate(ys)
@@ -256,6 +269,7 @@ def imitate(
             env_kwargs=INTERFACE,
             history=history,
             history_actions=history_actions,
+            wheel_speed_filter=wheel_speed_filter,
         )
         rates = {
             name: summarize(
@@ -301,6 +315,7 @@ def imitate(
             "train_sets": [{"share": share, **extra} for share, extra in sets],
             "history": history,
             "history_actions": history_actions,
+            "wheel_speed_filter": wheel_speed_filter,
             "learning_rate": [LR_START, lr_end],
             "net_arch": NET_ARCH,
             "normalize": {},
@@ -309,6 +324,7 @@ def imitate(
             f"python -m agents.imitate --seed {seed} --distribution {distribution} --history {history}"
             + ("" if history_actions else " --no-history-actions")
             + ("" if lr_end == LR_END else f" --lr-end {lr_end}")
+            + ("" if wheel_speed_filter is None else f" --wheel-speed-filter {wheel_speed_filter}")
         ),
         "machine": "x86_64, 2 cores",
     }
@@ -437,6 +453,14 @@ def main(argv: list[str] | None = None) -> None:
         help=f"learning rate at the end of each refit, from {LR_START} (default {LR_END}; "
         f"{LR_START}: constant)",
     )
+    ap.add_argument(
+        "--wheel-speed-filter",
+        type=unit_interval,
+        default=None,
+        metavar="GAIN",
+        help="read the wheel speeds through the MPC estimator's filter with this gain per step "
+        "(the MPC's is 0.25; default: unfiltered)",
+    )
     ap.add_argument("--out", type=Path, default=None, help="run directory (default runs/dagger_mpc/...)")
     ap.add_argument("--export", action="store_true", help="ship the run as the dagger_mpc agent")
     ap.add_argument("--card", type=Path, metavar="RUN", help="only write the model card of a run")
@@ -460,6 +484,7 @@ def main(argv: list[str] | None = None) -> None:
         history=a.history,
         history_actions=not a.no_history_actions,
         lr_end=a.lr_end,
+        wheel_speed_filter=a.wheel_speed_filter,
     )
 
 

@@ -20,6 +20,8 @@ from agents.common import (
     split_env_kwargs,
 )
 
+#: The env imitation trains on, whose defaults a wheel-speed filter assumes until configured.
+DEFAULT_IMITATION_ENV = "LatticeWeld/CornerTurn-v3"
 #: Rows per forward pass of a learned policy's deterministic inference (see LearnedPolicy.predict).
 INFERENCE_CHUNK = 64
 
@@ -194,10 +196,83 @@ class History:
         self._obs = self._act = None
 
 
+class WheelSpeedFilter:
+    """The MPC estimator's wheel-speed filter (docs/model.md §10), for a learned policy: each
+    wheel's speed is predicted from the wheel acceleration the policy commanded last (its
+    computed-torque action times ``u_p_max``, exact on the nominal plant under eq 25) and
+    corrected towards the encoder's reading by ``gain`` per control step. The filtered speeds
+    replace the observation's two wheel-speed channels, and the weld-speed channel is
+    recomputed from them by the core (eq 20); an episode's first observation is taken as it
+    is. What it needs is what a robot has: its encoders and its own commands.
+
+    :meth:`configure` reads the control period, ``u_p_max`` and the channels' scale from the
+    env acted on (a latticeweld env or vector env in computed-torque action mode, or an env
+    id: its defaults)."""
+
+    def __init__(self, gain: float, env: Any = DEFAULT_IMITATION_ENV):
+        from latticeweld.spec import OBS_CHANNEL_INDEX
+
+        if not 0.0 < gain <= 1.0:
+            raise ValueError(f"invalid wheel_speed_filter = {gain!r}: valid values are in (0, 1]")
+        self.gain = float(gain)
+        self.channels = [OBS_CHANNEL_INDEX["dtheta_r"], OBS_CHANNEL_INDEX["dtheta_l"]]
+        self._weld_speed = OBS_CHANNEL_INDEX["v_weld"]
+        self._speeds: np.ndarray | None = None  # (n, 2), in channel units
+        self._accel = np.zeros(2)
+        self.configure(env)
+
+    def configure(self, env: Any) -> WheelSpeedFilter:
+        import latticeweld as lw
+
+        task, config = lw.spec.task_of(env)
+        if isinstance(env, str):  # an id has no options: its defaults, in the filter's action mode
+            config = {"action_mode": "computed_torque"}
+        spec = lw.CoreEnv(cast(Any, task.name), **config).env_spec
+        options = spec.options()
+        if options["action_mode"] != "computed_torque":
+            raise ValueError(
+                "invalid action_mode for a wheel-speed filter: it predicts from computed-torque "
+                f"actions, and the env's action_mode is {options['action_mode']!r}"
+            )
+        self._task, self._config = task.name, config
+        scale = spec.obs_scale[self.channels]
+        # Channel units gained per unit action over one control period.
+        self._per_action = float(options["u_p_max"]) * spec.control_dt / scale
+        self.reset()
+        return self
+
+    def features(self, obs: np.ndarray, episode_start: np.ndarray | None) -> np.ndarray:
+        measured = obs[:, self.channels].astype(np.float64)
+        if self._speeds is None or self._speeds.shape != measured.shape:
+            self._speeds = measured
+        else:
+            predicted = self._speeds + self._accel
+            self._speeds = predicted + self.gain * (measured - predicted)
+            if episode_start is not None:
+                rows = np.asarray(episode_start, bool)
+                self._speeds[rows] = measured[rows]
+        from latticeweld import _core
+
+        out = np.array(obs, np.float32)  # a C-contiguous copy
+        out[:, self.channels] = self._speeds.astype(np.float32)
+        out[:, self._weld_speed] = _core.weld_speed_channel(cast(Any, self._task), out, **self._config)
+        return out
+
+    def push(self, action: np.ndarray) -> None:
+        """Records the actions applied to the last observation."""
+        self._accel = np.asarray(action, np.float64)[:, :2] * self._per_action
+
+    def reset(self) -> None:
+        self._speeds = None
+        self._accel = np.zeros(2)
+
+
 class LearnedPolicy:
     """A trained SB3 model plus its VecNormalize statistics, with SB3's ``predict`` signature,
     acting on raw env observations (the statistics are applied here, frozen). A run trained
-    with ``history`` (its meta's config) acts on the observation and its :class:`History`.
+    with ``history`` (its meta's config) acts on the observation and its :class:`History`;
+    one trained with ``wheel_speed_filter`` (a gain) reads the wheel speeds through a
+    :class:`WheelSpeedFilter` (:meth:`bind` configures it for the env acted on).
 
     ``model_dir`` is an RL Zoo run directory (``<EnvName>.zip`` and ``<EnvName>/`` with
     meta.json and the statistics). ``env_kwargs`` are the options fixed at construction the
@@ -217,11 +292,13 @@ class LearnedPolicy:
         env_kwargs: dict[str, Any] | None = None,
         history: int = 0,
         history_actions: bool = True,
+        wheel_speed_filter: float | None = None,
     ):
         self.obs_mean: np.ndarray | None = None
         self.obs_var: np.ndarray | None = None
         self.clip, self.eps = clip_obs, epsilon
         self.history = History(history, history_actions)
+        self.wheel_filter = None if wheel_speed_filter is None else WheelSpeedFilter(wheel_speed_filter)
         if model is not None:
             self.model, self.env_kwargs, self.meta = model, dict(env_kwargs or {}), {}
             if obs_rms is not None:
@@ -242,6 +319,9 @@ class LearnedPolicy:
         self.env_kwargs = split_env_kwargs(meta["config"].get("env_kwargs", {}))[0]
         config = meta["config"]
         self.history = History(int(config.get("history", 0)), bool(config.get("history_actions", True)))
+        gain = config.get("wheel_speed_filter")
+        env_id = self.env_id or DEFAULT_ENV
+        self.wheel_filter = None if gain is None else WheelSpeedFilter(float(gain), env_id)
         try:
             self.model = algo_class(algo).load(model_file, device=device)
         except Exception as exc:  # SB3 raises several types for a damaged zip
@@ -287,6 +367,12 @@ class LearnedPolicy:
         deterministic: bool = False,
     ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
         obs = np.asarray(observation, np.float32)
+        if self.wheel_filter is not None:
+            if obs.ndim != 2:
+                raise ValueError(
+                    f"a policy with a wheel-speed filter acts on a batch (n, obs_dim), got {obs.shape}"
+                )
+            obs = self.wheel_filter.features(obs, episode_start)
         if self.history.depth:
             if obs.ndim != 2:
                 raise ValueError(f"a policy with history acts on a batch (n, obs_dim), got {obs.shape}")
@@ -303,6 +389,8 @@ class LearnedPolicy:
         else:
             action = self._deterministic(x)
         self.history.push(obs, action)
+        if self.wheel_filter is not None:
+            self.wheel_filter.push(action)
         return action, state
 
     def _deterministic(self, x: np.ndarray) -> np.ndarray:
@@ -319,8 +407,16 @@ class LearnedPolicy:
         ]
         return np.clip(np.concatenate(chunks)[:n], -1.0, 1.0).astype(np.float32)
 
+    def bind(self, env: Any) -> LearnedPolicy:
+        """Configures the wheel-speed filter (if any) for `env`'s control period and limits."""
+        if self.wheel_filter is not None:
+            self.wheel_filter.configure(env)
+        return self
+
     def reset(self) -> None:
         self.history.reset()
+        if self.wheel_filter is not None:
+            self.wheel_filter.reset()
 
 
 def save_vecnormalize_json(vec_normalize, path: Path) -> None:
@@ -354,6 +450,11 @@ MPC_SKILL_OPTIONS = (
     "v_ref",
     "turn_offset",
     "measurement_delay",
+    "measurement_delay_range",
+    "actuator_lag",
+    "actuator_lag_range",
+    "encoder_counts",
+    "encoder_counts_range",
     "params",
 )
 

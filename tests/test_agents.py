@@ -234,6 +234,81 @@ def test_a_policy_with_history_gives_the_same_actions_whatever_the_batch_split(t
     assert [[r[k] for k in key] for r in whole] == [[r[k] for k in key] for r in halves]
 
 
+def _wheel_speed_runs(noise):
+    """A v3 computed-torque corner under the tuned controller: its observations with sensor
+    noise `noise` and without, on the same actions (the noise-free run's)."""
+    import gymnasium as gym
+
+    kwargs = {"num_envs": 4, "vectorization_mode": "vector_entry_point", "action_mode": "computed_torque"}
+    clean = gym.make_vec("LatticeWeld/CornerTurn-v3", **kwargs)
+    noisy = gym.make_vec("LatticeWeld/CornerTurn-v3", noise=noise, **kwargs)
+    tuned = policies.load_policy("tuned", "LatticeWeld/CornerTurn-v3").bind(clean)
+    obs, _ = clean.reset(seed=5)
+    seen, _ = noisy.reset(seed=5)
+    out = []
+    for _ in range(300):  # inside the episodes: no reset
+        action, _ = tuned.predict(obs)
+        out.append((obs, seen, action))
+        obs, *_ = clean.step(action)
+        seen, *_ = noisy.step(action)
+    return clean, out
+
+
+def test_the_wheel_speed_filter_removes_most_of_the_encoders_noise():
+    # Against the noise-free run's wheel speeds and weld speed: the filtered noisy channels
+    # err far less than the raw ones, and the weld-speed channel follows the filtered speeds.
+    env, steps = _wheel_speed_runs({"wheel_speed": 0.01})
+    wheel_filter = policies.WheelSpeedFilter(0.25, env)
+    raw_err, filtered_err = [], []
+    for k, (clean, noisy, action) in enumerate(steps):
+        x = wheel_filter.features(noisy, np.full(len(noisy), k == 0))
+        wheel_filter.push(action)
+        if k >= 20:  # the filter settled
+            raw_err.append(noisy[:, [4, 5, 8]] - clean[:, [4, 5, 8]])
+            filtered_err.append(x[:, [4, 5, 8]] - clean[:, [4, 5, 8]])
+        np.testing.assert_array_equal(np.delete(x, [4, 5, 8], 1), np.delete(noisy, [4, 5, 8], 1))
+    raw, filtered = (np.sqrt(np.mean(np.square(e), axis=(0, 1))) for e in (raw_err, filtered_err))
+    assert np.all(filtered < 0.5 * raw), (raw, filtered)
+
+
+def test_a_wheel_speed_filter_of_gain_one_changes_nothing_and_bad_settings_are_refused():
+    env, steps = _wheel_speed_runs({})
+    wheel_filter = policies.WheelSpeedFilter(1.0, env)
+    for k, (clean, _, action) in enumerate(steps[:50]):
+        seen = wheel_filter.features(clean, np.full(len(clean), k == 0))
+        np.testing.assert_allclose(seen, clean, atol=1e-5)
+        wheel_filter.push(action)
+    for gain in (0.0, 1.5, -1.0):
+        with pytest.raises(ValueError, match=r"wheel_speed_filter .* valid values are in \(0, 1\]"):
+            policies.WheelSpeedFilter(gain)
+    import gymnasium as gym
+
+    with pytest.raises(ValueError, match="action_mode"):
+        policies.WheelSpeedFilter(0.25, gym.make("LatticeWeld/CornerTurn-v3"))
+
+
+def test_imitation_with_a_wheel_speed_filter_ships_it_with_the_run(tmp_path):
+    from agents import imitate
+
+    run = imitate.imitate(
+        seed=0,
+        rounds=1,
+        num_envs=2,
+        steps=20,
+        epochs=1,
+        val_episodes=2,
+        out=tmp_path / "r_1",
+        wheel_speed_filter=0.25,
+    )
+    policy = policies.load_policy(str(run))
+    assert policy.wheel_filter is not None and policy.wheel_filter.gain == 0.25
+    meta = json.loads((common.run_files(run)[1] / "meta.json").read_text())
+    assert "--wheel-speed-filter 0.25" in meta["command"]
+    # Configured for the paper's 10 ms period by the evaluation (bind), then acting on it.
+    rows = evaluate.evaluate(policy, "paper_period", 2)
+    assert len(rows) == 2 and policy.wheel_filter._per_action[0] == pytest.approx(8.0 * 0.01)
+
+
 def test_a_run_is_named_after_its_env_whatever_its_directory(tmp_path):
     run = tmp_path / "train"  # `--out train`: not RL Zoo's <EnvName>_<id> name
     model, params = common.run_files(run, "LatticeWeld/CornerTurn-v2")

@@ -110,3 +110,15 @@ def test_agents_name_the_mpc_and_its_settings():
     # Re-scored under a stricter band, by the core's rule.
     agents.apply_tolerance(rows, seam_mm=1.5, speed_band=1e-3)
     assert not any(r["acceptable_weld"] for r in rows)
+
+
+def test_the_cell_mpc_skill_knows_the_robot_as_built():
+    # What the robot knows of itself (its delay, actuator lag and encoders), given to the
+    # cell, reaches the MPC corner skill's own CornerTurn config; what it does not know
+    # (the episode's perturbations) does not.
+    realism = {"measurement_delay": 1, "actuator_lag_range": (0.0, 0.01), "encoder_counts": 20000}
+    vectorization = {"num_envs": 2, "vectorization_mode": "vector_entry_point"}
+    env = gym.make_vec("LatticeWeld/LatticeCell-v0", **vectorization, noise=0.5, **realism)
+    hybrid = policies.load_policy("hybrid_mpc", "LatticeWeld/LatticeCell-v0").bind(env)
+    config = hybrid._mpc.config
+    assert {k: config[k] for k in realism} == realism and "noise" not in config

@@ -17,6 +17,7 @@ __all__ = [
     "MpcPolicy",
     "acceptable_weld",
     "apex_bound_mm",
+    "weld_speed_channel",
     "paper_simulation",
     "paper_claims",
     "_params_from_dict",
@@ -341,3 +342,6 @@ def acceptable_weld(
     speed_band: float | None = None,
 ) -> bool: ...
 def apex_bound_mm(task: _TaskName, **kwargs: Any) -> float: ...
+def weld_speed_channel(
+    task: _TaskName, obs: npt.NDArray[np.float32], **kwargs: Any
+) -> npt.NDArray[np.float32]: ...

@@ -210,11 +210,24 @@ pub fn heading_to_seam(heading_rel: f64, k: u32) -> f64 {
 /// Weld speed from measured signals: v_weld = (v − (x_ts + l_torch) φ̇) cos ψ_k − ẋ_ts sin ψ_k,
 /// which is eq (20) on the first seam (ψ_0 = φ − π/2).
 pub fn measured_weld_speed(p: &RobotParams, heading_rel: f64, r: &SensorReadings) -> f64 {
+    weld_speed_of(p, heading_rel, [r.dtheta_r, r.dtheta_l], r.x_ts, r.dx_ts)
+}
+
+/// [`measured_weld_speed`] from the signals it uses: the heading relative to the first seam,
+/// the wheel speeds [θ̇_r, θ̇_l], the slider position and speed.
+pub fn weld_speed_of(
+    p: &RobotParams,
+    heading_rel: f64,
+    wheel_speeds: [f64; 2],
+    x_ts: f64,
+    dx_ts: f64,
+) -> f64 {
+    let [dtheta_r, dtheta_l] = wheel_speeds;
     let c = p.r_w / (2.0 * p.b);
-    let v = 0.5 * p.r_w * (r.dtheta_r + r.dtheta_l);
-    let phi_dot = c * (r.dtheta_r - r.dtheta_l);
+    let v = 0.5 * p.r_w * (dtheta_r + dtheta_l);
+    let phi_dot = c * (dtheta_r - dtheta_l);
     let psi = heading_to_seam(heading_rel, seam_index(heading_rel));
-    (v - (r.x_ts + p.l_torch) * phi_dot) * psi.cos() - r.dx_ts * psi.sin()
+    (v - (x_ts + p.l_torch) * phi_dot) * psi.cos() - dx_ts * psi.sin()
 }
 
 /// Wraps an angle to (−π, π].

@@ -264,3 +264,25 @@ fn counting_encoders_and_a_delay_keep_the_weld_speed_inside_half_the_band() {
         );
     }
 }
+
+#[test]
+fn a_delay_with_an_actuator_lag_keeps_the_weld_speed_inside_the_band() {
+    // The robot as built: the state predicted past the delay and the wheel-speed filter pass
+    // the commanded inputs through the actuators' lag, so the apex's input changes are not
+    // read as speed errors one period late.
+    let cfg = corner(&[
+        ("measurement_delay", 1.0),
+        ("actuator_lag", 0.01),
+        ("encoder_counts", 20000.0),
+    ]);
+    for seed in 10_000..10_010 {
+        let (m, _) = episode(&cfg, MpcVariant::Measured, seed);
+        assert!(m.acceptable_weld, "seed {seed}: {m:?}");
+        let two_thirds_band = DEFAULT_TOLERANCE.speed_band * 7.5 * 2.0 / 3.0;
+        assert!(
+            m.speed_max_err_settled_mm_s <= two_thirds_band,
+            "seed {seed}: {} mm/s",
+            m.speed_max_err_settled_mm_s
+        );
+    }
+}

@@ -123,6 +123,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<mpc::PyMpcPolicy>()?;
     m.add_function(wrap_pyfunction!(mpc::acceptable_weld, m)?)?;
     m.add_function(wrap_pyfunction!(mpc::apex_bound_mm, m)?)?;
+    m.add_function(wrap_pyfunction!(mpc::weld_speed_channel, m)?)?;
     m.add_function(wrap_pyfunction!(paper::paper_simulation, m)?)?;
     m.add_function(wrap_pyfunction!(paper::paper_claims, m)?)?;
     m.add_function(wrap_pyfunction!(bench::_bench_rust_rollout, m)?)?;

@@ -1,7 +1,7 @@
 //! `MpcPolicy`: the core's nonlinear MPC for a batch of envs, its settings table, and the
 //! acceptable-weld tolerances and rule.
 
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -204,4 +204,25 @@ pub fn acceptable_weld(
 pub fn apex_bound_mm(task: &str, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<f64> {
     let c = config_from(task, kwargs)?;
     Ok(weld::apex_bound(&c.nominal, c.tau_slider_max, c.v_ref) * 1e3)
+}
+
+/// The weld-speed channel (eq 20) recomputed from each row's own heading, wheel-speed and
+/// slider channels, for a task's config (overridable by keyword).
+#[pyfunction]
+#[pyo3(signature = (task, obs, **kwargs))]
+pub fn weld_speed_channel<'py>(
+    py: Python<'py>,
+    task: &str,
+    obs: PyReadonlyArray2<'py, f32>,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyArray1<f32>>> {
+    let c = config_from(task, kwargs)?;
+    let dim = c.obs_dim();
+    let rows = obs.shape()[0];
+    let o = crate::conversions::f32_matrix("obs", &obs, rows, dim)?;
+    let out: Vec<f32> = o
+        .chunks_exact(dim)
+        .map(|row| core::env::observation::weld_speed_channel(&c, row))
+        .collect();
+    Ok(PyArray1::from_vec(py, out))
 }

@@ -89,7 +89,10 @@ pub struct MpcPolicy {
     rates: Option<[f64; 2]>,
     /// The input blocks applied at the last control steps, newest last: the measured variant
     /// predicts the state over the configured measurement delay with them.
-    applied: std::collections::VecDeque<[f64; A_DIM]>,
+    applied: std::collections::VecDeque<Applied>,
+    /// What the actuators hold at the start of the next control step (normalised inputs),
+    /// behind the commanded blocks by the configured actuator lag.
+    held: [f64; A_DIM],
     pub stats: MpcStats,
 }
 
@@ -98,6 +101,13 @@ pub struct MpcPolicy {
 /// Against encoder noise of 0.01 rad/s it removes most of the yaw-rate noise the plan would
 /// otherwise react to; under mismatch the correction keeps it unbiased.
 const RATE_FILTER_GAIN: f64 = 0.25;
+
+/// One control step's input: the block commanded and what the actuators held at its start.
+#[derive(Clone, Copy, Debug)]
+struct Applied {
+    block: [f64; A_DIM],
+    held: [f64; A_DIM],
+}
 
 /// What the MPC plans from: the state z, the measured wheel speeds (for the computed
 /// torque), the job's layout and v_ref.
@@ -155,6 +165,7 @@ impl MpcPolicy {
             turning_point: None,
             rates: None,
             applied: std::collections::VecDeque::new(),
+            held: [0.0; A_DIM],
             settings,
             stats: MpcStats::default(),
         })
@@ -169,6 +180,7 @@ impl MpcPolicy {
         self.turning_point = None;
         self.rates = None;
         self.applied.clear();
+        self.held = [0.0; A_DIM];
     }
 
     /// The normalised input block being applied (zeros before the first plan).

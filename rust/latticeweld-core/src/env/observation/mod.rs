@@ -261,14 +261,7 @@ pub fn observation(c: &EnvConfig, m: &Measured, odo: &Odometry, supervisor: &Sup
 /// (LatticeCell's current-seam heading plus its corner count), unwrapped.
 pub fn measured_from_obs(c: &EnvConfig, obs: &[f32]) -> Measured {
     let v = |i: usize| obs[i] as f64 * (CHANNELS[i].scale)(c);
-    // The weld speed is scaled by the episode's v_ref, which its own channel shows: the
-    // configured v_ref when that channel encodes exactly it (bit-exact decoding), else the
-    // channel's.
-    let v_ref_scale = if obs[ch::V_REF] == (c.v_ref / (CHANNELS[ch::V_REF].scale)(c)) as f32 {
-        c.v_ref
-    } else {
-        v(ch::V_REF)
-    };
+    let v_ref_scale = weld_speed_scale(c, obs);
     let heading = if c.task.kind.is_cell() {
         v(ch::HEADING) - v(ch::CORNER_COUNT) * FRAC_PI_2
     } else {
@@ -286,6 +279,31 @@ pub fn measured_from_obs(c: &EnvConfig, obs: &[f32]) -> Measured {
         weld_speed: obs[ch::V_WELD] as f64 * v_ref_scale,
         v_ref: v(ch::V_REF),
     }
+}
+
+/// The weld-speed channel's scale: the episode's v_ref, which its own channel shows (the
+/// configured v_ref when that channel encodes exactly it, for bit-exact decoding).
+fn weld_speed_scale(c: &EnvConfig, obs: &[f32]) -> f64 {
+    if obs[ch::V_REF] == (c.v_ref / (CHANNELS[ch::V_REF].scale)(c)) as f32 {
+        c.v_ref
+    } else {
+        obs[ch::V_REF] as f64 * (CHANNELS[ch::V_REF].scale)(c)
+    }
+}
+
+/// The weld-speed channel (eq 20 on the nominal parameters) recomputed from an observation's
+/// own heading, wheel-speed and slider channels: after a policy replaces its wheel speeds by
+/// filtered ones, the weld speed it reads follows them.
+pub fn weld_speed_channel(c: &EnvConfig, obs: &[f32]) -> f32 {
+    let m = measured_from_obs(c, obs);
+    let speed = crate::sensors::weld_speed_of(
+        &c.nominal,
+        m.heading,
+        [m.dtheta_r, m.dtheta_l],
+        m.x_ts,
+        m.dx_ts,
+    );
+    (speed / weld_speed_scale(c, obs)) as f32
 }
 
 /// Observation bounds of an env.
