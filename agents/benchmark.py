@@ -162,37 +162,61 @@ def timeseries(policy_name: str, env_id: str, seed: int) -> dict[str, np.ndarray
     return {n: arr[:, i] for i, n in enumerate(names)}
 
 
+def robust_limits(values: dict[str, np.ndarray], spread: float = 3.0) -> tuple[float, float, set[str]]:
+    """A panel's y range that one outlier does not flatten: the union of the policies'
+    1st-99th percentile ranges, after setting aside, widest first, each policy whose range is
+    more than `spread` times the union of the rest (at most half of them). Returns the range
+    (with a margin) and the policies set aside, which leave the panel."""
+    ranges = {n: np.percentile(v, [1, 99]) for n, v in values.items() if len(v)}
+
+    def union(names: set[str]) -> tuple[float, float]:
+        return min(ranges[n][0] for n in names), max(ranges[n][1] for n in names)
+
+    kept = set(ranges)
+    while len(kept) > max(2, len(ranges) // 2):
+        widest = max(kept, key=lambda n: ranges[n][1] - ranges[n][0])
+        lo, hi = union(kept - {widest})
+        if ranges[widest][1] - ranges[widest][0] <= spread * (hi - lo):
+            break
+        kept.discard(widest)
+    lo, hi = union(kept)
+    margin = 0.08 * (hi - lo) or 1e-3
+    return float(lo - margin), float(hi + margin), set(ranges) - kept
+
+
 def plot_timeseries(series: dict[str, dict[str, np.ndarray]], path: Path) -> None:
+    """The paper's Fig. 6 panels, one nominal episode per policy. Each panel's y range is
+    robust (:func:`robust_limits`), so a policy that races or rings does not flatten the
+    others; a policy off a panel's scale is marked so in that panel's legend."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(3, 2, figsize=(12, 10), constrained_layout=True)
-    ax = ax.ravel()
-    for name, d in series.items():
-        t = d["t"]
-        ax[0].plot(t, d["v_weld"], label=name)
-        ax[1].plot(t, d["phi_dot"], label=name)
-        ax[2].plot(t, d["tau_r"], label=f"{name} right")
-        ax[3].plot(t, d["x_s_mm"], label=name)
-        ax[4].plot(t, d["x_ts_mm"], label=name)
-        ax[5].plot(t, d["tau_s"], label=name)
-    ax[0].axhline(7.5, color="k", ls=":", lw=1)
-    ax[3].axhline(80, color="k", ls=":", lw=1)
-    titles = [
-        ("(a) weld speed (true, from geometry)", "mm/s"),
-        ("(b) angular velocity", "rad/s"),
-        ("(c) right-wheel torque", "N m"),
-        ("(d) seam sensor x_s (measured)", "mm"),
-        ("(e) slider x_ts", "mm"),
-        ("(f) slider input tau_s", "N m (paper units)"),
+    panels = [
+        ("v_weld", "(a) weld speed (true, from geometry)", "mm/s", 7.5),
+        ("phi_dot", "(b) angular velocity", "rad/s", None),
+        ("tau_r", "(c) right-wheel torque", "N m", None),
+        ("x_s_mm", "(d) seam sensor x_s (measured)", "mm", 80.0),
+        ("x_ts_mm", "(e) slider x_ts", "mm", None),
+        ("tau_s", "(f) slider input tau_s", "N m (paper units)", None),
     ]
-    for a, (title, unit) in zip(ax, titles, strict=True):
+    fig, ax = plt.subplots(3, 2, figsize=(12, 10), constrained_layout=True)
+    for a, (key, title, unit, reference) in zip(ax.ravel(), panels, strict=True):
+        lo, hi, off = robust_limits({name: d[key] for name, d in series.items()})
+        for name, d in series.items():
+            label = f"{name} (off scale)" if name in off else name
+            a.plot(d["t"], d[key], label=label, lw=1.2)
+        if reference is not None:
+            a.axhline(reference, color="k", ls=":", lw=1)
+        a.set_ylim(lo, hi)
         a.set(title=title, ylabel=unit, xlabel="t (s)")
         a.grid(alpha=0.3)
-        a.legend(fontsize=7)
-    fig.suptitle(f"{env_name(DEFAULT_ENV)}, nominal, seed {SEED_BASE}: one episode per policy")
+        a.legend(fontsize=7, ncols=2)
+    fig.suptitle(
+        f"{env_name(DEFAULT_ENV)}, nominal, seed {SEED_BASE}: one episode per policy "
+        "(robust y ranges: policies off scale are marked)"
+    )
     fig.savefig(path, dpi=100)
     plt.close(fig)
 

@@ -145,7 +145,14 @@ def one_cell(policy_name: str, seed: int, frames_every: int = 0) -> dict[str, An
     }
 
 
+#: Half-width of each corner's zoomed inset in the cell top view (m): the errors are mm on a
+#: 1 m cell.
+CORNER_ZOOM_M = 0.03
+
+
 def plot_topview(beads: dict[str, dict[str, Any]], path: Path) -> None:
+    """One nominal cell per policy from above, the bead coloured by its seam error, with a
+    zoomed inset (±30 mm) at each of the cell's four corners."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -153,18 +160,23 @@ def plot_topview(beads: dict[str, dict[str, Any]], path: Path) -> None:
     from matplotlib.collections import LineCollection
 
     fig, axes = plt.subplots(
-        1, len(beads), figsize=(4.2 * len(beads), 4.6), constrained_layout=True, squeeze=False
+        1, len(beads), figsize=(4.6 * len(beads), 5.0), constrained_layout=True, squeeze=False
     )
     norm = plt.Normalize(0.0, 5.0)
-    for ax, (name, run) in zip(axes[0], beads.items(), strict=True):
+
+    def draw(ax, run, stride: int, width: float) -> None:
         x0, x1, y0, y1 = run["cell"]
-        ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], color="0.3", lw=3)
-        b = run["bead"][::10]
+        ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], color="0.3", lw=width)
+        b = run["bead"][::stride]
         if len(b) > 1:
             segments = list(np.stack([b[:-1, :2], b[1:, :2]], axis=1))
-            lc = LineCollection(segments, cmap="viridis", norm=norm, linewidths=3)
+            lc = LineCollection(segments, cmap="viridis", norm=norm, linewidths=width)
             lc.set_array(np.abs(b[1:, 2]) * 1e3)
             ax.add_collection(lc)
+
+    for ax, (name, run) in zip(axes[0], beads.items(), strict=True):
+        x0, x1, y0, y1 = run["cell"]
+        draw(ax, run, 10, 3)
         m = run["metrics"]
         ax.set_title(
             f"{name}: {run['reason']}\nseam RMS {m['seam_rms_mm']:.2f} mm, corners {m['corners_done']}",
@@ -174,10 +186,29 @@ def plot_topview(beads: dict[str, dict[str, Any]], path: Path) -> None:
         ax.set_xlim(x0 - 0.05, x1 + 0.05)
         ax.set_ylim(y0 - 0.05, y1 + 0.05)
         ax.set_xlabel("X (m)")
+        # Each corner zoomed, inside the cell beside it (axes-fraction bounds).
+        z = CORNER_ZOOM_M
+        for (cx, cy), (fx, fy) in zip(
+            [(x0, y0), (x1, y0), (x1, y1), (x0, y1)],
+            [(0.1, 0.1), (0.56, 0.1), (0.56, 0.62), (0.1, 0.62)],
+            strict=True,
+        ):
+            inset = ax.inset_axes((fx, fy, 0.34, 0.28))
+            draw(inset, run, 1, 1.5)
+            inset.set_xlim(cx - z, cx + z)
+            inset.set_ylim(cy - z, cy + z)
+            inset.set_aspect("equal")
+            inset.set_xticks([cx - z, cx, cx + z], [f"{-z * 1e3:.0f}", "0", f"{z * 1e3:.0f}"], fontsize=6)
+            inset.set_yticks([cy - z, cy, cy + z], [f"{-z * 1e3:.0f}", "0", f"{z * 1e3:.0f}"], fontsize=6)
+            inset.tick_params(length=2, pad=1)
+            ax.indicate_inset_zoom(inset, edgecolor="0.5", lw=0.6)
     axes[0][0].set_ylabel("Y (m)")
     sm = plt.cm.ScalarMappable(norm=norm, cmap="viridis")
     fig.colorbar(sm, ax=axes[0].tolist(), label="|seam error| (mm)", shrink=0.8)
-    fig.suptitle(f"One nominal cell per policy (seed {SEED_BASE}); the bead coloured by its seam error")
+    fig.suptitle(
+        f"One nominal cell per policy (seed {SEED_BASE}); the bead coloured by its seam error; "
+        f"insets: each corner, ±{CORNER_ZOOM_M * 1e3:.0f} mm (ticks in mm)"
+    )
     fig.savefig(path, dpi=100)
     plt.close(fig)
 

@@ -45,6 +45,8 @@ INTERFACE: dict[str, Any] = {"action_mode": "computed_torque"}
 #: as built (a measurement delay of 0 or 1 control period, actuator lag up to 10 ms,
 #: 15000-40000-count encoders) and a quarter turning with the paper's magnet holding P0 (a
 #: plant option, not drawable per episode). ``noisy``: ``narrow`` with noise up to 1.0.
+#: ``lagged``: ``noisy`` on robots with actuator lag up to 10 ms and counting encoders (the
+#: robot as built without its measurement delay).
 _COMMON: dict[str, Any] = {
     # 510 mm of seam at 4 mm/s is 128 s: a longer limit than the registered 120 s.
     "max_episode_steps": 1500,
@@ -61,6 +63,15 @@ _AS_BUILT: dict[str, Any] = {
 DISTRIBUTIONS: dict[str, tuple[dict[str, Any], tuple[tuple[float, dict[str, Any]], ...]]] = {
     "narrow": ({**_COMMON, "noise_range": (0.0, 0.5)}, ((1.0, {}),)),
     "noisy": ({**_COMMON, "noise_range": (0.0, 1.0)}, ((1.0, {}),)),
+    "lagged": (
+        {
+            **_COMMON,
+            "noise_range": (0.0, 1.0),
+            "actuator_lag_range": _AS_BUILT["actuator_lag_range"],
+            "encoder_counts_range": _AS_BUILT["encoder_counts_range"],
+        },
+        ((1.0, {}),),
+    ),
     "wide": (
         {**_COMMON, "noise_range": (0.0, 1.0)},
         ((0.5, {}), (0.25, _AS_BUILT), (0.25, {"magnet_hold": 5.0})),

@@ -18,6 +18,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from agents import common
 from agents.cli_args import existing_dir, non_negative_int, positive_int
 from agents.common import AGENTS, DEFAULT_ENV, env_name, plain_doc, progress
@@ -87,6 +89,7 @@ def report(agent: str, env_id: str, seeds: list[int], out: Path, parallel: int) 
     import matplotlib.pyplot as plt
 
     rows = []
+    curves: list[list[dict[str, float]]] = []
     fig, ax = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
     # The validation the runs actually used (their configs), not an assumed 100 episodes.
     episodes: set[int] = set()
@@ -95,9 +98,11 @@ def report(agent: str, env_id: str, seeds: list[int], out: Path, parallel: int) 
         curve = read_curve(d)
         meta = json.loads((common.run_files(d)[1] / "meta.json").read_text())
         episodes.add(int(meta["config"].get("eval_episodes", 100)))
+        curves.append(curve)
         steps = [r["timesteps"] for r in curve]
-        ax[0].plot(steps, [100 * r["completion_rate"] for r in curve], marker=".", label=f"seed {s}")
-        ax[1].plot(steps, [r["episode_return"] for r in curve], marker=".", label=f"seed {s}")
+        style = {"marker": ".", "lw": 0.8, "alpha": 0.6, "label": f"seed {s}"}
+        ax[0].plot(steps, [100 * r["completion_rate"] for r in curve], **style)
+        ax[1].plot(steps, [r["episode_return"] for r in curve], **style)
         first = next((r for r in curve if r["completion_rate"] >= 0.95), None)
         best = max(curve, key=lambda r: (r["completion_rate"], r["episode_return"]))
         rows.append(
@@ -114,6 +119,14 @@ def report(agent: str, env_id: str, seeds: list[int], out: Path, parallel: int) 
                 "wall_s": meta["wall_time_s"],
             }
         )
+    # Every seed validated at the same steps: their median and min-max band over the seeds.
+    steps = [r["timesteps"] for r in curves[0]] if curves else []
+    if len(curves) > 1 and all([r["timesteps"] for r in c] == steps for c in curves):
+        for a, key, scale in ((ax[0], "completion_rate", 100.0), (ax[1], "episode_return", 1.0)):
+            values = scale * np.array([[r[key] for r in c] for c in curves])
+            band = {"color": "0.5", "alpha": 0.2, "label": "seeds' range"}
+            a.fill_between(steps, values.min(axis=0), values.max(axis=0), **band)
+            a.plot(steps, np.median(values, axis=0), color="k", lw=2, label="median over seeds")
     n_eval = "/".join(str(e) for e in sorted(episodes))
     ax[0].set(xlabel="training steps", ylabel="validation completion (%)", title=f"{agent} on {env_id}")
     ax[1].set(xlabel="training steps", ylabel=f"validation return ({n_eval} seeded episodes)")

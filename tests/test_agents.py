@@ -389,3 +389,15 @@ def test_benchmark_tables_put_runs_side_by_side(tmp_path):
     assert table[2:] == ["| nominal | 100% | 37% |", "| magnet | 50% | 50% |"]
     rms = benchmark.acceptable_table([tmp_path / "a.csv"], "seam_rms_mm").splitlines()
     assert rms[2] == "| nominal | 0.050 |"
+
+
+def test_a_racing_policy_does_not_flatten_the_time_series_panel():
+    t = np.linspace(0.0, 60.0, 601)
+    steady = {f"p{i}": 7.5 + 0.3 * np.sin(t + i) for i in range(4)}
+    racing = np.where(t > 30, 7.5 + 2.0 * (t - 30), 7.5)  # up to 67.5 mm/s
+    lo, hi, off = benchmark.robust_limits({**steady, "sac": racing})
+    assert off == {"sac"}
+    assert lo <= min(v.min() for v in steady.values()) and hi >= max(v.max() for v in steady.values())
+    assert hi - lo < 2.0  # the steady policies fill the panel, not 60 mm/s of it
+    # Nobody off scale: the range is everyone's extremes.
+    assert benchmark.robust_limits(steady)[2] == set()
