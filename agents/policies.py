@@ -367,15 +367,16 @@ class LearnedPolicy:
         deterministic: bool = False,
     ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
         obs = np.asarray(observation, np.float32)
+        stateful = self.wheel_filter is not None or self.history.depth > 0
+        if stateful and obs.ndim == 1:  # one env's observation: a batch of one
+            start = None if episode_start is None else np.asarray(episode_start, bool).reshape(1)
+            action, state = self.predict(obs[None], state, start, deterministic)
+            return action[0], state
+        if stateful and obs.ndim != 2:
+            raise ValueError(f"a policy with memory acts on (obs_dim,) or (n, obs_dim), got {obs.shape}")
         if self.wheel_filter is not None:
-            if obs.ndim != 2:
-                raise ValueError(
-                    f"a policy with a wheel-speed filter acts on a batch (n, obs_dim), got {obs.shape}"
-                )
             obs = self.wheel_filter.features(obs, episode_start)
         if self.history.depth:
-            if obs.ndim != 2:
-                raise ValueError(f"a policy with history acts on a batch (n, obs_dim), got {obs.shape}")
             if episode_start is None and self.history.started:
                 episode_start = np.zeros(len(obs), bool)
             x = self.history.features(obs, episode_start)

@@ -307,6 +307,18 @@ def test_imitation_with_a_wheel_speed_filter_ships_it_with_the_run(tmp_path):
     # Configured for the paper's 10 ms period by the evaluation (bind), then acting on it.
     rows = evaluate.evaluate(policy, "paper_period", 2)
     assert len(rows) == 2 and policy.wheel_filter._per_action[0] == pytest.approx(8.0 * 0.01)
+    # One env's observation acts as a batch of one (the benchmark's time series steps one env).
+    import gymnasium as gym
+
+    obs, _ = gym.make("LatticeWeld/CornerTurn-v3", action_mode="computed_torque").reset(seed=1)
+
+    def actions(x):
+        policy.reset()
+        return [policy.predict(x, episode_start=np.array([k == 0]), deterministic=True)[0] for k in range(3)]
+
+    single, batch = actions(obs), actions(obs[None])
+    assert single[0].shape == (3,)
+    np.testing.assert_array_equal(np.array(single), np.array(batch)[:, 0])
 
 
 def test_a_run_is_named_after_its_env_whatever_its_directory(tmp_path):
