@@ -384,7 +384,13 @@ def write_card(run: Path) -> Path:
         "DAgger from `mpc_oracle` (the MPC on the true state) onto an observation-only PPO policy "
         f"(MLP {meta['config']['net_arch']}, computed-torque actions); `{meta['command']}`, "
         f"{meta['wall_time_s']} s on {meta['machine']}. Training distribution: "
-        f"`{meta['config']['train_options']}`.",
+        f"`{meta['config']['train_options']}`."
+        + (
+            f" It reads the wheel speeds through the MPC estimator's filter (gain {gain}, "
+            "`agents.policies.WheelSpeedFilter`), and the weld speed recomputed from them."
+            if (gain := meta["config"].get("wheel_speed_filter")) is not None
+            else ""
+        ),
         "",
         "Validation acceptable-weld rate per round (v3 completion; seeds 20000+, not the benchmark's):",
         "",
