@@ -105,3 +105,32 @@ fn the_measured_mpc_follows_an_observed_per_episode_turning_offset() {
     };
     assert!(m.completed && m.acceptable_weld, "{m:?}");
 }
+
+#[test]
+fn the_weld_speed_channel_is_recomputed_from_the_other_channels() {
+    // Along a whole corner (both seams, the turn between) and at a per-episode v_ref: the
+    // channel recomputed from the scaled channels is the one the env encoded from its readings.
+    use latticeweld_core::env::observation::{ch, weld_speed_channel};
+    let c = config(&CORNER_TURN_V3, &[("v_ref", 0.006)]);
+    let mut env = Env::new(c.clone()).unwrap();
+    let mut tuned = AnalyticPolicy::new(Variant::Tuned, &c).unwrap();
+    let (mut obs, _) = env.reset(Some(3)).unwrap();
+    let (mut steps, mut turned) = (0, false);
+    loop {
+        let o = &obs[..env.obs_dim()];
+        let recomputed = weld_speed_channel(&c, o);
+        assert!(
+            (recomputed - o[ch::V_WELD]).abs() < 1e-5,
+            "step {steps}: {recomputed} vs {}",
+            o[ch::V_WELD]
+        );
+        turned |= o[ch::HEADING] < -0.5;
+        let r = env.step(&tuned.act(o)).unwrap();
+        obs = r.obs;
+        steps += 1;
+        if r.metrics.is_some() {
+            break;
+        }
+    }
+    assert!(turned && steps > 300, "{steps} steps");
+}
