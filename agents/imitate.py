@@ -118,8 +118,6 @@ def _rollout(
     """The inputs (observation, filtered, and its History) of the states the mixed policy
     visits, and the expert's action in each."""
     memory.reset()
-    if wheel_filter is not None:
-        wheel_filter.configure(venv)
     obs, _ = venv.reset(seed=seed)
     start = np.ones(venv.num_envs, bool)
     xs, ys = [], []

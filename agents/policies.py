@@ -14,14 +14,13 @@ from agents.common import (
     AGENTS,
     DEFAULT_ENV,
     IMITATED,
+    IMITATION_ENV,
     imitated_dir,
     pretrained_dir,
     run_files,
     split_env_kwargs,
 )
 
-#: The env imitation trains on, whose defaults a wheel-speed filter assumes until configured.
-DEFAULT_IMITATION_ENV = "LatticeWeld/CornerTurn-v3"
 #: Rows per forward pass of a learned policy's deterministic inference (see LearnedPolicy.predict).
 INFERENCE_CHUNK = 64
 
@@ -209,7 +208,7 @@ class WheelSpeedFilter:
     env acted on (a latticeweld env or vector env in computed-torque action mode, or an env
     id: its defaults)."""
 
-    def __init__(self, gain: float, env: Any = DEFAULT_IMITATION_ENV):
+    def __init__(self, gain: float, env: Any = IMITATION_ENV):
         from latticeweld.spec import OBS_CHANNEL_INDEX
 
         if not 0.0 < gain <= 1.0:
@@ -234,7 +233,14 @@ class WheelSpeedFilter:
                 "invalid action_mode for a wheel-speed filter: it predicts from computed-torque "
                 f"actions, and the env's action_mode is {options['action_mode']!r}"
             )
-        self._task, self._config = task.name, config
+        from latticeweld import _core
+
+        task_name = cast(Any, task.name)
+
+        def weld_speed_of(x: np.ndarray) -> np.ndarray:
+            return _core.weld_speed_channel(task_name, x, **config)
+
+        self._weld_speed_of = weld_speed_of
         scale = spec.obs_scale[self.channels]
         # Channel units gained per unit action over one control period.
         self._per_action = float(options["u_p_max"]) * spec.control_dt / scale
@@ -251,11 +257,9 @@ class WheelSpeedFilter:
             if episode_start is not None:
                 rows = np.asarray(episode_start, bool)
                 self._speeds[rows] = measured[rows]
-        from latticeweld import _core
-
         out = np.array(obs, np.float32)  # a C-contiguous copy
         out[:, self.channels] = self._speeds.astype(np.float32)
-        out[:, self._weld_speed] = _core.weld_speed_channel(cast(Any, self._task), out, **self._config)
+        out[:, self._weld_speed] = self._weld_speed_of(out)
         return out
 
     def push(self, action: np.ndarray) -> None:
