@@ -7,7 +7,7 @@ applied). The learner is an SB3 PPO policy (an MLP on the normalised observation
 regression on the expert's actions; it acts on the observation alone (with ``--history``,
 also on its past observations and actions: :class:`agents.policies.History`; with
 ``--wheel-speed-filter``, on wheel speeds filtered against its own commands as the MPC's
-estimator filters them: :class:`agents.policies.WheelSpeedFilter`), as every other policy
+estimator filters them: :class:`agents.policies.ObservationPredictor`), as every other policy
 does. Round 0 rolls out the expert; each later round rolls out the learner (mixed with the
 expert at probability ``beta``, halved per round), labels every visited state with the
 expert, aggregates and refits, the learning rate decaying over each refit. Each round is
@@ -46,7 +46,9 @@ INTERFACE: dict[str, Any] = {"action_mode": "computed_torque"}
 #: 15000-40000-count encoders) and a quarter turning with the paper's magnet holding P0 (a
 #: plant option, not drawable per episode). ``noisy``: ``narrow`` with noise up to 1.0.
 #: ``lagged``: ``noisy`` on robots with actuator lag up to 10 ms and counting encoders (the
-#: robot as built without its measurement delay).
+#: robot as built without its measurement delay). ``as_built``: ``lagged``, half of the envs
+#: with a measurement delay of one control period (a set of its own: the robot knows its
+#: delay, and the observer predicts over it).
 _COMMON: dict[str, Any] = {
     # 510 mm of seam at 4 mm/s is 128 s: a longer limit than the registered 120 s.
     "max_episode_steps": 1500,
@@ -71,6 +73,15 @@ DISTRIBUTIONS: dict[str, tuple[dict[str, Any], tuple[tuple[float, dict[str, Any]
             "encoder_counts_range": _AS_BUILT["encoder_counts_range"],
         },
         ((1.0, {}),),
+    ),
+    "as_built": (
+        {
+            **_COMMON,
+            "noise_range": (0.0, 1.0),
+            "actuator_lag_range": _AS_BUILT["actuator_lag_range"],
+            "encoder_counts_range": _AS_BUILT["encoder_counts_range"],
+        },
+        ((0.5, {}), (0.5, {"measurement_delay": 1})),
     ),
     "wide": (
         {**_COMMON, "noise_range": (0.0, 1.0)},
@@ -113,7 +124,7 @@ def _normalize(obs: np.ndarray, rms: _Obs, clip: float = 10.0) -> np.ndarray:
 
 
 def _rollout(
-    venv, expert, learner, memory, wheel_filter, beta: float, steps: int, rng: np.random.Generator, seed: int
+    venv, expert, learner, memory, observer, beta: float, steps: int, rng: np.random.Generator, seed: int
 ):
     """The inputs (observation, filtered, and its History) of the states the mixed policy
     visits, and the expert's action in each."""
@@ -123,7 +134,7 @@ def _rollout(
     xs, ys = [], []
     for _ in range(steps):
         expert_action, _ = expert.predict(obs, episode_start=start)
-        seen = obs if wheel_filter is None else wheel_filter.features(obs, start)
+        seen = obs if observer is None else observer.features(obs, start)
         x = memory.features(seen, start)
         xs.append(x.copy())
         ys.append(expert_action.copy())
@@ -133,8 +144,8 @@ def _rollout(
             use_expert = rng.random(venv.num_envs) < beta
             action = np.where(use_expert[:, None], expert_action, own).astype(np.float32)
         memory.push(seen, action)
-        if wheel_filter is not None:
-            wheel_filter.push(action)
+        if observer is not None:
+            observer.push(action)
         obs, _, terminated, truncated, _ = venv.step(action)
         start = terminated | truncated
     return np.concatenate(xs), np.concatenate(ys)
@@ -216,7 +227,7 @@ def imitate(
     from gymnasium.vector import AutoresetMode
 
     from agents.evaluate import evaluate, summarize
-    from agents.policies import History, LearnedPolicy, WheelSpeedFilter
+    from agents.policies import History, LearnedPolicy, ObservationPredictor
     from agents.scenarios import VALIDATION_SEED_BASE
 
     if distribution not in DISTRIBUTIONS:
@@ -262,9 +273,9 @@ def imitate(
         beta = 0.5**k
         for j, (venv, expert) in enumerate(zip(venvs, experts, strict=True)):
             memory = History(history, history_actions)
-            wheel_filter = None if wheel_speed_filter is None else WheelSpeedFilter(wheel_speed_filter, venv)
+            observer = None if wheel_speed_filter is None else ObservationPredictor(wheel_speed_filter, venv)
             x, y = _rollout(
-                venv, expert, learner, memory, wheel_filter, beta, steps, rng, seed * 1000 + 100 * j + k
+                venv, expert, learner, memory, observer, beta, steps, rng, seed * 1000 + 100 * j + k
             )
             xs.append(x)
             ys.append(y)
@@ -385,7 +396,7 @@ def write_card(run: Path) -> Path:
         f"`{meta['config']['train_options']}`."
         + (
             f" It reads the wheel speeds through the MPC estimator's filter (gain {gain}, "
-            "`agents.policies.WheelSpeedFilter`), and the weld speed recomputed from them."
+            "`agents.policies.ObservationPredictor`), and the weld speed recomputed from them."
             if (gain := meta["config"].get("wheel_speed_filter")) is not None
             else ""
         ),

@@ -195,88 +195,70 @@ class History:
         self._obs = self._act = None
 
 
-class WheelSpeedFilter:
-    """The MPC estimator's wheel-speed filter (docs/model.md §10), for a learned policy: each
-    wheel's speed is predicted from the wheel acceleration the policy commanded last (its
-    computed-torque action times ``u_p_max``, exact on the nominal plant under eq 25) and
-    corrected towards the encoder's reading by ``gain`` per control step. The filtered speeds
-    replace the observation's two wheel-speed channels, and the weld-speed channel is
-    recomputed from them by the core (eq 20); an episode's first observation is taken as it
-    is. What it needs is what a robot has: its encoders and its own commands.
+class ObservationPredictor:
+    """The MPC's observer (docs/model.md §10) for a learned policy, through the core's
+    :class:`latticeweld._core.ObservationPredictor`: each wheel's speed is predicted from the
+    wheel acceleration the policy commanded (its computed-torque action times ``u_p_max``,
+    exact on the nominal plant under eq 25), through the configured actuator lag, and
+    corrected towards the encoder's reading by ``gain`` per control step; on a robot with a
+    measurement delay, the change the nominal model predicts over the delay (from the EKF
+    pose on the job's map and the commands since) is added to every measured channel, as a
+    Smith predictor does. The weld-speed channel is recomputed from the result (eq 20); an
+    episode's first observation is taken as it is (moved over the delay). What it needs is
+    what a robot has: its encoders, its sensors, its job's map and its own commands.
 
-    :meth:`configure` reads the control period, ``u_p_max`` and the channels' scale from the
-    env acted on (a latticeweld env or vector env in computed-torque action mode, or an env
-    id: its defaults)."""
+    :meth:`configure` reads the config of the env acted on (a latticeweld env or vector env
+    in computed-torque action mode, or an env id: its defaults): its period, limits, delay
+    and lag, as the MPC does."""
 
     def __init__(self, gain: float, env: Any = IMITATION_ENV):
-        from latticeweld.spec import OBS_CHANNEL_INDEX
-
         if not 0.0 < gain <= 1.0:
             raise ValueError(f"invalid wheel_speed_filter = {gain!r}: valid values are in (0, 1]")
         self.gain = float(gain)
-        self.channels = [OBS_CHANNEL_INDEX["dtheta_r"], OBS_CHANNEL_INDEX["dtheta_l"]]
-        self._weld_speed = OBS_CHANNEL_INDEX["v_weld"]
-        self._speeds: np.ndarray | None = None  # (n, 2), in channel units
-        self._accel = np.zeros(2)
+        self._core: Any = None
         self.configure(env)
 
-    def configure(self, env: Any) -> WheelSpeedFilter:
+    def configure(self, env: Any) -> ObservationPredictor:
         import latticeweld as lw
 
         task, config = lw.spec.task_of(env)
-        if isinstance(env, str):  # an id has no options: its defaults, in the filter's action mode
+        if isinstance(env, str):  # an id has no options: its defaults, in the predictor's action mode
             config = {"action_mode": "computed_torque"}
-        spec = lw.CoreEnv(cast(Any, task.name), **config).env_spec
-        options = spec.options()
+        options = lw.CoreEnv(cast(Any, task.name), **config).env_spec.options()
         if options["action_mode"] != "computed_torque":
             raise ValueError(
-                "invalid action_mode for a wheel-speed filter: it predicts from computed-torque "
-                f"actions, and the env's action_mode is {options['action_mode']!r}"
+                "invalid action_mode for an observation predictor: it predicts from "
+                f"computed-torque actions, and the env's action_mode is {options['action_mode']!r}"
             )
-        from latticeweld import _core
-
-        task_name = cast(Any, task.name)
-
-        def weld_speed_of(x: np.ndarray) -> np.ndarray:
-            return _core.weld_speed_channel(task_name, x, **config)
-
-        self._weld_speed_of = weld_speed_of
-        scale = spec.obs_scale[self.channels]
-        # Channel units gained per unit action over one control period.
-        self._per_action = float(options["u_p_max"]) * spec.control_dt / scale
-        self.reset()
+        self._task, self._config = cast(Any, task.name), dict(config)
+        self._core = None
         return self
 
     def features(self, obs: np.ndarray, episode_start: np.ndarray | None) -> np.ndarray:
-        measured = obs[:, self.channels].astype(np.float64)
-        if self._speeds is None or self._speeds.shape != measured.shape:
-            self._speeds = measured
-        else:
-            predicted = self._speeds + self._accel
-            self._speeds = predicted + self.gain * (measured - predicted)
-            if episode_start is not None:
-                rows = np.asarray(episode_start, bool)
-                self._speeds[rows] = measured[rows]
-        out = np.array(obs, np.float32)  # a C-contiguous copy
-        out[:, self.channels] = self._speeds.astype(np.float32)
-        out[:, self._weld_speed] = self._weld_speed_of(out)
-        return out
+        from latticeweld import _core
+
+        obs = np.ascontiguousarray(obs, np.float32)
+        if self._core is None or self._core.num_envs != len(obs):
+            self._core = _core.ObservationPredictor(self._task, len(obs), rate_gain=self.gain, **self._config)
+            episode_start = None
+        starts = None if episode_start is None else [bool(s) for s in np.asarray(episode_start).reshape(-1)]
+        return cast(np.ndarray, self._core.predict(obs, starts))
 
     def push(self, action: np.ndarray) -> None:
         """Records the actions applied to the last observation."""
-        self._accel = np.asarray(action, np.float64)[:, :2] * self._per_action
+        if self._core is not None:
+            self._core.record(np.ascontiguousarray(action, np.float32))
 
     def reset(self) -> None:
-        self._speeds = None
-        self._accel = np.zeros(2)
+        self._core = None
 
 
 class LearnedPolicy:
     """A trained SB3 model plus its VecNormalize statistics, with SB3's ``predict`` signature,
     acting on raw env observations (the statistics are applied here, frozen). A run trained
     with ``history`` (its meta's config) acts on the observation and its :class:`History`;
-    one trained with ``wheel_speed_filter`` (a gain) reads the wheel speeds through a
-    :class:`WheelSpeedFilter` (:meth:`bind` configures it for the env acted on).
+    one trained with ``wheel_speed_filter`` (a gain) reads its observations through an
+    :class:`ObservationPredictor` (:meth:`bind` configures it for the env acted on).
 
     ``model_dir`` is an RL Zoo run directory (``<EnvName>.zip`` and ``<EnvName>/`` with
     meta.json and the statistics). ``env_kwargs`` are the options fixed at construction the
@@ -302,7 +284,7 @@ class LearnedPolicy:
         self.obs_var: np.ndarray | None = None
         self.clip, self.eps = clip_obs, epsilon
         self.history = History(history, history_actions)
-        self.wheel_filter = None if wheel_speed_filter is None else WheelSpeedFilter(wheel_speed_filter)
+        self.observer = None if wheel_speed_filter is None else ObservationPredictor(wheel_speed_filter)
         if model is not None:
             self.model, self.env_kwargs, self.meta = model, dict(env_kwargs or {}), {}
             if obs_rms is not None:
@@ -325,7 +307,7 @@ class LearnedPolicy:
         self.history = History(int(config.get("history", 0)), bool(config.get("history_actions", True)))
         gain = config.get("wheel_speed_filter")
         env_id = self.env_id or DEFAULT_ENV
-        self.wheel_filter = None if gain is None else WheelSpeedFilter(float(gain), env_id)
+        self.observer = None if gain is None else ObservationPredictor(float(gain), env_id)
         try:
             self.model = algo_class(algo).load(model_file, device=device)
         except Exception as exc:  # SB3 raises several types for a damaged zip
@@ -371,15 +353,15 @@ class LearnedPolicy:
         deterministic: bool = False,
     ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
         obs = np.asarray(observation, np.float32)
-        stateful = self.wheel_filter is not None or self.history.depth > 0
+        stateful = self.observer is not None or self.history.depth > 0
         if stateful and obs.ndim == 1:  # one env's observation: a batch of one
             start = None if episode_start is None else np.asarray(episode_start, bool).reshape(1)
             action, state = self.predict(obs[None], state, start, deterministic)
             return action[0], state
         if stateful and obs.ndim != 2:
             raise ValueError(f"a policy with memory acts on (obs_dim,) or (n, obs_dim), got {obs.shape}")
-        if self.wheel_filter is not None:
-            obs = self.wheel_filter.features(obs, episode_start)
+        if self.observer is not None:
+            obs = self.observer.features(obs, episode_start)
         if self.history.depth:
             if episode_start is None and self.history.started:
                 episode_start = np.zeros(len(obs), bool)
@@ -394,8 +376,8 @@ class LearnedPolicy:
         else:
             action = self._deterministic(x)
         self.history.push(obs, action)
-        if self.wheel_filter is not None:
-            self.wheel_filter.push(action)
+        if self.observer is not None:
+            self.observer.push(action)
         return action, state
 
     def _deterministic(self, x: np.ndarray) -> np.ndarray:
@@ -414,14 +396,14 @@ class LearnedPolicy:
 
     def bind(self, env: Any) -> LearnedPolicy:
         """Configures the wheel-speed filter (if any) for `env`'s control period and limits."""
-        if self.wheel_filter is not None:
-            self.wheel_filter.configure(env)
+        if self.observer is not None:
+            self.observer.configure(env)
         return self
 
     def reset(self) -> None:
         self.history.reset()
-        if self.wheel_filter is not None:
-            self.wheel_filter.reset()
+        if self.observer is not None:
+            self.observer.reset()
 
 
 def save_vecnormalize_json(vec_normalize, path: Path) -> None:

@@ -258,11 +258,11 @@ def test_the_wheel_speed_filter_removes_most_of_the_encoders_noise():
     # Against the noise-free run's wheel speeds and weld speed: the filtered noisy channels
     # err far less than the raw ones, and the weld-speed channel follows the filtered speeds.
     env, steps = _wheel_speed_runs({"wheel_speed": 0.01})
-    wheel_filter = policies.WheelSpeedFilter(0.25, env)
+    observer = policies.ObservationPredictor(0.25, env)
     raw_err, filtered_err = [], []
     for k, (clean, noisy, action) in enumerate(steps):
-        x = wheel_filter.features(noisy, np.full(len(noisy), k == 0))
-        wheel_filter.push(action)
+        x = observer.features(noisy, np.full(len(noisy), k == 0))
+        observer.push(action)
         if k >= 20:  # the filter settled
             raw_err.append(noisy[:, [4, 5, 8]] - clean[:, [4, 5, 8]])
             filtered_err.append(x[:, [4, 5, 8]] - clean[:, [4, 5, 8]])
@@ -273,18 +273,18 @@ def test_the_wheel_speed_filter_removes_most_of_the_encoders_noise():
 
 def test_a_wheel_speed_filter_of_gain_one_changes_nothing_and_bad_settings_are_refused():
     env, steps = _wheel_speed_runs({})
-    wheel_filter = policies.WheelSpeedFilter(1.0, env)
+    observer = policies.ObservationPredictor(1.0, env)
     for k, (clean, _, action) in enumerate(steps[:50]):
-        seen = wheel_filter.features(clean, np.full(len(clean), k == 0))
+        seen = observer.features(clean, np.full(len(clean), k == 0))
         np.testing.assert_allclose(seen, clean, atol=1e-5)
-        wheel_filter.push(action)
+        observer.push(action)
     for gain in (0.0, 1.5, -1.0):
         with pytest.raises(ValueError, match=r"wheel_speed_filter .* valid values are in \(0, 1\]"):
-            policies.WheelSpeedFilter(gain)
+            policies.ObservationPredictor(gain)
     import gymnasium as gym
 
     with pytest.raises(ValueError, match="action_mode"):
-        policies.WheelSpeedFilter(0.25, gym.make("LatticeWeld/CornerTurn-v3"))
+        policies.ObservationPredictor(0.25, gym.make("LatticeWeld/CornerTurn-v3"))
 
 
 def test_imitation_with_a_wheel_speed_filter_ships_it_with_the_run(tmp_path):
@@ -301,12 +301,12 @@ def test_imitation_with_a_wheel_speed_filter_ships_it_with_the_run(tmp_path):
         wheel_speed_filter=0.25,
     )
     policy = policies.load_policy(str(run))
-    assert policy.wheel_filter is not None and policy.wheel_filter.gain == 0.25
+    assert policy.observer is not None and policy.observer.gain == 0.25
     meta = json.loads((common.run_files(run)[1] / "meta.json").read_text())
     assert "--wheel-speed-filter 0.25" in meta["command"]
     # Configured for the paper's 10 ms period by the evaluation (bind), then acting on it.
     rows = evaluate.evaluate(policy, "paper_period", 2)
-    assert len(rows) == 2 and policy.wheel_filter._per_action[0] == pytest.approx(8.0 * 0.01)
+    assert len(rows) == 2 and policy.observer._config["control_dt"] == pytest.approx(0.01)
     # One env's observation acts as a batch of one (the benchmark's time series steps one env).
     import gymnasium as gym
 

@@ -15,6 +15,7 @@ __all__ = [
     "AnalyticPolicy",
     "BatchPolicy",
     "MpcPolicy",
+    "ObservationPredictor",
     "acceptable_weld",
     "apex_bound_mm",
     "weld_speed_channel",
@@ -332,6 +333,24 @@ class MpcPolicy:
         self, env: BatchEnv | CoreEnv, episode_start: list[bool] | None = None
     ) -> npt.NDArray[np.float32]: ...
     def stats(self) -> dict[str, npt.NDArray[Any]]: ...
+
+@final
+class ObservationPredictor:
+    """The MPC's observer for N envs as observations predicted to now: the wheel speeds
+    filtered against the nominal model, the measurement delay predicted over (a Smith
+    predictor), the weld-speed channel recomputed; for CornerTurn tasks in computed-torque
+    action mode."""
+
+    def __new__(
+        cls, task: _TaskName, num_envs: int, rate_gain: float = 0.25, **kwargs: Any
+    ) -> ObservationPredictor: ...
+    @property
+    def num_envs(self) -> int: ...
+    def predict(
+        self, obs: npt.NDArray[np.float32], episode_start: list[bool] | None = None
+    ) -> npt.NDArray[np.float32]: ...
+    def record(self, actions: npt.NDArray[np.float32]) -> None: ...
+    def reset(self) -> None: ...
 
 def acceptable_weld(
     completed: bool,

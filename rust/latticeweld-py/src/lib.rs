@@ -121,6 +121,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<policy::PyAnalyticPolicy>()?;
     m.add_class::<policy::PyBatchPolicy>()?;
     m.add_class::<mpc::PyMpcPolicy>()?;
+    m.add_class::<mpc::PyObservationPredictor>()?;
     m.add_function(wrap_pyfunction!(mpc::acceptable_weld, m)?)?;
     m.add_function(wrap_pyfunction!(mpc::apex_bound_mm, m)?)?;
     m.add_function(wrap_pyfunction!(mpc::weld_speed_channel, m)?)?;

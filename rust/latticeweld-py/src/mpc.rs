@@ -1,5 +1,5 @@
-//! `MpcPolicy`: the core's nonlinear MPC for a batch of envs, its settings table, and the
-//! acceptable-weld tolerances and rule.
+//! `MpcPolicy`: the core's nonlinear MPC for a batch of envs, its settings table, its
+//! observer as an `ObservationPredictor`, and the acceptable-weld tolerances and rule.
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -7,7 +7,8 @@ use pyo3::types::PyDict;
 
 use core::env::weld::{self, WeldTolerance};
 use core::env::ACT_DIM;
-use core::mpc::{BatchMpc, MpcSettings, MpcVariant, MPC_SETTINGS};
+use core::mpc::predictor::BatchPredictor;
+use core::mpc::{BatchMpc, MpcSettings, MpcVariant, MPC_SETTINGS, RATE_FILTER_GAIN};
 use latticeweld_core as core;
 
 use crate::batch::PyBatchEnv;
@@ -148,6 +149,70 @@ impl PyMpcPolicy {
             PyArray1::from_vec(py, self.policy.stats().solve_us),
         )?;
         Ok(d)
+    }
+}
+
+/// The MPC's observer for a batch of envs, as observations predicted to now (the wheel
+/// speeds filtered, the measurement delay predicted over): what a policy that acts on
+/// observations reads in place of the raw ones.
+#[pyclass(name = "ObservationPredictor", module = "latticeweld._core")]
+pub struct PyObservationPredictor {
+    predictor: BatchPredictor,
+}
+
+#[pymethods]
+impl PyObservationPredictor {
+    #[new]
+    #[pyo3(signature = (task, num_envs, rate_gain=RATE_FILTER_GAIN, **kwargs))]
+    fn new(
+        task: &str,
+        num_envs: &Bound<'_, PyAny>,
+        rate_gain: f64,
+        kwargs: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let (num_envs, _) = batch_args(num_envs, None)?;
+        let cfg = config_from(task, kwargs)?;
+        Ok(Self {
+            predictor: BatchPredictor::new(&cfg, rate_gain, num_envs).py()?,
+        })
+    }
+
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.predictor.predictors.len()
+    }
+
+    /// The observations predicted to now, shape (N, obs_dim); an env flagged in
+    /// `episode_start` starts afresh.
+    #[pyo3(signature = (obs, episode_start=None))]
+    fn predict<'py>(
+        &mut self,
+        py: Python<'py>,
+        obs: PyReadonlyArray2<'py, f32>,
+        episode_start: Option<Vec<bool>>,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let (n, d) = (self.predictor.predictors.len(), self.predictor.obs_dim());
+        let o = crate::conversions::f32_matrix("observation", &obs, n, d)?;
+        let out = PyArray2::<f32>::zeros(py, [n, d], false);
+        {
+            // SAFETY: freshly created, contiguous, unshared.
+            let a = unsafe { out.as_slice_mut()? };
+            let predictor = &mut self.predictor;
+            let starts = episode_start.as_deref();
+            py.detach(|| guarded(|| predictor.predict(o, starts, a)))?;
+        }
+        Ok(out)
+    }
+
+    /// Records the computed-torque actions applied to the last observations, shape (N, 3).
+    fn record(&mut self, actions: PyReadonlyArray2<'_, f32>) -> PyResult<()> {
+        let n = self.predictor.predictors.len();
+        let a = crate::conversions::f32_matrix("actions", &actions, n, ACT_DIM)?;
+        guarded(|| self.predictor.record(a))
+    }
+
+    fn reset(&mut self) {
+        self.predictor.reset();
     }
 }
 

@@ -94,22 +94,13 @@ impl Estimator {
         self.update_linear([0.0, 0.0, 1.0], innov, SIGMA_HEADING);
         let x_ts = m.x_ts;
         if inside(m.x_s, p.l_s) {
-            self.update_ray(m.x_s, SIGMA_SEAM, |x| {
-                let u = [-x[2].sin(), x[2].cos()];
-                cell.ray_distance([x[0], x[1]], u) - x_ts
-            });
+            self.update_ray(m.x_s, SIGMA_SEAM, |x| seam_reading(cell, x, x_ts));
         }
         if inside(m.prox, p.l_prox) {
-            self.update_ray(m.prox, SIGMA_RANGE, |x| {
-                let h = [x[2].cos(), x[2].sin()];
-                cell.ray_distance([x[0] + p.a * h[0], x[1] + p.a * h[1]], h)
-            });
+            self.update_ray(m.prox, SIGMA_RANGE, |x| prox_reading(p, cell, x));
         }
         if inside(m.rear, p.l_rear) {
-            self.update_ray(m.rear, SIGMA_RANGE, |x| {
-                let (h, u) = ([x[2].cos(), x[2].sin()], [-x[2].sin(), x[2].cos()]);
-                cell.ray_distance([x[0] - p.a * h[0], x[1] - p.a * h[1]], u)
-            });
+            self.update_ray(m.rear, SIGMA_RANGE, |x| rear_reading(p, cell, x));
         }
     }
 
@@ -159,6 +150,25 @@ impl Estimator {
             }
         }
     }
+}
+
+/// The seam sensor's reading from the pose x = [p0_x, p0_y, φ] and the slider position:
+/// x_s = R(P0, u) − x_ts (eq 23), the ray cast in the job's cell (not clipped to its range).
+pub fn seam_reading(cell: &Cell, x: &[f64; 3], x_ts: f64) -> f64 {
+    let u = [-x[2].sin(), x[2].cos()];
+    cell.ray_distance([x[0], x[1]], u) - x_ts
+}
+
+/// The front proximity sensor's reading: from P0 + a h along h.
+pub fn prox_reading(p: &RobotParams, cell: &Cell, x: &[f64; 3]) -> f64 {
+    let h = [x[2].cos(), x[2].sin()];
+    cell.ray_distance([x[0] + p.a * h[0], x[1] + p.a * h[1]], h)
+}
+
+/// The rear compensating sensor's reading: from P0 − a h along u.
+pub fn rear_reading(p: &RobotParams, cell: &Cell, x: &[f64; 3]) -> f64 {
+    let (h, u) = ([x[2].cos(), x[2].sin()], [-x[2].sin(), x[2].cos()]);
+    cell.ray_distance([x[0] - p.a * h[0], x[1] - p.a * h[1]], u)
 }
 
 fn inside(reading: f64, range: f64) -> bool {

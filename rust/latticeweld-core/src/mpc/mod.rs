@@ -22,6 +22,8 @@ mod batch;
 pub mod estimator;
 mod measured;
 pub mod model;
+pub mod observer;
+pub mod predictor;
 mod settings;
 
 pub use batch::BatchMpc;
@@ -38,8 +40,9 @@ use crate::error::{Error, Result};
 use crate::geometry::Vec2;
 use crate::plant::{idx, Plant};
 use crate::policy::AnalyticPolicy;
-use estimator::Estimator;
 use model::{ModelConstants, Problem, Reference, A_DIM, SAMPLES_PER_BLOCK, Z};
+use observer::Observer;
+pub use predictor::ObservationPredictor;
 
 /// Which state the MPC plans from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -77,37 +80,21 @@ pub struct MpcPolicy {
     layout: Arc<Layout>,
     block_steps: usize,
     tuned: AnalyticPolicy,
-    estimator: Option<Estimator>,
     /// The current plan, `horizon_blocks` × [a_r, a_l, a_s], normalised.
     plan: Vec<f64>,
     have_plan: bool,
     /// Control steps since the last solve (the block being applied).
     since_solve: usize,
     turning_point: Option<Vec2>,
-    /// The measured variant's filtered wheel speeds [θ̇_r, θ̇_l] and the wheel accelerations
-    /// it commanded last (the filter's prediction).
-    rates: Option<[f64; 2]>,
-    /// The input blocks applied at the last control steps, newest last: the measured variant
-    /// predicts the state over the configured measurement delay with them.
-    applied: std::collections::VecDeque<Applied>,
-    /// What the actuators hold at the start of the next control step (normalised inputs),
-    /// behind the commanded blocks by the configured actuator lag.
-    held: [f64; A_DIM],
+    /// The measured variant's state from the observations and its own commands.
+    observer: Observer,
     pub stats: MpcStats,
 }
 
-/// The wheel-speed filter's gain per control step: predicted from the commanded wheel
-/// accelerations (exact on the nominal plant under (25)), corrected towards the encoders.
-/// Against encoder noise of 0.01 rad/s it removes most of the yaw-rate noise the plan would
-/// otherwise react to; under mismatch the correction keeps it unbiased.
-const RATE_FILTER_GAIN: f64 = 0.25;
-
-/// One control step's input: the block commanded and what the actuators held at its start.
-#[derive(Clone, Copy, Debug)]
-struct Applied {
-    block: [f64; A_DIM],
-    held: [f64; A_DIM],
-}
+/// The wheel-speed filter's gain per control step (see [`Observer`]). Against encoder noise
+/// of 0.01 rad/s it removes most of the yaw-rate noise the plan would otherwise react to;
+/// under mismatch the correction keeps it unbiased.
+pub const RATE_FILTER_GAIN: f64 = 0.25;
 
 /// What the MPC plans from: the state z, the measured wheel speeds (for the computed
 /// torque), the job's layout and v_ref.
@@ -117,6 +104,30 @@ struct Situation<'a> {
     layout: &'a Layout,
     v_ref: f64,
     turning_point: Option<Vec2>,
+}
+
+impl ModelConstants {
+    /// The nominal model of a config: its robot's constants, and the largest
+    /// wheel-acceleration box the torque limit allows for any sign combination, with 10% kept
+    /// for the bias terms of (25) (in computed-torque mode, within `u_p_max`).
+    pub fn of(config: &EnvConfig, nominal: &Plant) -> Self {
+        let p = &config.nominal;
+        let mr = nominal.reduced_inertia(0.0);
+        let mut wheel_accel_max =
+            0.9 * config.tau_wheel_max / (mr[(0, 0)].abs() + mr[(0, 1)].abs());
+        if config.action_mode == ActionMode::ComputedTorque {
+            wheel_accel_max = wheel_accel_max.min(config.u_p_max);
+        }
+        Self {
+            c: nominal.c(),
+            r_w: p.r_w,
+            slider_gain: p.r_p / p.j_slider,
+            slider_damping: p.d_slider / p.j_slider,
+            l_torch: p.l_torch,
+            wheel_accel_max,
+            tau_slider_max: config.tau_slider_max,
+        }
+    }
 }
 
 impl MpcPolicy {
@@ -131,24 +142,7 @@ impl MpcPolicy {
         }
         let block_steps = settings.block_steps(config.control_dt)?;
         let nominal = Plant::new(config.nominal.clone())?;
-        let p = &config.nominal;
-        // The largest wheel-acceleration box the torque limit allows for any sign
-        // combination, with 10% kept for the bias terms of (25).
-        let mr = nominal.reduced_inertia(0.0);
-        let mut wheel_accel_max =
-            0.9 * config.tau_wheel_max / (mr[(0, 0)].abs() + mr[(0, 1)].abs());
-        if config.action_mode == ActionMode::ComputedTorque {
-            wheel_accel_max = wheel_accel_max.min(config.u_p_max);
-        }
-        let model = ModelConstants {
-            c: nominal.c(),
-            r_w: p.r_w,
-            slider_gain: p.r_p / p.j_slider,
-            slider_damping: p.d_slider / p.j_slider,
-            l_torch: p.l_torch,
-            wheel_accel_max,
-            tau_slider_max: config.tau_slider_max,
-        };
+        let model = ModelConstants::of(config, &nominal);
         let plan = vec![0.0; settings.horizon_blocks * A_DIM];
         Ok(Self {
             variant,
@@ -158,14 +152,11 @@ impl MpcPolicy {
             nominal,
             model,
             block_steps,
-            estimator: None,
             plan,
             have_plan: false,
             since_solve: 0,
             turning_point: None,
-            rates: None,
-            applied: std::collections::VecDeque::new(),
-            held: [0.0; A_DIM],
+            observer: Observer::new(RATE_FILTER_GAIN),
             settings,
             stats: MpcStats::default(),
         })
@@ -173,14 +164,11 @@ impl MpcPolicy {
 
     pub fn reset(&mut self) {
         self.tuned.reset();
-        self.estimator = None;
         self.plan.iter_mut().for_each(|a| *a = 0.0);
         self.have_plan = false;
         self.since_solve = 0;
         self.turning_point = None;
-        self.rates = None;
-        self.applied.clear();
-        self.held = [0.0; A_DIM];
+        self.observer.reset();
     }
 
     /// The normalised input block being applied (zeros before the first plan).

@@ -1,0 +1,238 @@
+//! The observation a policy would see now, from the one it sees and its own commands: the
+//! robot's observer ([`super::observer`]) turned back into observation channels, a Smith
+//! predictor. The change the nominal model predicts over the measurement delay is added to
+//! the measured channels, so that the policy reads its own measurement moved to now, not a
+//! model's reconstruction of it; the wheel speeds are the filtered ones, and the weld-speed
+//! channel follows them (eq 20). Without a delay only the wheel speeds (and so the weld
+//! speed) change.
+//!
+//! It predicts from computed-torque actions (eq 25: the wheel accelerations are the
+//! commands), in CornerTurn tasks (the job's map is one corner).
+
+use std::sync::Arc;
+
+use super::estimator::{prox_reading, rear_reading, seam_reading};
+use super::measured::adopt_observed_job;
+use super::model::{zi, ModelConstants, A_DIM, Z};
+use super::observer::Observer;
+use crate::env::observation::{ch, weld_speed_channel, CHANNELS};
+use crate::env::{ActionMode, EnvConfig, Layout, ACT_DIM};
+use crate::error::{check_len, Error, Result};
+use crate::plant::Plant;
+use crate::policy::check_finite_obs;
+
+#[derive(Clone, Debug)]
+pub struct ObservationPredictor {
+    config: EnvConfig,
+    layout: Arc<Layout>,
+    nominal: Plant,
+    model: ModelConstants,
+    observer: Observer,
+}
+
+impl ObservationPredictor {
+    /// For envs of `config`; `rate_gain` is the wheel-speed filter's gain per control step.
+    pub fn new(config: &EnvConfig, rate_gain: f64) -> Result<Self> {
+        config.validate()?;
+        if !config.task.kind.is_corner() {
+            return Err(Error::invalid(
+                "task",
+                config.task.name,
+                "a CornerTurn task (the predictor's map is the job's one corner)",
+            ));
+        }
+        if config.action_mode != ActionMode::ComputedTorque {
+            return Err(Error::invalid(
+                "action_mode",
+                "'torque'",
+                "'computed_torque' (the predictor reads the commanded wheel accelerations)",
+            ));
+        }
+        if !(rate_gain > 0.0 && rate_gain <= 1.0) {
+            return Err(Error::invalid("rate_gain", rate_gain, "(0, 1]"));
+        }
+        let nominal = Plant::new(config.nominal.clone())?;
+        Ok(Self {
+            model: ModelConstants::of(config, &nominal),
+            layout: Arc::new((config.task.layout)(config)),
+            config: config.clone(),
+            nominal,
+            observer: Observer::new(rate_gain),
+        })
+    }
+
+    pub fn obs_dim(&self) -> usize {
+        self.config.obs_dim()
+    }
+
+    pub fn reset(&mut self) {
+        self.observer.reset();
+    }
+
+    /// The observation predicted to now, into `out` (the observation's length).
+    pub fn predict(&mut self, obs: &[f32], out: &mut [f32]) -> Result<()> {
+        let d = self.obs_dim();
+        check_len("observation", obs.len(), d, &format!("{d} channels"))?;
+        check_len("out", out.len(), d, &format!("{d} channels"))?;
+        check_finite_obs(obs)?;
+        if !self.observer.started() {
+            adopt_observed_job(&mut self.config, &mut self.layout, obs);
+        }
+        let seen =
+            self.observer
+                .observe(&self.config, &self.nominal, &self.model, &self.layout, obs);
+        out.copy_from_slice(obs);
+        let c = &self.config;
+        let shift = |out: &mut [f32], i: usize, delta: f64| {
+            if i < out.len() {
+                let ch = &CHANNELS[i];
+                let v = out[i] as f64 + delta / (ch.scale)(c);
+                out[i] = (v as f32).clamp(ch.low, ch.high);
+            }
+        };
+        let (then, now) = (
+            readings(c, &self.layout, &seen.z_measured),
+            readings(c, &self.layout, &seen.z),
+        );
+        for (k, i) in [ch::X_S, ch::PROX, ch::REAR].into_iter().enumerate() {
+            shift(out, i, now[k] - then[k]);
+        }
+        let change = |i: usize| seen.z[i] - seen.z_measured[i];
+        shift(out, ch::HEADING, change(zi::PHI));
+        shift(out, ch::X_TS, change(zi::XTS));
+        shift(out, ch::DX_TS, change(zi::DXTS));
+        // P0's displacement in the first seam's frame: what the odometry adds up.
+        let (s, co) = self.layout.first_seam_heading.sin_cos();
+        let (dx, dy) = (change(zi::PX), change(zi::PY));
+        shift(out, ch::ODO_FORWARD, dx * co + dy * s);
+        shift(out, ch::ODO_LATERAL, -dx * s + dy * co);
+        shift(out, ch::ELAPSED, c.measurement_delay as f64 * c.control_dt);
+        for (i, w) in [ch::DTHETA_R, ch::DTHETA_L].into_iter().zip(seen.eta) {
+            let ch = &CHANNELS[i];
+            out[i] = ((w / (ch.scale)(c)) as f32).clamp(ch.low, ch.high);
+        }
+        let ch = &CHANNELS[ch::V_WELD];
+        out[ch::V_WELD] = weld_speed_channel(c, out).clamp(ch.low, ch.high);
+        Ok(())
+    }
+
+    /// Records the (computed-torque) action applied to the last observation.
+    pub fn record(&mut self, action: &[f32]) -> Result<()> {
+        check_len(
+            "action",
+            action.len(),
+            ACT_DIM,
+            &format!("{ACT_DIM} values"),
+        )?;
+        if let Some(i) = action.iter().position(|a| !a.is_finite()) {
+            return Err(Error::invalid(
+                &format!("action[{i}]"),
+                action[i],
+                "finite numbers",
+            ));
+        }
+        // As the env applies it: each component within [−1, 1].
+        let a: [f64; ACT_DIM] = std::array::from_fn(|i| (action[i] as f64).clamp(-1.0, 1.0));
+        let wheel = self.config.u_p_max / self.model.wheel_accel_max;
+        let block: [f64; A_DIM] = [a[0] * wheel, a[1] * wheel, a[2]];
+        self.observer.record(&self.config, block);
+        Ok(())
+    }
+}
+
+/// The range sensors [x_s, prox, rear] the pose of `z` gives, clipped to their ranges as
+/// the sensors clip them.
+fn readings(c: &EnvConfig, layout: &Layout, z: &Z) -> [f64; 3] {
+    let p = &c.nominal;
+    let x = [z[zi::PX], z[zi::PY], z[zi::PHI]];
+    let cell = &layout.cell;
+    let clip = |v: f64, range: f64| {
+        if v.is_finite() {
+            v.clamp(0.0, range)
+        } else {
+            range
+        }
+    };
+    [
+        clip(seam_reading(cell, &x, z[zi::XTS]), p.l_s),
+        clip(prox_reading(p, cell, &x), p.l_prox),
+        clip(rear_reading(p, cell, &x), p.l_rear),
+    ]
+}
+
+/// The predictor for N envs; each env's is independent.
+#[derive(Clone, Debug)]
+pub struct BatchPredictor {
+    pub predictors: Vec<ObservationPredictor>,
+}
+
+impl BatchPredictor {
+    pub fn new(config: &EnvConfig, rate_gain: f64, num_envs: usize) -> Result<Self> {
+        crate::pool::check_num_envs(num_envs)?;
+        let p = ObservationPredictor::new(config, rate_gain)?;
+        Ok(Self {
+            predictors: vec![p; num_envs],
+        })
+    }
+
+    pub fn obs_dim(&self) -> usize {
+        self.predictors[0].obs_dim()
+    }
+
+    /// Predicted observations for a batch; an env flagged in `episode_start` starts afresh.
+    /// Every input is checked before any predictor changes.
+    pub fn predict(
+        &mut self,
+        obs: &[f32],
+        episode_start: Option<&[bool]>,
+        out: &mut [f32],
+    ) -> Result<()> {
+        let (n, d) = (self.predictors.len(), self.obs_dim());
+        let shape = format!("shape ({n}, {d})");
+        check_len("observation", obs.len(), n * d, &shape)?;
+        check_len("out", out.len(), n * d, &shape)?;
+        if let Some(s) = episode_start {
+            check_len("episode_start", s.len(), n, &format!("{n} flags"))?;
+        }
+        check_finite_obs(obs)?;
+        for (k, p) in self.predictors.iter_mut().enumerate() {
+            if episode_start.is_some_and(|s| s[k]) {
+                p.reset();
+            }
+            p.predict(&obs[k * d..(k + 1) * d], &mut out[k * d..(k + 1) * d])?;
+        }
+        Ok(())
+    }
+
+    /// Records the actions applied to the last observations, shape (N, 3).
+    pub fn record(&mut self, actions: &[f32]) -> Result<()> {
+        let n = self.predictors.len();
+        check_len(
+            "actions",
+            actions.len(),
+            n * ACT_DIM,
+            &format!("shape ({n}, {ACT_DIM})"),
+        )?;
+        if let Some(i) = actions.iter().position(|a| !a.is_finite()) {
+            return Err(Error::invalid(
+                &format!("actions[{}, {}]", i / ACT_DIM, i % ACT_DIM),
+                actions[i],
+                "finite numbers",
+            ));
+        }
+        for (p, a) in self
+            .predictors
+            .iter_mut()
+            .zip(actions.chunks_exact(ACT_DIM))
+        {
+            p.record(a)?;
+        }
+        Ok(())
+    }
+
+    pub fn reset(&mut self) {
+        self.predictors
+            .iter_mut()
+            .for_each(ObservationPredictor::reset);
+    }
+}

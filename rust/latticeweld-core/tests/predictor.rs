@@ -1,0 +1,164 @@
+//! The observation predictor against the env itself (CornerTurn-v2, whose episode goes on
+//! past a tolerance): on a robot with a one-period
+//! measurement delay, the observation it predicts from the delayed one and its own commands
+//! is the undelayed env's (same seed, same actions) far more closely than the delayed
+//! observation is; without a delay and at the filter's gain 1 it changes nothing; bad input
+//! is refused and leaves it as it was.
+
+use latticeweld_core::control::Variant;
+use latticeweld_core::env::observation::{ch, CHANNELS};
+use latticeweld_core::env::tasks::{CORNER_TURN_V2, LATTICE_CELL_V0};
+use latticeweld_core::env::{ConfigValue, Env, EnvConfig};
+use latticeweld_core::mpc::predictor::BatchPredictor;
+use latticeweld_core::mpc::ObservationPredictor;
+use latticeweld_core::policy::AnalyticPolicy;
+
+fn config(delay: f64, extra: &[(&str, f64)]) -> EnvConfig {
+    let mut pairs = vec![
+        (
+            "action_mode".to_string(),
+            ConfigValue::Str("computed_torque".into()),
+        ),
+        ("measurement_delay".to_string(), ConfigValue::Num(delay)),
+    ];
+    pairs.extend(
+        extra
+            .iter()
+            .map(|(k, v)| (k.to_string(), ConfigValue::Num(*v))),
+    );
+    EnvConfig::from_pairs(&CORNER_TURN_V2, &pairs).unwrap()
+}
+
+/// A corner driven by the tuned controller on the undelayed observations, the same actions
+/// applied to a delayed twin: per step, (undelayed, delayed, predicted from the delayed).
+fn twin_run(
+    extra: &[(&str, f64)],
+    rate_gain: f64,
+    delay: f64,
+) -> Vec<(Vec<f32>, Vec<f32>, Vec<f32>)> {
+    let (now_cfg, late_cfg) = (config(0.0, extra), config(delay, extra));
+    let mut now_env = Env::new(now_cfg.clone()).unwrap();
+    let mut late_env = Env::new(late_cfg.clone()).unwrap();
+    let mut tuned = AnalyticPolicy::new(Variant::Tuned, &now_cfg).unwrap();
+    let mut predictor = ObservationPredictor::new(&late_cfg, rate_gain).unwrap();
+    let d = now_env.obs_dim();
+    let (mut now, _) = now_env.reset(Some(4)).unwrap();
+    let (mut late, _) = late_env.reset(Some(4)).unwrap();
+    let mut out = Vec::new();
+    for _ in 0..400 {
+        let mut predicted = vec![0f32; d];
+        predictor.predict(&late[..d], &mut predicted).unwrap();
+        out.push((now[..d].to_vec(), late[..d].to_vec(), predicted));
+        let action = tuned.act(&now[..d]);
+        predictor.record(&action).unwrap();
+        let (a, b) = (
+            now_env.step(&action).unwrap(),
+            late_env.step(&action).unwrap(),
+        );
+        assert!(
+            a.metrics.is_none() && b.metrics.is_none(),
+            "the corner ended early"
+        );
+        (now, late) = (a.obs, b.obs);
+    }
+    out
+}
+
+fn rms(errors: impl Iterator<Item = f64>) -> f64 {
+    let (sum, n) = errors.fold((0.0, 0usize), |(s, n), e| (s + e * e, n + 1));
+    (sum / n as f64).sqrt()
+}
+
+#[test]
+fn a_delayed_observation_is_predicted_to_the_undelayed_one() {
+    // The turn is inside the 400 steps (the heading passes −0.5, a quarter turn being −1).
+    let run = twin_run(&[], 0.25, 1.0);
+    assert!(run.iter().any(|(now, _, _)| now[ch::HEADING] < -0.5));
+    // Not the odometry: P0 stays at the turning point, and the twins part by micrometres
+    // (the delayed robot's computed torque uses its delayed wheel speeds), more than the
+    // delay moves P0.
+    let settled = &run[5..];
+    for i in [
+        ch::X_S,
+        ch::HEADING,
+        ch::DTHETA_R,
+        ch::DTHETA_L,
+        ch::X_TS,
+        ch::DX_TS,
+        ch::V_WELD,
+        ch::ELAPSED,
+    ] {
+        let raw = rms(settled.iter().map(|(n, l, _)| (l[i] - n[i]) as f64));
+        let predicted = rms(settled.iter().map(|(n, _, p)| (p[i] - n[i]) as f64));
+        assert!(
+            predicted < 0.25 * raw,
+            "{}: predicted error {predicted:.3e} against the delay's {raw:.3e}",
+            CHANNELS[i].name
+        );
+    }
+    // The job's setting is not moved.
+    for (_, late, p) in settled {
+        assert_eq!(p[ch::V_REF], late[ch::V_REF]);
+    }
+}
+
+#[test]
+fn without_a_delay_at_gain_one_it_changes_nothing() {
+    for (now, late, predicted) in twin_run(&[], 1.0, 0.0) {
+        assert_eq!(now, late);
+        for (i, (p, n)) in predicted.iter().zip(&now).enumerate() {
+            assert!((p - n).abs() < 1e-5, "{}: {p} vs {n}", CHANNELS[i].name);
+        }
+    }
+}
+
+#[test]
+fn bad_input_is_refused_and_leaves_the_predictor_as_it_was() {
+    let c = config(1.0, &[]);
+    let mut env = Env::new(c.clone()).unwrap();
+    let (obs, _) = env.reset(Some(1)).unwrap();
+    let d = env.obs_dim();
+    let mut batch = BatchPredictor::new(&c, 0.25, 2).unwrap();
+    let two: Vec<f32> = obs[..d].iter().chain(&obs[..d]).copied().collect();
+    let mut out = vec![0f32; 2 * d];
+    let mut bad = two.clone();
+    bad[d + 3] = f32::NAN;
+    let before = format!("{batch:?}");
+    let e = batch.predict(&bad, None, &mut out).unwrap_err().to_string();
+    assert!(e.contains("observation[") && e.contains("finite"), "{e}");
+    let e = batch
+        .predict(&two[..d], None, &mut out)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("observation") && e.contains("(2, 13)"), "{e}");
+    let e = batch
+        .record(&[0.0, f32::INFINITY, 0.0, 0.0, 0.0, 0.0])
+        .unwrap_err();
+    assert!(e.to_string().contains("actions[0, 1]"), "{e}");
+    assert_eq!(format!("{batch:?}"), before);
+    batch.predict(&two, Some(&[true, false]), &mut out).unwrap();
+    assert_eq!(out[..d], out[d..]);
+
+    let torque = EnvConfig::from_pairs(&CORNER_TURN_V2, &[]).unwrap();
+    let e = ObservationPredictor::new(&torque, 0.25)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("action_mode") && e.contains("computed_torque"),
+        "{e}"
+    );
+    let e = ObservationPredictor::new(&c, 0.0).unwrap_err().to_string();
+    assert!(e.contains("rate_gain") && e.contains("(0, 1]"), "{e}");
+    let cell = EnvConfig::from_pairs(
+        &LATTICE_CELL_V0,
+        &[(
+            "action_mode".to_string(),
+            ConfigValue::Str("computed_torque".into()),
+        )],
+    )
+    .unwrap();
+    let e = ObservationPredictor::new(&cell, 0.25)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("task") && e.contains("CornerTurn"), "{e}");
+}
