@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
+from latticeweld import markdown
 
 from agents import distributed
 from agents.cli_args import positive_int
@@ -472,9 +473,8 @@ def acceptable_table(summaries: list[Path], stat: str = "acceptable_rate") -> st
             for r in csv.DictReader(f):
                 policies += [] if r["policy"] in policies else [r["policy"]]
                 cells.setdefault(r["scenario"], {})[r["policy"]] = fmt.format(float(r[stat]))
-    head = ["| scenario | " + " | ".join(policies) + " |", "|---" * (len(policies) + 1) + "|"]
-    rows = [f"| {s} | " + " | ".join(row.get(p, "—") for p in policies) + " |" for s, row in cells.items()]
-    return "\n".join(head + rows)
+    rows = [[s, *(row.get(p, "—") for p in policies)] for s, row in cells.items()]
+    return "\n".join(markdown.table(["scenario", *policies], rows))
 
 
 def main(argv: list[str] | None = None) -> None:

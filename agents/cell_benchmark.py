@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
+from latticeweld import markdown
 
 from agents.cli_args import positive_int
 from agents.common import plain_doc, progress
@@ -106,12 +107,12 @@ def write_sections(path: Path, sections: dict[str, list[list[dict[str, Any]]]]) 
         "Means over the episodes whose tip welded the section.",
     ]
     for policy, episodes in sections.items():
-        lines += ["", f"## {policy}", "", "| section | episodes | " + " | ".join(names) + " |"]
-        lines.append("|---" * (len(names) + 2) + "|")
+        rows = []
         for k, first in enumerate(episodes[0]):
             reached = [e[k] for e in episodes if e[k]["time_s"] > 0]
             cells = [f"{np.mean([s[n] for s in reached]):.3f}" if reached else "—" for n in names]
-            lines.append(f"| {first['section']} | {len(reached)} | " + " | ".join(cells) + " |")
+            rows.append([first["section"], len(reached), *cells])
+        lines += ["", f"## {policy}", "", *markdown.table(["section", "episodes", *names], rows)]
     path.write_text("\n".join(lines) + "\n")
 
 

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from typing import Any, cast
 
 import numpy as np
+from latticeweld import markdown
 
 from agents import distributed
 from agents.cli_args import json_options, positive_int
@@ -165,11 +166,10 @@ CURVE_STATS = ("completion_rate", "episode_return", "seam_rms_mm", "speed_rmse_m
 
 def summary_table(rows: list[dict[str, Any]], columns: list[Stat]) -> list[str]:
     """Markdown lines of a table of summaries (one row per policy) over `columns`."""
-    lines = ["| policy | " + " | ".join(c.header for c in columns) + " |", "|---" * (len(columns) + 1) + "|"]
-    lines += [
-        f"| {r['policy']} | " + " | ".join(c.fmt.format(r[c.name]) for c in columns) + " |" for r in rows
-    ]
-    return lines
+    return markdown.table(
+        ["policy", *(c.header for c in columns)],
+        ([r["policy"], *(c.fmt.format(r[c.name]) for c in columns)] for r in rows),
+    )
 
 
 def _reduce(values: np.ndarray, how: str) -> float:

@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from latticeweld import markdown
 
 from agents.cli_args import non_negative_int, positive_float, positive_int, unit_interval
 from agents.common import IMITATION_ENV, imitated_dir, next_run_dir, run_files
@@ -48,7 +49,8 @@ INTERFACE: dict[str, Any] = {"action_mode": "computed_torque"}
 #: ``lagged``: ``noisy`` on robots with actuator lag up to 10 ms and counting encoders (the
 #: robot as built without its measurement delay). ``as_built``: ``lagged``, half of the envs
 #: with a measurement delay of one control period (a set of its own: the robot knows its
-#: delay, and the observer predicts over it).
+#: delay, and the observer predicts over it). ``as_built_magnet``: ``as_built`` with a fifth
+#: of the envs turning with the magnet.
 _COMMON: dict[str, Any] = {
     # 510 mm of seam at 4 mm/s is 128 s: a longer limit than the registered 120 s.
     "max_episode_steps": 1500,
@@ -82,6 +84,15 @@ DISTRIBUTIONS: dict[str, tuple[dict[str, Any], tuple[tuple[float, dict[str, Any]
             "encoder_counts_range": _AS_BUILT["encoder_counts_range"],
         },
         ((0.5, {}), (0.5, {"measurement_delay": 1})),
+    ),
+    "as_built_magnet": (
+        {
+            **_COMMON,
+            "noise_range": (0.0, 1.0),
+            "actuator_lag_range": _AS_BUILT["actuator_lag_range"],
+            "encoder_counts_range": _AS_BUILT["encoder_counts_range"],
+        },
+        ((0.4, {}), (0.4, {"measurement_delay": 1}), (0.2, {"magnet_hold": 5.0})),
     ),
     "wide": (
         {**_COMMON, "noise_range": (0.0, 1.0)},
@@ -403,13 +414,12 @@ def write_card(run: Path) -> Path:
         "",
         "Validation acceptable-weld rate per round (v3 completion; seeds 20000+, not the benchmark's):",
         "",
-        "| round | samples | " + " | ".join(cases) + " |",
-        "|---|---|" + "---|" * len(cases),
     ]
+    rows = []
     for h in meta["history"]:
         mark = " (selected)" if h["round"] == meta["selected_round"] else ""
-        rates = " | ".join(f"{h[c]:.0%}" for c in cases)
-        lines.append(f"| {h['round']}{mark} | {h['samples']} | {rates} |")
+        rows.append([f"{h['round']}{mark}", h["samples"], *(f"{h[c]:.0%}" for c in cases)])
+    lines += markdown.table(["round", "samples", *cases], rows)
     card = Path(run) / "README.md"
     card.write_text("\n".join(lines) + "\n")
     return card

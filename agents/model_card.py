@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from latticeweld import markdown
 
 from agents.cli_args import positive_int
 from agents.common import AGENTS, IMITATED, PRETRAINED, imitated_dir, plain_doc, run_files
@@ -213,11 +214,17 @@ def card(run: Path, episodes: int, reuse: bool = False, gif: bool = True) -> Pat
         results = evaluation(run, env_id, episodes)
         saved.write_text(json.dumps(results, indent=1))
     episodes = int(next(iter(results.values()))["episodes"])
-    header = " | ".join(STAT_BY_NAME[k].header for k in CARD_STATS)
-    table = [f"| scenario | {header} | return std |", "|---" * (len(CARD_STATS) + 2) + "|"]
-    for scenario, s in results.items():
-        cells = " | ".join(STAT_BY_NAME[k].fmt.format(s[k]) for k in CARD_STATS)
-        table.append(f"| {scenario} | {cells} | {s['episode_return_std']:.1f} |")
+    table = markdown.table(
+        ["scenario", *(STAT_BY_NAME[k].header for k in CARD_STATS), "return std"],
+        (
+            [
+                scenario,
+                *(STAT_BY_NAME[k].fmt.format(s[k]) for k in CARD_STATS),
+                f"{s['episode_return_std']:.1f}",
+            ]
+            for scenario, s in results.items()
+        ),
+    )
     curve = ""
     if (params / "eval.csv").exists():
         learning_curve(params / "eval.csv", params / "learning_curve.png", f"{agent} on {env_id}")

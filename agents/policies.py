@@ -395,7 +395,7 @@ class LearnedPolicy:
         return np.clip(np.concatenate(chunks)[:n], -1.0, 1.0).astype(np.float32)
 
     def bind(self, env: Any) -> LearnedPolicy:
-        """Configures the wheel-speed filter (if any) for `env`'s control period and limits."""
+        """Configures the observation predictor (if any) for `env`'s period, limits, delay and lag."""
         if self.observer is not None:
             self.observer.configure(env)
         return self

@@ -287,6 +287,33 @@ def test_a_wheel_speed_filter_of_gain_one_changes_nothing_and_bad_settings_are_r
         policies.ObservationPredictor(0.25, gym.make("LatticeWeld/CornerTurn-v3"))
 
 
+def test_the_observation_predictor_moves_a_delayed_observation_to_now():
+    # The env's own undelayed twin on the same actions is the reference: through the
+    # predictor the delayed run's heading and seam-sensor channels are far closer to it.
+    import gymnasium as gym
+
+    kwargs = {"num_envs": 4, "vectorization_mode": "vector_entry_point", "action_mode": "computed_torque"}
+    now = gym.make_vec("LatticeWeld/CornerTurn-v2", **kwargs)
+    late = gym.make_vec("LatticeWeld/CornerTurn-v2", measurement_delay=1, **kwargs)
+    predictor = policies.ObservationPredictor(0.25, late)
+    assert predictor._config["measurement_delay"] == 1
+    tuned = policies.load_policy("tuned", "LatticeWeld/CornerTurn-v2").bind(now)
+    obs, _ = now.reset(seed=2)
+    seen, _ = late.reset(seed=2)
+    raw_err, predicted_err = [], []
+    for k in range(200):
+        predicted = predictor.features(seen, np.full(4, k == 0))
+        action, _ = tuned.predict(obs)
+        predictor.push(action)
+        if k >= 5:
+            raw_err.append(seen[:, [0, 3]] - obs[:, [0, 3]])
+            predicted_err.append(predicted[:, [0, 3]] - obs[:, [0, 3]])
+        obs, *_ = now.step(action)
+        seen, *_ = late.step(action)
+    raw, predicted = (np.sqrt(np.mean(np.square(e), axis=(0, 1))) for e in (raw_err, predicted_err))
+    assert np.all(predicted < 0.25 * raw), (raw, predicted)
+
+
 def test_imitation_with_a_wheel_speed_filter_ships_it_with_the_run(tmp_path):
     from agents import imitate
 

@@ -140,9 +140,9 @@ def task_of(env_or_id: Any) -> tuple[TaskSpec, dict[str, Any]]:
 
 
 def _table(header: tuple[str, ...], rows: list[tuple[Any, ...]], indent: str = "    ") -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
-    return "\n".join(indent + line for line in lines)
+    from .markdown import table
+
+    return "\n".join(indent + line for line in table(header, rows))
 
 
 def obs_table(obs_dim: int, indent: str = "    ") -> str:
