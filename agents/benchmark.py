@@ -94,14 +94,7 @@ def comparison_lines(rows: list[dict[str, Any]], scenarios: list[str]) -> list[s
     controller, and those on which it is ahead of the tuned one."""
     at = {(r["policy"], r["scenario"]): r for r in rows}
     learned = [p for p in dict.fromkeys(r["policy"] for r in rows) if p not in ANALYTIC]
-    lines = [
-        "## Learned against analytic, statistic by statistic",
-        "",
-        "Compared: " + ", ".join(STAT_BY_NAME[s].header for s in COMPARED) + ".",
-        "",
-        "| policy | scenario | worse than the paper's controller on | ahead of the tuned controller on |",
-        "|---|---|---|---|",
-    ]
+    table = []
     for p in learned:
         for s in scenarios:
             mine, paper, tuned = at.get((p, s)), at.get(("paper", s)), at.get(("tuned", s))
@@ -109,8 +102,20 @@ def comparison_lines(rows: list[dict[str, Any]], scenarios: list[str]) -> list[s
                 continue
             worse = [STAT_BY_NAME[k].header for k in COMPARED if better(k, paper[k], mine[k])]
             ahead = [STAT_BY_NAME[k].header for k in COMPARED if better(k, mine[k], tuned[k])]
-            lines.append(f"| {p} | {s} | {', '.join(worse) or '—'} | {', '.join(ahead) or '—'} |")
-    return lines
+            table.append([p, s, ", ".join(worse) or "—", ", ".join(ahead) or "—"])
+    header = [
+        "policy",
+        "scenario",
+        "worse than the paper's controller on",
+        "ahead of the tuned controller on",
+    ]
+    return [
+        "## Learned against analytic, statistic by statistic",
+        "",
+        "Compared: " + ", ".join(STAT_BY_NAME[s].header for s in COMPARED) + ".",
+        "",
+        *markdown.table(header, table),
+    ]
 
 
 def available_policies(env_id: str) -> list[str]:
