@@ -404,10 +404,12 @@ def write_card(run: Path) -> Path:
         "DAgger from `mpc_oracle` (the MPC on the true state) onto an observation-only PPO policy "
         f"(MLP {meta['config']['net_arch']}, computed-torque actions); `{meta['command']}`, "
         f"{meta['wall_time_s']} s on {meta['machine']}. Training distribution: "
-        f"`{meta['config']['train_options']}`."
+        f"`{meta['config']['train_options']}`, in rollout sets (share of the envs, options on top) "
+        f"`{meta['config'].get('train_sets', [{'share': 1.0}])}`."
         + (
-            f" It reads the wheel speeds through the MPC estimator's filter (gain {gain}, "
-            "`agents.policies.ObservationPredictor`), and the weld speed recomputed from them."
+            f" It reads its observations through the MPC's observer (`agents.policies.ObservationPredictor`): "
+            f"the wheel speeds filtered (gain {gain}), the weld speed recomputed from them, and on a robot "
+            "with a measurement delay every channel predicted over the delay."
             if (gain := meta["config"].get("wheel_speed_filter")) is not None
             else ""
         ),
