@@ -6,9 +6,10 @@ state the learner visits (the measured MPC's estimator assumes its own actions w
 applied). The learner is an SB3 PPO policy (an MLP on the normalised observation) trained by
 regression on the expert's actions; it acts on the observation alone (with ``--history``,
 also on its past observations and actions: :class:`agents.policies.History`; with
-``--wheel-speed-filter``, on wheel speeds filtered against its own commands as the MPC's
-estimator filters them: :class:`agents.policies.ObservationPredictor`), as every other policy
-does. Round 0 rolls out the expert; each later round rolls out the learner (mixed with the
+``--wheel-speed-filter``, on its observations through the MPC's observer: wheel speeds
+filtered against its own commands, and on a robot with a measurement delay every channel
+predicted over the delay, :class:`agents.policies.ObservationPredictor`), as every other
+policy does. Round 0 rolls out the expert; each later round rolls out the learner (mixed with the
 expert at probability ``beta``, halved per round), labels every visited state with the
 expert, aggregates and refits, the learning rate decaying over each refit. Each round is
 validated on the acceptable-weld rate (v3 completion) over seeded validation episodes of the
@@ -407,7 +408,8 @@ def write_card(run: Path) -> Path:
         f"`{meta['config']['train_options']}`, in rollout sets (share of the envs, options on top) "
         f"`{meta['config'].get('train_sets', [{'share': 1.0}])}`."
         + (
-            f" It reads its observations through the MPC's observer (`agents.policies.ObservationPredictor`): "
+            " It reads its observations through the MPC's observer "
+            "(`agents.policies.ObservationPredictor`): "
             f"the wheel speeds filtered (gain {gain}), the weld speed recomputed from them, and on a robot "
             "with a measurement delay every channel predicted over the delay."
             if (gain := meta["config"].get("wheel_speed_filter")) is not None
@@ -496,8 +498,8 @@ def main(argv: list[str] | None = None) -> None:
         type=unit_interval,
         default=None,
         metavar="GAIN",
-        help="read the wheel speeds through the MPC estimator's filter with this gain per step "
-        "(the MPC's is 0.25; default: unfiltered)",
+        help="read the observations through the MPC's observer (agents.policies.ObservationPredictor), "
+        "its wheel-speed filter at this gain per step (the MPC's is 0.25; default: the raw observations)",
     )
     ap.add_argument("--out", type=Path, default=None, help="run directory (default runs/dagger_mpc/...)")
     ap.add_argument("--export", action="store_true", help="ship the run as the dagger_mpc agent")
