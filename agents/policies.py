@@ -204,8 +204,8 @@ class ObservationPredictor:
     measurement delay, the change the nominal model predicts over the delay (from the EKF
     pose on the job's map and the commands since) is added to every measured channel, as a
     Smith predictor does. The weld-speed channel is recomputed from the result (eq 20); an
-    episode's first observation is taken as it is (moved over the delay). What it needs is
-    what a robot has: its encoders, its sensors, its job's map and its own commands.
+    episode's first observation is taken as it is (no command acted on it yet). What it
+    needs is what a robot has: its encoders, its sensors, its job's map and its own commands.
 
     :meth:`configure` reads the config of the env acted on (a latticeweld env or vector env
     in computed-torque action mode, or an env id: its defaults): its period, limits, delay
