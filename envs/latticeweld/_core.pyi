@@ -339,10 +339,10 @@ class ObservationPredictor:
     """The MPC's observer for N envs as observations predicted to now: the wheel speeds
     filtered against the nominal model, the measurement delay predicted over (a Smith
     predictor), the weld-speed channel recomputed; for CornerTurn tasks in computed-torque
-    action mode."""
+    action mode. ``rate_gain``: the filter's gain per control step (default: the MPC's)."""
 
     def __new__(
-        cls, task: _TaskName, num_envs: int, rate_gain: float = 0.25, **kwargs: Any
+        cls, task: _TaskName, num_envs: int, rate_gain: float | None = None, **kwargs: Any
     ) -> ObservationPredictor: ...
     @property
     def num_envs(self) -> int: ...

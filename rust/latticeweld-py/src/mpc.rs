@@ -163,15 +163,17 @@ pub struct PyObservationPredictor {
 #[pymethods]
 impl PyObservationPredictor {
     #[new]
-    #[pyo3(signature = (task, num_envs, rate_gain=RATE_FILTER_GAIN, **kwargs))]
+    /// `rate_gain`: the wheel-speed filter's gain per control step (default: the MPC's).
+    #[pyo3(signature = (task, num_envs, rate_gain=None, **kwargs))]
     fn new(
         task: &str,
         num_envs: &Bound<'_, PyAny>,
-        rate_gain: f64,
+        rate_gain: Option<f64>,
         kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let (num_envs, _) = batch_args(num_envs, None)?;
         let cfg = config_from(task, kwargs)?;
+        let rate_gain = rate_gain.unwrap_or(RATE_FILTER_GAIN);
         Ok(Self {
             predictor: BatchPredictor::new(&cfg, rate_gain, num_envs).py()?,
         })
