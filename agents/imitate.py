@@ -65,34 +65,26 @@ _AS_BUILT: dict[str, Any] = {
     "actuator_lag_range": (0.0, 0.01),
     "encoder_counts_range": (15000.0, 40000.0),
 }
+#: Noise up to 1.0 on robots with actuator lag and counting encoders (no measurement delay).
+_LAGGED: dict[str, Any] = {
+    **_COMMON,
+    "noise_range": (0.0, 1.0),
+    "actuator_lag_range": _AS_BUILT["actuator_lag_range"],
+    "encoder_counts_range": _AS_BUILT["encoder_counts_range"],
+}
 DISTRIBUTIONS: dict[str, tuple[dict[str, Any], tuple[tuple[float, dict[str, Any]], ...]]] = {
     "narrow": ({**_COMMON, "noise_range": (0.0, 0.5)}, ((1.0, {}),)),
     "noisy": ({**_COMMON, "noise_range": (0.0, 1.0)}, ((1.0, {}),)),
     "lagged": (
-        {
-            **_COMMON,
-            "noise_range": (0.0, 1.0),
-            "actuator_lag_range": _AS_BUILT["actuator_lag_range"],
-            "encoder_counts_range": _AS_BUILT["encoder_counts_range"],
-        },
+        _LAGGED,
         ((1.0, {}),),
     ),
     "as_built": (
-        {
-            **_COMMON,
-            "noise_range": (0.0, 1.0),
-            "actuator_lag_range": _AS_BUILT["actuator_lag_range"],
-            "encoder_counts_range": _AS_BUILT["encoder_counts_range"],
-        },
+        _LAGGED,
         ((0.5, {}), (0.5, {"measurement_delay": 1})),
     ),
     "as_built_magnet": (
-        {
-            **_COMMON,
-            "noise_range": (0.0, 1.0),
-            "actuator_lag_range": _AS_BUILT["actuator_lag_range"],
-            "encoder_counts_range": _AS_BUILT["encoder_counts_range"],
-        },
+        _LAGGED,
         ((0.4, {}), (0.4, {"measurement_delay": 1}), (0.2, {"magnet_hold": 5.0})),
     ),
     "wide": (

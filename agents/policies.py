@@ -220,17 +220,15 @@ class ObservationPredictor:
 
     def configure(self, env: Any) -> ObservationPredictor:
         import latticeweld as lw
+        from latticeweld import _core
 
         task, config = lw.spec.task_of(env)
         if isinstance(env, str):  # an id has no options: its defaults, in the predictor's action mode
             config = {"action_mode": "computed_torque"}
-        options = lw.CoreEnv(cast(Any, task.name), **config).env_spec.options()
-        if options["action_mode"] != "computed_torque":
-            raise ValueError(
-                "invalid action_mode for an observation predictor: it predicts from "
-                f"computed-torque actions, and the env's action_mode is {options['action_mode']!r}"
-            )
         self._task, self._config = cast(Any, task.name), dict(config)
+        # The core refuses what it cannot predict (another task kind, torque actions) here,
+        # not at the first observation; the batch is sized then.
+        _core.ObservationPredictor(self._task, 1, rate_gain=self.gain, **self._config)
         self._core = None
         return self
 

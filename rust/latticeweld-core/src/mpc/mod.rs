@@ -106,6 +106,20 @@ struct Situation<'a> {
     turning_point: Option<Vec2>,
 }
 
+/// A valid config of a CornerTurn task, or an error naming the task and `why`.
+fn require_corner_task(config: &EnvConfig, why: &str) -> Result<()> {
+    config.validate()?;
+    if config.task.kind.is_corner() {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            "task",
+            config.task.name,
+            &format!("a CornerTurn task ({why})"),
+        ))
+    }
+}
+
 impl ModelConstants {
     /// The nominal model of a config: its robot's constants, and the largest
     /// wheel-acceleration box the torque limit allows for any sign combination, with 10% kept
@@ -132,14 +146,7 @@ impl ModelConstants {
 
 impl MpcPolicy {
     pub fn new(variant: MpcVariant, settings: MpcSettings, config: &EnvConfig) -> Result<Self> {
-        config.validate()?;
-        if !config.task.kind.is_corner() {
-            return Err(Error::invalid(
-                "task",
-                config.task.name,
-                "a CornerTurn task (the MPC welds one corner from its turning point)",
-            ));
-        }
+        require_corner_task(config, "the MPC welds one corner from its turning point")?;
         let block_steps = settings.block_steps(config.control_dt)?;
         let nominal = Plant::new(config.nominal.clone())?;
         let model = ModelConstants::of(config, &nominal);

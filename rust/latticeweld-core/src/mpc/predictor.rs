@@ -33,14 +33,7 @@ pub struct ObservationPredictor {
 impl ObservationPredictor {
     /// For envs of `config`; `rate_gain` is the wheel-speed filter's gain per control step.
     pub fn new(config: &EnvConfig, rate_gain: f64) -> Result<Self> {
-        config.validate()?;
-        if !config.task.kind.is_corner() {
-            return Err(Error::invalid(
-                "task",
-                config.task.name,
-                "a CornerTurn task (the predictor's map is the job's one corner)",
-            ));
-        }
+        super::require_corner_task(config, "the predictor's map is the job's one corner")?;
         if config.action_mode != ActionMode::ComputedTorque {
             return Err(Error::invalid(
                 "action_mode",
