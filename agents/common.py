@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -92,12 +93,10 @@ def run_dir(folder: Path, algo: str, env_id: str, exp_id: int) -> Path:
 
 
 def next_run_dir(folder: Path, algo: str, env_id: str) -> Path:
-    """The next free run directory, numbered as RL Zoo numbers them."""
-    ids = [
-        int(p.name.rsplit("_", 1)[1])
-        for p in (Path(folder) / algo).glob(f"{env_name(env_id)}_*")
-        if p.name.rsplit("_", 1)[1].isdigit()
-    ]
+    """The next free run directory: one past the largest <EnvName>_<digits> in <folder>/<algo>,
+    RL Zoo's rule (rl_zoo3.utils.get_latest_run_id; the `agents` extra does not install RL Zoo)."""
+    pattern = re.compile(re.escape(env_name(env_id)) + r"_(\d+)")
+    ids = [int(m[1]) for p in (Path(folder) / algo).glob("*") if (m := pattern.fullmatch(p.name))]
     return run_dir(folder, algo, env_id, max(ids, default=0) + 1)
 
 

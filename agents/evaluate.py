@@ -14,8 +14,12 @@ learned policy's env also gets the options it was trained with (action mode, res
 from __future__ import annotations
 
 import argparse
+import csv
 import json
+import math
+from collections.abc import Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, cast
 
 import numpy as np
@@ -160,8 +164,30 @@ SUMMARY: tuple[Stat, ...] = (
 #: The statistics that only a whole cell makes meaningful.
 CELL_STATS = ("corners_done", "closure_gap_mm")
 STAT_BY_NAME = {st.name: st for st in SUMMARY}
-#: The statistics of a learning-curve row (checkpoint selection ranks by the first two).
-CURVE_STATS = ("completion_rate", "episode_return", "seam_rms_mm", "speed_rmse_mm_s", "p0_drift_max_mm")
+#: How a validation ranks checkpoints and seeds, wherever a run is chosen by evaluation: the
+#: acceptable-weld rate first (docs/model.md §11), then completion, then the return.
+SELECTION_STATS = ("acceptable_rate", "completion_rate", "episode_return")
+#: The statistics of a learning-curve row: the selection's, then the weld's quality.
+CURVE_STATS = (*SELECTION_STATS, "seam_rms_mm", "speed_rmse_mm_s", "p0_drift_max_mm")
+
+
+def write_curve(path: Path, rows: list[dict[str, Any]]) -> None:
+    """A run's learning curve (eval.csv): one row per validation."""
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def selection_key(validation: Mapping[str, Any] | None) -> tuple[float, ...]:
+    """The rank of a validation (a summary or a learning-curve row; larger is better). No
+    validation ranks last; a row without the acceptable-weld rate (a run validated before the
+    metric existed) counts it as 0."""
+    if not validation:
+        return (-math.inf,) * len(SELECTION_STATS)
+    return tuple(
+        float(validation.get(k, -math.inf if k == "episode_return" else 0.0)) for k in SELECTION_STATS
+    )
 
 
 def summary_table(rows: list[dict[str, Any]], columns: list[Stat]) -> list[str]:

@@ -173,11 +173,17 @@ def _model(seed: int, obs_space, history: int, history_actions: bool):
 
 
 def _fit(
-    policy, x: np.ndarray, y: np.ndarray, epochs: int, rng: np.random.Generator, lr_end: float = LR_END
+    policy,
+    x: np.ndarray,
+    y: np.ndarray,
+    epochs: int,
+    rng: np.random.Generator,
+    lr_end: float = LR_END,
+    lr_start: float = LR_START,
 ) -> float:
     """Regression of the policy's mean action on the expert's, each action weighted by the
     inverse of its spread in the data (the slider input varies less than the wheels'); the
-    learning rate decays from LR_START to ``lr_end`` over the epochs."""
+    learning rate decays linearly from ``lr_start`` to ``lr_end`` over the epochs."""
     import torch
 
     opt = policy.optimizer
@@ -190,7 +196,7 @@ def _fit(
         order = torch.as_tensor(rng.permutation(len(x)))
         for i in range(0, len(x), 512):
             for group in opt.param_groups:
-                group["lr"] = LR_START + (lr_end - LR_START) * done / max(total - 1, 1)
+                group["lr"] = lr_start + (lr_end - lr_start) * done / max(total - 1, 1)
             batch = order[i : i + 512]
             mean = policy.get_distribution(xt[batch]).distribution.mean
             loss = (((mean - yt[batch]) ** 2) * weight).mean()
@@ -225,6 +231,7 @@ def imitate(
     history_actions: bool = True,
     lr_end: float = LR_END,
     wheel_speed_filter: float | None = None,
+    lr_decay: float = 1.0,
 ) -> Path:
     import latticeweld as lw
     import torch
@@ -236,6 +243,8 @@ def imitate(
 
     if distribution not in DISTRIBUTIONS:
         raise ValueError(f"distribution must be one of {sorted(DISTRIBUTIONS)}, got {distribution!r}")
+    if not 0 < lr_decay <= 1:
+        raise ValueError(f"invalid lr_decay = {lr_decay}: valid values are in (0, 1]")
     train_options, sets = DISTRIBUTIONS[distribution]
     validation = {**VALIDATION, "distribution": train_options}
     torch.manual_seed(seed)
@@ -286,7 +295,10 @@ def imitate(
         data_x, data_y = np.concatenate(xs), np.concatenate(ys)
         if rms is None:
             rms = _Obs(data_x)
-        loss = _fit(model.policy, _normalize(data_x, rms), data_y, epochs, rng, lr_end)
+        # Round k's refit starts at LR_START * lr_decay**k (not below lr_end): later rounds refine
+        # the fit to the aggregated data instead of restarting it from a large step.
+        lr_start = max(LR_START * lr_decay**k, lr_end)
+        loss = _fit(model.policy, _normalize(data_x, rms), data_y, epochs, rng, lr_end, lr_start)
         predictor = LearnedPolicy(
             model=model,
             obs_rms=rms,
@@ -341,13 +353,16 @@ def imitate(
             "history_actions": history_actions,
             "wheel_speed_filter": wheel_speed_filter,
             "learning_rate": [LR_START, lr_end],
+            "lr_decay": lr_decay,
             "net_arch": NET_ARCH,
             "normalize": {},
         },
         "command": (
             f"python -m agents.imitate --seed {seed} --distribution {distribution} --history {history}"
+            + ("" if rounds == 10 else f" --rounds {rounds}")
             + ("" if history_actions else " --no-history-actions")
             + ("" if lr_end == LR_END else f" --lr-end {lr_end}")
+            + ("" if lr_decay == 1.0 else f" --lr-decay {lr_decay}")
             + ("" if wheel_speed_filter is None else f" --wheel-speed-filter {wheel_speed_filter}")
         ),
         "machine": "x86_64, 2 cores",
@@ -486,6 +501,14 @@ def main(argv: list[str] | None = None) -> None:
         f"{LR_START}: constant)",
     )
     ap.add_argument(
+        "--lr-decay",
+        type=unit_interval,
+        default=1.0,
+        metavar="FACTOR",
+        help=f"round k's refit starts at {LR_START} * FACTOR**k, not below the end rate "
+        "(default 1: every refit starts at the same rate)",
+    )
+    ap.add_argument(
         "--wheel-speed-filter",
         type=unit_interval,
         default=None,
@@ -517,6 +540,7 @@ def main(argv: list[str] | None = None) -> None:
         history_actions=not a.no_history_actions,
         lr_end=a.lr_end,
         wheel_speed_filter=a.wheel_speed_filter,
+        lr_decay=a.lr_decay,
     )
 
 

@@ -43,6 +43,14 @@ ACTION_MEANING = {
 }
 
 
+
+def selection_rule(meta: dict[str, Any]) -> str:
+    """How the run's checkpoint was selected: its meta's validation names the ranked statistics
+    (runs trained before the acceptable-weld rate ranked by completion, then return)."""
+    if "acceptable_rate" in (meta.get("selected_validation") or {}):
+        return "(acceptable-weld rate, completion, return)"
+    return "(completion, return)"
+
 def shipped_runs() -> list[Path]:
     """The shipped RL Zoo-config runs (imitation runs carry their own card: agents.imitate)."""
     imitated = {imitated_dir(name) for name in IMITATED}
@@ -231,7 +239,7 @@ def card(run: Path, episodes: int, reuse: bool = False, gif: bool = True) -> Pat
         curve = (
             "## Learning curve\n\nValidation on 100 seeded episodes of the training distribution every "
             f"{meta['config'].get('eval_freq', 100000):,} steps (seeds 20000+, disjoint from the evaluation's); "
-            "the checkpoint with the best (completion, return) is this model.\n\n"
+            f"the checkpoint with the best {selection_rule(meta)} is this model.\n\n"
             f"![learning curve]({params.name}/learning_curve.png)\n"
         )
     video = ""

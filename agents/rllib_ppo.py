@@ -151,7 +151,7 @@ def train(
 ) -> dict[str, Any]:
     import ray
 
-    from agents.evaluate import CURVE_STATS, evaluate, summarize
+    from agents.evaluate import CURVE_STATS, evaluate, selection_key, summarize, write_curve
     from agents.scenarios import VALIDATION_SEED_BASE
 
     ray.init(ignore_reinit_error=True, include_dashboard=False, log_to_driver=False)
@@ -176,7 +176,7 @@ def train(
                 f"  {steps:>9} steps {row['wall_s']:>6.0f} s: completion {s['completion_rate']:.0%}",
                 flush=True,
             )
-            key = (s["completion_rate"], s["episode_return"])
+            key = selection_key(s)
             if best is None or key > best[0]:
                 best = (key, steps)
                 algo.save_to_path(str((out / "best").resolve()))
@@ -185,9 +185,7 @@ def train(
                         out / "best" / "obs_stats.npz", mean=policy.obs_stats[0], var=policy.obs_stats[1]
                     )
     wall = time.perf_counter() - t0
-    with open(out / "eval.csv", "w") as f:
-        f.write(",".join(rows[0]) + "\n")
-        f.writelines(",".join(str(v) for v in r.values()) + "\n" for r in rows)
+    write_curve(out / "eval.csv", rows)
     first = next((r for r in rows if r["completion_rate"] >= 0.95), None)
     meta = {
         "algo": "rllib_ppo",

@@ -19,10 +19,12 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from latticeweld import markdown
 
 from agents import common
 from agents.cli_args import existing_dir, non_negative_int, positive_int
 from agents.common import AGENTS, DEFAULT_ENV, env_name, plain_doc, progress
+from agents.evaluate import selection_key
 
 
 def run_dir(out: Path, agent: str, env_id: str, seed: int) -> Path:
@@ -101,16 +103,20 @@ def report(agent: str, env_id: str, seeds: list[int], out: Path, parallel: int) 
         curves.append(curve)
         steps = [r["timesteps"] for r in curve]
         style = {"marker": ".", "lw": 0.8, "alpha": 0.6, "label": f"seed {s}"}
-        ax[0].plot(steps, [100 * r["completion_rate"] for r in curve], **style)
+        line = ax[0].plot(steps, [100 * r["completion_rate"] for r in curve], **style)[0]
+        if all("acceptable_rate" in r for r in curve):
+            acceptable = [100 * r["acceptable_rate"] for r in curve]
+            ax[0].plot(steps, acceptable, ls="--", lw=0.8, color=line.get_color(), alpha=0.6)
         ax[1].plot(steps, [r["episode_return"] for r in curve], **style)
         first = next((r for r in curve if r["completion_rate"] >= 0.95), None)
-        best = max(curve, key=lambda r: (r["completion_rate"], r["episode_return"]))
+        best = max(curve, key=selection_key)
         rows.append(
             {
                 "seed": s,
                 "steps_to_95": int(first["timesteps"]) if first else None,
                 "wall_s_to_95": first["wall_s"] if first else None,
                 "selected_steps": int(meta["selected_timesteps"]),
+                "selected_acceptable": best.get("acceptable_rate"),
                 "selected_completion": best["completion_rate"],
                 "selected_seam_rms_mm": best["seam_rms_mm"],
                 "selected_speed_rmse_mm_s": best["speed_rmse_mm_s"],
@@ -128,7 +134,11 @@ def report(agent: str, env_id: str, seeds: list[int], out: Path, parallel: int) 
             a.fill_between(steps, values.min(axis=0), values.max(axis=0), **band)
             a.plot(steps, np.median(values, axis=0), color="k", lw=2, label="median over seeds")
     n_eval = "/".join(str(e) for e in sorted(episodes))
-    ax[0].set(xlabel="training steps", ylabel="validation completion (%)", title=f"{agent} on {env_id}")
+    ax[0].set(
+        xlabel="training steps",
+        ylabel="validation completion (%); dashed: acceptable welds",
+        title=f"{agent} on {env_id}",
+    )
     ax[1].set(xlabel="training steps", ylabel=f"validation return ({n_eval} seeded episodes)")
     for a in ax:
         a.grid(alpha=0.3)
@@ -144,24 +154,45 @@ def report(agent: str, env_id: str, seeds: list[int], out: Path, parallel: int) 
         f"# {agent} on {env_id}: {len(seeds)} training seeds",
         "",
         f"Validation: {n_eval} seeded nominal episodes (seeds from 20000) every `eval_freq` steps; the"
-        " selected checkpoint is the best (completion, return) among them."
+        " selected checkpoint is the best (acceptable-weld rate, completion, return) among them."
         + (
             f" Seeds ran {parallel} at a time on 2 cores, so wall times are those of a shared machine."
             if parallel > 1
             else ""
         ),
         "",
-        "| seed | steps to ≥95% | wall s to ≥95% | selected at | selected completion | seam RMS (mm) "
-        "| speed RMSE (mm/s) | final completion | budget | wall s |",
-        "|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for r in rows:
-        lines.append(
-            f"| {r['seed']} | {f(r['steps_to_95'], ',')} | {f(r['wall_s_to_95'], '.0f')} "
-            f"| {r['selected_steps']:,} | {r['selected_completion']:.0%} | {r['selected_seam_rms_mm']:.3f} "
-            f"| {r['selected_speed_rmse_mm_s']:.3f} "
-            f"| {r['final_completion']:.0%} | {r['budget_steps']:,} | {r['wall_s']:.0f} |"
-        )
+    lines += markdown.table(
+        [
+            "seed",
+            "steps to ≥95%",
+            "wall s to ≥95%",
+            "selected at",
+            "selected acceptable",
+            "selected completion",
+            "seam RMS (mm)",
+            "speed RMSE (mm/s)",
+            "final completion",
+            "budget",
+            "wall s",
+        ],
+        [
+            [
+                r["seed"],
+                f(r["steps_to_95"], ","),
+                f(r["wall_s_to_95"], ".0f"),
+                f"{r['selected_steps']:,}",
+                f(r["selected_acceptable"], ".0%"),
+                f"{r['selected_completion']:.0%}",
+                f"{r['selected_seam_rms_mm']:.3f}",
+                f"{r['selected_speed_rmse_mm_s']:.3f}",
+                f"{r['final_completion']:.0%}",
+                f"{r['budget_steps']:,}",
+                f"{r['wall_s']:.0f}",
+            ]
+            for r in rows
+        ],
+    )
     ok = sum(1 for r in rows if r["selected_completion"] >= 0.95)
     lines += ["", f"{ok} of {len(rows)} seeds reach ≥ 95% validation completion. Curves: `{png.name}`.", ""]
     md = out / f"{agent}-{env_name(env_id)}-seeds.md"
@@ -176,16 +207,23 @@ def curve_table(run: Path, every: int = 1) -> str:
     a Markdown table (`run` as :func:`read_curve` takes it)."""
     rows = read_curve(run)
     rows = [r for i, r in enumerate(rows) if i % every == every - 1 or i == len(rows) - 1]
-    lines = [
-        "| steps | wall s | completion | return | seam RMS (mm) | speed RMSE (mm/s) | P0 drift max (mm) |",
-        "|---|---|---|---|---|---|---|",
-    ]
-    lines += [
-        f"| {int(r['timesteps']):,} | {r['wall_s']:.0f} | {r['completion_rate']:.0%} "
-        f"| {r['episode_return']:.0f} | {r['seam_rms_mm']:.3f} "
-        f"| {r['speed_rmse_mm_s']:.3f} | {r['p0_drift_max_mm']:.1f} |"
-        for r in rows
-    ]
+    lines = markdown.table(
+        ["steps", "wall s", "acceptable", "completion", "return", "seam RMS (mm)", "speed RMSE (mm/s)"]
+        + ["P0 drift max (mm)"],
+        [
+            [
+                f"{int(r['timesteps']):,}",
+                f"{r['wall_s']:.0f}",
+                f"{r['acceptable_rate']:.0%}" if "acceptable_rate" in r else "—",
+                f"{r['completion_rate']:.0%}",
+                f"{r['episode_return']:.0f}",
+                f"{r['seam_rms_mm']:.3f}",
+                f"{r['speed_rmse_mm_s']:.3f}",
+                f"{r['p0_drift_max_mm']:.1f}",
+            ]
+            for r in rows
+        ],
+    )
     return "\n".join(lines)
 
 
@@ -223,7 +261,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument(
         "--export-best",
         action="store_true",
-        help="ship the seed whose selected checkpoint validated best (completion, then return)",
+        help="ship the seed whose selected checkpoint validated best (acceptable welds, completion, return)",
     )
     ap.add_argument(
         "--curve-table",
@@ -249,12 +287,11 @@ def main(argv: list[str] | None = None) -> None:
 
 
 def best_seed(agent: str, env_id: str, seeds: list[int], out: Path) -> int:
-    """The seed whose selected checkpoint has the best validation (completion, return)."""
+    """The seed whose selected checkpoint has the best validation (agents.evaluate.selection_key)."""
 
-    def key(s: int) -> tuple[float, float]:
+    def key(s: int) -> tuple[float, ...]:
         v = json.loads((common.run_files(run_dir(out, agent, env_id, s))[1] / "meta.json").read_text())
-        best = v["selected_validation"] or {"completion_rate": 0.0, "episode_return": float("-inf")}
-        return best["completion_rate"], best["episode_return"]
+        return selection_key(v["selected_validation"])
 
     return max(seeds, key=key)
 

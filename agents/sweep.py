@@ -46,6 +46,7 @@ def sweep(
         best = meta["selected_validation"] or {}
         tune.report(
             {
+                "selected_acceptable": best.get("acceptable_rate", 0.0),
                 "selected_completion": best.get("completion_rate", 0.0),
                 "selected_timesteps": meta["selected_timesteps"],
                 "wall_time_s": meta["wall_time_s"],

@@ -9,7 +9,7 @@ Hyperparameters come from agents/configs/<agent>.yml, in RL Zoo's format (``rl_z
 reads the same file). Every ``eval_freq`` steps the current policy runs 100 seeded
 validation episodes of the training distribution (seeds disjoint from the benchmark's) on
 the native batched env with the training VecNormalize statistics; the checkpoint with the
-best (completion, return) is the run's model. The config's ``train_only_env_kwargs`` (under
+best (acceptable-weld rate, completion, return) is the run's model (agents.evaluate.selection_key). The config's ``train_only_env_kwargs`` (under
 ``latticeweld:``; a start-state curriculum for PPO and SAC, and optionally
 ``sampling: control_step``) go to the training envs only, never to validation. The run directory is laid
 out as RL Zoo's (``runs/<agent>/<algo>/<EnvName>_<N>``, so ``rl_zoo3.enjoy -f runs/<agent>``
@@ -86,7 +86,14 @@ def make_selection_callback(
     statistics are read from the training env at each evaluation (kept in sync)."""
     from stable_baselines3.common.callbacks import BaseCallback
 
-    from agents.evaluate import CURVE_STATS, evaluate, summarize
+    from agents.evaluate import (
+        CURVE_STATS,
+        SELECTION_STATS,
+        evaluate,
+        selection_key,
+        summarize,
+        write_curve,
+    )
     from agents.policies import LearnedPolicy
     from agents.scenarios import VALIDATION_SEED_BASE
 
@@ -94,7 +101,9 @@ def make_selection_callback(
         def __init__(self):
             super().__init__()
             self.rows: list[dict] = []
-            self.best: tuple[float, float] | None = None
+            #: The selected checkpoint's validation (SELECTION_STATS) and its rank.
+            self.best: dict[str, float] | None = None
+            self.best_key: tuple[float, ...] = selection_key(None)
             self.best_step = 0
             self._next = eval_freq
 
@@ -121,23 +130,22 @@ def make_selection_callback(
                 **{k: s[k] for k in CURVE_STATS},
             }
             self.rows.append(row)
-            key = (s["completion_rate"], s["episode_return"])
-            if self.best is None or key > self.best:
-                self.best, self.best_step = key, int(self.num_timesteps)
+            key = selection_key(s)
+            if self.best is None or key > self.best_key:
+                self.best_key, self.best_step = key, int(self.num_timesteps)
+                self.best = {k: s[k] for k in SELECTION_STATS}
                 model_file, params = run_files(out, env_id)
                 self.model.save(model_file)
                 shutil.copy(model_file, out / "best_model.zip")
                 venv_norm.save(str(params / "vecnormalize.pkl"))
                 save_vecnormalize_json(venv_norm, params / "vecnormalize.json")
-            with open(run_files(out, env_id)[1] / "eval.csv", "w") as f:
-                f.write(",".join(self.rows[0]) + "\n")
-                for r in self.rows:
-                    f.write(",".join(str(v) for v in r.values()) + "\n")
+            write_curve(run_files(out, env_id)[1] / "eval.csv", self.rows)
+            self.logger.record("eval/acceptable_rate", s["acceptable_rate"])
             self.logger.record("eval/completion_rate", s["completion_rate"])
             self.logger.record("eval/episode_return", s["episode_return"])
             print(
                 f"  {row['timesteps']:>9} steps {row['wall_s']:>6.0f} s: "
-                f"completion {s['completion_rate']:.0%}, "
+                f"acceptable {s['acceptable_rate']:.0%}, completion {s['completion_rate']:.0%}, "
                 f"return {s['episode_return']:.0f}, seam {s['seam_rms_mm']:.3f} mm",
                 flush=True,
             )
@@ -243,9 +251,7 @@ def train(
         "env_time_s": round(timed.env_seconds, 2),
         "env_share_of_wall_time": round(timed.env_seconds / wall, 4),
         "selected_timesteps": selection.best_step,
-        "selected_validation": {"completion_rate": selection.best[0], "episode_return": selection.best[1]}
-        if selection.best
-        else None,
+        "selected_validation": selection.best,
         "first_95pct": first_95,
         "n_envs": int(cfg["n_envs"]),
         "torch_threads": torch_threads,

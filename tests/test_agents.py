@@ -129,13 +129,21 @@ def test_the_study_ships_the_seed_that_validated_best(tmp_path):
     from agents.study import best_seed, run_dir
 
     env_id = "LatticeWeld/CornerTurn-v2"
-    for seed, validation in [(0, (1.0, 600.0)), (1, (1.0, 650.0)), (2, (0.9, 900.0)), (3, None)]:
+    validations = {
+        0: {"acceptable_rate": 0.5, "completion_rate": 1.0, "episode_return": 600.0},
+        1: {"acceptable_rate": 0.5, "completion_rate": 1.0, "episode_return": 650.0},
+        2: {"acceptable_rate": 0.5, "completion_rate": 0.9, "episode_return": 900.0},
+        3: None,
+        4: {"acceptable_rate": 0.6, "completion_rate": 0.6, "episode_return": 100.0},
+        5: {"completion_rate": 1.0, "episode_return": 2000.0},  # validated before the metric
+    }
+    for seed, v in validations.items():
         params = common.run_files(run_dir(tmp_path, "ppo", env_id, seed))[1]
         params.mkdir(parents=True)
-        v = {"completion_rate": validation[0], "episode_return": validation[1]} if validation else None
         (params / "meta.json").write_text(json.dumps({"selected_validation": v}))
-    # Completion first, then return; a run with no validation never wins.
-    assert best_seed("ppo", env_id, [0, 1, 2, 3], tmp_path) == 1
+    # Acceptable welds first, then completion, then return; no validation never wins.
+    assert best_seed("ppo", env_id, [0, 1, 2, 3, 5], tmp_path) == 1
+    assert best_seed("ppo", env_id, list(validations), tmp_path) == 4
 
 
 def _copy_of_the_shipped_ppo(tmp_path):
@@ -357,6 +365,28 @@ def test_a_run_is_named_after_its_env_whatever_its_directory(tmp_path):
     assert common.run_files(run) == (model, params)  # a reader finds it in the run
     zoo = tmp_path / "LatticeWeld-CornerTurn-v3_4"
     assert common.run_files(zoo)[0].name == "LatticeWeld-CornerTurn-v3.zip"  # RL Zoo's layout
+
+
+def test_run_directories_are_numbered_and_found_as_rl_zoo_does(tmp_path):
+    from huggingface_sb3 import EnvironmentName
+    from rl_zoo3.utils import get_latest_run_id, get_model_path
+
+    env_id = "LatticeWeld/CornerTurn-v2"
+    name = EnvironmentName(env_id)
+    algo = tmp_path / "ppo"
+    assert common.next_run_dir(tmp_path, "ppo", env_id).name == f"{name}_1"  # no folder yet
+    # Names RL Zoo counts and names it does not (another env's, a suffix, a non-number).
+    for d in ("_3", "_12", "_x", "_7_old", "_old_70", "-extra_40", "_5a"):
+        (algo / f"{name}{d}").mkdir(parents=True)
+    (algo / "LatticeWeld-CornerTurn-v3_99").mkdir()
+    latest = get_latest_run_id(str(algo), name)
+    assert latest == 12
+    assert common.next_run_dir(tmp_path, "ppo", env_id) == common.run_dir(tmp_path, "ppo", env_id, latest + 1)
+    # A run written here is the one RL Zoo's loader finds for that exp id.
+    run = common.run_dir(tmp_path, "ppo", env_id, 12)
+    model, _ = common.run_files(run, env_id)
+    model.write_bytes(b"")
+    assert get_model_path(12, str(tmp_path), "ppo", name)[1] == str(model)
 
 
 def test_a_study_at_a_small_budget_reports_what_it_ran(tmp_path):
