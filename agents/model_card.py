@@ -43,13 +43,13 @@ ACTION_MEANING = {
 }
 
 
-
 def selection_rule(meta: dict[str, Any]) -> str:
     """How the run's checkpoint was selected: its meta's validation names the ranked statistics
     (runs trained before the acceptable-weld rate ranked by completion, then return)."""
     if "acceptable_rate" in (meta.get("selected_validation") or {}):
         return "(acceptable-weld rate, completion, return)"
     return "(completion, return)"
+
 
 def shipped_runs() -> list[Path]:
     """The shipped RL Zoo-config runs (imitation runs carry their own card: agents.imitate)."""

@@ -9,7 +9,8 @@ Hyperparameters come from agents/configs/<agent>.yml, in RL Zoo's format (``rl_z
 reads the same file). Every ``eval_freq`` steps the current policy runs 100 seeded
 validation episodes of the training distribution (seeds disjoint from the benchmark's) on
 the native batched env with the training VecNormalize statistics; the checkpoint with the
-best (acceptable-weld rate, completion, return) is the run's model (agents.evaluate.selection_key). The config's ``train_only_env_kwargs`` (under
+best (acceptable-weld rate, completion, return) is the run's model
+(agents.evaluate.selection_key). The config's ``train_only_env_kwargs`` (under
 ``latticeweld:``; a start-state curriculum for PPO and SAC, and optionally
 ``sampling: control_step``) go to the training envs only, never to validation. The run directory is laid
 out as RL Zoo's (``runs/<agent>/<algo>/<EnvName>_<N>``, so ``rl_zoo3.enjoy -f runs/<agent>``

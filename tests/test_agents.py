@@ -184,6 +184,29 @@ def test_damaged_runs_are_refused_naming_the_file(tmp_path):
         policies.load_policy("/nope")
 
 
+def test_imitation_decays_each_rounds_starting_rate_and_records_it(tmp_path, monkeypatch):
+    from agents import imitate
+
+    starts = []
+    real_fit = imitate._fit
+
+    def recording_fit(policy, x, y, epochs, rng, lr_end, lr_start):
+        starts.append(lr_start)
+        return real_fit(policy, x, y, epochs, rng, lr_end, lr_start)
+
+    monkeypatch.setattr(imitate, "_fit", recording_fit)
+    run = imitate.imitate(
+        seed=0, rounds=3, num_envs=2, steps=5, epochs=1, val_episodes=1, out=tmp_path / "r_1", lr_decay=0.05
+    )
+    assert starts == pytest.approx([imitate.LR_START, imitate.LR_START * 0.05, imitate.LR_END])  # floored
+    meta = json.loads((common.run_files(run)[1] / "meta.json").read_text())
+    assert meta["config"]["lr_decay"] == 0.05 and "--rounds 3 --lr-decay 0.05" in meta["command"]
+    with pytest.raises(ValueError, match=r"lr_decay = 0.0: valid values are in \(0, 1\]"):
+        imitate.imitate(lr_decay=0.0)
+    with pytest.raises(SystemExit):
+        imitate.main(["--lr-decay", "1.5"])
+
+
 def test_imitation_writes_a_loadable_run_that_is_evaluated_on_its_own_task(tmp_path):
     from agents import imitate
 

@@ -35,7 +35,7 @@ def test_the_abi3_wheel_installs_and_checks_in_a_clean_venv(tmp_path):
         capture_output=True,
     )
     (wheel,) = (tmp_path / "dist").glob("latticeweld-*.whl")
-    assert "-abi3-" in wheel.name and "linux" in wheel.name
+    assert "-cp310-abi3-" in wheel.name and "linux" in wheel.name  # one wheel for CPython >= 3.10
     names = zipfile.ZipFile(wheel).namelist()
     assert {"latticeweld/py.typed", "latticeweld/_core.pyi"} <= set(names)
     venv = tmp_path / "venv"

@@ -6,7 +6,7 @@ from __future__ import annotations
 import importlib.util
 import sys
 from types import FrameType
-from typing import Any, Unpack, cast
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
@@ -26,7 +26,15 @@ from .spec import (
     options_table,
     outcomes_table,
 )
-from .types import EnvOptions, EpisodeMetrics, EpisodeOptions, RenderMode, SectionMetrics, TaskName
+from .types import (
+    EnvOptions,
+    EpisodeMetrics,
+    EpisodeOptions,
+    RenderMode,
+    SectionMetrics,
+    TaskName,
+    Unpack,
+)
 
 __all__ = ["LatticeWeldEnv", "CornerTurnEnv", "StraightSeamEnv", "LatticeCellEnv", "check_action"]
 

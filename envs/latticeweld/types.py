@@ -5,12 +5,19 @@
 
 from __future__ import annotations
 
+import sys
 from typing import Literal, TypedDict
 
 import numpy as np
 import numpy.typing as npt
 
+if sys.version_info >= (3, 11):
+    from typing import Unpack
+else:  # the package supports CPython 3.10 (abi3-py310)
+    from typing_extensions import Unpack
+
 __all__ = [
+    "Unpack",
     "TaskName",
     "SectionMetrics",
     "Variant",

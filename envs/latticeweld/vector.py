@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any, Unpack, cast
+from typing import Any, cast
 
 import numpy as np
 from gymnasium import spaces
@@ -14,7 +14,15 @@ from . import _core, _episode_end
 from ._checks import merge_options, replay_options, seeds_for
 from .envs import as_float32_actions
 from .spec import LATEST_BY_KIND, STEP_INFO_KEYS, TASK_BY_NAME
-from .types import AutoresetModeName, EnvOptions, EpisodeOptions, SectionMetrics, TaskName, VectorResetOptions
+from .types import (
+    AutoresetModeName,
+    EnvOptions,
+    EpisodeOptions,
+    SectionMetrics,
+    TaskName,
+    Unpack,
+    VectorResetOptions,
+)
 
 # Each key with its Gymnasium mask key, built once rather than per step.
 _STEP_INFO_KEYS = tuple((k, "_" + k) for k in STEP_INFO_KEYS)
