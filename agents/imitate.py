@@ -401,10 +401,17 @@ def _export(run: Path) -> Path:
 
 
 def write_card(run: Path) -> Path:
-    """The run's model card (README.md) from its meta.json: the recipe and every round's
-    validation acceptable-weld rates, the selected round marked."""
-    params = run_files(Path(run))[1]
-    meta = json.loads((params / "meta.json").read_text())
+    """The run's card at the end of training (README.md): :func:`card_text`. A shipped run's
+    card adds its evaluation (``python -m agents.model_card``)."""
+    meta = json.loads((run_files(Path(run))[1] / "meta.json").read_text())
+    card = Path(run) / "README.md"
+    card.write_text(card_text(meta))
+    return card
+
+
+def card_text(meta: dict[str, Any]) -> str:
+    """An imitation run's recipe, from its meta.json, and every round's validation
+    acceptable-weld rates, the selected round marked."""
     cases = list(VALIDATION)
     lines = [
         f"# dagger_mpc (seed {meta['seed']}) on {meta['env_id']}",
@@ -431,9 +438,7 @@ def write_card(run: Path) -> Path:
         mark = " (selected)" if h["round"] == meta["selected_round"] else ""
         rows.append([f"{h['round']}{mark}", h["samples"], *(f"{h[c]:.0%}" for c in cases)])
     lines += markdown.table(["round", "samples", *cases], rows)
-    card = Path(run) / "README.md"
-    card.write_text("\n".join(lines) + "\n")
-    return card
+    return "\n".join(lines) + "\n"
 
 
 def report(runs: list[Path]) -> str:

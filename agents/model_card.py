@@ -5,6 +5,10 @@ VecNormalize statistics, the hyperparameters inline, a GIF of one nominal episod
 
     .venv/bin/python -m agents.model_card [--episodes 100] [--reuse]
 
+An imitation run's card (agents.imitate) has the same metadata, GIF and evaluation, with its
+recipe and every DAgger round's validation in place of the hyperparameters and the curve, and
+a snippet that loads it with its observer (``agents.policies.load_policy``).
+
 Everything comes from the run's ``meta.json`` and the evaluation this command runs (every
 benchmark scenario on the seeded episodes of agents.evaluate), saved beside it as
 ``evaluation.json`` (``--reuse`` rewrites the cards from it without evaluating again). Models
@@ -208,19 +212,21 @@ action, _ = model.predict(obs, deterministic=True)
 ```"""
 
 
-def card(run: Path, episodes: int, reuse: bool = False, gif: bool = True) -> Path:
-    import yaml
-
-    model, params = run_files(run)
-    meta = json.loads((params / "meta.json").read_text())
-    env_id = meta["env_id"]
-    agent = meta.get("agent", meta["algo"])
+def measured(run: Path, episodes: int, reuse: bool) -> dict[str, dict[str, float]]:
+    """The run's evaluation (:func:`evaluation`), saved beside it as evaluation.json; with
+    `reuse`, the saved one."""
+    params = run_files(run)[1]
     saved = params / "evaluation.json"
     if reuse and saved.exists():
-        results = json.loads(saved.read_text())
-    else:
-        results = evaluation(run, env_id, episodes)
-        saved.write_text(json.dumps(results, indent=1))
+        return json.loads(saved.read_text())
+    env_id = json.loads((params / "meta.json").read_text())["env_id"]
+    results = evaluation(run, env_id, episodes)
+    saved.write_text(json.dumps(results, indent=1))
+    return results
+
+
+def evaluation_section(results: dict[str, dict[str, float]]) -> str:
+    """The card's Evaluation section: every scenario's summary, on the benchmark's seeds."""
     episodes = int(next(iter(results.values()))["episodes"])
     table = markdown.table(
         ["scenario", *(STAT_BY_NAME[k].header for k in CARD_STATS), "return std"],
@@ -233,6 +239,76 @@ def card(run: Path, episodes: int, reuse: bool = False, gif: bool = True) -> Pat
             for scenario, s in results.items()
         ),
     )
+    return f"""## Evaluation
+
+{episodes} seeded episodes per scenario (seeds {SEED_BASE}+, the benchmark's), deterministic actions,
+the env's own metrics; the policy runs with the options it was trained with (action mode, residual)
+on top of each scenario's. docs/benchmark.md compares it with the analytic controllers.
+
+{chr(10).join(table)}
+"""
+
+
+def imitation_card(run: Path, episodes: int, reuse: bool = False, gif: bool = True) -> Path:
+    """The card of an imitation run (agents.imitate): Hugging Face's metadata, the recipe and
+    its rounds (:func:`agents.imitate.card_text`), how to load it, and its evaluation."""
+    from agents.imitate import card_text
+
+    params = run_files(run)[1]
+    meta = json.loads((params / "meta.json").read_text())
+    results = measured(run, episodes, reuse)
+    video = ""
+    if gif:
+        if not (reuse and (params / "episode.gif").exists()):
+            episode_gif(run, meta["env_id"], params / "episode.gif")
+        video = f"![one nominal episode]({params.name}/episode.gif)\n\n"
+    notes = "".join(f"- {n}\n" for n in caveats(meta, results))
+    where = f"agents/pretrained/{run.parent.name}/{run.name}"
+    usage = f"""## Usage
+
+The policy reads its observations through the MPC's observer, which keeps a state per env:
+load it with `agents.policies.load_policy`, which builds the observer from `meta.json`, and
+bind it to the env it acts on (the observer takes the robot's period, limits, delay and lag).
+
+```python
+import gymnasium as gym
+import numpy as np
+
+from agents.policies import load_policy
+
+policy = load_policy("{where}")
+venv = gym.make_vec(
+    "{meta["env_id"]}", num_envs=4, vectorization_mode="vector_entry_point", **policy.env_kwargs
+)
+policy = policy.bind(venv)
+obs, _ = venv.reset(seed=0)
+action, _ = policy.predict(obs, episode_start=np.ones(4, bool), deterministic=True)
+```
+"""
+    text = (
+        front_matter(meta, results)
+        + "\n"
+        + card_text(meta)
+        + "\n"
+        + video
+        + notes
+        + ("\n" if notes else "")
+        + usage
+        + "\n"
+        + evaluation_section(results)
+    )
+    (run / "README.md").write_text(text)
+    return run / "README.md"
+
+
+def card(run: Path, episodes: int, reuse: bool = False, gif: bool = True) -> Path:
+    import yaml
+
+    model, params = run_files(run)
+    meta = json.loads((params / "meta.json").read_text())
+    env_id = meta["env_id"]
+    agent = meta.get("agent", meta["algo"])
+    results = measured(run, episodes, reuse)
     curve = ""
     if (params / "eval.csv").exists():
         learning_curve(params / "eval.csv", params / "learning_curve.png", f"{agent} on {env_id}")
@@ -294,14 +370,7 @@ evaluate it: `python -m agents.evaluate --policy agents/pretrained/{run.parent.n
 {hyperparameters}
 ```
 
-## Evaluation
-
-{episodes} seeded episodes per scenario (seeds {SEED_BASE}+, the benchmark's), deterministic actions,
-the env's own metrics; the policy runs with the options it was trained with (action mode, residual)
-on top of each scenario's. docs/benchmark.md compares it with the analytic controllers.
-
-{chr(10).join(table)}
-
+{evaluation_section(results)}
 {curve}"""
     (run / "README.md").write_text(text)
     return run / "README.md"
@@ -320,6 +389,8 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     for run in shipped_runs():
         print(f"wrote {card(run, args.episodes, args.reuse)}", flush=True)
+    for name in IMITATED:
+        print(f"wrote {imitation_card(imitated_dir(name), args.episodes, args.reuse)}", flush=True)
 
 
 if __name__ == "__main__":

@@ -109,6 +109,28 @@ def test_model_card_reports_the_models_evaluation(tmp_path):
     assert (run / "LatticeWeld-CornerTurn-v2" / "learning_curve.png").stat().st_size > 0
 
 
+def test_an_imitation_runs_card_has_the_metadata_its_rounds_and_a_working_load_snippet(tmp_path):
+    import shutil
+    import subprocess
+    import sys
+
+    from agents import model_card
+
+    src = common.imitated_dir("dagger_mpc")
+    run = tmp_path / "ppo" / src.name
+    shutil.copytree(src, run)
+    text = model_card.imitation_card(run, episodes=2, gif=False).read_text()
+    assert text.startswith("---\nlibrary_name: stable-baselines3\n") and "acceptable_weld_rate" in text
+    meta = json.loads((common.run_files(run)[1] / "meta.json").read_text())
+    assert f"| {meta['selected_round']} (selected) |" in text  # the rounds, from meta.json
+    results = json.loads((common.run_files(run)[1] / "evaluation.json").read_text())
+    assert f"| nominal | {results['nominal']['acceptable_rate']:.0%} |" in text  # measured here
+    snippet = text.split("```python\n")[1].split("```")[0]
+    exec(compile(snippet, "card's load snippet", "exec"), {})
+    check = [sys.executable, "-m", "ruff", "format", "--check", "--stdin-filename", "snippet.py", "-"]
+    assert subprocess.run(check, input=snippet, text=True, capture_output=True).returncode == 0, snippet
+
+
 def test_cell_benchmark_writes_the_report_the_top_view_and_the_gif(tmp_path):
     from agents import cell_benchmark
 
