@@ -20,7 +20,7 @@ from pathlib import Path
 
 from agents import common, distributed
 from agents.cli_args import non_negative_int, positive_int
-from agents.common import AGENTS, DEFAULT_ENV, plain_doc
+from agents.common import AGENTS, DEFAULT_ENV, plain_doc, progress
 from agents.study import report, run_dir
 
 
@@ -53,11 +53,29 @@ def sweep(
             }
         )
 
+    class Progress(tune.Callback):
+        """A bar with an ETA on the driver, one tick per trial that ends (Tune's own
+        status tables have none)."""
+
+        def __init__(self) -> None:
+            self.bar = progress(total=len(seeds), desc="sweep", unit="trial")
+
+        def on_trial_complete(self, iteration, trials, trial, **info) -> None:
+            self.bar.update()
+
+        def on_trial_error(self, iteration, trials, trial, **info) -> None:
+            self.bar.update()
+
+        def on_experiment_end(self, trials, **info) -> None:
+            self.bar.close()
+
     t0 = time.perf_counter()
     tuner = tune.Tuner(
         tune.with_resources(trial, {"cpu": 1}),
         param_space={"seed": tune.grid_search(list(seeds))},
-        run_config=tune.RunConfig(storage_path=str(out / "tune"), name=f"{agent}-seeds", verbose=0),
+        run_config=tune.RunConfig(
+            storage_path=str(out / "tune"), name=f"{agent}-seeds", verbose=0, callbacks=[Progress()]
+        ),
     )
     results = tuner.fit()
     errors = [results[i].error for i in range(len(results)) if results[i].error]

@@ -38,12 +38,23 @@ def test_the_benchmark_takes_the_ray_option(tmp_path):
     assert (a / "episodes.csv").read_text() == (b / "episodes.csv").read_text()
 
 
-def test_the_seed_sweep_runs_as_tune_trials_and_reports(tmp_path):
+def test_the_seed_sweep_runs_as_tune_trials_and_reports(tmp_path, monkeypatch):
+    import io
+    import sys
+
     from agents.sweep import sweep
 
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    terminal = Terminal()
+    monkeypatch.setattr(sys, "stderr", terminal)
     md = sweep("ppo", [0, 1], tmp_path, timesteps=2048)
     text = md.read_text()
     assert "| 0 |" in text and "| 1 |" in text and "2 training seeds" in text
+    # On a terminal, a bar with an ETA ("elapsed<remaining") counts the trials.
+    assert "sweep: 100%" in terminal.getvalue() and "2/2" in terminal.getvalue()
 
 
 def test_rllib_ppo_trains_on_the_native_batched_env_and_is_evaluated_like_the_others(tmp_path):
