@@ -71,8 +71,11 @@ def learning_curve(eval_csv: Path, png: Path, title: str) -> None:
         rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
     steps = [r["timesteps"] for r in rows]
     fig, ax = plt.subplots(1, 2, figsize=(10, 3.5), constrained_layout=True)
-    ax[0].plot(steps, [100 * r["completion_rate"] for r in rows], marker=".")
-    ax[0].set(xlabel="training steps", ylabel="validation completion (%)", title=title)
+    ax[0].plot(steps, [100 * r["completion_rate"] for r in rows], marker=".", label="completion")
+    if all("acceptable_rate" in r for r in rows):
+        ax[0].plot(steps, [100 * r["acceptable_rate"] for r in rows], ls="--", label="acceptable welds")
+        ax[0].legend(fontsize=8)
+    ax[0].set(xlabel="training steps", ylabel="validation rate (%)", title=title)
     ax[1].plot(steps, [r["episode_return"] for r in rows], marker=".")
     ax[1].set(xlabel="training steps", ylabel="validation return")
     for a in ax:
