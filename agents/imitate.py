@@ -33,7 +33,7 @@ from latticeweld import markdown
 
 from agents.cli_args import non_negative_int, positive_float, positive_int, unit_interval
 from agents.common import IMITATION_ENV, imitated_dir, next_run_dir, run_files
-from agents.policies import save_vecnormalize_json
+from agents.policies import normalize_observation, save_vecnormalize_json
 from agents.scenarios import SCENARIOS
 
 ENV_ID = IMITATION_ENV
@@ -112,6 +112,8 @@ VALIDATION: dict[str, dict[str, Any]] = {
 #: over the round's epochs, so a round ends at a settled fit rather than at a noisy iterate.
 LR_START, LR_END = 1e-3, 1e-5
 NET_ARCH = [256, 256]
+#: The observation normalisation's clip and epsilon (VecNormalize's defaults), saved with the run.
+CLIP_OBS, OBS_EPSILON = 10.0, 1e-8
 
 
 class _Obs:
@@ -119,12 +121,12 @@ class _Obs:
 
     def __init__(self, data: np.ndarray):
         self.mean = data.mean(axis=0).astype(np.float64)
-        self.var = data.var(axis=0).astype(np.float64) + 1e-8
+        self.var = data.var(axis=0).astype(np.float64) + 1e-8  # a floor: no channel of zero spread
         self.count = float(len(data))
 
 
-def _normalize(obs: np.ndarray, rms: _Obs, clip: float = 10.0) -> np.ndarray:
-    return np.clip((obs - rms.mean) / np.sqrt(rms.var + 1e-8), -clip, clip).astype(np.float32)
+def _normalize(obs: np.ndarray, rms: _Obs) -> np.ndarray:
+    return normalize_observation(obs, rms.mean, rms.var, CLIP_OBS, OBS_EPSILON)
 
 
 def _rollout(
@@ -383,8 +385,8 @@ def imitate(
 def _save_stats(rms: _Obs, path: Path) -> None:
     class _Shell:  # VecNormalize's attributes, as save_vecnormalize_json reads them
         obs_rms = rms
-        clip_obs = 10.0
-        epsilon = 1e-8
+        clip_obs = CLIP_OBS
+        epsilon = OBS_EPSILON
 
     save_vecnormalize_json(_Shell, path)
 

@@ -340,8 +340,7 @@ class LearnedPolicy:
     def normalize(self, obs: np.ndarray) -> np.ndarray:
         if self.obs_mean is None or self.obs_var is None:
             return obs
-        z = (obs - self.obs_mean) / np.sqrt(self.obs_var + self.eps)
-        return np.clip(z, -self.clip, self.clip).astype(np.float32)
+        return normalize_observation(obs, self.obs_mean, self.obs_var, self.clip, self.eps)
 
     def predict(
         self,
@@ -402,6 +401,14 @@ class LearnedPolicy:
         self.history.reset()
         if self.observer is not None:
             self.observer.reset()
+
+
+def normalize_observation(
+    obs: np.ndarray, mean: np.ndarray, var: np.ndarray, clip: float, epsilon: float
+) -> np.ndarray:
+    """VecNormalize's observation transform with frozen statistics: (obs − mean) / √(var + ε),
+    clipped to ±clip; the one normaliser of the learned policies and of their training."""
+    return np.clip((obs - mean) / np.sqrt(var + epsilon), -clip, clip).astype(np.float32)
 
 
 def save_vecnormalize_json(vec_normalize, path: Path) -> None:
