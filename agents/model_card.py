@@ -215,6 +215,15 @@ action, _ = model.predict(obs, deterministic=True)
 ```"""
 
 
+def video_section(run: Path, reuse: bool) -> str:
+    """The card's GIF of one nominal episode, recorded unless `reuse` finds one."""
+    params = run_files(run)[1]
+    if not (reuse and (params / "episode.gif").exists()):
+        env_id = json.loads((params / "meta.json").read_text())["env_id"]
+        episode_gif(run, env_id, params / "episode.gif")
+    return f"![one nominal episode]({params.name}/episode.gif)\n\n"
+
+
 def measured(run: Path, episodes: int, reuse: bool) -> dict[str, dict[str, float]]:
     """The run's evaluation (:func:`evaluation`), saved beside it as evaluation.json; with
     `reuse`, the saved one."""
@@ -260,11 +269,7 @@ def imitation_card(run: Path, episodes: int, reuse: bool = False, gif: bool = Tr
     params = run_files(run)[1]
     meta = json.loads((params / "meta.json").read_text())
     results = measured(run, episodes, reuse)
-    video = ""
-    if gif:
-        if not (reuse and (params / "episode.gif").exists()):
-            episode_gif(run, meta["env_id"], params / "episode.gif")
-        video = f"![one nominal episode]({params.name}/episode.gif)\n\n"
+    video = video_section(run, reuse) if gif else ""
     notes = "".join(f"- {n}\n" for n in caveats(meta, results))
     where = f"agents/pretrained/{run.parent.name}/{run.name}"
     usage = f"""## Usage
@@ -321,11 +326,7 @@ def card(run: Path, episodes: int, reuse: bool = False, gif: bool = True) -> Pat
             f"the checkpoint with the best {selection_rule(meta)} is this model.\n\n"
             f"![learning curve]({params.name}/learning_curve.png)\n"
         )
-    video = ""
-    if gif:
-        if not (reuse and (params / "episode.gif").exists()):
-            episode_gif(run, env_id, params / "episode.gif")
-        video = f"![one nominal episode]({params.name}/episode.gif)\n\n"
+    video = video_section(run, reuse) if gif else ""
     extra = meta["config"].get("train_only_env_kwargs")
     train_only = (
         f"; training envs only: `{json.dumps(extra)}` (share {meta['config'].get('train_only_share', 1)})"
