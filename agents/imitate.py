@@ -1,21 +1,23 @@
-"""Learned corners by imitation: DAgger from the MPC (true state) onto a policy that sees only
-the robot's observations, on ``LatticeWeld/CornerTurn-v3``.
+"""Learned corners by imitation: DAgger from the MPC onto a policy that sees only the robot's
+observations, on ``LatticeWeld/CornerTurn-v3``.
 
-The expert is ``mpc_oracle``: a deterministic solve from the true state, so it can label any
-state the learner visits (the measured MPC's estimator assumes its own actions were
-applied). The learner is an SB3 PPO policy (an MLP on the normalised observation) trained by
-regression on the expert's actions; it acts on the observation alone (with ``--history``,
-also on its past observations and actions: :class:`agents.policies.History`; with
-``--wheel-speed-filter``, on its observations through the MPC's observer: wheel speeds
-filtered against its own commands, and on a robot with a measurement delay every channel
-predicted over the delay, :class:`agents.policies.ObservationPredictor`), as every other
-policy does. Round 0 rolls out the expert; each later round rolls out the learner (mixed with the
-expert at probability ``beta``, halved per round), labels every visited state with the
-expert, aggregates and refits, the learning rate decaying over each refit. Each round is
-validated on the acceptable-weld rate (v3 completion) over seeded validation episodes of the
-training distribution, of the benchmark's generalisation extremes and of three of its
-disturbances (noise, the robot as built, the magnet); the best round is kept (the worst case
-first, then the mean).
+The expert is ``mpc_oracle`` (default): a deterministic solve from the true state, so it can
+label any state the learner visits. With ``--expert mpc`` it is the measured MPC, the one that
+acts on the same observations as the learner: its observer is told the actions actually
+applied (``MpcPolicy.record_applied``), so its labels are what it would do on the robot's
+measurements of the learner's states. The learner is an SB3 PPO policy (an MLP on the
+normalised observation) trained by regression on the expert's actions; it acts on the
+observation alone, as every other policy does (with ``--history``, also on its past
+observations and actions: :class:`agents.policies.History`; with ``--wheel-speed-filter``, on
+its observations through the MPC's observer: wheel speeds filtered against its own commands,
+and on a robot with a measurement delay every channel predicted over the delay,
+:class:`agents.policies.ObservationPredictor`). Round 0 rolls out the expert; each later round
+rolls out the learner (mixed with the expert at probability ``beta``, halved per round),
+labels every visited state with the expert, aggregates and refits, the learning rate decaying
+over each refit. Each round is validated on the acceptable-weld rate (v3 completion) over
+seeded validation episodes of the training distribution, of the benchmark's generalisation
+extremes and of three of its disturbances (noise, the robot as built, the magnet); the best
+round is kept (the worst case first, then the mean).
 
     python -m agents.imitate --seed 0 [--export]
 """
@@ -93,6 +95,14 @@ DISTRIBUTIONS: dict[str, tuple[dict[str, Any], tuple[tuple[float, dict[str, Any]
     ),
 }
 DEFAULT_DISTRIBUTION = "narrow"
+#: The experts: the MPC on the true state, or on the robot's observations (its observer told
+#: the actions applied).
+EXPERT_TEXT = {
+    "mpc_oracle": "the MPC on the true state",
+    "mpc": "the MPC on the robot's observations, its observer told the actions applied",
+}
+EXPERTS = tuple(EXPERT_TEXT)
+DEFAULT_EXPERT = "mpc_oracle"
 #: Past observations and actions the policy sees besides the observation (agents.policies.History).
 DEFAULT_HISTORY = 0
 #: Validation: the training distribution, and the extremes and disturbances the benchmark
@@ -152,6 +162,8 @@ def _rollout(
         memory.push(seen, action)
         if observer is not None:
             observer.push(action)
+        if not expert.oracle:
+            expert.record_applied(action)
         obs, _, terminated, truncated, _ = venv.step(action)
         start = terminated | truncated
     return np.concatenate(xs), np.concatenate(ys)
@@ -234,6 +246,7 @@ def imitate(
     lr_end: float = LR_END,
     wheel_speed_filter: float | None = None,
     lr_decay: float = 1.0,
+    expert: str = DEFAULT_EXPERT,
 ) -> Path:
     import latticeweld as lw
     import torch
@@ -245,6 +258,8 @@ def imitate(
 
     if distribution not in DISTRIBUTIONS:
         raise ValueError(f"distribution must be one of {sorted(DISTRIBUTIONS)}, got {distribution!r}")
+    if expert not in EXPERTS:
+        raise ValueError(f"expert must be one of {list(EXPERTS)}, got {expert!r}")
     if not 0 < lr_decay <= 1:
         raise ValueError(f"invalid lr_decay = {lr_decay}: valid values are in (0, 1]")
     train_options, sets = DISTRIBUTIONS[distribution]
@@ -265,7 +280,7 @@ def imitate(
         )
         for n, (_, extra) in zip(_split(num_envs, sets), sets, strict=True)
     ]
-    experts = [lw.MpcPolicy(v, oracle=True) for v in venvs]
+    experts = [lw.MpcPolicy(v, oracle=expert == "mpc_oracle") for v in venvs]
     model = _model(seed, venvs[0].single_observation_space, history, history_actions)
     out = Path(out or next_run_dir(Path("runs") / "dagger_mpc", "ppo", ENV_ID))
     model_file, params = run_files(out, ENV_ID)
@@ -286,11 +301,11 @@ def imitate(
                 return np.clip(action, -1.0, 1.0).astype(np.float32)
 
         beta = 0.5**k
-        for j, (venv, expert) in enumerate(zip(venvs, experts, strict=True)):
+        for j, (venv, teacher) in enumerate(zip(venvs, experts, strict=True)):
             memory = History(history, history_actions)
             observer = None if wheel_speed_filter is None else ObservationPredictor(wheel_speed_filter, venv)
             x, y = _rollout(
-                venv, expert, learner, memory, observer, beta, steps, rng, seed * 1000 + 100 * j + k
+                venv, teacher, learner, memory, observer, beta, steps, rng, seed * 1000 + 100 * j + k
             )
             xs.append(x)
             ys.append(y)
@@ -347,6 +362,7 @@ def imitate(
         "wall_time_s": round(wall, 1),
         "torch_threads": 1,
         "config": {
+            "expert": expert,
             "env_kwargs": INTERFACE,
             "distribution": distribution,
             "train_options": train_options,
@@ -366,6 +382,7 @@ def imitate(
             + ("" if lr_end == LR_END else f" --lr-end {lr_end}")
             + ("" if lr_decay == 1.0 else f" --lr-decay {lr_decay}")
             + ("" if wheel_speed_filter is None else f" --wheel-speed-filter {wheel_speed_filter}")
+            + ("" if expert == DEFAULT_EXPERT else f" --expert {expert}")
         ),
         "machine": "x86_64, 2 cores",
     }
@@ -415,10 +432,11 @@ def card_text(meta: dict[str, Any]) -> str:
     """An imitation run's recipe, from its meta.json, and every round's validation
     acceptable-weld rates, the selected round marked."""
     cases = list(VALIDATION)
+    expert = meta["config"].get("expert", DEFAULT_EXPERT)  # runs before the option: the oracle
     lines = [
         f"# dagger_mpc (seed {meta['seed']}) on {meta['env_id']}",
         "",
-        "DAgger from `mpc_oracle` (the MPC on the true state) onto an observation-only PPO policy "
+        f"DAgger from `{expert}` ({EXPERT_TEXT[expert]}) onto an observation-only PPO policy "
         f"(MLP {meta['config']['net_arch']}, computed-torque actions); `{meta['command']}`, "
         f"{meta['wall_time_s']} s on {meta['machine']}. Training distribution: "
         f"`{meta['config']['train_options']}`, in rollout sets (share of the envs, options on top) "
@@ -523,6 +541,12 @@ def main(argv: list[str] | None = None) -> None:
         help="read the observations through the MPC's observer (agents.policies.ObservationPredictor), "
         "its wheel-speed filter at this gain per step (the MPC's is 0.25; default: the raw observations)",
     )
+    ap.add_argument(
+        "--expert",
+        choices=EXPERTS,
+        default=DEFAULT_EXPERT,
+        help=f"the MPC variant that labels the states (default {DEFAULT_EXPERT})",
+    )
     ap.add_argument("--out", type=Path, default=None, help="run directory (default runs/dagger_mpc/...)")
     ap.add_argument("--export", action="store_true", help="ship the run as the dagger_mpc agent")
     ap.add_argument("--card", type=Path, metavar="RUN", help="only write the model card of a run")
@@ -548,6 +572,7 @@ def main(argv: list[str] | None = None) -> None:
         lr_end=a.lr_end,
         wheel_speed_filter=a.wheel_speed_filter,
         lr_decay=a.lr_decay,
+        expert=a.expert,
     )
 
 

@@ -229,6 +229,63 @@ def test_imitation_decays_each_rounds_starting_rate_and_records_it(tmp_path, mon
         imitate.main(["--lr-decay", "1.5"])
 
 
+def test_the_measured_expert_labels_the_learners_states_told_its_actions(tmp_path):
+    import latticeweld as lw
+    from gymnasium.vector import AutoresetMode
+
+    from agents import imitate
+    from agents.policies import History
+
+    def venv():
+        return lw.CornerTurnVectorEnv(
+            num_envs=2,
+            task="corner_turn_v3",
+            autoreset_mode=AutoresetMode.SAME_STEP,
+            measurement_delay=1,
+            **imitate.INTERFACE,
+        )
+
+    def learner(x):  # a learner that brakes the right wheel: states the expert never visits
+        return np.tile(np.float32([-0.3, 0.2, 0.0]), (len(x), 1))
+
+    env = venv()
+    expert = lw.MpcPolicy(env)
+    rng = np.random.default_rng(0)
+    _, labels = imitate._rollout(env, expert, learner, History(0, True), None, 0.0, 30, rng, 5)
+    # The same episode replayed: the learner acts, a fresh measured MPC is told its actions.
+    env, mpc = venv(), lw.MpcPolicy(venv())
+    obs, _ = env.reset(seed=5)
+    start = np.ones(2, bool)
+    replay = []
+    for _ in range(30):
+        replay.append(mpc.predict(obs, episode_start=start)[0])
+        action = learner(obs)
+        mpc.record_applied(action)
+        obs, _, te, tr, _ = env.step(action)
+        start = te | tr
+    np.testing.assert_array_equal(labels, np.concatenate(replay))
+    # Not told: other labels.
+    blind = lw.MpcPolicy(venv())
+    env = venv()
+    obs, _ = env.reset(seed=5)
+    start = np.ones(2, bool)
+    untold = []
+    for _ in range(30):
+        untold.append(blind.predict(obs, episode_start=start)[0])
+        obs, _, te, tr, _ = env.step(learner(obs))
+        start = te | tr
+    assert not np.array_equal(labels, np.concatenate(untold))
+
+    run = imitate.imitate(
+        seed=0, rounds=1, num_envs=2, steps=5, epochs=1, val_episodes=1, out=tmp_path / "r_1", expert="mpc"
+    )
+    meta = json.loads((common.run_files(run)[1] / "meta.json").read_text())
+    assert meta["config"]["expert"] == "mpc" and meta["command"].endswith(" --expert mpc")
+    assert "DAgger from `mpc` (the MPC on the robot's observations" in (run / "README.md").read_text()
+    with pytest.raises(ValueError, match=r"expert must be one of \['mpc_oracle', 'mpc'\], got 'lqr'"):
+        imitate.imitate(expert="lqr")
+
+
 def test_imitation_writes_a_loadable_run_that_is_evaluated_on_its_own_task(tmp_path):
     from agents import imitate
 

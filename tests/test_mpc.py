@@ -122,3 +122,84 @@ def test_the_cell_mpc_skill_knows_the_robot_as_built():
     hybrid = policies.load_policy("hybrid_mpc", "LatticeWeld/LatticeCell-v0").bind(env)
     config = hybrid._mpc.config
     assert {k: config[k] for k in realism} == realism and "noise" not in config
+
+
+_AS_BUILT = {"measurement_delay": 1, "actuator_lag": 0.01, "encoder_counts": 20000}
+
+
+def _handover(record: bool, seed: int, steps_tuned: int) -> float:
+    """The tuned controller drives the first steps while the measured MPC watches (told the
+    applied actions or not), then the MPC drives: its peak seam error after the handover (mm)."""
+    env = gym.make("LatticeWeld/CornerTurn-v3", action_mode="computed_torque", **_AS_BUILT).unwrapped
+    mpc, tuned = lw.MpcPolicy(env), lw.TunedPolicy(env)
+    obs, _ = env.reset(seed=seed)
+    peak, k, done = 0.0, 0, False
+    while not done:
+        start = np.array([k == 0])
+        action, _ = mpc.predict(obs, episode_start=start)
+        if k < steps_tuned:
+            action, _ = tuned.predict(obs, episode_start=start)
+            if record:
+                mpc.record_applied(action)
+        obs, _, te, tr, info = env.step(action)
+        k, done = k + 1, te or tr
+        if k > steps_tuned + 2:
+            peak = max(peak, abs(info["seam_error_mm"]))
+    assert info["episode_metrics"]["completed"]
+    return peak
+
+
+def test_the_measured_mpc_told_the_applied_actions_takes_over_cleanly():
+    # On the robot as built (a delay and an actuator lag), the MPC's observer predicts with
+    # the commands applied; told another controller's, it hands over with a smaller seam error.
+    told, untold = [], []
+    for seed in (100, 101, 102):
+        for steps_tuned in (10, 30):
+            told.append(_handover(True, seed, steps_tuned))
+            untold.append(_handover(False, seed, steps_tuned))
+    assert sum(told) < 0.8 * sum(untold), (told, untold)
+    assert max(told) < max(untold), (told, untold)
+
+
+def test_recording_its_own_actions_changes_nothing_and_bad_records_are_refused():
+    def actions(record: bool) -> np.ndarray:
+        venv = lw.CornerTurnVectorEnv(
+            num_envs=2, task="corner_turn_v3", action_mode="computed_torque", **_AS_BUILT
+        )
+        mpc = lw.MpcPolicy(venv)
+        obs, _ = venv.reset(seed=7)
+        out = []
+        for _ in range(40):
+            a, _ = mpc.predict(obs)
+            if record:
+                mpc.record_applied(a)
+            out.append(a)
+            obs, *_ = venv.step(a)
+        return np.array(out)
+
+    np.testing.assert_array_equal(actions(True), actions(False))
+
+    venv = lw.CornerTurnVectorEnv(num_envs=2, task="corner_turn_v3", action_mode="computed_torque")
+    mpc = lw.MpcPolicy(venv)
+    with pytest.raises(RuntimeError, match="call predict first"):
+        mpc.record_applied(np.zeros((2, 3), np.float32))
+    obs, _ = venv.reset(seed=7)
+    a, _ = mpc.predict(obs)
+    with pytest.raises(ValueError, match=r"actions.*\(2, 3\)"):
+        mpc.record_applied(np.zeros((3, 3), np.float32))
+    bad = np.zeros((2, 3), np.float32)
+    bad[1, 2] = np.nan
+    with pytest.raises(ValueError, match=r"actions\[1, 2\].*finite"):
+        mpc.record_applied(bad)
+    # Refused records leave the policy as it was: the same next action as an untouched twin.
+    twin = lw.MpcPolicy(venv)
+    twin.predict(obs)
+    obs2, *_ = venv.step(a)
+    np.testing.assert_array_equal(mpc.predict(obs2)[0], twin.predict(obs2)[0])
+    with pytest.raises(ValueError, match="mpc_oracle"):
+        lw.MpcPolicy(venv, oracle=True).record_applied(a)
+    torque = lw.CornerTurnVectorEnv(num_envs=2, task="corner_turn_v3")
+    mpc_t = lw.MpcPolicy(torque)
+    mpc_t.predict(torque.reset(seed=1)[0])
+    with pytest.raises(ValueError, match="computed_torque"):
+        mpc_t.record_applied(np.zeros((2, 3), np.float32))

@@ -223,6 +223,21 @@ class MpcPolicy:
             actions = self._batch.predict(batch, starts)
         return (actions[0] if single else actions), None
 
+    def record_applied(self, actions: np.ndarray) -> None:
+        """Records the actions actually applied to the observations of the last
+        :meth:`predict` (N, 3), when another controller acted on them (a DAgger learner): the
+        measured MPC's observer (wheel-speed filter, delay prediction) and its input-change
+        term then follow the robot's real commands. Recording its own actions changes
+        nothing. Measured variant in computed-torque action mode only."""
+        if self.oracle:
+            raise ValueError(
+                "invalid variant: mpc_oracle reads the true state; it has no observer to record into"
+            )
+        if self._batch is None:
+            raise RuntimeError("no observations yet: call predict first")
+        acts = np.ascontiguousarray(np.asarray(actions, dtype=np.float32))
+        self._batch.record_applied(acts[None] if acts.ndim == 1 else acts)
+
     def predict_active(
         self, observation: np.ndarray, episode_start: np.ndarray, active: np.ndarray
     ) -> np.ndarray:

@@ -130,6 +130,14 @@ impl PyMpcPolicy {
         Ok(out)
     }
 
+    /// Records the computed-torque actions actually applied to the last observations,
+    /// shape (N, 3) (variant "mpc"): when another controller acted, the observer follows it.
+    fn record_applied(&mut self, actions: PyReadonlyArray2<'_, f32>) -> PyResult<()> {
+        let n = self.policy.policies.len();
+        let a = crate::conversions::f32_matrix("actions", &actions, n, ACT_DIM)?;
+        guarded(|| self.policy.record_applied(a))
+    }
+
     /// Per env: solves, fallbacks, unconverged solves and iterations since the policy was
     /// made (arrays of N), and the wall time of every solve of every env (µs).
     fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {

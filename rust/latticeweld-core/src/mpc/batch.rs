@@ -116,6 +116,29 @@ impl BatchMpc {
         Ok(())
     }
 
+    /// Records the actions actually applied to the last observations (the measured
+    /// variant, computed-torque action mode), shape (N, ACT_DIM): see
+    /// [`MpcPolicy::record_applied`]. Checked whole before any policy changes.
+    pub fn record_applied(&mut self, actions: &[f32]) -> Result<()> {
+        self.check(None, actions)?;
+        if let Some(i) = actions.iter().position(|a| !a.is_finite()) {
+            return Err(Error::invalid(
+                &format!("actions[{}, {}]", i / ACT_DIM, i % ACT_DIM),
+                actions[i],
+                "finite numbers",
+            ));
+        }
+        if let Some(i) = self.policies.iter().position(|p| p.last_action.is_none()) {
+            return Err(Error::InvalidState(format!(
+                "env {i} has no observation yet: call predict before recording the applied actions"
+            )));
+        }
+        for (p, a) in self.policies.iter_mut().zip(actions.chunks(ACT_DIM)) {
+            p.record_applied(a)?;
+        }
+        Ok(())
+    }
+
     /// Actions from the true states of `envs` (the oracle variant), one env per policy.
     pub fn predict_true(
         &mut self,

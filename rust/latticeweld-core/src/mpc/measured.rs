@@ -3,9 +3,9 @@
 
 use std::sync::Arc;
 
-use super::{MpcPolicy, MpcVariant, Situation};
+use super::{MpcPolicy, MpcVariant, Situation, A_DIM};
 use crate::env::observation::{ch, CHANNELS};
-use crate::env::{EnvConfig, Layout, ACT_DIM};
+use crate::env::{ActionMode, EnvConfig, Layout, ACT_DIM};
 use crate::error::{Error, Result};
 
 /// At an episode's first observation: where the task observes the job's turning offset
@@ -60,6 +60,58 @@ impl MpcPolicy {
         );
         let block = self.current_block();
         self.observer.record(&self.config, block);
+        self.last_action = Some(action);
         Ok(action)
+    }
+
+    /// Records the action actually applied to the last observation, when it was not this
+    /// policy's (another controller acted, as a DAgger learner does): the observer's filter
+    /// and delay prediction and the plan's input-change term then follow the robot's real
+    /// commands. Computed-torque action mode only (the block is the action rescaled).
+    pub fn record_applied(&mut self, action: &[f32]) -> Result<()> {
+        if self.variant != MpcVariant::Measured {
+            return Err(Error::InvalidState(
+                "mpc_oracle reads the true state: it has no observer to record into".into(),
+            ));
+        }
+        if self.config.action_mode != ActionMode::ComputedTorque {
+            return Err(Error::invalid(
+                "action_mode",
+                "torque",
+                "'computed_torque' (an applied action is recorded as its input block)",
+            ));
+        }
+        crate::error::check_len(
+            "action",
+            action.len(),
+            ACT_DIM,
+            &format!("{ACT_DIM} values"),
+        )?;
+        if let Some(i) = action.iter().position(|a| !a.is_finite()) {
+            return Err(Error::invalid(
+                &format!("action[{i}]"),
+                action[i],
+                "finite numbers",
+            ));
+        }
+        let Some(own) = self.last_action else {
+            return Err(Error::InvalidState(
+                "no observation yet: call act before recording the applied action".into(),
+            ));
+        };
+        if action == own {
+            return Ok(()); // its own action: already recorded, exactly
+        }
+        // As the env applies it: each component within [-1, 1].
+        let a: [f64; ACT_DIM] = std::array::from_fn(|i| (action[i] as f64).clamp(-1.0, 1.0));
+        let wheel = self.config.u_p_max / self.model.wheel_accel_max;
+        let slider = self.config.tau_slider_max / self.model.tau_slider_max;
+        let block = [a[0] * wheel, a[1] * wheel, a[2] * slider];
+        self.observer.replace_last(&self.config, block);
+        if self.have_plan {
+            // The next solve's input-change term starts from what was applied.
+            self.plan[..A_DIM].copy_from_slice(&block);
+        }
+        Ok(())
     }
 }

@@ -88,6 +88,8 @@ pub struct MpcPolicy {
     turning_point: Option<Vec2>,
     /// The measured variant's state from the observations and its own commands.
     observer: Observer,
+    /// The measured variant's last action (what `record_applied` compares with).
+    last_action: Option<[f32; ACT_DIM]>,
     pub stats: MpcStats,
 }
 
@@ -164,6 +166,7 @@ impl MpcPolicy {
             since_solve: 0,
             turning_point: None,
             observer: Observer::new(RATE_FILTER_GAIN),
+            last_action: None,
             settings,
             stats: MpcStats::default(),
         })
@@ -176,6 +179,7 @@ impl MpcPolicy {
         self.since_solve = 0;
         self.turning_point = None;
         self.observer.reset();
+        self.last_action = None;
     }
 
     /// The normalised input block being applied (zeros before the first plan).

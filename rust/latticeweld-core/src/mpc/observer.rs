@@ -132,6 +132,15 @@ impl Observer {
         }
     }
 
+    /// Replaces the block recorded at this control step by the one actually applied (when
+    /// another controller acted on the observation): the actuator state is rewound first.
+    pub fn replace_last(&mut self, c: &EnvConfig, block: [f64; A_DIM]) {
+        if let Some(last) = self.applied.pop_back() {
+            self.held = last.held;
+        }
+        self.record(c, block);
+    }
+
     /// Wheel speeds filtered against the model: the last estimate advanced by the input that
     /// changed them between the last two measurements (applied `delay + 1` control steps
     /// ago), corrected towards `measured`.
