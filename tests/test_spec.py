@@ -84,6 +84,17 @@ def test_env_spec_scales_decode_observations():
     assert env.options["turn_point_tolerance"] == 0.02 and env.options["residual"] == "none"
 
 
+def test_the_types_module_is_generated_from_the_current_core_tables(monkeypatch, capsys):
+    from latticeweld import _core, _typegen
+
+    assert _typegen.main(["--check"]) == 0, "run python -m latticeweld._typegen"
+    # A table the file does not follow fails the check, naming the command.
+    monkeypatch.setattr(_core, "VARIANTS", [*_core.VARIANTS, "lqr"])
+    assert '"lqr"' in _typegen.render()
+    assert _typegen.main(["--check"]) == 1
+    assert "python -m latticeweld._typegen" in capsys.readouterr().err
+
+
 def test_the_literal_types_list_the_core_names():
     from typing import get_args
 

@@ -32,6 +32,11 @@ __all__ = [
     "METRICS",
     "OUTCOMES",
     "STEP_INFO",
+    "VARIANTS",
+    "TURN_DERIVATIVES",
+    "AUTORESET_MODES",
+    "PAPER_SCENARIOS",
+    "BENCH_ACTIONS",
     "OPTIONS",
     "NOISE_CHANNELS",
     "SECTION_METRICS",
@@ -59,9 +64,14 @@ TASKS: list[dict[str, Any]]
 OBS_CHANNELS: list[tuple[str, str, str, str, float, float]]
 METRICS: list[tuple[str, str, str, str]]
 OUTCOMES: list[tuple[str, str]]
-STEP_INFO: list[tuple[str, str, str]]
+STEP_INFO: list[tuple[str, str, str, str]]
 OPTIONS: list[tuple[str, str, str, str, bool, bool]]
 NOISE_CHANNELS: list[str]
+VARIANTS: list[str]
+TURN_DERIVATIVES: list[str]
+AUTORESET_MODES: list[str]
+PAPER_SCENARIOS: list[str]
+BENCH_ACTIONS: list[str]
 SECTION_METRICS: list[tuple[str, str, str]]
 #: (name, default, valid range, meaning) of every MPC setting.
 MPC_SETTINGS: list[tuple[str, float, str, str]]

@@ -6,7 +6,7 @@ from __future__ import annotations
 import importlib.util
 import sys
 from types import FrameType
-from typing import Any, cast
+from typing import Any, cast, get_args
 
 import gymnasium as gym
 import numpy as np
@@ -72,7 +72,7 @@ def as_float32_actions(a: np.ndarray) -> np.ndarray:
 #: offered where pygame is installed (the ``render`` extra), so Gymnasium's checker passes on
 #: a plain install.
 HUMAN_RENDERING = importlib.util.find_spec("pygame") is not None
-RENDER_MODES = ["rgb_array", "human"] if HUMAN_RENDERING else ["rgb_array"]
+RENDER_MODES = [m for m in get_args(RenderMode) if HUMAN_RENDERING or m != "human"]
 
 
 class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):

@@ -71,9 +71,10 @@ class AnalyticPolicy:
     """
 
     def __init__(self, variant: Variant = "paper", env: Any = LATEST_CORNER_ID, **config: Any):
-        if variant not in ("paper", "tuned", "tuned_band"):
+        if variant not in _core.VARIANTS:
             raise ValueError(
-                f"invalid variant = {variant!r}: valid values are 'paper', 'tuned', 'tuned_band'"
+                f"invalid variant = {variant!r}: valid values are "
+                + ", ".join(repr(v) for v in _core.VARIANTS)
             )
         task, env_config = task_of(env)
         env_config.update(config)

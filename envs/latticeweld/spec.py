@@ -92,7 +92,7 @@ METRICS: tuple[tuple[str, str, str, str], ...] = tuple(_core.METRICS)
 METRIC_NAMES: tuple[str, ...] = tuple(m[0] for m in METRICS)
 #: Termination reasons, indexed by ``termination_code``.
 OUTCOME_NAMES: tuple[str, ...] = tuple(o[0] for o in _core.OUTCOMES)
-STEP_INFO_KEYS: tuple[str, ...] = tuple(k for k, _, _ in _core.STEP_INFO)
+STEP_INFO_KEYS: tuple[str, ...] = tuple(k for k, *_ in _core.STEP_INFO)
 #: (name, unit, meaning) of every per-section metric (LatticeCell's straight runs and corners).
 SECTION_METRICS: tuple[tuple[str, str, str], ...] = tuple(_core.SECTION_METRICS)
 #: (name, unit, valid range, meaning, per-episode draw, fixed at construction) of every env option.

@@ -24,6 +24,9 @@ pub enum AutoresetMode {
 }
 
 impl AutoresetMode {
+    /// Every name, as Gymnasium spells the modes in lower case.
+    pub const NAMES: &'static [&'static str] = &["next_step", "same_step", "disabled"];
+
     pub fn parse(name: &str) -> Result<Self> {
         match name {
             "next_step" | "NextStep" => Ok(Self::NextStep),
@@ -31,7 +34,7 @@ impl AutoresetMode {
             "disabled" | "Disabled" => Ok(Self::Disabled),
             _ => Err(Error::unknown(
                 &format!("autoreset_mode '{name}'"),
-                &["next_step", "same_step", "disabled"],
+                Self::NAMES,
             )),
         }
     }

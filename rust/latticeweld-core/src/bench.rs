@@ -13,26 +13,13 @@ use crate::policy::BatchPolicy;
 use crate::pool::Workers;
 use crate::rng::Xoshiro256PlusPlus;
 
-/// Which actions a benchmark rollout uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum BenchActions {
-    /// Uniform random actions in [-0.05, 0.05], generated before timing.
-    Random,
-    /// The paper's controllers, evaluated in the loop (batched, same threads).
-    Paper,
-}
-
-impl BenchActions {
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "random" => Ok(Self::Random),
-            "paper" => Ok(Self::Paper),
-            _ => Err(crate::Error::invalid(
-                "actions",
-                format!("'{name}'"),
-                "'random' or 'paper'",
-            )),
-        }
+crate::closed_set! {
+    /// Which actions a benchmark rollout uses.
+    pub enum BenchActions("actions") {
+        /// Uniform random actions in [-0.05, 0.05], generated before timing.
+        Random = "random",
+        /// The paper's controllers, evaluated in the loop (batched, same threads).
+        Paper = "paper",
     }
 }
 

@@ -3,7 +3,8 @@
 //! Welding", KSME Int. J. 16(1):83–93, 2002.
 //!
 //! Layers, each importing only those above it:
-//! - [`error`], [`rng`], [`params`]: the error type, the seeded RNG, Table 1 parameters.
+//! - [`error`], [`names`], [`rng`], [`params`]: the error type, closed sets of names, the
+//!   seeded RNG, Table 1 parameters.
 //! - [`plant`]: the constrained Lagrange dynamics and torch slider, integrated by RK4.
 //! - [`geometry`], [`sensors`]: the lattice cell, torch tip, seam error, weld speed, sensors.
 //! - [`control`]: the paper's controllers and a tuned analytic baseline.
@@ -22,6 +23,7 @@ pub mod error;
 pub mod factory;
 pub mod geometry;
 pub mod mpc;
+pub mod names;
 pub mod paper;
 pub mod params;
 pub mod plant;

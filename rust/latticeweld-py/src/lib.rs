@@ -18,7 +18,7 @@ mod robot;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use core::env::metrics::MetricKind;
+use core::env::metrics::{InfoShape, MetricKind};
 use core::env::{
     tasks::TASKS, ACT_DIM, BASE_OBS_DIM, CHANNELS, MAX_OBS_DIM, METRICS, OPTIONS, OUTCOMES,
     STEP_INFO,
@@ -79,8 +79,18 @@ fn add_tables(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("METRICS", metrics)?;
     let outcomes: Vec<(&str, &str)> = OUTCOMES.iter().map(|o| (o.1, o.2)).collect();
     m.add("OUTCOMES", outcomes)?;
-    let step_info: Vec<(&str, &str, &str)> =
-        STEP_INFO.iter().map(|f| (f.name, f.unit, f.doc)).collect();
+    // The Python type of each entry of a single env's info, as the conversion builds it.
+    let info_type = |s: InfoShape| match s {
+        InfoShape::Float => "float",
+        InfoShape::Int => "int",
+        InfoShape::Point => "tuple[float, float]",
+        InfoShape::Float3 => "npt.NDArray[np.float64]",
+        InfoShape::Action3 => "npt.NDArray[np.float32]",
+    };
+    let step_info: Vec<(&str, &str, &str, &str)> = STEP_INFO
+        .iter()
+        .map(|f| (f.name, f.unit, f.doc, info_type(f.shape)))
+        .collect();
     m.add("STEP_INFO", step_info)?;
     let options: Vec<(&str, &str, String, &str, bool, bool)> = OPTIONS
         .iter()
@@ -97,6 +107,18 @@ fn add_tables(m: &Bound<'_, PyModule>) -> PyResult<()> {
         .collect();
     m.add("OPTIONS", options)?;
     m.add("NOISE_CHANNELS", core::sensors::SensorNoise::NAMES.to_vec())?;
+    // The closed sets of names the core parses.
+    m.add("VARIANTS", core::control::Variant::NAMES.to_vec())?;
+    m.add(
+        "TURN_DERIVATIVES",
+        core::control::TurnDerivative::NAMES.to_vec(),
+    )?;
+    m.add(
+        "AUTORESET_MODES",
+        core::batch::AutoresetMode::NAMES.to_vec(),
+    )?;
+    m.add("PAPER_SCENARIOS", core::paper::Scenario::NAMES.to_vec())?;
+    m.add("BENCH_ACTIONS", core::bench::BenchActions::NAMES.to_vec())?;
     let sections: Vec<(&str, &str, &str)> = core::env::metrics::SECTION_METRICS
         .iter()
         .map(|(n, u, d, _)| (*n, *u, *d))

@@ -23,56 +23,29 @@ pub enum Phase {
     Turning = 1,
 }
 
-/// How the turning law's derivative K_D ė_a (eq 47) is realised.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum TurnDerivative {
-    /// ė_a = φ̈_ref − φ̈ taken in continuous time; with η̇ = u_p the law is implicit in u_p
-    /// and solved exactly: w = (K_P e_a + K_D φ̈_ref) / (1 + 2 c K_D). Our default reading.
-    Implicit,
-    /// ė_a as a backward difference over the control period, as a sampled controller
-    /// would compute it literally. Unstable with Table 2's K_D = 100 at ΔT = 0.01 s.
-    BackwardDifference,
-}
-
-impl TurnDerivative {
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "implicit" => Ok(Self::Implicit),
-            "backward_difference" => Ok(Self::BackwardDifference),
-            _ => Err(Error::invalid(
-                "turn_derivative",
-                format!("'{name}'"),
-                "'implicit' or 'backward_difference'",
-            )),
-        }
+crate::closed_set! {
+    /// How the turning law's derivative K_D ė_a (eq 47) is realised.
+    pub enum TurnDerivative("turn_derivative") {
+        /// ė_a = φ̈_ref − φ̈ taken in continuous time; with η̇ = u_p the law is implicit in u_p
+        /// and solved exactly: w = (K_P e_a + K_D φ̈_ref) / (1 + 2 c K_D). Our default reading.
+        Implicit = "implicit",
+        /// ė_a as a backward difference over the control period, as a sampled controller
+        /// would compute it literally. Unstable with Table 2's K_D = 100 at ΔT = 0.01 s.
+        BackwardDifference = "backward_difference",
     }
 }
 
-/// Which analytic controller.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Variant {
-    /// The paper's laws and Table 2 gains, with the sign fixes documented in docs/model.md.
-    Paper,
-    /// Geometric slider feed-forward, measured turning radius, faster loops.
-    Tuned,
-    /// Tuned, with the turning law on the turning offset measured at the start of the turn
-    /// instead of the radius measured every step: the yaw rate that keeps the weld speed at
-    /// v_ref (eq 44 and its second half), so the slider alone takes the apex.
-    TunedBand,
-}
-
-impl Variant {
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "paper" => Ok(Self::Paper),
-            "tuned" => Ok(Self::Tuned),
-            "tuned_band" => Ok(Self::TunedBand),
-            _ => Err(Error::invalid(
-                "variant",
-                format!("'{name}'"),
-                "'paper', 'tuned' or 'tuned_band'",
-            )),
-        }
+crate::closed_set! {
+    /// Which analytic controller.
+    pub enum Variant("variant") {
+        /// The paper's laws and Table 2 gains, with the sign fixes documented in docs/model.md.
+        Paper = "paper",
+        /// Geometric slider feed-forward, measured turning radius, faster loops.
+        Tuned = "tuned",
+        /// Tuned, with the turning law on the turning offset measured at the start of the turn
+        /// instead of the radius measured every step: the yaw rate that keeps the weld speed at
+        /// v_ref (eq 44 and its second half), so the slider alone takes the apex.
+        TunedBand = "tuned_band",
     }
 }
 

@@ -40,25 +40,15 @@ pub const COLUMNS: [&str; 19] = [
     "tip_y",
 ];
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Scenario {
-    Straight,
-    Turning,
+crate::closed_set! {
+    /// The paper's two simulations (§4).
+    pub enum Scenario("scenario") {
+        Straight = "straight",
+        Turning = "turning",
+    }
 }
 
 impl Scenario {
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "straight" => Ok(Self::Straight),
-            "turning" => Ok(Self::Turning),
-            _ => Err(Error::invalid(
-                "scenario",
-                format!("'{name}'"),
-                "'straight' or 'turning'",
-            )),
-        }
-    }
-
     /// The paper's run length: 40 s straight (Fig. 5), 90 s turning (Fig. 6).
     pub fn default_duration(self) -> f64 {
         match self {
