@@ -247,6 +247,7 @@ def imitate(
     wheel_speed_filter: float | None = None,
     lr_decay: float = 1.0,
     expert: str = DEFAULT_EXPERT,
+    estimated_pose: bool = False,
 ) -> Path:
     import latticeweld as lw
     import torch
@@ -258,6 +259,10 @@ def imitate(
 
     if distribution not in DISTRIBUTIONS:
         raise ValueError(f"distribution must be one of {sorted(DISTRIBUTIONS)}, got {distribution!r}")
+    if estimated_pose and wheel_speed_filter is None:
+        raise ValueError(
+            "invalid estimated_pose = True: it reads the observer's pose, so it needs wheel_speed_filter"
+        )
     if expert not in EXPERTS:
         raise ValueError(f"expert must be one of {list(EXPERTS)}, got {expert!r}")
     if not 0 < lr_decay <= 1:
@@ -303,7 +308,11 @@ def imitate(
         beta = 0.5**k
         for j, (venv, teacher) in enumerate(zip(venvs, experts, strict=True)):
             memory = History(history, history_actions)
-            observer = None if wheel_speed_filter is None else ObservationPredictor(wheel_speed_filter, venv)
+            observer = (
+                None
+                if wheel_speed_filter is None
+                else ObservationPredictor(wheel_speed_filter, venv, estimated_pose)
+            )
             x, y = _rollout(
                 venv, teacher, learner, memory, observer, beta, steps, rng, seed * 1000 + 100 * j + k
             )
@@ -323,6 +332,7 @@ def imitate(
             history=history,
             history_actions=history_actions,
             wheel_speed_filter=wheel_speed_filter,
+            estimated_pose=estimated_pose,
         )
         rates = {
             name: summarize(
@@ -370,6 +380,7 @@ def imitate(
             "history": history,
             "history_actions": history_actions,
             "wheel_speed_filter": wheel_speed_filter,
+            "estimated_pose": estimated_pose,
             "learning_rate": [LR_START, lr_end],
             "lr_decay": lr_decay,
             "net_arch": NET_ARCH,
@@ -382,6 +393,7 @@ def imitate(
             + ("" if lr_end == LR_END else f" --lr-end {lr_end}")
             + ("" if lr_decay == 1.0 else f" --lr-decay {lr_decay}")
             + ("" if wheel_speed_filter is None else f" --wheel-speed-filter {wheel_speed_filter}")
+            + (" --estimated-pose" if estimated_pose else "")
             + ("" if expert == DEFAULT_EXPERT else f" --expert {expert}")
         ),
         "machine": "x86_64, 2 cores",
@@ -445,7 +457,12 @@ def card_text(meta: dict[str, Any]) -> str:
             " It reads its observations through the MPC's observer "
             "(`agents.policies.ObservationPredictor`): "
             f"the wheel speeds filtered (gain {gain}), the weld speed recomputed from them, and on a robot "
-            "with a measurement delay every channel predicted over the delay."
+            "with a measurement delay every channel predicted over the delay"
+            + (
+                "; the pose sensors' channels read from the observer's EKF pose."
+                if meta["config"].get("estimated_pose")
+                else "."
+            )
             if (gain := meta["config"].get("wheel_speed_filter")) is not None
             else ""
         ),
@@ -542,6 +559,12 @@ def main(argv: list[str] | None = None) -> None:
         "its wheel-speed filter at this gain per step (the MPC's is 0.25; default: the raw observations)",
     )
     ap.add_argument(
+        "--estimated-pose",
+        action="store_true",
+        help="with --wheel-speed-filter: the pose sensors' channels (seam, proximity, rear, heading) "
+        "read from the observer's EKF pose, as the MPC plans from it",
+    )
+    ap.add_argument(
         "--expert",
         choices=EXPERTS,
         default=DEFAULT_EXPERT,
@@ -573,6 +596,7 @@ def main(argv: list[str] | None = None) -> None:
         wheel_speed_filter=a.wheel_speed_filter,
         lr_decay=a.lr_decay,
         expert=a.expert,
+        estimated_pose=a.estimated_pose,
     )
 
 

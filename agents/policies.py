@@ -204,23 +204,26 @@ class ObservationPredictor:
     measurement delay, the change the nominal model predicts over the delay (from the EKF
     pose on the job's map and the commands since) is added to every measured channel, as a
     Smith predictor does. The weld-speed channel is recomputed from the result (eq 20); an
-    episode's first observation is taken as it is (no command acted on it yet). What it
-    needs is what a robot has: its encoders, its sensors, its job's map and its own commands.
+    episode's first observation is taken as it is (no command acted on it yet). With
+    ``estimated_pose``, the pose sensors' channels (seam, proximity, rear, heading) are read
+    from the EKF's pose estimate, as the MPC plans from it, instead of the measurement. What
+    it needs is what a robot has: its encoders, its sensors, its job's map and its own
+    commands.
 
     :meth:`configure` reads the config of the env acted on (a latticeweld env or vector env
     in computed-torque action mode, or an env id: its defaults): its period, limits, delay
     and lag, as the MPC does."""
 
-    def __init__(self, gain: float, env: Any = IMITATION_ENV):
+    def __init__(self, gain: float, env: Any = IMITATION_ENV, estimated_pose: bool = False):
         if not 0.0 < gain <= 1.0:
             raise ValueError(f"invalid wheel_speed_filter = {gain!r}: valid values are in (0, 1]")
         self.gain = float(gain)
+        self.estimated_pose = bool(estimated_pose)
         self._core: Any = None
         self.configure(env)
 
     def configure(self, env: Any) -> ObservationPredictor:
         import latticeweld as lw
-        from latticeweld import _core
 
         task, config = lw.spec.task_of(env)
         if isinstance(env, str):  # an id has no options: its defaults, in the predictor's action mode
@@ -228,19 +231,25 @@ class ObservationPredictor:
         self._task, self._config = cast(Any, task.name), dict(config)
         # The core refuses what it cannot predict (another task kind, torque actions) here,
         # not at the first observation; the batch is sized then.
-        _core.ObservationPredictor(self._task, 1, rate_gain=self.gain, **self._config)
+        self._make(1)
         self._core = None
         return self
 
     def features(self, obs: np.ndarray, episode_start: np.ndarray | None) -> np.ndarray:
-        from latticeweld import _core
 
         obs = np.ascontiguousarray(obs, np.float32)
         if self._core is None or self._core.num_envs != len(obs):
-            self._core = _core.ObservationPredictor(self._task, len(obs), rate_gain=self.gain, **self._config)
+            self._core = self._make(len(obs))
             episode_start = None
         starts = None if episode_start is None else [bool(s) for s in np.asarray(episode_start).reshape(-1)]
         return cast(np.ndarray, self._core.predict(obs, starts))
+
+    def _make(self, num_envs: int) -> Any:
+        from latticeweld import _core
+
+        return _core.ObservationPredictor(
+            self._task, num_envs, rate_gain=self.gain, estimated_pose=self.estimated_pose, **self._config
+        )
 
     def push(self, action: np.ndarray) -> None:
         """Records the actions applied to the last observation."""
@@ -255,8 +264,9 @@ class LearnedPolicy:
     """A trained SB3 model plus its VecNormalize statistics, with SB3's ``predict`` signature,
     acting on raw env observations (the statistics are applied here, frozen). A run trained
     with ``history`` (its meta's config) acts on the observation and its :class:`History`;
-    one trained with ``wheel_speed_filter`` (a gain) reads its observations through an
-    :class:`ObservationPredictor` (:meth:`bind` configures it for the env acted on).
+    one trained with ``wheel_speed_filter`` (a gain, and ``estimated_pose``) reads its
+    observations through an :class:`ObservationPredictor` (:meth:`bind` configures it for the
+    env acted on).
 
     ``model_dir`` is an RL Zoo run directory (``<EnvName>.zip`` and ``<EnvName>/`` with
     meta.json and the statistics). ``env_kwargs`` are the options fixed at construction the
@@ -277,12 +287,17 @@ class LearnedPolicy:
         history: int = 0,
         history_actions: bool = True,
         wheel_speed_filter: float | None = None,
+        estimated_pose: bool = False,
     ):
         self.obs_mean: np.ndarray | None = None
         self.obs_var: np.ndarray | None = None
         self.clip, self.eps = clip_obs, epsilon
         self.history = History(history, history_actions)
-        self.observer = None if wheel_speed_filter is None else ObservationPredictor(wheel_speed_filter)
+        self.observer = (
+            None
+            if wheel_speed_filter is None
+            else ObservationPredictor(wheel_speed_filter, estimated_pose=estimated_pose)
+        )
         if model is not None:
             self.model, self.env_kwargs, self.meta = model, dict(env_kwargs or {}), {}
             if obs_rms is not None:
@@ -305,7 +320,8 @@ class LearnedPolicy:
         self.history = History(int(config.get("history", 0)), bool(config.get("history_actions", True)))
         gain = config.get("wheel_speed_filter")
         env_id = self.env_id or DEFAULT_ENV
-        self.observer = None if gain is None else ObservationPredictor(float(gain), env_id)
+        estimated = bool(config.get("estimated_pose", False))
+        self.observer = None if gain is None else ObservationPredictor(float(gain), env_id, estimated)
         try:
             self.model = algo_class(algo).load(model_file, device=device)
         except Exception as exc:  # SB3 raises several types for a damaged zip

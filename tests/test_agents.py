@@ -277,11 +277,27 @@ def test_the_measured_expert_labels_the_learners_states_told_its_actions(tmp_pat
     assert not np.array_equal(labels, np.concatenate(untold))
 
     run = imitate.imitate(
-        seed=0, rounds=1, num_envs=2, steps=5, epochs=1, val_episodes=1, out=tmp_path / "r_1", expert="mpc"
+        seed=0,
+        rounds=1,
+        num_envs=2,
+        steps=5,
+        epochs=1,
+        val_episodes=1,
+        out=tmp_path / "r_1",
+        expert="mpc",
+        wheel_speed_filter=0.25,
+        estimated_pose=True,
     )
     meta = json.loads((common.run_files(run)[1] / "meta.json").read_text())
-    assert meta["config"]["expert"] == "mpc" and meta["command"].endswith(" --expert mpc")
-    assert "DAgger from `mpc` (the MPC on the robot's observations" in (run / "README.md").read_text()
+    assert meta["config"]["expert"] == "mpc" and meta["config"]["estimated_pose"] is True
+    assert meta["command"].endswith(" --wheel-speed-filter 0.25 --estimated-pose --expert mpc")
+    card = (run / "README.md").read_text()
+    assert "DAgger from `mpc` (the MPC on the robot's observations" in card and "EKF pose" in card
+    # The loaded policy reads its observations as it was trained to.
+    loaded = policies.load_policy(str(run))
+    assert loaded.observer is not None and loaded.observer.estimated_pose and loaded.observer.gain == 0.25
+    with pytest.raises(ValueError, match="estimated_pose = True: .* needs wheel_speed_filter"):
+        imitate.imitate(estimated_pose=True)
     with pytest.raises(ValueError, match=r"expert must be one of \['mpc_oracle', 'mpc'\], got 'lqr'"):
         imitate.imitate(expert="lqr")
 

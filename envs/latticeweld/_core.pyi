@@ -350,10 +350,16 @@ class ObservationPredictor:
     """The MPC's observer for N envs as observations predicted to now: the wheel speeds
     filtered against the nominal model, the measurement delay predicted over (a Smith
     predictor), the weld-speed channel recomputed; for CornerTurn tasks in computed-torque
-    action mode. ``rate_gain``: the filter's gain per control step (default: the MPC's)."""
+    action mode. ``rate_gain``: the filter's gain per control step (default: the MPC's);
+    ``estimated_pose``: the pose sensors' channels from the observer's EKF pose."""
 
     def __new__(
-        cls, task: _TaskName, num_envs: int, rate_gain: float | None = None, **kwargs: Any
+        cls,
+        task: _TaskName,
+        num_envs: int,
+        rate_gain: float | None = None,
+        estimated_pose: bool = False,
+        **kwargs: Any,
     ) -> ObservationPredictor: ...
     @property
     def num_envs(self) -> int: ...

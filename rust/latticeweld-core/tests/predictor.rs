@@ -112,13 +112,77 @@ fn without_a_delay_at_gain_one_it_changes_nothing() {
     }
 }
 
+/// A corner driven by the tuned controller on a noise-free robot, the same actions applied
+/// to a twin with noise 1: per step, (noise-free, noisy, predicted from the noisy with the
+/// estimated pose or not).
+fn noisy_twin_run(estimated_pose: bool) -> Vec<(Vec<f32>, Vec<f32>, Vec<f32>)> {
+    let (clean_cfg, noisy_cfg) = (config(0.0, &[]), config(0.0, &[("noise", 1.0)]));
+    let mut clean_env = Env::new(clean_cfg.clone()).unwrap();
+    let mut noisy_env = Env::new(noisy_cfg.clone()).unwrap();
+    let mut tuned = AnalyticPolicy::new(Variant::Tuned, &clean_cfg).unwrap();
+    let mut predictor = ObservationPredictor::new(&noisy_cfg, 0.25)
+        .unwrap()
+        .with_estimated_pose(estimated_pose);
+    let d = clean_env.obs_dim();
+    let (mut clean, _) = clean_env.reset(Some(4)).unwrap();
+    let (mut noisy, _) = noisy_env.reset(Some(4)).unwrap();
+    let mut out = Vec::new();
+    for _ in 0..400 {
+        let mut predicted = vec![0f32; d];
+        predictor.predict(&noisy[..d], &mut predicted).unwrap();
+        out.push((clean[..d].to_vec(), noisy[..d].to_vec(), predicted));
+        let action = tuned.act(&clean[..d]);
+        predictor.record(&action).unwrap();
+        let (a, b) = (
+            clean_env.step(&action).unwrap(),
+            noisy_env.step(&action).unwrap(),
+        );
+        assert!(a.metrics.is_none() && b.metrics.is_none());
+        (clean, noisy) = (a.obs, b.obs);
+    }
+    out
+}
+
+#[test]
+fn the_estimated_pose_filters_the_pose_sensors_noise() {
+    // The EKF's pose, read back as sensor channels, against the noise-free twin: under half
+    // the noisy measurement's RMS error on every pose sensor (the seam sensor's noise is the
+    // smallest, 0.1 mm, so its gain too); the other channels are those of the plain predictor.
+    let (plain, estimated) = (noisy_twin_run(false), noisy_twin_run(true));
+    for (i, at_most) in [
+        (ch::X_S, 0.8),
+        (ch::PROX, 0.5),
+        (ch::REAR, 0.5),
+        (ch::HEADING, 0.5),
+    ] {
+        let raw = rms(estimated[5..].iter().map(|(c, n, _)| (n[i] - c[i]) as f64));
+        let filtered = rms(estimated[5..].iter().map(|(c, _, p)| (p[i] - c[i]) as f64));
+        assert!(
+            filtered < at_most * raw,
+            "{}: estimated error {filtered:.3e} against the noise's {raw:.3e}",
+            CHANNELS[i].name
+        );
+    }
+    for ((_, _, p), (_, _, e)) in plain.iter().zip(&estimated) {
+        for i in [
+            ch::DTHETA_R,
+            ch::DTHETA_L,
+            ch::X_TS,
+            ch::DX_TS,
+            ch::ODO_FORWARD,
+        ] {
+            assert_eq!(p[i], e[i], "{}", CHANNELS[i].name);
+        }
+    }
+}
+
 #[test]
 fn bad_input_is_refused_and_leaves_the_predictor_as_it_was() {
     let c = config(1.0, &[]);
     let mut env = Env::new(c.clone()).unwrap();
     let (obs, _) = env.reset(Some(1)).unwrap();
     let d = env.obs_dim();
-    let mut batch = BatchPredictor::new(&c, 0.25, 2).unwrap();
+    let mut batch = BatchPredictor::new(&c, 0.25, 2, false).unwrap();
     let two: Vec<f32> = obs[..d].iter().chain(&obs[..d]).copied().collect();
     let mut out = vec![0f32; 2 * d];
     let mut bad = two.clone();

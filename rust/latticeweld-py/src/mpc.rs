@@ -171,19 +171,21 @@ pub struct PyObservationPredictor {
 #[pymethods]
 impl PyObservationPredictor {
     #[new]
-    /// `rate_gain`: the wheel-speed filter's gain per control step (default: the MPC's).
-    #[pyo3(signature = (task, num_envs, rate_gain=None, **kwargs))]
+    /// `rate_gain`: the wheel-speed filter's gain per control step (default: the MPC's);
+    /// `estimated_pose`: the pose sensors' channels from the observer's pose estimate.
+    #[pyo3(signature = (task, num_envs, rate_gain=None, estimated_pose=false, **kwargs))]
     fn new(
         task: &str,
         num_envs: &Bound<'_, PyAny>,
         rate_gain: Option<f64>,
+        estimated_pose: bool,
         kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let (num_envs, _) = batch_args(num_envs, None)?;
         let cfg = config_from(task, kwargs)?;
         let rate_gain = rate_gain.unwrap_or(RATE_FILTER_GAIN);
         Ok(Self {
-            predictor: BatchPredictor::new(&cfg, rate_gain, num_envs).py()?,
+            predictor: BatchPredictor::new(&cfg, rate_gain, num_envs, estimated_pose).py()?,
         })
     }
 

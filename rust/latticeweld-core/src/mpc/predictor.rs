@@ -6,6 +6,10 @@
 //! channel follows them (eq 20). Without a delay only the wheel speeds (and so the weld
 //! speed) change.
 //!
+//! With [`ObservationPredictor::with_estimated_pose`] the pose sensors (seam, proximity,
+//! rear and heading channels) read the observer's EKF pose instead of the measurement: the
+//! channels the MPC itself plans from, filtered against the robot's commands.
+//!
 //! It predicts from computed-torque actions (eq 25: the wheel accelerations are the
 //! commands), in CornerTurn tasks (the job's map is one corner).
 
@@ -20,6 +24,7 @@ use crate::env::{ActionMode, EnvConfig, Layout, ACT_DIM};
 use crate::error::{check_len, Error, Result};
 use crate::plant::Plant;
 use crate::policy::check_finite_obs;
+use crate::sensors::wrap_angle;
 
 #[derive(Clone, Debug)]
 pub struct ObservationPredictor {
@@ -28,6 +33,8 @@ pub struct ObservationPredictor {
     nominal: Plant,
     model: ModelConstants,
     observer: Observer,
+    /// Pose sensors from the EKF's pose rather than the measurement.
+    estimated_pose: bool,
 }
 
 impl ObservationPredictor {
@@ -51,7 +58,15 @@ impl ObservationPredictor {
             config: config.clone(),
             nominal,
             observer: Observer::new(rate_gain),
+            estimated_pose: false,
         })
+    }
+
+    /// The pose sensors' channels (x_s, prox, rear, heading) read from the observer's pose
+    /// estimate (predicted to now) instead of the measurement moved to now.
+    pub fn with_estimated_pose(mut self, on: bool) -> Self {
+        self.estimated_pose = on;
+        self
     }
 
     pub fn obs_dim(&self) -> usize {
@@ -87,11 +102,22 @@ impl ObservationPredictor {
             readings(c, &self.layout, &seen.z_measured),
             readings(c, &self.layout, &seen.z),
         );
-        for (k, i) in [ch::X_S, ch::PROX, ch::REAR].into_iter().enumerate() {
-            shift(out, i, now[k] - then[k]);
-        }
         let change = |i: usize| seen.z[i] - seen.z_measured[i];
-        shift(out, ch::HEADING, change(zi::PHI));
+        let sensors = [ch::X_S, ch::PROX, ch::REAR].into_iter().enumerate();
+        if self.estimated_pose {
+            // The readings of the estimated pose now; the heading estimate less the measured
+            // heading (both in the job's frame; the channel is relative to the current seam).
+            for (k, i) in sensors {
+                shift(out, i, now[k] - obs_value(c, obs, i));
+            }
+            let measured = seen.measured.heading + self.layout.first_seam_heading;
+            shift(out, ch::HEADING, wrap_angle(seen.z[zi::PHI] - measured));
+        } else {
+            for (k, i) in sensors {
+                shift(out, i, now[k] - then[k]);
+            }
+            shift(out, ch::HEADING, change(zi::PHI));
+        }
         shift(out, ch::X_TS, change(zi::XTS));
         shift(out, ch::DX_TS, change(zi::DXTS));
         // P0's displacement in the first seam's frame: what the odometry adds up.
@@ -133,6 +159,11 @@ impl ObservationPredictor {
     }
 }
 
+/// Channel `i` of `obs` in SI units.
+fn obs_value(c: &EnvConfig, obs: &[f32], i: usize) -> f64 {
+    obs[i] as f64 * (CHANNELS[i].scale)(c)
+}
+
 /// The range sensors [x_s, prox, rear] the pose of `z` gives, clipped to their ranges as
 /// the sensors clip them.
 fn readings(c: &EnvConfig, layout: &Layout, z: &Z) -> [f64; 3] {
@@ -160,9 +191,14 @@ pub struct BatchPredictor {
 }
 
 impl BatchPredictor {
-    pub fn new(config: &EnvConfig, rate_gain: f64, num_envs: usize) -> Result<Self> {
+    pub fn new(
+        config: &EnvConfig,
+        rate_gain: f64,
+        num_envs: usize,
+        estimated_pose: bool,
+    ) -> Result<Self> {
         crate::pool::check_num_envs(num_envs)?;
-        let p = ObservationPredictor::new(config, rate_gain)?;
+        let p = ObservationPredictor::new(config, rate_gain)?.with_estimated_pose(estimated_pose);
         Ok(Self {
             predictors: vec![p; num_envs],
         })
