@@ -16,8 +16,8 @@ rolls out the learner (mixed with the expert at probability ``beta``, halved per
 labels every visited state with the expert, aggregates and refits, the learning rate decaying
 over each refit. Each round is validated on the acceptable-weld rate (v3 completion) over
 seeded validation episodes of the training distribution, of the benchmark's generalisation
-extremes and of three of its disturbances (noise, the robot as built, the magnet); the best
-round is kept (the worst case first, then the mean).
+extremes and of five of its disturbances (noise, the robot as built, the magnet, friction,
+the initial spread); the best round is kept (the worst case first, then the mean).
 
     python -m agents.imitate --seed 0 [--export]
 """
@@ -106,7 +106,7 @@ DEFAULT_EXPERT = "mpc_oracle"
 #: Past observations and actions the policy sees besides the observation (agents.policies.History).
 DEFAULT_HISTORY = 0
 #: Validation: the training distribution, and the extremes and disturbances the benchmark
-#: tests.
+#: tests (seeds of their own).
 VALIDATION: dict[str, dict[str, Any]] = {
     "distribution": {},  # the run's training distribution
     "nominal": {},
@@ -117,6 +117,8 @@ VALIDATION: dict[str, dict[str, Any]] = {
     "noise": SCENARIOS["sensor_noise"],
     "realistic": SCENARIOS["realistic"],
     "magnet": SCENARIOS["magnet"],
+    "friction": SCENARIOS["friction"],
+    "init_spread": SCENARIOS["init_spread"],
 }
 #: Each round's refit: Adam with the learning rate decayed linearly from LR_START to LR_END
 #: over the round's epochs, so a round ends at a settled fit rather than at a noisy iterate.
@@ -443,7 +445,8 @@ def write_card(run: Path) -> Path:
 def card_text(meta: dict[str, Any]) -> str:
     """An imitation run's recipe, from its meta.json, and every round's validation
     acceptable-weld rates, the selected round marked."""
-    cases = list(VALIDATION)
+    # The cases the run was validated on, in VALIDATION's order.
+    cases = [c for c in VALIDATION if c in meta["history"][0]]
     expert = meta["config"].get("expert", DEFAULT_EXPERT)  # runs before the option: the oracle
     lines = [
         f"# dagger_mpc (seed {meta['seed']}) on {meta['env_id']}",
