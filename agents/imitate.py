@@ -53,7 +53,9 @@ INTERFACE: dict[str, Any] = {"action_mode": "computed_torque"}
 #: robot as built without its measurement delay). ``as_built``: ``lagged``, half of the envs
 #: with a measurement delay of one control period (a set of its own: the robot knows its
 #: delay, and the observer predicts over it). ``as_built_magnet``: ``as_built`` with a fifth
-#: of the envs turning with the magnet.
+#: of the envs turning with the magnet. ``as_built_disturbed``: ``as_built_magnet`` with two
+#: more sets, viscous wheel and slider friction below and above the benchmark's (0.0005 and
+#: 0.0015 N m s/rad, 1 and 3 N s/m: plant options, not drawable per episode).
 _COMMON: dict[str, Any] = {
     # 510 mm of seam at 4 mm/s is 128 s: a longer limit than the registered 120 s.
     "max_episode_steps": 1500,
@@ -88,6 +90,16 @@ DISTRIBUTIONS: dict[str, tuple[dict[str, Any], tuple[tuple[float, dict[str, Any]
     "as_built_magnet": (
         _LAGGED,
         ((0.4, {}), (0.4, {"measurement_delay": 1}), (0.2, {"magnet_hold": 5.0})),
+    ),
+    "as_built_disturbed": (
+        _LAGGED,
+        (
+            (0.3, {}),
+            (0.3, {"measurement_delay": 1}),
+            (0.2, {"magnet_hold": 5.0}),
+            (0.1, {"wheel_friction": 0.0005, "slider_friction": 1.0}),
+            (0.1, {"wheel_friction": 0.0015, "slider_friction": 3.0}),
+        ),
     ),
     "wide": (
         {**_COMMON, "noise_range": (0.0, 1.0)},
