@@ -77,7 +77,7 @@ impl MpcPolicy {
         if self.config.action_mode != ActionMode::ComputedTorque {
             return Err(Error::invalid(
                 "action_mode",
-                "torque",
+                "'torque'",
                 "'computed_torque' (an applied action is recorded as its input block)",
             ));
         }
