@@ -252,29 +252,25 @@ def test_the_measured_expert_labels_the_learners_states_told_its_actions(tmp_pat
     expert = lw.MpcPolicy(env)
     rng = np.random.default_rng(0)
     _, labels = imitate._rollout(env, expert, learner, History(0, True), None, 0.0, 30, rng, 5)
-    # The same episode replayed: the learner acts, a fresh measured MPC is told its actions.
-    env, mpc = venv(), lw.MpcPolicy(venv())
-    obs, _ = env.reset(seed=5)
-    start = np.ones(2, bool)
-    replay = []
-    for _ in range(30):
-        replay.append(mpc.predict(obs, episode_start=start)[0])
-        action = learner(obs)
-        mpc.record_applied(action)
-        obs, _, te, tr, _ = env.step(action)
-        start = te | tr
-    np.testing.assert_array_equal(labels, np.concatenate(replay))
-    # Not told: other labels.
-    blind = lw.MpcPolicy(venv())
-    env = venv()
-    obs, _ = env.reset(seed=5)
-    start = np.ones(2, bool)
-    untold = []
-    for _ in range(30):
-        untold.append(blind.predict(obs, episode_start=start)[0])
-        obs, _, te, tr, _ = env.step(learner(obs))
-        start = te | tr
-    assert not np.array_equal(labels, np.concatenate(untold))
+
+    def replayed(told: bool) -> np.ndarray:
+        """The same episode replayed: the learner acts, a fresh measured MPC labels each state,
+        told the learner's actions or not."""
+        env, mpc = venv(), lw.MpcPolicy(venv())
+        obs, _ = env.reset(seed=5)
+        start = np.ones(2, bool)
+        out = []
+        for _ in range(30):
+            out.append(mpc.predict(obs, episode_start=start)[0])
+            action = learner(obs)
+            if told:
+                mpc.record_applied(action)
+            obs, _, te, tr, _ = env.step(action)
+            start = te | tr
+        return np.concatenate(out)
+
+    np.testing.assert_array_equal(labels, replayed(told=True))
+    assert not np.array_equal(labels, replayed(told=False))
 
     run = imitate.imitate(
         seed=0,

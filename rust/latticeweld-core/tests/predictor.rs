@@ -29,39 +29,50 @@ fn config(delay: f64, extra: &[(&str, f64)]) -> EnvConfig {
     EnvConfig::from_pairs(&CORNER_TURN_V2, &pairs).unwrap()
 }
 
-/// A corner driven by the tuned controller on the undelayed observations, the same actions
-/// applied to a delayed twin: per step, (undelayed, delayed, predicted from the delayed).
+/// A corner driven by the tuned controller on the `reference` robot's observations, the same
+/// actions applied to the `observed` twin: per step, (reference, observed, predicted from the
+/// observed).
+fn drive_twins(
+    reference: &EnvConfig,
+    observed: &EnvConfig,
+    mut predictor: ObservationPredictor,
+) -> Vec<(Vec<f32>, Vec<f32>, Vec<f32>)> {
+    let mut ref_env = Env::new(reference.clone()).unwrap();
+    let mut obs_env = Env::new(observed.clone()).unwrap();
+    let mut tuned = AnalyticPolicy::new(Variant::Tuned, reference).unwrap();
+    let d = ref_env.obs_dim();
+    let (mut seen_ref, _) = ref_env.reset(Some(4)).unwrap();
+    let (mut seen, _) = obs_env.reset(Some(4)).unwrap();
+    let mut out = Vec::new();
+    for _ in 0..400 {
+        let mut predicted = vec![0f32; d];
+        predictor.predict(&seen[..d], &mut predicted).unwrap();
+        out.push((seen_ref[..d].to_vec(), seen[..d].to_vec(), predicted));
+        let action = tuned.act(&seen_ref[..d]);
+        predictor.record(&action).unwrap();
+        let (a, b) = (
+            ref_env.step(&action).unwrap(),
+            obs_env.step(&action).unwrap(),
+        );
+        assert!(
+            a.metrics.is_none() && b.metrics.is_none(),
+            "the corner ended early"
+        );
+        (seen_ref, seen) = (a.obs, b.obs);
+    }
+    out
+}
+
+/// Undelayed against a delayed twin: per step, (undelayed, delayed, predicted from the
+/// delayed).
 fn twin_run(
     extra: &[(&str, f64)],
     rate_gain: f64,
     delay: f64,
 ) -> Vec<(Vec<f32>, Vec<f32>, Vec<f32>)> {
     let (now_cfg, late_cfg) = (config(0.0, extra), config(delay, extra));
-    let mut now_env = Env::new(now_cfg.clone()).unwrap();
-    let mut late_env = Env::new(late_cfg.clone()).unwrap();
-    let mut tuned = AnalyticPolicy::new(Variant::Tuned, &now_cfg).unwrap();
-    let mut predictor = ObservationPredictor::new(&late_cfg, rate_gain).unwrap();
-    let d = now_env.obs_dim();
-    let (mut now, _) = now_env.reset(Some(4)).unwrap();
-    let (mut late, _) = late_env.reset(Some(4)).unwrap();
-    let mut out = Vec::new();
-    for _ in 0..400 {
-        let mut predicted = vec![0f32; d];
-        predictor.predict(&late[..d], &mut predicted).unwrap();
-        out.push((now[..d].to_vec(), late[..d].to_vec(), predicted));
-        let action = tuned.act(&now[..d]);
-        predictor.record(&action).unwrap();
-        let (a, b) = (
-            now_env.step(&action).unwrap(),
-            late_env.step(&action).unwrap(),
-        );
-        assert!(
-            a.metrics.is_none() && b.metrics.is_none(),
-            "the corner ended early"
-        );
-        (now, late) = (a.obs, b.obs);
-    }
-    out
+    let predictor = ObservationPredictor::new(&late_cfg, rate_gain).unwrap();
+    drive_twins(&now_cfg, &late_cfg, predictor)
 }
 
 fn rms(errors: impl Iterator<Item = f64>) -> f64 {
@@ -112,35 +123,14 @@ fn without_a_delay_at_gain_one_it_changes_nothing() {
     }
 }
 
-/// A corner driven by the tuned controller on a noise-free robot, the same actions applied
-/// to a twin with noise 1: per step, (noise-free, noisy, predicted from the noisy with the
-/// estimated pose or not).
+/// Noise-free against a twin with noise 1: per step, (noise-free, noisy, predicted from the
+/// noisy with the estimated pose or not).
 fn noisy_twin_run(estimated_pose: bool) -> Vec<(Vec<f32>, Vec<f32>, Vec<f32>)> {
     let (clean_cfg, noisy_cfg) = (config(0.0, &[]), config(0.0, &[("noise", 1.0)]));
-    let mut clean_env = Env::new(clean_cfg.clone()).unwrap();
-    let mut noisy_env = Env::new(noisy_cfg.clone()).unwrap();
-    let mut tuned = AnalyticPolicy::new(Variant::Tuned, &clean_cfg).unwrap();
-    let mut predictor = ObservationPredictor::new(&noisy_cfg, 0.25)
+    let predictor = ObservationPredictor::new(&noisy_cfg, 0.25)
         .unwrap()
         .with_estimated_pose(estimated_pose);
-    let d = clean_env.obs_dim();
-    let (mut clean, _) = clean_env.reset(Some(4)).unwrap();
-    let (mut noisy, _) = noisy_env.reset(Some(4)).unwrap();
-    let mut out = Vec::new();
-    for _ in 0..400 {
-        let mut predicted = vec![0f32; d];
-        predictor.predict(&noisy[..d], &mut predicted).unwrap();
-        out.push((clean[..d].to_vec(), noisy[..d].to_vec(), predicted));
-        let action = tuned.act(&clean[..d]);
-        predictor.record(&action).unwrap();
-        let (a, b) = (
-            clean_env.step(&action).unwrap(),
-            noisy_env.step(&action).unwrap(),
-        );
-        assert!(a.metrics.is_none() && b.metrics.is_none());
-        (clean, noisy) = (a.obs, b.obs);
-    }
-    out
+    drive_twins(&clean_cfg, &noisy_cfg, predictor)
 }
 
 #[test]

@@ -3,6 +3,7 @@
 
 use std::sync::Arc;
 
+use super::observer::Observer;
 use super::{MpcPolicy, MpcVariant, Situation, A_DIM};
 use crate::env::observation::{ch, CHANNELS};
 use crate::env::{ActionMode, EnvConfig, Layout, ACT_DIM};
@@ -81,19 +82,7 @@ impl MpcPolicy {
                 "'computed_torque' (an applied action is recorded as its input block)",
             ));
         }
-        crate::error::check_len(
-            "action",
-            action.len(),
-            ACT_DIM,
-            &format!("{ACT_DIM} values"),
-        )?;
-        if let Some(i) = action.iter().position(|a| !a.is_finite()) {
-            return Err(Error::invalid(
-                &format!("action[{i}]"),
-                action[i],
-                "finite numbers",
-            ));
-        }
+        let block = Observer::block_of_action(&self.config, &self.model, action)?;
         let Some(own) = self.last_action else {
             return Err(Error::InvalidState(
                 "no observation yet: call act before recording the applied action".into(),
@@ -102,11 +91,6 @@ impl MpcPolicy {
         if action == own {
             return Ok(()); // its own action: already recorded, exactly
         }
-        // As the env applies it: each component within [-1, 1].
-        let a: [f64; ACT_DIM] = std::array::from_fn(|i| (action[i] as f64).clamp(-1.0, 1.0));
-        let wheel = self.config.u_p_max / self.model.wheel_accel_max;
-        let slider = self.config.tau_slider_max / self.model.tau_slider_max;
-        let block = [a[0] * wheel, a[1] * wheel, a[2] * slider];
         self.observer.replace_last(&self.config, block);
         if self.have_plan {
             // The next solve's input-change term starts from what was applied.

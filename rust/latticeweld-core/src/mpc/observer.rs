@@ -10,7 +10,8 @@ use std::collections::VecDeque;
 use super::estimator::{Estimator, Reading};
 use super::model::{self, ModelConstants, A_DIM, SAMPLES_PER_BLOCK, Z};
 use crate::env::observation::measured_from_obs;
-use crate::env::{EnvConfig, Layout};
+use crate::env::{EnvConfig, Layout, ACT_DIM};
+use crate::error::{check_len, Error, Result};
 use crate::plant::Plant;
 use crate::sensors::Measured;
 
@@ -117,6 +118,32 @@ impl Observer {
             z,
             eta,
         }
+    }
+
+    /// The normalised input block of a computed-torque action as the env applies it (each
+    /// component clipped to [−1, 1]); a wrong length or a non-finite value is refused.
+    pub fn block_of_action(
+        c: &EnvConfig,
+        k: &ModelConstants,
+        action: &[f32],
+    ) -> Result<[f64; A_DIM]> {
+        check_len(
+            "action",
+            action.len(),
+            ACT_DIM,
+            &format!("{ACT_DIM} values"),
+        )?;
+        if let Some(i) = action.iter().position(|a| !a.is_finite()) {
+            return Err(Error::invalid(
+                &format!("action[{i}]"),
+                action[i],
+                "finite numbers",
+            ));
+        }
+        let a: [f64; ACT_DIM] = std::array::from_fn(|i| (action[i] as f64).clamp(-1.0, 1.0));
+        let wheel = c.u_p_max / k.wheel_accel_max;
+        let slider = c.tau_slider_max / k.tau_slider_max;
+        Ok([a[0] * wheel, a[1] * wheel, a[2] * slider])
     }
 
     /// Records the normalised input block commanded at this control step.

@@ -17,7 +17,7 @@ use std::sync::Arc;
 
 use super::estimator::{prox_reading, rear_reading, seam_reading};
 use super::measured::adopt_observed_job;
-use super::model::{zi, ModelConstants, A_DIM, Z};
+use super::model::{zi, ModelConstants, Z};
 use super::observer::Observer;
 use crate::env::observation::{ch, weld_speed_channel, CHANNELS};
 use crate::env::{ActionMode, EnvConfig, Layout, ACT_DIM};
@@ -98,10 +98,7 @@ impl ObservationPredictor {
                 out[i] = (v as f32).clamp(ch.low, ch.high);
             }
         };
-        let (then, now) = (
-            readings(c, &self.layout, &seen.z_measured),
-            readings(c, &self.layout, &seen.z),
-        );
+        let now = readings(c, &self.layout, &seen.z);
         let change = |i: usize| seen.z[i] - seen.z_measured[i];
         let sensors = [ch::X_S, ch::PROX, ch::REAR].into_iter().enumerate();
         if self.estimated_pose {
@@ -113,6 +110,7 @@ impl ObservationPredictor {
             let measured = seen.measured.heading + self.layout.first_seam_heading;
             shift(out, ch::HEADING, wrap_angle(seen.z[zi::PHI] - measured));
         } else {
+            let then = readings(c, &self.layout, &seen.z_measured);
             for (k, i) in sensors {
                 shift(out, i, now[k] - then[k]);
             }
@@ -137,23 +135,7 @@ impl ObservationPredictor {
 
     /// Records the (computed-torque) action applied to the last observation.
     pub fn record(&mut self, action: &[f32]) -> Result<()> {
-        check_len(
-            "action",
-            action.len(),
-            ACT_DIM,
-            &format!("{ACT_DIM} values"),
-        )?;
-        if let Some(i) = action.iter().position(|a| !a.is_finite()) {
-            return Err(Error::invalid(
-                &format!("action[{i}]"),
-                action[i],
-                "finite numbers",
-            ));
-        }
-        // As the env applies it: each component within [−1, 1].
-        let a: [f64; ACT_DIM] = std::array::from_fn(|i| (action[i] as f64).clamp(-1.0, 1.0));
-        let wheel = self.config.u_p_max / self.model.wheel_accel_max;
-        let block: [f64; A_DIM] = [a[0] * wheel, a[1] * wheel, a[2]];
+        let block = Observer::block_of_action(&self.config, &self.model, action)?;
         self.observer.record(&self.config, block);
         Ok(())
     }
