@@ -81,7 +81,7 @@ def test_invalid_actions_raise_and_leave_state_unchanged(action, match):
     before = env._core.snapshot()
     with pytest.raises(ValueError, match=match):
         env.step(action)
-    np.testing.assert_array_equal(before, env._core.snapshot())
+    assert env._core.snapshot() == before
     env.step(np.zeros(3, np.float32))
 
 

@@ -89,13 +89,13 @@ def test_vector_envs_pickle_bit_identically(make):
         np.testing.assert_array_equal(step(venv, a), step(clone, a))
 
 
-def test_restore_refuses_a_non_finite_state_and_policies_non_finite_observations():
+def test_restore_refuses_a_corrupted_snapshot_and_policies_non_finite_observations():
     env = lw.CornerTurnEnv()
     env.reset(seed=0)
-    snap = env._core.snapshot()
-    snap[3] = np.nan  # the first word of the plant state, after the header
-    with pytest.raises(ValueError, match="snapshot word 3"):
-        env._core.restore(snap)
+    snap = bytearray(env._core.snapshot())
+    snap[40] ^= 0xFF
+    with pytest.raises(ValueError, match="corrupted"):
+        env._core.restore(bytes(snap))
     env.step(np.zeros(3, np.float32))  # still usable
     policy = lw.PaperPolicy(env)
     obs = np.zeros(env.observation_space.shape, np.float32)

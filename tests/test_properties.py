@@ -69,7 +69,7 @@ def test_bad_actions_raise_and_change_nothing(env_id, bad):
     env = gym.make(env_id).unwrapped
     env.reset(seed=1)
     env.step(np.full(3, 0.01, np.float32))
-    before = (env.state.copy(), env._core.snapshot().copy())
+    before = (env.state.copy(), env._core.snapshot())
     try:
         env.step(bad)
     except ValueError as exc:
@@ -77,7 +77,7 @@ def test_bad_actions_raise_and_change_nothing(env_id, bad):
     else:
         raise AssertionError(f"{bad!r} was accepted")
     np.testing.assert_array_equal(before[0], env.state)
-    np.testing.assert_array_equal(before[1], env._core.snapshot())
+    assert env._core.snapshot() == before[1]
 
 
 @settings(max_examples=100, deadline=None, derandomize=True)

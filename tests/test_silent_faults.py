@@ -66,20 +66,22 @@ def test_foreign_and_corrupted_snapshots_are_refused():
     corner = lw.CoreEnv("corner_turn_v2")
     corner.reset(0)
     cell = lw.CoreEnv("lattice_cell")
-    with pytest.raises(ValueError, match="another task or config"):
+    with pytest.raises(ValueError, match="belongs to another one"):
         cell.restore(corner.snapshot())
     straight = lw.CoreEnv("straight_seam")
     straight.reset(0)
-    with pytest.raises(ValueError, match="another task or config"):
+    with pytest.raises(ValueError, match="belongs to another one"):
         corner.restore(straight.snapshot())
     batch = lw.BatchEnv("corner_turn_v2", 2, 1, "next_step")
     cells = lw.BatchEnv("lattice_cell", 2, 1, "next_step")
-    with pytest.raises(ValueError, match="another task or config"):
-        batch.restore([s.tolist() for s in cells.snapshots()])
-    snap = corner.snapshot()
-    snap[20] = np.nan
-    with pytest.raises(ValueError, match="snapshot word 20"):
-        corner.restore(snap)
+    with pytest.raises(ValueError, match="belongs to another one"):
+        batch.restore(cells.snapshots())
+    snap = bytearray(corner.snapshot())
+    snap[20] ^= 0x01
+    with pytest.raises(ValueError, match="corrupted"):
+        corner.restore(bytes(snap))
+    with pytest.raises(TypeError):
+        corner.restore(np.zeros(4))  # type: ignore[arg-type]
     _, reward, *_ = corner.step(np.zeros(3, np.float32))
     assert np.isfinite(reward)
 

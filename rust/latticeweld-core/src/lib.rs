@@ -3,8 +3,8 @@
 //! Welding", KSME Int. J. 16(1):83–93, 2002.
 //!
 //! Layers, each importing only those above it:
-//! - [`error`], [`names`], [`rng`], [`params`]: the error type, closed sets of names, the
-//!   seeded RNG, Table 1 parameters.
+//! - [`error`], [`codec`], [`names`], [`rng`], [`params`]: the error type, the exact binary
+//!   encoding of snapshots, closed sets of names, the seeded RNG, Table 1 parameters.
 //! - [`plant`]: the constrained Lagrange dynamics and torch slider, integrated by RK4.
 //! - [`geometry`], [`sensors`]: the lattice cell, torch tip, seam error, weld speed, sensors.
 //! - [`control`]: the paper's controllers and a tuned analytic baseline.
@@ -17,6 +17,7 @@
 pub mod batch;
 #[cfg(feature = "bench")]
 pub mod bench;
+pub mod codec;
 pub mod control;
 pub mod env;
 pub mod error;

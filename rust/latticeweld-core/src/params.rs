@@ -38,7 +38,7 @@ macro_rules! robot_params {
             &[$((stringify!($name), $unit, Bound::$bound, $source),)+];
 
         /// How many fields `mismatch` perturbs.
-        const MISMATCH_COUNT: usize = 0 $(+ $mismatch as usize)+;
+        pub const MISMATCH_COUNT: usize = 0 $(+ $mismatch as usize)+;
 
         impl RobotParams {
             fn slot(&mut self, name: &str) -> Option<&mut f64> {

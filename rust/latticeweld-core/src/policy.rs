@@ -2,7 +2,10 @@
 //! batch at a time, and as the action prior of residual envs. The env itself knows no
 //! controller: `crate::factory::make_env` attaches one when the config asks for a residual.
 
-use crate::control::{AnalyticController, Command, Phase, Variant};
+use serde::{Deserialize, Serialize};
+
+use crate::codec;
+use crate::control::{AnalyticController, Command, ControllerState, Phase, Variant};
 use crate::env::observation::measured_from_obs;
 use crate::env::{ActionMode, ActionPrior, EnvConfig, ACT_DIM};
 use crate::error::{Error, Result};
@@ -103,24 +106,26 @@ impl ActionPrior for AnalyticPolicy {
         Box::new(self.clone())
     }
 
-    fn state_words(&self) -> Vec<f64> {
-        let mut w = self.controller.state_words().to_vec();
-        w.push(self.awaiting_first_obs as u8 as f64);
-        w
+    fn state_bytes(&self) -> Vec<u8> {
+        codec::encode(&PriorState {
+            controller: self.controller.state(),
+            awaiting_first_obs: self.awaiting_first_obs,
+        })
     }
 
-    fn set_state_words(&mut self, w: &[f64]) -> Result<()> {
-        let (last, head) = w.split_last().ok_or_else(|| {
-            Error::shape(
-                "prior state",
-                format!("{} words", crate::control::CONTROLLER_WORDS + 1),
-                "0 words",
-            )
-        })?;
-        self.controller.set_state_words(head)?;
-        self.awaiting_first_obs = *last != 0.0;
+    fn set_state_bytes(&mut self, bytes: &[u8]) -> Result<()> {
+        let s: PriorState = codec::decode("prior state", bytes)?;
+        self.controller.set_state(s.controller)?;
+        self.awaiting_first_obs = s.awaiting_first_obs;
         Ok(())
     }
+}
+
+/// What a residual prior changes while it runs.
+#[derive(Serialize, Deserialize)]
+struct PriorState {
+    controller: ControllerState,
+    awaiting_first_obs: bool,
 }
 
 /// Non-finite observations would give non-finite actions: refuse them.

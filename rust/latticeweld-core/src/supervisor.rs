@@ -5,12 +5,14 @@
 
 use std::f64::consts::FRAC_PI_2;
 
+use serde::{Deserialize, Serialize};
+
 use crate::sensors::{heading_to_seam, wrap_angle, Measured};
 
 /// The Fig. 4 supervisor: the proximity sensor's trigger (prox ≤ x0 − a, P0 at the turning
 /// point) starts a turn; the heading coming round to the next seam ends it and counts the
 /// corner.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Supervisor {
     /// Corners turned: the seam being welded is seam `corners` (the first is 0).
     pub corners: u32,
@@ -63,26 +65,10 @@ impl Supervisor {
     pub fn frame_heading(&self, heading_first: f64) -> f64 {
         wrap_angle(heading_to_seam(heading_first, self.frame))
     }
-
-    pub fn to_words(self) -> [f64; 3] {
-        [
-            self.corners as f64,
-            self.turning as u8 as f64,
-            self.frame as f64,
-        ]
-    }
-
-    pub fn from_words(w: [f64; 3]) -> Self {
-        Self {
-            corners: w[0] as u32,
-            turning: w[1] != 0.0,
-            frame: w[2] as u32,
-        }
-    }
 }
 
 /// Odometric estimate of P0's displacement since reset, in the first seam's frame, m.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Odometry {
     pub forward: f64,
     pub lateral: f64,
@@ -119,7 +105,8 @@ mod tests {
         // On the second seam the heading is measured from it.
         assert!(s.seam_heading(-FRAC_PI_2).abs() < 1e-15);
         assert_eq!(s.frame_heading(-FRAC_PI_2), -FRAC_PI_2);
-        assert_eq!(Supervisor::from_words(s.to_words()), s);
+        let back: Supervisor = crate::codec::decode("s", &crate::codec::encode(&s)).unwrap();
+        assert_eq!(back, s);
     }
 
     #[test]

@@ -167,7 +167,7 @@ fn batch_rejects_bad_actions_naming_the_env_and_steps_nothing() {
     batch
         .reset(Some(&[1, 2, 3, 4]), None, &mut buf.obs, &mut infos)
         .unwrap();
-    let snaps: Vec<Vec<f64>> = batch.envs.iter().map(|e| e.snapshot()).collect();
+    let snaps: Vec<Vec<u8>> = batch.envs.iter().map(|e| e.snapshot()).collect();
     let mut a = vec![0.0f32; n * 3];
     a[2 * 3 + 1] = f32::NAN;
     let err = batch.step(&a, buf.out()).unwrap_err().to_string();

@@ -1,5 +1,5 @@
-//! Snapshots restore only into an env of the same task and fixed config, and never with a
-//! non-finite word; a refused restore leaves the env as it was.
+//! Snapshots restore only into an env of the same task and fixed config, and never when
+//! corrupted; a refused restore leaves the env as it was.
 
 use latticeweld_core::env::tasks::{CORNER_TURN_V2, LATTICE_CELL_V0, STRAIGHT_SEAM_V0};
 use latticeweld_core::env::{ConfigValue, Env, EnvConfig, TaskDef};
@@ -32,7 +32,7 @@ fn a_snapshot_of_another_task_or_fixed_config_is_refused() {
     ] {
         let before = other.snapshot();
         let err = other.restore(&snapshot).unwrap_err().to_string();
-        assert!(err.contains("another task or config"), "{err}");
+        assert!(err.contains("belongs to another one"), "{err}");
         assert_eq!(
             other.snapshot(),
             before,
@@ -49,22 +49,38 @@ fn a_snapshot_of_another_task_or_fixed_config_is_refused() {
 }
 
 #[test]
-fn every_non_finite_word_is_refused_and_the_env_stays_usable() {
+fn every_corrupted_byte_is_refused_and_the_env_stays_usable() {
     let mut e = env(&CORNER_TURN_V2, &[]);
     let good = e.snapshot();
-    let mut refused = 0;
     for i in 0..good.len() {
         let mut bad = good.clone();
-        bad[i] = f64::NAN;
-        if e.restore(&bad).is_err() {
-            refused += 1;
-        } else {
-            // Only the RNG's bit-cast words may be any bit pattern.
-            assert!((12..16).contains(&i), "NaN at word {i} accepted");
-        }
-        e.restore(&good).unwrap();
+        bad[i] = bad[i].wrapping_add(1);
+        let err = e.restore(&bad).unwrap_err().to_string();
+        assert!(err.contains("corrupted"), "byte {i}: {err}");
+        assert_eq!(e.snapshot(), good, "a refused restore changes nothing");
     }
-    assert!(refused >= good.len() - 4);
+    assert!(e.restore(&good[..good.len() - 1]).is_err());
+    assert!(e.restore(&[]).is_err());
     let r = e.step(&[0.1, 0.1, 0.0]).unwrap();
     assert!(r.reward.is_finite());
+}
+
+#[test]
+fn a_restored_env_continues_bit_identically() {
+    let mut e = env(&CORNER_TURN_V2, &[("noise", ConfigValue::Num(1.0))]);
+    let snap = e.snapshot();
+    let mut twin = env(&CORNER_TURN_V2, &[]);
+    twin.restore(&snap).unwrap();
+    assert_eq!(twin.snapshot(), snap);
+    for k in 0..50 {
+        let a = [0.05, 0.05, -0.1];
+        let (x, y) = (e.step(&a).unwrap(), twin.step(&a).unwrap());
+        assert_eq!(x.obs, y.obs, "step {k}");
+        assert_eq!(x.reward.to_bits(), y.reward.to_bits(), "step {k}");
+        assert_eq!(x.terminated, y.terminated, "step {k}");
+        if x.terminated || x.truncated {
+            break;
+        }
+    }
+    assert_eq!(e.snapshot(), twin.snapshot());
 }

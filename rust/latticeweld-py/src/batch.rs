@@ -2,7 +2,7 @@
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::types::{PyBytes, PyDict, PyTuple};
 
 use core::batch::{AutoresetMode, BatchEnv, BatchOut};
 use core::env::{EpisodeMetrics, Outcome, StepInfo, ACT_DIM};
@@ -217,18 +217,18 @@ impl PyBatchEnv {
     }
 
     /// Snapshots of every env (for pickling the vector env).
-    fn snapshots<'py>(slf: &Bound<'py, Self>) -> PyResult<Vec<Bound<'py, PyArray1<f64>>>> {
+    fn snapshots<'py>(slf: &Bound<'py, Self>) -> PyResult<Vec<Bound<'py, PyBytes>>> {
         let this = shared(slf, "BatchEnv")?;
         Ok(this
             .batch
             .envs
             .iter()
-            .map(|e| PyArray1::from_vec(slf.py(), e.snapshot()))
+            .map(|e| PyBytes::new(slf.py(), &e.snapshot()))
             .collect())
     }
 
     /// Restores snapshots of every env; on error nothing changes.
-    fn restore(slf: &Bound<'_, Self>, snapshots: Vec<Vec<f64>>) -> PyResult<()> {
+    fn restore(slf: &Bound<'_, Self>, snapshots: Vec<Bound<'_, PyBytes>>) -> PyResult<()> {
         let mut this = exclusive(slf, "BatchEnv")?;
         let n = this.batch.len();
         if snapshots.len() != n {
@@ -241,7 +241,7 @@ impl PyBatchEnv {
         }
         let mut envs = this.batch.envs.clone();
         for (e, s) in envs.iter_mut().zip(&snapshots) {
-            e.restore(s).py()?;
+            e.restore(s.as_bytes()).py()?;
         }
         this.batch.envs = envs;
         Ok(())

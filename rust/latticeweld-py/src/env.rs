@@ -2,7 +2,7 @@
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyTuple};
+use pyo3::types::{PyBool, PyBytes, PyDict, PyTuple};
 
 use core::env::observation::obs_bounds;
 use core::env::{check_action, Env, Outcome, ACT_DIM};
@@ -234,23 +234,15 @@ impl PyCoreEnv {
         PyArray1::from_vec(py, flat).reshape([self.env.bead.len(), 3])
     }
 
-    fn snapshot<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let words = shared(slf, "CoreEnv")?.env.snapshot();
-        Ok(PyArray1::from_vec(slf.py(), words))
+    /// The env's exact state as bytes (for pickling); `restore` takes it back.
+    fn snapshot<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyBytes>> {
+        let bytes = shared(slf, "CoreEnv")?.env.snapshot();
+        Ok(PyBytes::new(slf.py(), &bytes))
     }
 
-    fn restore(slf: &Bound<'_, Self>, snapshot: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
-        let s = snapshot
-            .as_slice()
-            .map_err(|_| {
-                core::Error::invalid(
-                    "snapshot",
-                    "a non-contiguous array",
-                    "a contiguous float64 array",
-                )
-            })
-            .py()?;
-        exclusive(slf, "CoreEnv")?.env.restore(s).py()
+    /// Restores a snapshot of an env with the same config; on error nothing changes.
+    fn restore(slf: &Bound<'_, Self>, snapshot: &[u8]) -> PyResult<()> {
+        exclusive(slf, "CoreEnv")?.env.restore(snapshot).py()
     }
 
     fn __copy__(slf: &Bound<'_, Self>) -> PyResult<Self> {

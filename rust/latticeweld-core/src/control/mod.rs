@@ -8,6 +8,8 @@
 
 use std::f64::consts::FRAC_PI_2;
 
+use serde::{Deserialize, Serialize};
+
 use crate::error::{Error, Result};
 use crate::params::RobotParams;
 use crate::plant::Plant;
@@ -49,8 +51,17 @@ crate::closed_set! {
     }
 }
 
-/// Words of [`AnalyticController::state_words`].
-pub const CONTROLLER_WORDS: usize = 10;
+/// What an [`AnalyticController`] changes while it runs (its gains and model are fixed).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ControllerState {
+    supervisor: Supervisor,
+    slider_integral: f64,
+    prev_slider_error: Option<f64>,
+    prev_turn_error: Option<f64>,
+    /// The turning offset the controller uses (a job setting: the env's prior is told it).
+    x0: f64,
+    line_offset: Option<f64>,
+}
 
 /// Gains and references (Table 2 defaults).
 #[derive(Clone, Debug, PartialEq)]
@@ -210,55 +221,32 @@ impl AnalyticController {
         }
     }
 
-    /// The controller's internal state as finite f64 words, for snapshots: each optional
-    /// value as a presence flag (0 or 1) and the value (0 when absent).
-    pub fn state_words(&self) -> [f64; CONTROLLER_WORDS] {
-        let opt = |v: Option<f64>| [v.is_some() as u8 as f64, v.unwrap_or(0.0)];
-        let [a, b] = opt(self.prev_slider_error);
-        let [c, d] = opt(self.prev_turn_error);
-        let [e, f] = opt(self.line_offset);
-        [
-            self.supervisor.turning as u8 as f64,
-            self.supervisor.corners as f64,
-            self.slider_integral,
-            a,
-            b,
-            c,
-            d,
-            self.gains.x0,
-            e,
-            f,
-        ]
+    /// The controller's internal state, for snapshots.
+    pub fn state(&self) -> ControllerState {
+        ControllerState {
+            supervisor: self.supervisor,
+            slider_integral: self.slider_integral,
+            prev_slider_error: self.prev_slider_error,
+            prev_turn_error: self.prev_turn_error,
+            x0: self.gains.x0,
+            line_offset: self.line_offset,
+        }
     }
 
-    pub fn set_state_words(&mut self, w: &[f64]) -> Result<()> {
-        let flag = |v: f64| v == 0.0 || v == 1.0;
-        if w.len() != CONTROLLER_WORDS
-            || !flag(w[0])
-            || !flag(w[3])
-            || !flag(w[5])
-            || !flag(w[8])
-            || w.iter().any(|v| !v.is_finite())
-        {
-            return Err(Error::shape(
-                "controller state",
-                format!("{CONTROLLER_WORDS} finite words with 0/1 flags"),
-                format!("{} words", w.len()),
-            ));
-        }
-        let opt = |present: f64, v: f64| (present == 1.0).then_some(v);
-        let corners = w[1] as u32;
-        self.supervisor = Supervisor {
-            corners,
-            turning: w[0] == 1.0,
-            // The seam the last turn started from (the controller does not use it).
-            frame: corners.saturating_sub(u32::from(w[0] == 0.0)),
-        };
-        self.slider_integral = w[2];
-        self.prev_slider_error = opt(w[3], w[4]);
-        self.prev_turn_error = opt(w[5], w[6]);
-        self.gains.x0 = w[7];
-        self.line_offset = opt(w[8], w[9]);
+    /// Restores [`AnalyticController::state`]; refused, with nothing changed, unless finite.
+    pub fn set_state(&mut self, s: ControllerState) -> Result<()> {
+        let optional = [s.prev_slider_error, s.prev_turn_error, s.line_offset];
+        let values: Vec<f64> = [s.slider_integral, s.x0]
+            .into_iter()
+            .chain(optional.into_iter().flatten())
+            .collect();
+        crate::error::check_finite("controller state", &values)?;
+        self.supervisor = s.supervisor;
+        self.slider_integral = s.slider_integral;
+        self.prev_slider_error = s.prev_slider_error;
+        self.prev_turn_error = s.prev_turn_error;
+        self.gains.x0 = s.x0;
+        self.line_offset = s.line_offset;
         Ok(())
     }
 

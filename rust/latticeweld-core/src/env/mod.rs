@@ -51,9 +51,10 @@ pub trait ActionPrior: Debug + Send + Sync {
     /// The prior's action in [-1, 1]^3 for an observation of this env.
     fn act(&mut self, obs: &[f32]) -> [f32; ACT_DIM];
     fn box_clone(&self) -> Box<dyn ActionPrior>;
-    /// Internal state as f64 words, for snapshots.
-    fn state_words(&self) -> Vec<f64>;
-    fn set_state_words(&mut self, words: &[f64]) -> Result<()>;
+    /// Internal state as bytes ([`crate::codec`]), for snapshots.
+    fn state_bytes(&self) -> Vec<u8>;
+    /// Restores [`ActionPrior::state_bytes`]; on error nothing changes.
+    fn set_state_bytes(&mut self, bytes: &[u8]) -> Result<()>;
 }
 
 impl Clone for Box<dyn ActionPrior> {

@@ -5,12 +5,14 @@
 
 use std::collections::VecDeque;
 
-use super::observation::{Obs, MAX_OBS_DIM};
+use serde::{Deserialize, Serialize};
+
+use super::observation::Obs;
 use crate::plant::{idx, State};
 use crate::sensors::SensorReadings;
 
 /// The state these effects keep between control steps.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Realism {
     /// Torques the actuators apply now (the lag's state).
     pub applied: [f64; 3],
@@ -19,10 +21,6 @@ pub struct Realism {
     /// Observations not yet shown, oldest first.
     pub pending: VecDeque<Obs>,
 }
-
-/// Snapshot words of the fixed part of [`Realism`]: applied torques, whether a count was
-/// taken and the last counts; `pending` follows separately (its length is the delay's).
-pub const REALISM_WORDS: usize = 6;
 
 impl Realism {
     pub fn reset(&mut self) {
@@ -82,42 +80,12 @@ impl Realism {
             .pop_front()
             .expect("delay > 0 keeps one pending")
     }
-
-    pub fn to_words(&self) -> [f64; REALISM_WORDS] {
-        let c = self.last_count.unwrap_or([0.0; 2]);
-        let taken = self.last_count.is_some() as u8 as f64;
-        [
-            self.applied[0],
-            self.applied[1],
-            self.applied[2],
-            taken,
-            c[0],
-            c[1],
-        ]
-    }
-
-    pub fn pending_words(&self) -> Vec<f64> {
-        self.pending
-            .iter()
-            .flat_map(|o| o.iter().map(|v| *v as f64))
-            .collect()
-    }
-
-    pub fn from_words(w: &[f64], pending: &[f64]) -> Self {
-        Self {
-            applied: [w[0], w[1], w[2]],
-            last_count: (w[3] != 0.0).then_some([w[4], w[5]]),
-            pending: pending
-                .chunks(MAX_OBS_DIM)
-                .map(|c| std::array::from_fn(|i| c[i] as f32))
-                .collect(),
-        }
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::env::observation::MAX_OBS_DIM;
 
     #[test]
     fn the_lag_is_exact_first_order_and_absent_at_zero() {
@@ -171,7 +139,7 @@ mod tests {
         assert_eq!(r.delay(o(1.0), 0), o(1.0));
         let shown: Vec<f32> = (0..5).map(|k| r.delay(o(k as f32), 2)[0]).collect();
         assert_eq!(shown, vec![0.0, 0.0, 0.0, 1.0, 2.0]);
-        let back = Realism::from_words(&r.to_words(), &r.pending_words());
+        let back: Realism = crate::codec::decode("r", &crate::codec::encode(&r)).unwrap();
         assert_eq!(back, r);
     }
 }

@@ -1,11 +1,13 @@
 //! The running sums of one episode, filled per physics substep, and the episode metrics
 //! they give.
 
+use serde::{Deserialize, Serialize};
+
 use super::EpisodeMetrics;
 use crate::env::outcome::Outcome;
 
 /// Running sums of one episode, filled per physics substep.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Accumulator {
     pub seam_sq: f64,
     pub seam_max: f64,
@@ -29,9 +31,6 @@ pub struct Accumulator {
     /// Largest |seam error| once `weld::STARTUP_WINDOW_S` from the episode's start has passed.
     pub seam_max_settled: f64,
 }
-
-/// Snapshot words of an [`Accumulator`].
-pub const ACC_WORDS: usize = 15;
 
 impl Accumulator {
     /// One welding sample: seam error and scored weld-speed error, m and m/s.
@@ -100,47 +99,6 @@ impl Accumulator {
             steps,
         }
     }
-
-    /// The accumulator as f64 words (integers bit-cast), for snapshots.
-    pub fn to_words(&self) -> [f64; ACC_WORDS] {
-        [
-            self.seam_sq,
-            self.seam_max,
-            self.speed_sq,
-            self.speed_max,
-            f64::from_bits(self.samples),
-            self.energy,
-            self.violation,
-            self.ret,
-            self.p0_drift_max,
-            self.speed_max_settled,
-            self.time,
-            self.window_start,
-            f64::from_bits(self.last_section),
-            self.vertex_max,
-            self.seam_max_settled,
-        ]
-    }
-
-    pub fn from_words(w: [f64; ACC_WORDS]) -> Self {
-        Self {
-            seam_sq: w[0],
-            seam_max: w[1],
-            speed_sq: w[2],
-            speed_max: w[3],
-            samples: w[4].to_bits(),
-            energy: w[5],
-            violation: w[6],
-            ret: w[7],
-            p0_drift_max: w[8],
-            speed_max_settled: w[9],
-            time: w[10],
-            window_start: w[11],
-            last_section: w[12].to_bits(),
-            vertex_max: w[13],
-            seam_max_settled: w[14],
-        }
-    }
 }
 
 #[cfg(test)]
@@ -175,6 +133,9 @@ mod tests {
         acc.tick(window, 2);
         acc.add_settled(0.0, 0.003);
         assert_eq!(acc.speed_max_settled, 0.003);
-        assert_eq!(Accumulator::from_words(acc.to_words()), acc);
+        assert_eq!(
+            crate::codec::decode::<Accumulator>("acc", &crate::codec::encode(&acc)).unwrap(),
+            acc
+        );
     }
 }

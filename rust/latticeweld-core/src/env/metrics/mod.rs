@@ -10,10 +10,9 @@ use super::weld;
 mod accumulator;
 mod sections;
 
-pub use accumulator::{Accumulator, ACC_WORDS};
+pub use accumulator::Accumulator;
 pub use sections::{
     SectionAcc, SectionMetricSpec, SectionMetrics, Sections, MAX_SECTIONS, SECTION_METRICS,
-    SECTION_WORDS,
 };
 
 /// Where the tip is along the task's seam section.
@@ -397,7 +396,6 @@ mod tests {
         assert!((get("speed_rmse_mm_s") - (8.0f64).sqrt()).abs() < 1e-12);
         assert_eq!(get("steps"), 7.0);
         assert_eq!(get("termination_code"), 1.0);
-        assert_eq!(Accumulator::from_words(acc.to_words()), acc);
     }
 
     #[test]

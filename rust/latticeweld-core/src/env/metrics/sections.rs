@@ -1,12 +1,12 @@
 //! Per-section sums and metrics: the straight runs and the corners of a seam.
 
+use serde::{Deserialize, Serialize};
+
 /// The most sections of a seam: LatticeCell's five straight runs and four corners.
 pub const MAX_SECTIONS: usize = 9;
-/// Snapshot words per section.
-pub const SECTION_WORDS: usize = 6;
 
 /// Running sums of one section of the seam (a straight run or a corner's turning zone).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct SectionAcc {
     pub seam_sq: f64,
     pub seam_max: f64,
@@ -19,7 +19,7 @@ pub struct SectionAcc {
 
 /// Per-section sums: section 2k is the straight run before corner k, 2k + 1 corner k's
 /// turning zone, 2n the run after the last of n corners. No allocation: a fixed array.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Sections {
     pub acc: [SectionAcc; MAX_SECTIONS],
 }
@@ -134,37 +134,6 @@ impl Sections {
         }
         ((sq / n.max(1) as f64).sqrt(), apex)
     }
-
-    pub fn to_words(&self) -> [f64; SECTION_WORDS * MAX_SECTIONS] {
-        let mut w = [0.0; SECTION_WORDS * MAX_SECTIONS];
-        for (i, a) in self.acc.iter().enumerate() {
-            w[SECTION_WORDS * i..SECTION_WORDS * (i + 1)].copy_from_slice(&[
-                a.seam_sq,
-                a.seam_max,
-                a.speed_sq,
-                f64::from_bits(a.samples),
-                a.p0_drift_max,
-                a.energy,
-            ]);
-        }
-        w
-    }
-
-    pub fn from_words(w: &[f64]) -> Self {
-        let mut s = Self::default();
-        for (i, a) in s.acc.iter_mut().enumerate() {
-            let w = &w[SECTION_WORDS * i..SECTION_WORDS * (i + 1)];
-            *a = SectionAcc {
-                seam_sq: w[0],
-                seam_max: w[1],
-                speed_sq: w[2],
-                samples: w[3].to_bits(),
-                p0_drift_max: w[4],
-                energy: w[5],
-            };
-        }
-        s
-    }
 }
 
 #[cfg(test)]
@@ -184,6 +153,9 @@ mod tests {
         assert_eq!(m.len(), 3);
         assert_eq!((m[1].kind, m[1].number), ("corner", 1));
         assert!((m[1].p0_drift_max_mm - 4.0).abs() < 1e-12 && (m[0].time_s - 0.02).abs() < 1e-15);
-        assert_eq!(Sections::from_words(&s.to_words()), s);
+        assert_eq!(
+            crate::codec::decode::<Sections>("s", &crate::codec::encode(&s)).unwrap(),
+            s
+        );
     }
 }
