@@ -31,6 +31,13 @@ macro_rules! closed_set {
         impl $E {
             /// Every name, in declaration order.
             pub const NAMES: &'static [&'static str] = &[$($name),+];
+            /// Every variant, in the order of `NAMES`.
+            pub const ALL: &'static [Self] = &[$(Self::$V),+];
+
+            /// The position of `self` in `ALL` and `NAMES`.
+            pub fn index(self) -> usize {
+                self as usize
+            }
 
             pub fn name(self) -> &'static str {
                 match self {
