@@ -10,11 +10,11 @@ from typing import Any, cast, get_args
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 from gymnasium.wrappers import TimeLimit
 
 from . import _core
 from ._checks import check_seed, merge_options, replay_options
+from ._shell import check_own_task, check_render_mode, render_fps, spaces_of
 from .spec import (
     LATEST_BY_KIND,
     OBS_CHANNELS,
@@ -92,22 +92,16 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
                 "render_mode='human' opens a window with pygame; install it with "
                 "`pip install latticeweld[render]` (render_mode='rgb_array' needs nothing extra)"
             )
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"invalid render_mode = {render_mode!r}: valid values are None, 'rgb_array', 'human'"
-            )
+        check_render_mode(render_mode, self.metadata["render_modes"])
         if task is not None:
-            own = [t.name for t in TASK_BY_NAME.values() if t.env_class == type(self).__name__]
-            if task not in own:
-                raise ValueError(f"invalid task = {task!r}: valid values for {type(self).__name__} are {own}")
+            check_own_task(type(self), task, "env_class")
             self._task = task
         self._config = dict(config)
         self._core = _core.CoreEnv(cast(TaskName, self._task), **config)
         spec = self._core.env_spec
         self.render_mode = render_mode
-        self.metadata = {**type(self).metadata, "render_fps": round(1.0 / spec.control_dt)}
-        self.observation_space = spaces.Box(spec.obs_low, spec.obs_high, (spec.obs_dim,), np.float32)
-        self.action_space = spaces.Box(-1.0, 1.0, (3,), np.float32)
+        self.metadata = {**type(self).metadata, "render_fps": render_fps(spec)}
+        self.observation_space, self.action_space = spaces_of(spec)
         self._renderer: Any = None
         self._seeded = False
         # The latest value per option set after construction (replayed by pickles).

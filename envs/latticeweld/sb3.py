@@ -8,10 +8,10 @@ from typing import Any, cast
 
 import gymnasium
 import numpy as np
-from gymnasium import spaces
 
 from . import _core, _episode_end
 from ._checks import check_seed
+from ._shell import check_render_mode, render_fps, spaces_of
 from .spec import EPISODE_OPTIONS, LATEST_CORNER_ID, task_of
 from .types import TaskName
 from .vector import batch_getstate, batch_setstate, check_actions, env_mask, set_logged_options
@@ -53,8 +53,7 @@ class LatticeWeldVecEnv(VecEnv):
     ):
         task, base = task_of(env)
         base.update(config)
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"invalid render_mode = {render_mode!r}: valid values are None, 'rgb_array'")
+        check_render_mode(render_mode, ["rgb_array"])
         self._task = task.name
         self._env_class = task.env_class
         self._config = base
@@ -69,16 +68,12 @@ class LatticeWeldVecEnv(VecEnv):
         self._renderer: Any = None
         if render_mode is not None:
             self._core.set_keep_bead(0, True)
-        super().__init__(
-            self._core.num_envs,
-            spaces.Box(spec.obs_low, spec.obs_high, (spec.obs_dim,), np.float32),
-            spaces.Box(-1.0, 1.0, (3,), np.float32),
-        )
+        super().__init__(self._core.num_envs, *spaces_of(spec))
         # SB3 lists "human" for rgb_array envs (its tiling viewer); this VecEnv renders env 0
         # as an array only.
         self.metadata: dict[str, Any] = {
             "render_modes": ["rgb_array"] if render_mode else [],
-            "render_fps": round(1.0 / spec.control_dt),
+            "render_fps": render_fps(spec),
         }
 
     # -- core VecEnv API ---------------------------------------------------------------

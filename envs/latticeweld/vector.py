@@ -6,14 +6,14 @@ from collections.abc import Sequence
 from typing import Any, cast
 
 import numpy as np
-from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _core, _episode_end
 from ._checks import merge_options, replay_options, seeds_for
+from ._shell import check_own_task, check_render_mode, render_fps, spaces_of
 from .envs import as_float32_actions
-from .spec import LATEST_BY_KIND, STEP_INFO_KEYS, TASK_BY_NAME
+from .spec import LATEST_BY_KIND, STEP_INFO_KEYS
 from .types import (
     AutoresetModeName,
     EnvOptions,
@@ -95,12 +95,10 @@ class LatticeWeldVectorEnv(VectorEnv):
         mode = AutoresetMode(autoreset_mode) if isinstance(autoreset_mode, str) else autoreset_mode
         if mode not in _MODES:
             raise ValueError(f"invalid autoreset_mode = {autoreset_mode!r}: valid values are {list(_MODES)}")
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"invalid render_mode = {render_mode!r}: valid values are None, 'rgb_array'")
+        check_render_mode(render_mode, type(self).metadata["render_modes"])
         if task is not None:
-            own = [t.name for t in TASK_BY_NAME.values() if t.vector_class == type(self).__name__]
-            if task not in own and type(self) is not LatticeWeldVectorEnv:
-                raise ValueError(f"invalid task = {task!r}: valid values for {type(self).__name__} are {own}")
+            if type(self) is not LatticeWeldVectorEnv:
+                check_own_task(type(self), task, "vector_class")
             self._task = task
         self._core = _core.BatchEnv(cast(TaskName, self._task), num_envs, num_threads, _MODES[mode], **config)
         spec = self._core.env_spec
@@ -110,10 +108,9 @@ class LatticeWeldVectorEnv(VectorEnv):
         self.metadata = {
             **type(self).metadata,
             "autoreset_mode": mode,
-            "render_fps": round(1.0 / spec.control_dt),
+            "render_fps": render_fps(spec),
         }
-        self.single_observation_space = spaces.Box(spec.obs_low, spec.obs_high, (spec.obs_dim,), np.float32)
-        self.single_action_space = spaces.Box(-1.0, 1.0, (3,), np.float32)
+        self.single_observation_space, self.single_action_space = spaces_of(spec)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._config = dict(config)
