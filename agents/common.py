@@ -44,7 +44,7 @@ IMITATED: dict[str, Agent] = {
         "dagger_mpc",
         "ppo",
         1,
-        "DAgger from the MPC (true state) onto an observation-only policy, CornerTurn-v3",
+        "DAgger from the MPC on the robot's measurements onto an observation-only policy, CornerTurn-v3",
     )
 }
 

@@ -20,6 +20,9 @@ extremes and of five of its disturbances (noise, the robot as built, the magnet,
 the initial spread); the best round is kept (the worst case first, then the mean).
 
     python -m agents.imitate --seed 0 [--export]
+
+The shipped ``dagger_mpc`` is ``--seed 4 --distribution as_built_disturbed --history 0
+--wheel-speed-filter 0.25 --estimated-pose --expert mpc`` (docs/benchmark.md).
 """
 
 from __future__ import annotations
