@@ -245,7 +245,10 @@ class LatticeWeldEnv(gym.Env[np.ndarray, np.ndarray]):
 
 def _time_limit_of_caller(env: gym.Env) -> int | None:
     """The step limit of a Gymnasium ``TimeLimit`` whose ``reset`` is calling ``env.reset``
-    (the smallest, if several), found on the call stack: the env itself never sees it."""
+    (the smallest, if several), found on the call stack: the env itself never sees it.
+    ``gymnasium.make`` takes ``max_episode_steps`` for its wrapper and gives the env a spec
+    without it, so this lookup is what lets ``make(id, max_episode_steps=N)`` end episodes at
+    N with their metrics instead of ignoring N or truncating without them."""
     limit = None
     frame: FrameType | None = sys._getframe(2)
     for _ in range(_WRAPPER_FRAMES):
