@@ -59,6 +59,8 @@ INTERFACE: dict[str, Any] = {"action_mode": "computed_torque"}
 #: of the envs turning with the magnet. ``as_built_disturbed``: ``as_built_magnet`` with two
 #: more sets, viscous wheel and slider friction below and above the benchmark's (0.0005 and
 #: 0.0015 N m s/rad, 1 and 3 N s/m: plant options, not drawable per episode).
+#: ``as_built_disturbed_spread``: ``as_built_disturbed`` with start spreads up to 1.5 (the
+#: benchmark's 1.0 inside the range instead of at its edge).
 _COMMON: dict[str, Any] = {
     # 510 mm of seam at 4 mm/s is 128 s: a longer limit than the registered 120 s.
     "max_episode_steps": 1500,
@@ -79,6 +81,15 @@ _LAGGED: dict[str, Any] = {
     "actuator_lag_range": _AS_BUILT["actuator_lag_range"],
     "encoder_counts_range": _AS_BUILT["encoder_counts_range"],
 }
+#: The rollout sets of ``as_built_disturbed``: the ideal robot, the one-period delay, the magnet,
+#: and friction below and above the benchmark's.
+_DISTURBED_SETS: tuple[tuple[float, dict[str, Any]], ...] = (
+    (0.3, {}),
+    (0.3, {"measurement_delay": 1}),
+    (0.2, {"magnet_hold": 5.0}),
+    (0.1, {"wheel_friction": 0.0005, "slider_friction": 1.0}),
+    (0.1, {"wheel_friction": 0.0015, "slider_friction": 3.0}),
+)
 DISTRIBUTIONS: dict[str, tuple[dict[str, Any], tuple[tuple[float, dict[str, Any]], ...]]] = {
     "narrow": ({**_COMMON, "noise_range": (0.0, 0.5)}, ((1.0, {}),)),
     "noisy": ({**_COMMON, "noise_range": (0.0, 1.0)}, ((1.0, {}),)),
@@ -96,13 +107,11 @@ DISTRIBUTIONS: dict[str, tuple[dict[str, Any], tuple[tuple[float, dict[str, Any]
     ),
     "as_built_disturbed": (
         _LAGGED,
-        (
-            (0.3, {}),
-            (0.3, {"measurement_delay": 1}),
-            (0.2, {"magnet_hold": 5.0}),
-            (0.1, {"wheel_friction": 0.0005, "slider_friction": 1.0}),
-            (0.1, {"wheel_friction": 0.0015, "slider_friction": 3.0}),
-        ),
+        _DISTURBED_SETS,
+    ),
+    "as_built_disturbed_spread": (
+        {**_LAGGED, "init_spread_range": (0.0, 1.5)},
+        _DISTURBED_SETS,
     ),
     "wide": (
         {**_COMMON, "noise_range": (0.0, 1.0)},
