@@ -14,7 +14,9 @@ and on a robot with a measurement delay every channel predicted over the delay,
 :class:`agents.policies.ObservationPredictor`). Round 0 rolls out the expert; each later round
 rolls out the learner (mixed with the expert at probability ``beta``, halved per round),
 labels every visited state with the expert, aggregates and refits, the learning rate decaying
-over each refit. Each round is validated on the acceptable-weld rate (v3 completion) over
+over each refit. With ``--ensemble K`` the learner is K such policies, each initialised from its
+own seed and fitted to the same data, acting with their mean action
+(:class:`agents.policies.Ensemble`). Each round is validated on the acceptable-weld rate (v3 completion) over
 seeded validation episodes of the training distribution, of the benchmark's generalisation
 extremes and of five of its disturbances (noise, the robot as built, the magnet, friction,
 the initial spread); the best round is kept (the worst case first, then the mean).
@@ -148,6 +150,8 @@ VALIDATION: dict[str, dict[str, Any]] = {
 #: over the round's epochs, so a round ends at a settled fit rather than at a noisy iterate.
 LR_START, LR_END = 1e-3, 1e-5
 NET_ARCH = [256, 256]
+#: Member i of an ensemble is initialised from seed + i * MEMBER_SEED_STRIDE.
+MEMBER_SEED_STRIDE = 10_000
 #: The observation normalisation's clip and epsilon (VecNormalize's defaults), saved with the run.
 CLIP_OBS, OBS_EPSILON = 10.0, 1e-8
 
@@ -248,12 +252,21 @@ def _fit(
     return loss_value
 
 
-def _split(num_envs: int, sets: tuple[tuple[float, dict[str, Any]], ...]) -> list[int]:
-    """Envs per rollout set: their shares, at least one each."""
+def _counts(num_envs: int, sets: tuple[tuple[float, dict[str, Any]], ...]) -> list[int]:
     counts = [max(1, round(share * num_envs)) for share, _ in sets]
     counts[0] += num_envs - sum(counts)
+    return counts
+
+
+def _split(num_envs: int, sets: tuple[tuple[float, dict[str, Any]], ...]) -> list[int]:
+    """Envs per rollout set: their shares, at least one each."""
+    counts = _counts(num_envs, sets)
     if counts[0] < 1:
-        raise ValueError(f"num_envs must be at least {len(sets)} (one per rollout set), got {num_envs}")
+        fewest = next(n for n in range(len(sets), 1000) if _counts(n, sets)[0] >= 1)
+        raise ValueError(
+            f"num_envs must be at least {fewest} (at least one env per rollout set, at their shares), "
+            f"got {num_envs}"
+        )
     return counts
 
 
@@ -274,13 +287,14 @@ def imitate(
     lr_decay: float = 1.0,
     expert: str = DEFAULT_EXPERT,
     estimated_pose: bool = False,
+    ensemble: int = 1,
 ) -> Path:
     import latticeweld as lw
     import torch
     from gymnasium.vector import AutoresetMode
 
     from agents.evaluate import evaluate, summarize
-    from agents.policies import History, LearnedPolicy, ObservationPredictor
+    from agents.policies import Ensemble, History, LearnedPolicy, ObservationPredictor, member_file
     from agents.scenarios import VALIDATION_SEED_BASE
 
     if distribution not in DISTRIBUTIONS:
@@ -291,6 +305,8 @@ def imitate(
         )
     if expert not in EXPERTS:
         raise ValueError(f"expert must be one of {list(EXPERTS)}, got {expert!r}")
+    if isinstance(ensemble, bool) or not isinstance(ensemble, int) or ensemble < 1:
+        raise ValueError(f"invalid ensemble = {ensemble!r}: valid values are integers >= 1")
     if not 0 < lr_decay <= 1:
         raise ValueError(f"invalid lr_decay = {lr_decay}: valid values are in (0, 1]")
     train_options, sets = DISTRIBUTIONS[distribution]
@@ -312,7 +328,12 @@ def imitate(
         for n, (_, extra) in zip(_split(num_envs, sets), sets, strict=True)
     ]
     experts = [lw.MpcPolicy(v, oracle=expert == "mpc_oracle") for v in venvs]
-    model = _model(seed, venvs[0].single_observation_space, history, history_actions)
+    # Member 0 has the run's seed (an ensemble of one is the single policy); member i > 0 its own.
+    members = [
+        _model(seed + MEMBER_SEED_STRIDE * i, venvs[0].single_observation_space, history, history_actions)
+        for i in range(ensemble)
+    ]
+    acting = members[0] if ensemble == 1 else Ensemble(members)
     out = Path(out or next_run_dir(Path("runs") / "dagger_mpc", "ppo", ENV_ID))
     model_file, params = run_files(out, ENV_ID)
     params.mkdir(parents=True, exist_ok=True)
@@ -328,7 +349,7 @@ def imitate(
             frozen = rms
 
             def learner(x: np.ndarray, frozen: _Obs = frozen) -> np.ndarray:
-                action, _ = model.predict(_normalize(x, frozen), deterministic=True)
+                action, _ = acting.predict(_normalize(x, frozen), deterministic=True)
                 return np.clip(action, -1.0, 1.0).astype(np.float32)
 
         beta = 0.5**k
@@ -350,9 +371,13 @@ def imitate(
         # Round k's refit starts at LR_START * lr_decay**k (not below lr_end): later rounds refine
         # the fit to the aggregated data instead of restarting it from a large step.
         lr_start = max(LR_START * lr_decay**k, lr_end)
-        loss = _fit(model.policy, _normalize(data_x, rms), data_y, epochs, rng, lr_end, lr_start)
+        inputs = _normalize(data_x, rms)
+        # The members' mean loss (each fitted in its own order of the same data).
+        loss = float(
+            np.mean([_fit(m.policy, inputs, data_y, epochs, rng, lr_end, lr_start) for m in members])
+        )
         predictor = LearnedPolicy(
-            model=model,
+            model=acting,
             obs_rms=rms,
             env_kwargs=INTERFACE,
             history=history,
@@ -383,7 +408,9 @@ def imitate(
         )
         if score > best[0]:
             best = (score, k)
-            model.save(model_file)
+            members[0].save(model_file)
+            for i, member in enumerate(members[1:], start=1):
+                member.save(member_file(params, i))
             _save_stats(rms, params / "vecnormalize.json")
     wall = time.perf_counter() - t0
     meta = {
@@ -410,6 +437,7 @@ def imitate(
             "learning_rate": [LR_START, lr_end],
             "lr_decay": lr_decay,
             "net_arch": NET_ARCH,
+            "ensemble": ensemble,
             "normalize": {},
         },
         "command": (
@@ -421,6 +449,7 @@ def imitate(
             + ("" if wheel_speed_filter is None else f" --wheel-speed-filter {wheel_speed_filter}")
             + (" --estimated-pose" if estimated_pose else "")
             + ("" if expert == DEFAULT_EXPERT else f" --expert {expert}")
+            + ("" if ensemble == 1 else f" --ensemble {ensemble}")
         ),
         "machine": "x86_64, 2 cores",
     }
@@ -475,8 +504,15 @@ def card_text(meta: dict[str, Any]) -> str:
     lines = [
         f"# dagger_mpc (seed {meta['seed']}) on {meta['env_id']}",
         "",
-        f"DAgger from `{expert}` ({EXPERT_TEXT[expert]}) onto an observation-only PPO policy "
-        f"(MLP {meta['config']['net_arch']}, computed-torque actions); `{meta['command']}`, "
+        f"DAgger from `{expert}` ({EXPERT_TEXT[expert]}) onto "
+        + (
+            f"an ensemble of {size} observation-only PPO policies acting with their mean action "
+            f"(each an MLP {meta['config']['net_arch']}, computed-torque actions; member 0 is the zip, "
+            "the others `member_<i>.zip` beside meta.json)"
+            if (size := meta["config"].get("ensemble", 1)) > 1
+            else f"an observation-only PPO policy (MLP {meta['config']['net_arch']}, computed-torque actions)"
+        )
+        + f"; `{meta['command']}`, "
         f"{meta['wall_time_s']} s on {meta['machine']}. Training distribution: "
         f"`{meta['config']['train_options']}`, in rollout sets (share of the envs, options on top) "
         f"`{meta['config'].get('train_sets', [{'share': 1.0}])}`."
@@ -597,6 +633,14 @@ def main(argv: list[str] | None = None) -> None:
         default=DEFAULT_EXPERT,
         help=f"the MPC variant that labels the states (default {DEFAULT_EXPERT})",
     )
+    ap.add_argument(
+        "--ensemble",
+        type=positive_int,
+        default=1,
+        metavar="K",
+        help="fit K policies (initialised from their own seeds) to the same data each round and act "
+        "with their mean action (agents.policies.Ensemble; default 1: one policy)",
+    )
     ap.add_argument("--out", type=Path, default=None, help="run directory (default runs/dagger_mpc/...)")
     ap.add_argument("--export", action="store_true", help="ship the run as the dagger_mpc agent")
     ap.add_argument("--card", type=Path, metavar="RUN", help="only write the model card of a run")
@@ -624,6 +668,7 @@ def main(argv: list[str] | None = None) -> None:
         lr_decay=a.lr_decay,
         expert=a.expert,
         estimated_pose=a.estimated_pose,
+        ensemble=a.ensemble,
     )
 
 

@@ -260,6 +260,39 @@ class ObservationPredictor:
         self._core = None
 
 
+def member_file(params: Path, index: int) -> Path:
+    """Member `index` (1, 2, ...) of an ensemble run; member 0 is the run's model file."""
+    return params / f"member_{index}.zip"
+
+
+class Ensemble:
+    """SB3 models fitted to the same data, acting as one: the deterministic action is the
+    members' mean (each clipped to the action box), which averages out the fit's variance
+    between initialisations; a stochastic action is a uniform mixture (each row one member's
+    sample). The ``predict`` of an SB3 model, on normalised inputs."""
+
+    def __init__(self, members: list[Any], seed: int = 0):
+        if not members:
+            raise ValueError("invalid ensemble: it needs at least one member, got 0")
+        self.members = list(members)
+        self._rng = np.random.default_rng(seed)
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        each = [m.predict(observation, state, episode_start, deterministic)[0] for m in self.members]
+        actions = np.stack(each).clip(-1.0, 1.0)
+        if deterministic:
+            return actions.mean(axis=0).astype(np.float32), None
+        rows = actions.reshape(len(self.members), -1, actions.shape[-1])
+        pick = self._rng.integers(len(self.members), size=rows.shape[1])
+        return rows[pick, np.arange(rows.shape[1])].reshape(actions.shape[1:]).astype(np.float32), None
+
+
 class LearnedPolicy:
     """A trained SB3 model plus its VecNormalize statistics, with SB3's ``predict`` signature,
     acting on raw env observations (the statistics are applied here, frozen). A run trained
@@ -269,9 +302,10 @@ class LearnedPolicy:
     env acted on).
 
     ``model_dir`` is an RL Zoo run directory (``<EnvName>.zip`` and ``<EnvName>/`` with
-    meta.json and the statistics). ``env_kwargs`` are the options fixed at construction the
-    policy was trained with (action mode, residual): an evaluation builds its env with them,
-    on top of the scenario's options.
+    meta.json and the statistics); a run whose config has ``ensemble`` K > 1 acts as an
+    :class:`Ensemble` of the zip and the K − 1 members ``<EnvName>/member_<i>.zip``.
+    ``env_kwargs`` are the options fixed at construction the policy was trained with (action
+    mode, residual): an evaluation builds its env with them, on top of the scenario's options.
     """
 
     def __init__(
@@ -322,10 +356,17 @@ class LearnedPolicy:
         env_id = self.env_id or DEFAULT_ENV
         estimated = bool(config.get("estimated_pose", False))
         self.observer = None if gain is None else ObservationPredictor(float(gain), env_id, estimated)
-        try:
-            self.model = algo_class(algo).load(model_file, device=device)
-        except Exception as exc:  # SB3 raises several types for a damaged zip
-            raise ValueError(f"invalid model file {model_file}: cannot be loaded ({exc})") from None
+        size = config.get("ensemble", 1)
+        if isinstance(size, bool) or not isinstance(size, int) or size < 1:
+            raise ValueError(f"invalid run {model_dir}: its ensemble must be an integer >= 1, got {size!r}")
+        files = [model_file, *(member_file(params, i) for i in range(1, size))]
+        members = []
+        for file in files:
+            try:
+                members.append(algo_class(algo).load(file, device=device))
+            except Exception as exc:  # SB3 raises several types for a damaged or missing zip
+                raise ValueError(f"invalid model file {file}: cannot be loaded ({exc})") from None
+        self.model = members[0] if size == 1 else Ensemble(members)
         self._load_normalization(params, meta)
 
     def _load_normalization(self, params: Path, meta: dict[str, Any]) -> None:
