@@ -317,6 +317,64 @@ def test_imitation_writes_a_loadable_run_that_is_evaluated_on_its_own_task(tmp_p
     assert len(rows) == 2 and all(r["completed"] == r["acceptable_weld"] for r in rows)
 
 
+def test_an_ensemble_acts_with_its_members_mean_or_one_members_sample():
+    class Constant:  # a member that always acts the same: deterministic a, sampled a / 2
+        def __init__(self, a):
+            self.a = np.float32(a)
+
+        def predict(self, obs, state=None, episode_start=None, deterministic=False):
+            return np.tile(self.a if deterministic else self.a / 2, (len(obs), 1)), state
+
+    ens = policies.Ensemble([Constant([0.2, -0.4, 0.0]), Constant([0.6, 0.4, 2.0])], seed=3)
+    action, _ = ens.predict(np.zeros((5, 4), np.float32), deterministic=True)
+    np.testing.assert_allclose(action, np.tile([0.4, 0.0, 0.5], (5, 1)), atol=1e-7)  # each clipped first
+    sampled, _ = ens.predict(np.zeros((200, 4), np.float32), deterministic=False)
+    # Every row is one member's sample, and both members are drawn.
+    rows = {tuple(round(float(v), 6) for v in row) for row in sampled}
+    assert rows == {(0.1, -0.2, 0.0), (0.3, 0.2, 1.0)}
+    with pytest.raises(ValueError, match="at least one member"):
+        policies.Ensemble([])
+
+
+def test_an_ensemble_run_saves_its_members_and_loads_as_trained(tmp_path):
+    import torch
+
+    from agents import imitate
+
+    kwargs = {"seed": 0, "rounds": 1, "num_envs": 2, "steps": 20, "epochs": 1, "val_episodes": 1}
+    run = imitate.imitate(**kwargs, ensemble=2, out=tmp_path / "ens_1")
+    single = imitate.imitate(**kwargs, out=tmp_path / "one_1")
+    model, params = common.run_files(run)
+    meta = json.loads((params / "meta.json").read_text())
+    assert meta["config"]["ensemble"] == 2 and meta["command"].endswith(" --ensemble 2")
+    assert (params / "member_1.zip").exists() and "an ensemble of 2" in (run / "README.md").read_text()
+    loaded = policies.load_policy(str(run))
+    assert isinstance(loaded.model, policies.Ensemble) and len(loaded.model.members) == 2
+    first, second = (m.policy.state_dict() for m in loaded.model.members)
+    assert any(not torch.equal(first[k], second[k]) for k in first)  # initialised from their own seeds
+    # Member 0 is the single policy of the same seed, weight for weight.
+    alone = policies.load_policy(str(single)).model.policy.state_dict()
+    assert all(torch.equal(first[k], alone[k]) for k in first)
+    # The loaded ensemble acts with its members' mean.
+    obs_dim = loaded.model.members[0].observation_space.shape[0]
+    x = loaded.normalize(np.random.default_rng(0).normal(size=(3, obs_dim)).astype(np.float32))
+    means = np.mean([np.clip(m.predict(x, deterministic=True)[0], -1, 1) for m in loaded.model.members], 0)
+    np.testing.assert_allclose(loaded.model.predict(x, deterministic=True)[0], means, atol=1e-7)
+    # Bad input: the size, a run's recorded size, a missing member.
+    with pytest.raises(ValueError, match="invalid ensemble = 0: valid values are integers >= 1"):
+        imitate.imitate(ensemble=0)
+    with pytest.raises(SystemExit):
+        imitate.main(["--ensemble", "0"])
+    (params / "member_1.zip").unlink()
+    with pytest.raises(ValueError, match="invalid model file .*member_1.zip: cannot be loaded"):
+        policies.load_policy(str(run))
+    meta["config"]["ensemble"] = "two"
+    (params / "meta.json").write_text(json.dumps(meta))
+    with pytest.raises(ValueError, match="its ensemble must be an integer >= 1, got 'two'"):
+        policies.load_policy(str(run))
+    assert model.exists()
+
+
 def test_history_shows_each_envs_own_past_and_restarts_with_its_episode():
     h = policies.History(2)
     o0 = np.array([[1.0, 1.0], [2.0, 2.0]], np.float32)
