@@ -129,6 +129,22 @@ EXPERT_TEXT = {
 }
 EXPERTS = tuple(EXPERT_TEXT)
 DEFAULT_EXPERT = "mpc_oracle"
+
+
+def expert_of(name: str) -> tuple[bool, dict[str, float]]:
+    """(oracle, MPC settings) of an expert's name: an EXPERTS name, optionally with MPC
+    settings after a colon, as ``agents.evaluate`` names MPC variants (``mpc:w_speed=15``)."""
+    from agents.policies import parse_mpc
+
+    parsed = parse_mpc(name)
+    if parsed is None:
+        raise ValueError(
+            f"expert must be one of {list(EXPERTS)}, either optionally with MPC settings "
+            f"('mpc:w_speed=15,horizon_blocks=12'), got {name!r}"
+        )
+    return parsed
+
+
 #: Past observations and actions the policy sees besides the observation (agents.policies.History).
 DEFAULT_HISTORY = 0
 #: Validation: the training distribution, and the extremes and disturbances the benchmark
@@ -303,8 +319,7 @@ def imitate(
         raise ValueError(
             "invalid estimated_pose = True: it reads the observer's pose, so it needs wheel_speed_filter"
         )
-    if expert not in EXPERTS:
-        raise ValueError(f"expert must be one of {list(EXPERTS)}, got {expert!r}")
+    oracle, expert_settings = expert_of(expert)
     if isinstance(ensemble, bool) or not isinstance(ensemble, int) or ensemble < 1:
         raise ValueError(f"invalid ensemble = {ensemble!r}: valid values are integers >= 1")
     if not 0 < lr_decay <= 1:
@@ -327,7 +342,7 @@ def imitate(
         )
         for n, (_, extra) in zip(_split(num_envs, sets), sets, strict=True)
     ]
-    experts = [lw.MpcPolicy(v, oracle=expert == "mpc_oracle") for v in venvs]
+    experts = [lw.MpcPolicy(v, oracle=oracle, settings=expert_settings) for v in venvs]
     # Member 0 has the run's seed (an ensemble of one is the single policy); member i > 0 its own.
     members = [
         _model(seed + MEMBER_SEED_STRIDE * i, venvs[0].single_observation_space, history, history_actions)
@@ -501,10 +516,13 @@ def card_text(meta: dict[str, Any]) -> str:
     # The cases the run was validated on, in VALIDATION's order.
     cases = [c for c in VALIDATION if c in meta["history"][0]]
     expert = meta["config"].get("expert", DEFAULT_EXPERT)  # runs before the option: the oracle
+    base = expert.partition(":")[0]
     lines = [
         f"# dagger_mpc (seed {meta['seed']}) on {meta['env_id']}",
         "",
-        f"DAgger from `{expert}` ({EXPERT_TEXT[expert]}) onto "
+        f"DAgger from `{expert}` ({EXPERT_TEXT[base]}"
+        + ("" if base == expert else ", with the settings after the colon (latticeweld.spec.MPC_SETTINGS)")
+        + ") onto "
         + (
             f"an ensemble of {size} observation-only PPO policies acting with their mean action "
             f"(each an MLP {meta['config']['net_arch']}, computed-torque actions; member 0 is the zip, "
@@ -629,9 +647,10 @@ def main(argv: list[str] | None = None) -> None:
     )
     ap.add_argument(
         "--expert",
-        choices=EXPERTS,
         default=DEFAULT_EXPERT,
-        help=f"the MPC variant that labels the states (default {DEFAULT_EXPERT})",
+        metavar="{" + ",".join(EXPERTS) + "}[:SETTING=VALUE,...]",
+        help=f"the MPC variant that labels the states, optionally with MPC settings "
+        f"(latticeweld.spec.MPC_SETTINGS), e.g. mpc:w_speed=15 (default {DEFAULT_EXPERT})",
     )
     ap.add_argument(
         "--ensemble",

@@ -294,8 +294,12 @@ def test_the_measured_expert_labels_the_learners_states_told_its_actions(tmp_pat
     assert loaded.observer is not None and loaded.observer.estimated_pose and loaded.observer.gain == 0.25
     with pytest.raises(ValueError, match="estimated_pose = True: .* needs wheel_speed_filter"):
         imitate.imitate(estimated_pose=True)
-    with pytest.raises(ValueError, match=r"expert must be one of \['mpc_oracle', 'mpc'\], got 'lqr'"):
+    with pytest.raises(ValueError, match=r"expert must be one of \['mpc_oracle', 'mpc'\], .* got 'lqr'"):
         imitate.imitate(expert="lqr")
+    assert imitate.expert_of("mpc_oracle:w_speed=15") == (True, {"w_speed": 15.0})
+    assert imitate.expert_of("mpc") == (False, {})
+    with pytest.raises(ValueError, match="w_speed"):  # the MPC's own check of its settings
+        imitate.imitate(expert="mpc:w_speed=-1", rounds=1, num_envs=2, steps=5, epochs=1, val_episodes=1)
 
 
 def test_imitation_writes_a_loadable_run_that_is_evaluated_on_its_own_task(tmp_path):
