@@ -37,6 +37,7 @@ from typing import Any
 
 import numpy as np
 from latticeweld import markdown
+from latticeweld.spec import OBS_CHANNEL_INDEX
 
 from agents.cli_args import non_negative_int, positive_float, positive_int, unit_interval
 from agents.common import IMITATION_ENV, imitated_dir, next_run_dir, run_files
@@ -166,6 +167,12 @@ VALIDATION: dict[str, dict[str, Any]] = {
 #: over the round's epochs, so a round ends at a settled fit rather than at a noisy iterate.
 LR_START, LR_END = 1e-3, 1e-5
 NET_ARCH = [256, 256]
+#: The apex of the corner, where the weld speed leaves its band when a learned corner fails:
+#: the heading channel (heading / (π/2)) is -0.5 there (45°) at every weld speed, turning
+#: offset and start spread (the MPC's seam-error peak, seeded episodes); --apex-weight
+#: weighs the states within APEX_WINDOW of it more in each refit.
+HEADING_CHANNEL = OBS_CHANNEL_INDEX["heading"]
+APEX_HEADING, APEX_WINDOW = -0.5, 0.05
 #: Member i of an ensemble is initialised from seed + i * MEMBER_SEED_STRIDE.
 MEMBER_SEED_STRIDE = 10_000
 #: The observation normalisation's clip and epsilon (VecNormalize's defaults), saved with the run.
@@ -232,6 +239,16 @@ def _model(seed: int, obs_space, history: int, history_actions: bool):
     return PPO("MlpPolicy", Shell(), seed=seed, learning_rate=LR_START, policy_kwargs={"net_arch": NET_ARCH})
 
 
+def apex_weights(x: np.ndarray, apex_weight: float) -> np.ndarray | None:
+    """Per-sample weights of a refit, mean 1: ``apex_weight`` for the states whose heading
+    channel is within APEX_WINDOW of the apex's (APEX_HEADING), 1 elsewhere; None at 1."""
+    if apex_weight == 1.0:
+        return None
+    near = np.abs(x[:, HEADING_CHANNEL] - APEX_HEADING) < APEX_WINDOW
+    w = np.where(near, apex_weight, 1.0)
+    return (w / w.mean()).astype(np.float32)
+
+
 def _fit(
     policy,
     x: np.ndarray,
@@ -240,14 +257,17 @@ def _fit(
     rng: np.random.Generator,
     lr_end: float = LR_END,
     lr_start: float = LR_START,
+    sample_weight: np.ndarray | None = None,
 ) -> float:
     """Regression of the policy's mean action on the expert's, each action weighted by the
-    inverse of its spread in the data (the slider input varies less than the wheels'); the
-    learning rate decays linearly from ``lr_start`` to ``lr_end`` over the epochs."""
+    inverse of its spread in the data (the slider input varies less than the wheels'), each
+    sample by ``sample_weight`` (mean 1; None: all alike); the learning rate decays linearly
+    from ``lr_start`` to ``lr_end`` over the epochs."""
     import torch
 
     opt = policy.optimizer
     xt, yt = torch.as_tensor(x), torch.as_tensor(y)
+    st = None if sample_weight is None else torch.as_tensor(sample_weight)[:, None]
     weight = torch.as_tensor(1.0 / (y.std(axis=0) + 1e-3) ** 2, dtype=torch.float32)
     batches = -(-len(x) // 512)
     total, done = epochs * batches, 0
@@ -259,7 +279,8 @@ def _fit(
                 group["lr"] = lr_start + (lr_end - lr_start) * done / max(total - 1, 1)
             batch = order[i : i + 512]
             mean = policy.get_distribution(xt[batch]).distribution.mean
-            loss = (((mean - yt[batch]) ** 2) * weight).mean()
+            err = ((mean - yt[batch]) ** 2) * weight
+            loss = (err if st is None else err * st[batch]).mean()
             opt.zero_grad()
             loss.backward()
             opt.step()
@@ -304,6 +325,7 @@ def imitate(
     expert: str = DEFAULT_EXPERT,
     estimated_pose: bool = False,
     ensemble: int = 1,
+    apex_weight: float = 1.0,
 ) -> Path:
     import latticeweld as lw
     import torch
@@ -322,6 +344,8 @@ def imitate(
     oracle, expert_settings = expert_of(expert)
     if isinstance(ensemble, bool) or not isinstance(ensemble, int) or ensemble < 1:
         raise ValueError(f"invalid ensemble = {ensemble!r}: valid values are integers >= 1")
+    if not apex_weight >= 1.0:
+        raise ValueError(f"invalid apex_weight = {apex_weight}: valid values are >= 1 (1: every state alike)")
     if not 0 < lr_decay <= 1:
         raise ValueError(f"invalid lr_decay = {lr_decay}: valid values are in (0, 1]")
     train_options, sets = DISTRIBUTIONS[distribution]
@@ -387,10 +411,10 @@ def imitate(
         # the fit to the aggregated data instead of restarting it from a large step.
         lr_start = max(LR_START * lr_decay**k, lr_end)
         inputs = _normalize(data_x, rms)
+        sample_weight = apex_weights(data_x, apex_weight)
         # The members' mean loss (each fitted in its own order of the same data).
-        loss = float(
-            np.mean([_fit(m.policy, inputs, data_y, epochs, rng, lr_end, lr_start) for m in members])
-        )
+        fits = [_fit(m.policy, inputs, data_y, epochs, rng, lr_end, lr_start, sample_weight) for m in members]
+        loss = float(np.mean(fits))
         predictor = LearnedPolicy(
             model=acting,
             obs_rms=rms,
@@ -453,6 +477,7 @@ def imitate(
             "lr_decay": lr_decay,
             "net_arch": NET_ARCH,
             "ensemble": ensemble,
+            "apex_weight": apex_weight,
             "normalize": {},
         },
         "command": (
@@ -465,6 +490,7 @@ def imitate(
             + (" --estimated-pose" if estimated_pose else "")
             + ("" if expert == DEFAULT_EXPERT else f" --expert {expert}")
             + ("" if ensemble == 1 else f" --ensemble {ensemble}")
+            + ("" if apex_weight == 1.0 else f" --apex-weight {apex_weight:g}")
         ),
         "machine": "x86_64, 2 cores",
     }
@@ -660,6 +686,14 @@ def main(argv: list[str] | None = None) -> None:
         help="fit K policies (initialised from their own seeds) to the same data each round and act "
         "with their mean action (agents.policies.Ensemble; default 1: one policy)",
     )
+    ap.add_argument(
+        "--apex-weight",
+        type=positive_float,
+        default=1.0,
+        metavar="W",
+        help="weigh the states near the corner's apex (heading within "
+        f"{APEX_WINDOW:g} of {APEX_HEADING:g} x pi/2) W times the others in each refit (default 1)",
+    )
     ap.add_argument("--out", type=Path, default=None, help="run directory (default runs/dagger_mpc/...)")
     ap.add_argument("--export", action="store_true", help="ship the run as the dagger_mpc agent")
     ap.add_argument("--card", type=Path, metavar="RUN", help="only write the model card of a run")
@@ -688,6 +722,7 @@ def main(argv: list[str] | None = None) -> None:
         expert=a.expert,
         estimated_pose=a.estimated_pose,
         ensemble=a.ensemble,
+        apex_weight=a.apex_weight,
     )
 
 

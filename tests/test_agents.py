@@ -379,6 +379,21 @@ def test_an_ensemble_run_saves_its_members_and_loads_as_trained(tmp_path):
     assert model.exists()
 
 
+def test_apex_weights_weigh_the_states_near_the_apex_and_keep_the_mean_loss_scale():
+    from agents import imitate
+
+    x = np.zeros((8, 16), np.float32)
+    x[:, imitate.HEADING_CHANNEL] = [0.0, -0.2, -0.46, -0.5, -0.54, -0.56, -0.8, -1.0]
+    w = imitate.apex_weights(x, 4.0)
+    assert w is not None and w.mean() == pytest.approx(1.0)
+    near = np.abs(x[:, imitate.HEADING_CHANNEL] + 0.5) < imitate.APEX_WINDOW
+    assert near.tolist() == [False, False, True, True, True, False, False, False]
+    np.testing.assert_allclose(w[near] / w[~near].max(), 4.0, rtol=1e-6)
+    assert imitate.apex_weights(x, 1.0) is None
+    with pytest.raises(ValueError, match="apex_weight = 0.5: valid values are >= 1"):
+        imitate.imitate(apex_weight=0.5)
+
+
 def test_history_shows_each_envs_own_past_and_restarts_with_its_episode():
     h = policies.History(2)
     o0 = np.array([[1.0, 1.0], [2.0, 2.0]], np.float32)
