@@ -428,13 +428,15 @@ class LearnedPolicy:
             )
             action = np.clip(action, -1.0, 1.0).astype(np.float32)
         else:
-            action = self._deterministic(x)
+            action = self.deterministic_action(x)
         self.history.push(obs, action)
         if self.observer is not None:
             self.observer.push(action)
         return action, state
 
-    def _deterministic(self, x: np.ndarray) -> np.ndarray:
+    def deterministic_action(self, x: np.ndarray) -> np.ndarray:
+        """The deterministic action for a batch of inputs ``x`` (observations as the policy reads
+        them: through its observer and History, if any), without touching its memory."""
         # Fixed-shape chunks, zero-padded: a row's action then depends on that row only, not
         # on how many envs share the batch (torch picks other kernels for other shapes), so a
         # benchmark split into blocks of seeds reproduces the single run bit for bit.
@@ -486,7 +488,7 @@ def save_vecnormalize_json(vec_normalize, path: Path) -> None:
 
 
 #: Hybrid LatticeCell policies: name -> the CornerTurn agent (on DEFAULT_ENV) used as the corner skill.
-HYBRIDS = {"hybrid_ppo": "ppo", "hybrid_ppo_dr": "ppo_dr", "hybrid_mpc": "mpc"}
+HYBRIDS = {"hybrid_ppo": "ppo", "hybrid_ppo_dr": "ppo_dr", "hybrid_mpc": "mpc", "hybrid_dagger": "dagger_mpc"}
 #: Options of a cell env that the MPC corner skill's CornerTurn config takes over: the action's
 #: meaning, the timing, the speed, the turning offset and what the robot knows of itself.
 MPC_SKILL_OPTIONS = (
@@ -522,6 +524,10 @@ class HybridCellPolicy:
     The corner skill may be the MPC (``latticeweld.MpcPolicy``), which keeps a plan and an
     estimate per env: it is reset when a turn starts and steps only while the robot turns,
     on a CornerTurn config with the cell's action mode, timing, speed and turning offset.
+    A learned skill that reads its observations through the MPC's observer (``dagger_mpc``)
+    gets an observer of its own on the same CornerTurn config (v3: the job's turning offset
+    is its last channel, and the robot's corner counter and turning flag read 0, as in a
+    CornerTurn episode), reset when a turn starts and told the actions applied.
     """
 
     def __init__(self, corner: Any, straight: str = "tuned", env: Any = None):
@@ -535,10 +541,23 @@ class HybridCellPolicy:
         self._turning = [c[0] for c in OBS_CHANNELS].index("turning")
         self._corner_dim = TASK_BY_NAME["corner_turn_v2"].obs_dim
         self._mpc = None
+        self._observer: ObservationPredictor | None = None
+        self._skill_tail = np.zeros(0, np.float32)
         self._was_turning: np.ndarray | None = None
-        if isinstance(corner, lw.MpcPolicy) and env is not None:
+        observer = getattr(corner, "observer", None)
+        if observer is not None and corner.history.depth:
+            raise ValueError("invalid corner skill: one with a History cannot act in the cell")
+        if env is not None and (isinstance(corner, lw.MpcPolicy) or observer is not None):
             config = {k: v for k, v in task_of(env)[1].items() if k in MPC_SKILL_OPTIONS}
+        if isinstance(corner, lw.MpcPolicy) and env is not None:
             self._mpc = lw.MpcPolicy("LatticeWeld/CornerTurn-v2", settings=corner.settings, **config)
+        elif observer is not None and env is not None:
+            skill_task = TASK_BY_NAME[cast(Any, task_of(corner.env_id)[0]).name]
+            skill_env = lw.CornerTurnEnv(task=cast(Any, skill_task.name), **config)
+            # Past the channels the cell shares, what a CornerTurn episode of this config shows:
+            # its turning offset, and a corner count and turning flag of 0.
+            self._skill_tail = skill_env.reset(seed=0)[0][self._corner_dim : skill_task.obs_dim]
+            self._observer = ObservationPredictor(observer.gain, skill_env, observer.estimated_pose)
 
     def bind(self, env: Any) -> HybridCellPolicy:
         return HybridCellPolicy(self.corner, self.straight_variant, env)
@@ -570,6 +589,20 @@ class HybridCellPolicy:
             started = turning & ~was
             skill = self._mpc.predict_active(batch[:, : self._corner_dim], started, turning)
             out[turning] = skill[turning]
+            self._was_turning = turning
+        elif self._observer is not None:
+            was = self._was_turning
+            if was is None or was.shape != turning.shape:
+                was = np.zeros_like(turning)
+            if episode_start is not None:
+                was = was & ~np.asarray(episode_start, bool).reshape(-1)
+            # Envs not turning restart their observer every step: a turn starts fresh.
+            restart = ~(turning & was)
+            tail = np.broadcast_to(self._skill_tail, (len(batch), len(self._skill_tail)))
+            seen = self._observer.features(np.hstack([batch[:, : self._corner_dim], tail]), restart)
+            skill = self.corner.deterministic_action(seen)
+            out[turning] = skill[turning]
+            self._observer.push(out)
             self._was_turning = turning
         elif turning.any():
             out[turning], _ = self.corner.predict(batch[turning, : self._corner_dim], deterministic=True)

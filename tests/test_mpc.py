@@ -124,6 +124,36 @@ def test_the_cell_mpc_skill_knows_the_robot_as_built():
     assert {k: config[k] for k in realism} == realism and "noise" not in config
 
 
+def test_the_cell_learned_skill_reads_the_cell_through_its_own_observer():
+    from types import SimpleNamespace
+
+    from agents.cell_benchmark import CELLS
+
+    # Its observer takes the cell's CornerTurn config, like the MPC skill's; past the channels
+    # the cell shares it sees what CornerTurn-v3 shows: no corner counted, not turning, x0.
+    realism = {"measurement_delay": 1, "encoder_counts": 20000}
+    env = gym.make_vec(
+        "LatticeWeld/LatticeCell-v0",
+        num_envs=2,
+        vectorization_mode="vector_entry_point",
+        action_mode="computed_torque",
+        turn_offset=0.24,
+        **realism,
+    )
+    hybrid = policies.load_policy("hybrid_dagger", "LatticeWeld/LatticeCell-v0").bind(env)
+    assert hybrid._observer is not None and hybrid._observer._task == "corner_turn_v3"
+    assert {k: hybrid._observer._config[k] for k in realism} == realism
+    np.testing.assert_allclose(hybrid._skill_tail, [0.0, 0.0, 2.4], rtol=1e-6)  # x0 in 0.1 m
+    # One nominal cell: four corners, each inside the seam tolerance.
+    (row,) = agents.evaluate("hybrid_dagger", CELLS, 1, "LatticeWeld/LatticeCell-v0", sections=True)
+    assert row["completed"] and row["corners_done"] == 4
+    corners = [s for s in row["sections"] if s["section"].startswith("corner")]
+    assert len(corners) == 4 and max(s["seam_max_mm"] for s in corners) < 1.5
+    with pytest.raises(ValueError, match="one with a History cannot act in the cell"):
+        memory = SimpleNamespace(observer=object(), history=SimpleNamespace(depth=2), env_kwargs={})
+        policies.HybridCellPolicy(memory)
+
+
 _AS_BUILT = {"measurement_delay": 1, "actuator_lag": 0.01, "encoder_counts": 20000}
 
 
