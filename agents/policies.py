@@ -581,29 +581,27 @@ class HybridCellPolicy:
         out = np.array(actions, np.float32).reshape(-1, 3)
         turning = batch[:, self._turning] > 0.5
         if self._mpc is not None:
-            was = self._was_turning
-            if was is None or was.shape != turning.shape:
-                was = np.zeros_like(turning)
-            if episode_start is not None:
-                was = was & ~np.asarray(episode_start, bool).reshape(-1)
-            started = turning & ~was
+            started = turning & ~self._turned_last_step(turning, episode_start)
             skill = self._mpc.predict_active(batch[:, : self._corner_dim], started, turning)
             out[turning] = skill[turning]
-            self._was_turning = turning
         elif self._observer is not None:
-            was = self._was_turning
-            if was is None or was.shape != turning.shape:
-                was = np.zeros_like(turning)
-            if episode_start is not None:
-                was = was & ~np.asarray(episode_start, bool).reshape(-1)
             # Envs not turning restart their observer every step: a turn starts fresh.
-            restart = ~(turning & was)
+            restart = ~(turning & self._turned_last_step(turning, episode_start))
             tail = np.broadcast_to(self._skill_tail, (len(batch), len(self._skill_tail)))
             seen = self._observer.features(np.hstack([batch[:, : self._corner_dim], tail]), restart)
             skill = self.corner.deterministic_action(seen)
             out[turning] = skill[turning]
             self._observer.push(out)
-            self._was_turning = turning
         elif turning.any():
             out[turning], _ = self.corner.predict(batch[turning, : self._corner_dim], deterministic=True)
+        self._was_turning = turning
         return out.reshape(np.shape(actions)), None
+
+    def _turned_last_step(self, turning: np.ndarray, episode_start: np.ndarray | None) -> np.ndarray:
+        """Which envs were turning at the last step of their current episode."""
+        was = self._was_turning
+        if was is None or was.shape != turning.shape:
+            was = np.zeros_like(turning)
+        if episode_start is not None:
+            was = was & ~np.asarray(episode_start, bool).reshape(-1)
+        return was
