@@ -212,9 +212,9 @@ def test_imitation_decays_each_rounds_starting_rate_and_records_it(tmp_path, mon
     starts = []
     real_fit = imitate._fit
 
-    def recording_fit(policy, x, y, epochs, rng, lr_end, lr_start):
+    def recording_fit(policy, x, y, epochs, rng, lr_end, lr_start, sample_weight):
         starts.append(lr_start)
-        return real_fit(policy, x, y, epochs, rng, lr_end, lr_start)
+        return real_fit(policy, x, y, epochs, rng, lr_end, lr_start, sample_weight)
 
     monkeypatch.setattr(imitate, "_fit", recording_fit)
     run = imitate.imitate(
