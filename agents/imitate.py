@@ -167,6 +167,11 @@ VALIDATION: dict[str, dict[str, Any]] = {
 #: over the round's epochs, so a round ends at a settled fit rather than at a noisy iterate.
 LR_START, LR_END = 1e-3, 1e-5
 NET_ARCH = [256, 256]
+#: The MLP's hidden activation (``--activation``): SB3's default tanh, or ReLU, whose
+#: piecewise-linear fit follows the MPC's sharp slider reversal at the apex more closely (a
+#: held-out fit of the same DAgger data: docs/benchmark.md).
+ACTIVATIONS = ("tanh", "relu")
+DEFAULT_ACTIVATION = "tanh"
 #: The apex of the corner, where the weld speed leaves its band when a learned corner fails:
 #: the heading channel (heading / (π/2)) is -0.5 there (45°) at every weld speed, turning
 #: offset and start spread (the MPC's seam-error peak, seeded episodes); --apex-weight
@@ -222,9 +227,10 @@ def _rollout(
     return np.concatenate(xs), np.concatenate(ys)
 
 
-def _model(seed: int, obs_space, history: int, history_actions: bool):
+def _model(seed: int, obs_space, history: int, history_actions: bool, activation: str = DEFAULT_ACTIVATION):
     """An SB3 PPO model whose policy takes the observation and its History."""
     import gymnasium as gym
+    import torch
     from stable_baselines3 import PPO
 
     act = gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
@@ -236,7 +242,9 @@ def _model(seed: int, obs_space, history: int, history_actions: bool):
     class Shell(gym.Env):  # the spaces only: the model is fitted by regression, never stepped
         observation_space, action_space = inputs, act
 
-    return PPO("MlpPolicy", Shell(), seed=seed, learning_rate=LR_START, policy_kwargs={"net_arch": NET_ARCH})
+    layer = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[activation]
+    kwargs = {"net_arch": NET_ARCH, "activation_fn": layer}
+    return PPO("MlpPolicy", Shell(), seed=seed, learning_rate=LR_START, policy_kwargs=kwargs)
 
 
 def apex_weights(x: np.ndarray, apex_weight: float) -> np.ndarray | None:
@@ -326,6 +334,7 @@ def imitate(
     estimated_pose: bool = False,
     ensemble: int = 1,
     apex_weight: float = 1.0,
+    activation: str = DEFAULT_ACTIVATION,
 ) -> Path:
     import latticeweld as lw
     import torch
@@ -369,7 +378,13 @@ def imitate(
     experts = [lw.MpcPolicy(v, oracle=oracle, settings=expert_settings) for v in venvs]
     # Member 0 has the run's seed (an ensemble of one is the single policy); member i > 0 its own.
     members = [
-        _model(seed + MEMBER_SEED_STRIDE * i, venvs[0].single_observation_space, history, history_actions)
+        _model(
+            seed + MEMBER_SEED_STRIDE * i,
+            venvs[0].single_observation_space,
+            history,
+            history_actions,
+            activation,
+        )
         for i in range(ensemble)
     ]
     acting = members[0] if ensemble == 1 else Ensemble(members)
@@ -476,6 +491,7 @@ def imitate(
             "learning_rate": [LR_START, lr_end],
             "lr_decay": lr_decay,
             "net_arch": NET_ARCH,
+            "activation": activation,
             "ensemble": ensemble,
             "apex_weight": apex_weight,
             "normalize": {},
@@ -491,6 +507,7 @@ def imitate(
             + ("" if expert == DEFAULT_EXPERT else f" --expert {expert}")
             + ("" if ensemble == 1 else f" --ensemble {ensemble}")
             + ("" if apex_weight == 1.0 else f" --apex-weight {apex_weight:g}")
+            + ("" if activation == DEFAULT_ACTIVATION else f" --activation {activation}")
         ),
         "machine": "x86_64, 2 cores",
     }
@@ -536,6 +553,10 @@ def write_card(run: Path) -> Path:
     return card
 
 
+def _activation_text(meta: dict[str, Any]) -> str:
+    return f", {meta['config'].get('activation', DEFAULT_ACTIVATION)}"
+
+
 def card_text(meta: dict[str, Any]) -> str:
     """An imitation run's recipe, from its meta.json, and every round's validation
     acceptable-weld rates, the selected round marked."""
@@ -551,10 +572,12 @@ def card_text(meta: dict[str, Any]) -> str:
         + ") onto "
         + (
             f"an ensemble of {size} observation-only PPO policies acting with their mean action "
-            f"(each an MLP {meta['config']['net_arch']}, computed-torque actions; member 0 is the zip, "
+            f"(each an MLP {meta['config']['net_arch']}{_activation_text(meta)}, computed-torque actions; "
+            "member 0 is the zip, "
             "the others `member_<i>.zip` beside meta.json)"
             if (size := meta["config"].get("ensemble", 1)) > 1
-            else f"an observation-only PPO policy (MLP {meta['config']['net_arch']}, computed-torque actions)"
+            else f"an observation-only PPO policy (MLP {meta['config']['net_arch']}{_activation_text(meta)}, "
+            "computed-torque actions)"
         )
         + f"; `{meta['command']}`, "
         f"{meta['wall_time_s']} s on {meta['machine']}. Training distribution: "
@@ -694,6 +717,12 @@ def main(argv: list[str] | None = None) -> None:
         help="weigh the states near the corner's apex (heading within "
         f"{APEX_WINDOW:g} of {APEX_HEADING:g} x pi/2) W times the others in each refit (default 1)",
     )
+    ap.add_argument(
+        "--activation",
+        choices=ACTIVATIONS,
+        default=DEFAULT_ACTIVATION,
+        help=f"the MLP's hidden activation (default {DEFAULT_ACTIVATION}, SB3's)",
+    )
     ap.add_argument("--out", type=Path, default=None, help="run directory (default runs/dagger_mpc/...)")
     ap.add_argument("--export", action="store_true", help="ship the run as the dagger_mpc agent")
     ap.add_argument("--card", type=Path, metavar="RUN", help="only write the model card of a run")
@@ -723,6 +752,7 @@ def main(argv: list[str] | None = None) -> None:
         estimated_pose=a.estimated_pose,
         ensemble=a.ensemble,
         apex_weight=a.apex_weight,
+        activation=a.activation,
     )
 
 
