@@ -355,6 +355,8 @@ def imitate(
         raise ValueError(f"invalid ensemble = {ensemble!r}: valid values are integers >= 1")
     if not apex_weight >= 1.0:
         raise ValueError(f"invalid apex_weight = {apex_weight}: valid values are >= 1 (1: every state alike)")
+    if activation not in ACTIVATIONS:
+        raise ValueError(f"invalid activation = {activation!r}: valid values are {list(ACTIVATIONS)}")
     if not 0 < lr_decay <= 1:
         raise ValueError(f"invalid lr_decay = {lr_decay}: valid values are in (0, 1]")
     train_options, sets = DISTRIBUTIONS[distribution]

@@ -379,6 +379,40 @@ def test_an_ensemble_run_saves_its_members_and_loads_as_trained(tmp_path):
     assert model.exists()
 
 
+def test_the_activation_is_the_one_asked_for_saved_and_loaded(tmp_path):
+    import gymnasium as gym
+    import torch
+    from stable_baselines3 import PPO
+
+    from agents import imitate
+
+    kwargs = {"seed": 0, "rounds": 1, "num_envs": 2, "steps": 20, "epochs": 1, "val_episodes": 1}
+    run = imitate.imitate(**kwargs, activation="relu", out=tmp_path / "relu_1")
+    meta = json.loads((common.run_files(run)[1] / "meta.json").read_text())
+    assert meta["config"]["activation"] == "relu" and meta["command"].endswith(" --activation relu")
+    assert "[256, 256], relu," in (run / "README.md").read_text()
+    layers = policies.load_policy(str(run)).model.policy.mlp_extractor.policy_net
+    assert [type(m) for m in layers if not isinstance(m, torch.nn.Linear)] == [torch.nn.ReLU] * 2
+    # The default is SB3's own: the same layers and initial weights as a plain MlpPolicy.
+    space = gym.spaces.Box(-1.0, 1.0, (16,), np.float32)
+    default = imitate._model(3, space, 0, True).policy
+    plain = PPO(
+        "MlpPolicy",
+        type(
+            "Shell", (gym.Env,), {"observation_space": space, "action_space": gym.spaces.Box(-1, 1, (3,))}
+        )(),
+        seed=3,
+        policy_kwargs={"net_arch": imitate.NET_ARCH},
+    ).policy
+    assert isinstance(default.mlp_extractor.policy_net[1], torch.nn.Tanh)
+    mine, sb3 = default.state_dict(), plain.state_dict()
+    assert mine.keys() == sb3.keys() and all(torch.equal(mine[k], sb3[k]) for k in mine)
+    with pytest.raises(ValueError, match=r"invalid activation = 'gelu': valid values are \['tanh', 'relu'\]"):
+        imitate.imitate(activation="gelu")
+    with pytest.raises(SystemExit):
+        imitate.main(["--activation", "gelu"])
+
+
 def test_apex_weights_weigh_the_states_near_the_apex_and_keep_the_mean_loss_scale():
     from agents import imitate
 
