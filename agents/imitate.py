@@ -18,8 +18,9 @@ over each refit. With ``--ensemble K`` the learner is K such policies, each init
 own seed and fitted to the same data, acting with their mean action
 (:class:`agents.policies.Ensemble`). Each round is validated on the acceptable-weld rate (v3 completion) over
 seeded validation episodes of the training distribution, of the benchmark's generalisation
-extremes and of five of its disturbances (noise, the robot as built, the magnet, friction,
-the initial spread); the best round is kept (the worst case first, then the mean).
+extremes (weld speeds, turning offsets, the rolling start of a cell's handover) and of five of
+its disturbances (noise, the robot as built, the magnet, friction, the initial spread); the
+best round is kept (the worst case first, then the mean).
 
     python -m agents.imitate --seed 0 [--export]
 
@@ -42,7 +43,7 @@ from latticeweld.spec import OBS_CHANNEL_INDEX
 from agents.cli_args import non_negative_int, positive_float, positive_int, unit_interval
 from agents.common import IMITATION_ENV, imitated_dir, next_run_dir, run_files
 from agents.policies import normalize_observation, save_vecnormalize_json
-from agents.scenarios import SCENARIOS
+from agents.scenarios import GENERALISATION, SCENARIOS
 
 ENV_ID = IMITATION_ENV
 #: The policy's interface, fixed at construction: the wheel accelerations of the
@@ -63,7 +64,9 @@ INTERFACE: dict[str, Any] = {"action_mode": "computed_torque"}
 #: more sets, viscous wheel and slider friction below and above the benchmark's (0.0005 and
 #: 0.0015 N m s/rad, 1 and 3 N s/m: plant options, not drawable per episode).
 #: ``as_built_disturbed_spread``: ``as_built_disturbed`` with start spreads up to 1.5 (the
-#: benchmark's 1.0 inside the range instead of at its edge).
+#: benchmark's 1.0 inside the range instead of at its edge). ``as_built_disturbed_rolling``:
+#: ``as_built_disturbed`` with starts rolling at 0-1 × the weld speed (``start_speed``), from
+#: rest to a LatticeCell supervisor's handover.
 _COMMON: dict[str, Any] = {
     # 510 mm of seam at 4 mm/s is 128 s: a longer limit than the registered 120 s.
     "max_episode_steps": 1500,
@@ -116,6 +119,10 @@ DISTRIBUTIONS: dict[str, tuple[dict[str, Any], tuple[tuple[float, dict[str, Any]
         {**_LAGGED, "init_spread_range": (0.0, 1.5)},
         _DISTURBED_SETS,
     ),
+    "as_built_disturbed_rolling": (
+        {**_LAGGED, "start_speed_range": (0.0, 1.0)},
+        _DISTURBED_SETS,
+    ),
     "wide": (
         {**_COMMON, "noise_range": (0.0, 1.0)},
         ((0.5, {}), (0.25, _AS_BUILT), (0.25, {"magnet_hold": 5.0})),
@@ -162,6 +169,7 @@ VALIDATION: dict[str, dict[str, Any]] = {
     "magnet": SCENARIOS["magnet"],
     "friction": SCENARIOS["friction"],
     "init_spread": SCENARIOS["init_spread"],
+    "rolling": GENERALISATION["rolling_start"],
 }
 #: Each round's refit: Adam with the learning rate decayed linearly from LR_START to LR_END
 #: over the round's epochs, so a round ends at a settled fit rather than at a noisy iterate.

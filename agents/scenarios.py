@@ -21,12 +21,15 @@ SCENARIOS: dict[str, dict[str, Any]] = {
     # late, 10 ms actuator lag, 20000-count wheel encoders (500 lines, x4, 10:1 gear).
     "realistic": {"measurement_delay": 1, "actuator_lag": 0.01, "encoder_counts": 20000},
 }
-#: Generalisation: weld speeds and turning offsets outside the training distribution.
+#: Generalisation: weld speeds and turning offsets outside the training distribution, and the
+#: start a LatticeCell supervisor hands its corner skill: rolling at the weld speed, the speed
+#: band held from the first step (CornerTurn only, so not a cell scenario).
 GENERALISATION: dict[str, dict[str, Any]] = {
     "v_ref_5mm_s": {"v_ref": 0.005},
     "v_ref_10mm_s": {"v_ref": 0.010},
     "x0_200mm": {"turn_offset": 0.200},
     "x0_235mm": {"turn_offset": 0.235},
+    "rolling_start": {"start_speed": 1.0},
 }
 #: Seeds of the evaluation episodes: the same for every policy, disjoint from the seeds
 #: training and checkpoint selection use.

@@ -1,5 +1,5 @@
 """CornerTurn-v2's reward against v1's on the same episode, and the start-state curriculum
-(``start_rotation``) with the trainer's training-only options."""
+(``start_rotation``), rolling starts (``start_speed``) with the trainer's training-only options."""
 
 import gymnasium as gym
 import latticeweld as lw
@@ -100,3 +100,49 @@ def test_the_trainer_builds_only_the_training_envs_with_a_training_setting(tmp_p
     assert meta["config"]["train_only_env_kwargs"]["sampling"] == "control_step"
     # The policy's interface, which evaluation builds its envs with, has no sampling in it.
     assert "sampling" not in policies.load_policy(str(run)).env_kwargs
+
+
+def test_a_rolling_start_is_the_same_draw_with_both_wheels_at_the_weld_speed():
+    rest = gym.make("LatticeWeld/CornerTurn-v3", init_spread=1.0)
+    zero = gym.make("LatticeWeld/CornerTurn-v3", init_spread=1.0, start_speed=0.0)
+    rolling = gym.make("LatticeWeld/CornerTurn-v3", init_spread=1.0, start_speed=1.0)
+    o_rest, o_zero, o_roll = (e.reset(seed=5)[0] for e in (rest, zero, rolling))
+    np.testing.assert_array_equal(o_rest, o_zero)
+    wheels = [lw.spec.OBS_CHANNEL_INDEX["dtheta_r"], lw.spec.OBS_CHANNEL_INDEX["dtheta_l"]]
+    v_weld = lw.spec.V_WELD_CHANNEL
+    others = [i for i in range(len(o_rest)) if i not in (*wheels, v_weld)]
+    np.testing.assert_array_equal(o_roll[others], o_rest[others])
+    r_w = rolling.unwrapped.plant_params.r_w
+    v_ref = rolling.unwrapped.options["v_ref"]
+    np.testing.assert_allclose(o_roll[wheels] - o_rest[wheels], v_ref / r_w, rtol=1e-5)  # scale 1 rad/s
+    # The weld speed / v_ref: 1, but for the small start spread (0.01 rad/s on each wheel).
+    small = gym.make("LatticeWeld/CornerTurn-v3", start_speed=1.0).reset(seed=5)[0]
+    assert small[v_weld] == pytest.approx(1.0, abs=0.05)
+    # Given per episode, it is the same start.
+    np.testing.assert_array_equal(rest.reset(seed=5, options={"start_speed": 1.0})[0], o_roll)
+
+
+def test_a_rolling_start_holds_the_weld_speed_band_from_the_first_step():
+    brake = np.array([-1.0, -1.0, 0.0], np.float32)  # both wheels at -u_p_max: 20 mm/s off in 0.1 s
+    reasons = {}
+    for speed in (0.0, 0.5, 1.0):
+        env = gym.make("LatticeWeld/CornerTurn-v3", action_mode="computed_torque", start_speed=speed)
+        env.reset(seed=2)
+        _, _, terminated, _, info = env.step(brake)
+        reasons[speed] = info["termination_reason"] if terminated else "running"
+    # At rest, and half-way to the weld speed, the start-up window excuses the first step.
+    assert reasons == {0.0: "running", 0.5: "running", 1.0: "speed_out_of_band"}
+
+
+def test_start_speed_draws_per_episode_and_is_refused_where_there_is_no_single_turn():
+    assert "start_speed" in EPISODE_OPTIONS and "start_speed_range" in EPISODE_OPTIONS
+    env = gym.make("LatticeWeld/CornerTurn-v3", start_speed_range=(0.0, 1.0))
+    wheel = lw.spec.OBS_CHANNEL_INDEX["dtheta_r"]
+    assert len({round(float(env.reset(seed=s)[0][wheel]), 4) for s in range(6)}) == 6
+    for env_id in ("LatticeWeld/StraightSeam-v0", "LatticeWeld/LatticeCell-v0"):
+        with pytest.raises(ValueError, match=r"start_speed = 1: valid range is 0 \(the option only applies to CornerTurn\)"):
+            gym.make(env_id, start_speed=1.0)
+        with pytest.raises(ValueError, match="start_speed"):
+            gym.make(env_id, start_speed_range=(0.0, 1.0))
+    with pytest.raises(ValueError, match=r"start_speed = 1.6: valid range is \[0, 1.5\]"):
+        gym.make("LatticeWeld/CornerTurn-v3", start_speed=1.6)

@@ -47,6 +47,8 @@ VALUES: dict[str, Any] = {
     "turn_offset": st.floats(0.15, 0.27),
     "turn_offset_range": _pair(0.17, 0.26),
     "start_rotation": st.floats(0.0, 1.6),
+    "start_speed": st.floats(-0.1, 1.6),
+    "start_speed_range": _pair(0.0, 1.0),
     "turn_point_tolerance": st.floats(0.0, 0.05),
 }
 options = st.dictionaries(st.sampled_from(sorted(VALUES)), st.none(), min_size=1, max_size=4).flatmap(
@@ -57,10 +59,26 @@ ACTIONS = np.array([[0.05, 0.06, 0.01], [0.1, 0.08, -0.02], [0.0, 0.02, 0.03]], 
 
 
 def _trace(reset, step) -> list[np.ndarray]:
+    """The observations of a reset and the actions' steps, up to the step that ends the
+    episode (a wide start spread or a rolling start can end it within the trace)."""
     out = [reset()]
     for a in ACTIONS:
-        out.append(step(a))
+        obs, done = step(a)
+        out.append(obs)
+        if done:
+            break
     return out
+
+
+def _single_step(env, a):
+    obs, _, terminated, truncated, _ = env.step(a)
+    return obs, terminated or truncated
+
+
+def _sb3_step(venv, a):
+    obs, _, dones, infos = venv.step(a[None])
+    # At an episode's end SB3 returns the next episode's first observation; the last one is kept.
+    return (infos[0]["terminal_observation"], True) if dones[0] else (obs[0], False)
 
 
 def _single(build: dict[str, Any], per_episode: dict[str, Any] | None, how: str, seed: int):
@@ -68,7 +86,7 @@ def _single(build: dict[str, Any], per_episode: dict[str, Any] | None, how: str,
     if how == "set_options" and per_episode:
         env.set_options(**per_episode)
         per_episode = None
-    return _trace(lambda: env.reset(seed=seed, options=per_episode)[0], lambda a: env.step(a)[0])
+    return _trace(lambda: env.reset(seed=seed, options=per_episode)[0], lambda a: _single_step(env, a))
 
 
 def _sb3(opts: dict[str, Any], how: str, seed: int):
@@ -79,7 +97,7 @@ def _sb3(opts: dict[str, Any], how: str, seed: int):
     else:
         venv.set_options(opts)
     venv.seed(seed)
-    return _trace(lambda: venv.reset()[0], lambda a: venv.step(a[None])[0][0])
+    return _trace(lambda: venv.reset()[0], lambda a: _sb3_step(venv, a))
 
 
 def _outcome(run):

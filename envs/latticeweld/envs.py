@@ -386,7 +386,11 @@ class CornerTurnEnv(LatticeWeldEnv):
     ``start_rotation`` = θ (rad, < 1.5; drawable per episode with ``start_rotation_range``)
     starts the robot θ into its turn instead, at rest at the turning point with the slider
     reaching the seam (x_ts = x0 / max(cos θ, sin θ) − l_torch): a start-state curriculum for
-    training; the benchmark and validation start at θ = 0.
+    training; the benchmark and validation start at θ = 0. ``start_speed`` = s (≤ 1.5;
+    drawable with ``start_speed_range``) starts it rolling forward instead of at rest, both
+    wheels at s × v_ref / r_w more than the spread, as a LatticeCell supervisor hands a turn
+    over at the weld speed; the weld-speed band then holds from (1 − s) × the 5 s start-up
+    window (from the first step at s ≥ 1), as it does after a cell's handover into a corner.
 """,
         episode_end="""
     * ``terminated`` (v3): ``seam_out_of_tolerance`` or ``speed_out_of_band`` when a welding
@@ -398,7 +402,9 @@ class CornerTurnEnv(LatticeWeldEnv):
         versions="""
     * v3: the acceptable weld as episode end and reward (the v3 reward, outcomes
       ``seam_out_of_tolerance`` and ``speed_out_of_band``); observation channel 15, the job's
-      turning offset (channels 13 and 14, LatticeCell's supervisor state, read 0).
+      turning offset (channels 13 and 14, LatticeCell's supervisor state, read 0). The
+      ``start_speed`` option (all versions; 0 by default, which keeps every version's
+      results) came later without a version change.
     * v2: the v2 reward (a success earns 50 once instead of 0.5 per step left, which paid for
       racing once the seam error reached a few mm); everything else as v1. The
       ``start_rotation`` option (all versions; 0 by default) is new. The ``sampling``

@@ -153,6 +153,13 @@ class EpisodeOptions(TypedDict, total=False):
     start_rotation: float
     #: start_rotation drawn uniformly per episode in [low, high]
     start_rotation_range: Range
+    #: CornerTurn: start rolling forward with both wheels at start_speed x v_ref / r_w, as a cell hands
+    #: the turn over at the weld speed (0, the default: at rest, the paper's start); the weld-speed band
+    #: then holds from (1 - start_speed) x the start-up window (from the first step at 1 or more); drawn
+    #: per episode with start_speed_range; valid [0, 1.5]
+    start_speed: float
+    #: start_speed drawn uniformly per episode in [low, high]
+    start_speed_range: Range
     #: episode end when the true P0 leaves the turning point by more than this (0 off; v1 default 0.02);
     #: m, valid [0, 0.2]
     turn_point_tolerance: float

@@ -64,6 +64,9 @@ pub struct EnvConfig {
     pub turn_offset: f64,
     /// CornerTurn: how far into the turn an episode starts, rad (0: the paper's start).
     pub start_rotation: f64,
+    /// CornerTurn: the start's wheel speeds as a fraction of the weld speed's, v_ref / r_w
+    /// (0: at rest, the paper's start).
+    pub start_speed: f64,
     /// Episode end when the true P0 leaves the turning point by more than this, m (0: off).
     pub turn_point_tolerance: f64,
     /// LatticeCell's inside width (West to East wall) and length (South to North), m.
@@ -114,6 +117,7 @@ impl EnvConfig {
             init_spread: 0.0,
             turn_offset: crate::params::table2::TURN_OFFSET,
             start_rotation: 0.0,
+            start_speed: 0.0,
             turn_point_tolerance: 0.0,
             cell_width: 1.0,
             cell_length: 1.0,

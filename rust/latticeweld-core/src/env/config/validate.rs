@@ -171,17 +171,23 @@ impl EnvConfig {
         Ok(())
     }
 
-    /// `start_rotation` places the robot part-way through CornerTurn's one turn; other tasks
-    /// start on a straight run and have no such start.
+    /// `start_rotation` places the robot part-way through CornerTurn's one turn and
+    /// `start_speed` starts it rolling into it; other tasks start on a straight run and have
+    /// no such start.
     fn validate_start_rotation(&self) -> Result<()> {
         let corner_turn = self.task.kind.is_corner();
-        let drawn = self.draws.iter().any(|d| d.0 == "start_rotation");
-        if !corner_turn && (self.start_rotation != 0.0 || drawn) {
-            return Err(Error::invalid(
-                "start_rotation",
-                self.start_rotation,
-                "0 rad (the option only applies to CornerTurn)",
-            ));
+        for (name, value, unit) in [
+            ("start_rotation", self.start_rotation, " rad"),
+            ("start_speed", self.start_speed, ""),
+        ] {
+            let drawn = self.draws.iter().any(|d| d.0 == name);
+            if !corner_turn && (value != 0.0 || drawn) {
+                return Err(Error::invalid(
+                    name,
+                    value,
+                    &format!("0{unit} (the option only applies to CornerTurn)"),
+                ));
+            }
         }
         Ok(())
     }

@@ -22,7 +22,8 @@ pub struct Accumulator {
     pub speed_max_settled: f64,
     /// Time of the samples so far, s.
     pub time: f64,
-    /// When the current start-up window began (the start or the last corner handover), s.
+    /// When the current start-up window began (the start or the last corner handover), s;
+    /// before 0 for a rolling start (CornerTurn's `start_speed`).
     pub window_start: f64,
     /// The section of the last sample.
     pub last_section: u64,

@@ -84,9 +84,11 @@ fn layout(c: &EnvConfig) -> Layout {
     }
 }
 
-/// At rest at the turning point, turned `start_rotation` clockwise from the West wall's
-/// heading (0: along it), with the slider reaching the seam; a small uniform spread always,
-/// the wide one scaled by `init_spread`.
+/// At the turning point, turned `start_rotation` clockwise from the West wall's heading (0:
+/// along it), with the slider reaching the seam; a small uniform spread always, the wide one
+/// scaled by `init_spread`. At rest, or with `start_speed` rolling forward with both wheels
+/// at that fraction of v_ref / r_w (the nominal radius, as the robot's straight-seam
+/// controller drives them), as a cell's supervisor hands the turn over.
 fn initial_state(c: &EnvConfig, l: &Layout, rng: &mut Xoshiro256PlusPlus) -> State {
     let tp = l
         .turning_point
@@ -99,7 +101,12 @@ fn initial_state(c: &EnvConfig, l: &Layout, rng: &mut Xoshiro256PlusPlus) -> Sta
     let theta = c.start_rotation;
     let phi = FRAC_PI_2 - theta + spread_draw(c, rng, 1);
     let x_ts = start_reach(c.turn_offset, theta) - c.nominal.l_torch + spread_draw(c, rng, 2);
-    start_state(c, rng, p0, phi, x_ts)
+    let mut x = start_state(c, rng, p0, phi, x_ts);
+    // Added after the spread's draws, so the seeded stream is the same at any start speed.
+    let rolling = c.start_speed * c.v_ref / c.nominal.r_w;
+    x[crate::plant::idx::DTH_R] += rolling;
+    x[crate::plant::idx::DTH_L] += rolling;
+    x
 }
 
 /// Distance from the turning point to the seam along the slider when the robot has turned
@@ -132,5 +139,38 @@ mod tests {
             assert!(dist < 0.003, "theta {theta}: tip {dist} m off the seam");
         }
         assert_eq!(start_reach(0.255, 0.0), 0.255);
+    }
+
+    #[test]
+    fn a_rolling_start_adds_the_weld_speeds_wheel_speed_to_the_same_draws() {
+        use crate::plant::idx;
+        let task = by_name("corner_turn_v3").unwrap();
+        let mut rest = EnvConfig::new(task);
+        rest.init_spread = 1.0;
+        let mut rolling = rest.clone();
+        rolling.start_speed = 1.0;
+        rolling.validate().unwrap();
+        let l = layout(&rest);
+        let a = initial_state(&rest, &l, &mut Xoshiro256PlusPlus::seed_from_u64(5));
+        let b = initial_state(&rolling, &l, &mut Xoshiro256PlusPlus::seed_from_u64(5));
+        let wheel = rest.v_ref / rest.nominal.r_w;
+        for i in 0..a.len() {
+            let extra = if i == idx::DTH_R || i == idx::DTH_L {
+                wheel
+            } else {
+                0.0
+            };
+            assert!(
+                (b[i] - a[i] - extra).abs() < 1e-12,
+                "state {i}: {} against {}",
+                b[i],
+                a[i]
+            );
+        }
+        // Both wheels at v_ref / r_w: P0 moves forward at the weld speed (the spread aside).
+        assert!(
+            (0.5 * rest.nominal.r_w * (b[idx::DTH_R] + b[idx::DTH_L]) - rest.v_ref).abs()
+                < 0.1 * rest.v_ref
+        );
     }
 }
