@@ -8,6 +8,8 @@ episode) in the corner benchmark's scenarios, except ``magnet``: the magnet mode
 all episode, which a cell cannot use. Writes summary.md and summary.csv (every scenario),
 sections.md (the nominal mean per straight run and corner), episodes.csv, topview.png (one
 nominal cell per policy, the bead coloured by its seam error) and cell.gif (one full cell).
+``--policies`` also takes ``hybrid:<skill>``: the hybrid with any CornerTurn policy as its
+corner skill (an agent, an MPC, or a run directory such as one of ``agents.imitate``).
 """
 
 from __future__ import annotations

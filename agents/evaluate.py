@@ -5,8 +5,9 @@
 
 A policy is ``paper``, ``tuned``, ``tuned_band``, ``mpc``, ``mpc_oracle`` (the MPC on the
 true state: an upper reference, not a fair competitor), an MPC with settings
-(``mpc:w_speed=1,horizon_blocks=20``), an agent name (its pretrained model) or an RL Zoo run
-directory (from ``agents.train``).
+(``mpc:w_speed=1,horizon_blocks=20``), an agent name (its pretrained model), an RL Zoo run
+directory (from ``agents.train``), or on LatticeCell a hybrid (``hybrid_mpc`` and the other
+``agents.policies.HYBRIDS``, or ``hybrid:<skill>`` with any of those as its corner skill).
 Every policy sees the same observations and is scored on the same seeds and metrics; a
 learned policy's env also gets the options it was trained with (action mode, residual).
 """

@@ -63,6 +63,8 @@ def load_policy(name: str, env_id: str = DEFAULT_ENV, venv=None):
         return lw.MpcPolicy(target, oracle=mpc[0], settings=mpc[1])
     if name in HYBRIDS:
         return HybridCellPolicy(load_policy(HYBRIDS[name], CORNER_SKILL_ENV))
+    if name.startswith(HYBRID_PREFIX):  # any corner skill: an agent, an MPC or a run directory
+        return HybridCellPolicy(load_policy(name[len(HYBRID_PREFIX) :], CORNER_SKILL_ENV))
     if name in IMITATED:
         path = imitated_dir(name)
     else:
@@ -73,7 +75,7 @@ def load_policy(name: str, env_id: str = DEFAULT_ENV, venv=None):
         if name in AGENTS:
             hint = f"train one with `python -m agents.train --agent {name} --export`"
         else:
-            valid = [*ANALYTIC, *AGENTS, *IMITATED, *HYBRIDS, "mpc:<setting>=<value>,..."]
+            valid = [*ANALYTIC, *AGENTS, *IMITATED, *HYBRIDS, "mpc:<setting>=<value>,...", "hybrid:<skill>"]
             hint = f"valid policies are {valid}, or the directory of a training run"
         raise FileNotFoundError(f"no trained model at {path}: {hint}")
     return LearnedPolicy(path)
@@ -489,6 +491,9 @@ def save_vecnormalize_json(vec_normalize, path: Path) -> None:
 
 #: Hybrid LatticeCell policies: name -> the CornerTurn agent (on DEFAULT_ENV) used as the corner skill.
 HYBRIDS = {"hybrid_ppo": "ppo", "hybrid_ppo_dr": "ppo_dr", "hybrid_mpc": "mpc", "hybrid_dagger": "dagger_mpc"}
+#: ``hybrid:<skill>`` is the hybrid with any CornerTurn policy load_policy knows as its corner
+#: skill (``hybrid:runs/dagger_mpc/ppo/LatticeWeld-CornerTurn-v3_1``).
+HYBRID_PREFIX = "hybrid:"
 #: Options of a cell env that the MPC corner skill's CornerTurn config takes over: the action's
 #: meaning, the timing, the speed, the turning offset and what the robot knows of itself.
 MPC_SKILL_OPTIONS = (

@@ -140,7 +140,9 @@ def test_start_speed_draws_per_episode_and_is_refused_where_there_is_no_single_t
     wheel = lw.spec.OBS_CHANNEL_INDEX["dtheta_r"]
     assert len({round(float(env.reset(seed=s)[0][wheel]), 4) for s in range(6)}) == 6
     for env_id in ("LatticeWeld/StraightSeam-v0", "LatticeWeld/LatticeCell-v0"):
-        with pytest.raises(ValueError, match=r"start_speed = 1: valid range is 0 \(the option only applies to CornerTurn\)"):
+        with pytest.raises(
+            ValueError, match=r"start_speed = 1: valid range is 0 \(the option only applies to CornerTurn\)"
+        ):
             gym.make(env_id, start_speed=1.0)
         with pytest.raises(ValueError, match="start_speed"):
             gym.make(env_id, start_speed_range=(0.0, 1.0))

@@ -154,6 +154,25 @@ def test_the_cell_learned_skill_reads_the_cell_through_its_own_observer():
         policies.HybridCellPolicy(memory)
 
 
+def test_a_hybrid_takes_any_corner_skill_by_name():
+    # hybrid:<skill> is the named hybrid when the skill is the same: the same actions in a cell.
+    env = gym.make_vec("LatticeWeld/LatticeCell-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    named = policies.load_policy("hybrid_mpc", "LatticeWeld/LatticeCell-v0").bind(env)
+    generic = policies.load_policy("hybrid:mpc", "LatticeWeld/LatticeCell-v0").bind(env)
+    obs, _ = env.reset(seed=4)
+    start, turned = np.ones(2, bool), 0
+    turning = lw.spec.OBS_CHANNEL_INDEX["turning"]
+    while turned < 20:  # into the first corner, where the skill acts
+        a, _ = named.predict(obs, episode_start=start)
+        b, _ = generic.predict(obs, episode_start=start)
+        np.testing.assert_array_equal(a, b)
+        turned += int(obs[0, turning] > 0.5)
+        obs, _, te, tr, _ = env.step(a)
+        start = te | tr
+    with pytest.raises(FileNotFoundError, match="no trained model at no_such_run"):
+        policies.load_policy("hybrid:no_such_run", "LatticeWeld/LatticeCell-v0")
+
+
 _AS_BUILT = {"measurement_delay": 1, "actuator_lag": 0.01, "encoder_counts": 20000}
 
 
