@@ -5,9 +5,10 @@ learned CornerTurn corner skill) on seeded randomised LatticeCell-v0 cells.
 
 Every policy welds the same seeded cells (widths 0.8-1.2 m, lengths 1.0-1.2 m drawn per
 episode) in the corner benchmark's scenarios, except ``magnet``: the magnet model holds P0
-all episode, which a cell cannot use. Writes summary.md and summary.csv (every scenario),
-sections.md (the nominal mean per straight run and corner), episodes.csv, topview.png (one
-nominal cell per policy, the bead coloured by its seam error) and cell.gif (one full cell).
+all episode, which a cell cannot use. Writes summary.csv and episodes.csv as each policy and
+scenario ends (a run that stops keeps what it measured), then summary.md (every scenario),
+sections.md (the nominal mean per straight run and corner), topview.png (one nominal cell per
+policy, the bead coloured by its seam error) and cell.gif (one full cell).
 ``--policies`` also takes ``hybrid:<skill>``: the hybrid with any CornerTurn policy as its
 corner skill (an agent, an MPC, or a run directory such as one of ``agents.imitate``).
 """
@@ -62,12 +63,13 @@ def run(episodes: int, out: Path, policies=POLICIES, scenarios=tuple(CELL_SCENAR
                 )
             if scenario == "nominal":
                 nominal_sections[policy] = [r["sections"] for r in rows]
+            # Written as each pair ends, so a long run that stops keeps what it measured.
+            write_csv(out / "summary.csv", summary_rows)
+            write_csv(out / "episodes.csv", episode_rows)
             bar.update()
             bar.write(f"{scenario:>15} {policy:>14}: completion {s['completion_rate']:.0%}")
     bar.close()
     wall = time.perf_counter() - t0
-    write_csv(out / "summary.csv", summary_rows)
-    write_csv(out / "episodes.csv", episode_rows)
     write_summary(out / "summary.md", summary_rows, episodes, wall)
     write_sections(out / "sections.md", nominal_sections)
     beads = {p: one_cell(p, SEED_BASE) for p in policies}

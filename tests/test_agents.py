@@ -144,6 +144,25 @@ def test_cell_benchmark_writes_the_report_the_top_view_and_the_gif(tmp_path):
         assert (out / name).stat().st_size > 0
 
 
+def test_cell_benchmark_keeps_the_pairs_it_measured_when_a_run_stops(tmp_path, monkeypatch):
+    from agents import cell_benchmark
+
+    real = cell_benchmark.evaluate
+
+    def stop_at_the_second_pair(policy, *args, **kwargs):
+        if policy != "tuned":
+            raise KeyboardInterrupt
+        return real(policy, *args, **kwargs)
+
+    monkeypatch.setattr(cell_benchmark, "evaluate", stop_at_the_second_pair)
+    with pytest.raises(KeyboardInterrupt):
+        cell_benchmark.run(2, tmp_path / "cell", ("tuned", "paper"), ("nominal",))
+    summary = (tmp_path / "cell" / "summary.csv").read_text().splitlines()
+    episodes = (tmp_path / "cell" / "episodes.csv").read_text().splitlines()
+    assert len(summary) == 2 and summary[1].startswith("nominal,tuned,")
+    assert len(episodes) == 3 and all(row.startswith("nominal,tuned,") for row in episodes[1:])
+
+
 def test_the_study_ships_the_seed_that_validated_best(tmp_path):
     import json
 
