@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 from latticeweld import markdown
-from latticeweld.spec import OBS_CHANNEL_INDEX
+from latticeweld.spec import OBS_CHANNEL_INDEX, OBS_CHANNELS
 
 from agents.cli_args import non_negative_int, positive_float, positive_int, unit_interval
 from agents.common import IMITATION_ENV, imitated_dir, next_run_dir, run_files
@@ -186,6 +186,12 @@ DEFAULT_ACTIVATION = "tanh"
 #: weighs the states within APEX_WINDOW of it more in each refit.
 HEADING_CHANNEL = OBS_CHANNEL_INDEX["heading"]
 APEX_HEADING, APEX_WINDOW = -0.5, 0.05
+#: The first seconds of an episode, where a rolling start (a cell's handover) leaves the
+#: speed band when a learned corner fails it (docs/benchmark.md): --start-weight weighs the
+#: states whose elapsed-time channel is under START_WINDOW_S more in each refit.
+ELAPSED_CHANNEL = OBS_CHANNEL_INDEX["elapsed"]
+ELAPSED_SCALE_S = float(OBS_CHANNELS[ELAPSED_CHANNEL][3].split()[0])  # the channel's scale, "60 s"
+START_WINDOW_S = 2.0
 #: Member i of an ensemble is initialised from seed + i * MEMBER_SEED_STRIDE.
 MEMBER_SEED_STRIDE = 10_000
 #: The observation normalisation's clip and epsilon (VecNormalize's defaults), saved with the run.
@@ -253,6 +259,17 @@ def _model(seed: int, obs_space, history: int, history_actions: bool, activation
     layer = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[activation]
     kwargs = {"net_arch": NET_ARCH, "activation_fn": layer}
     return PPO("MlpPolicy", Shell(), seed=seed, learning_rate=LR_START, policy_kwargs=kwargs)
+
+
+def sample_weights(x: np.ndarray, apex_weight: float, start_weight: float) -> np.ndarray | None:
+    """Per-sample weights of a refit, mean 1: ``apex_weight`` near the apex (as
+    :func:`apex_weights`) times ``start_weight`` for the states within START_WINDOW_S of the
+    episode's start (the elapsed-time channel); None when both are 1."""
+    if apex_weight == 1.0 and start_weight == 1.0:
+        return None
+    early = x[:, ELAPSED_CHANNEL] * ELAPSED_SCALE_S < START_WINDOW_S
+    w = np.where(early, start_weight, 1.0) * (apex_weights(x, apex_weight) if apex_weight != 1.0 else 1.0)
+    return (w / w.mean()).astype(np.float32)
 
 
 def apex_weights(x: np.ndarray, apex_weight: float) -> np.ndarray | None:
@@ -343,6 +360,7 @@ def imitate(
     ensemble: int = 1,
     apex_weight: float = 1.0,
     activation: str = DEFAULT_ACTIVATION,
+    start_weight: float = 1.0,
 ) -> Path:
     import latticeweld as lw
     import torch
@@ -363,6 +381,10 @@ def imitate(
         raise ValueError(f"invalid ensemble = {ensemble!r}: valid values are integers >= 1")
     if not apex_weight >= 1.0:
         raise ValueError(f"invalid apex_weight = {apex_weight}: valid values are >= 1 (1: every state alike)")
+    if not start_weight >= 1.0:
+        raise ValueError(
+            f"invalid start_weight = {start_weight}: valid values are >= 1 (1: every state alike)"
+        )
     if activation not in ACTIVATIONS:
         raise ValueError(f"invalid activation = {activation!r}: valid values are {list(ACTIVATIONS)}")
     if not 0 < lr_decay <= 1:
@@ -436,7 +458,7 @@ def imitate(
         # the fit to the aggregated data instead of restarting it from a large step.
         lr_start = max(LR_START * lr_decay**k, lr_end)
         inputs = _normalize(data_x, rms)
-        sample_weight = apex_weights(data_x, apex_weight)
+        sample_weight = sample_weights(data_x, apex_weight, start_weight)
         # The members' mean loss (each fitted in its own order of the same data).
         fits = [_fit(m.policy, inputs, data_y, epochs, rng, lr_end, lr_start, sample_weight) for m in members]
         loss = float(np.mean(fits))
@@ -504,6 +526,7 @@ def imitate(
             "activation": activation,
             "ensemble": ensemble,
             "apex_weight": apex_weight,
+            "start_weight": start_weight,
             "normalize": {},
         },
         "command": (
@@ -518,6 +541,7 @@ def imitate(
             + ("" if ensemble == 1 else f" --ensemble {ensemble}")
             + ("" if apex_weight == 1.0 else f" --apex-weight {apex_weight:g}")
             + ("" if activation == DEFAULT_ACTIVATION else f" --activation {activation}")
+            + ("" if start_weight == 1.0 else f" --start-weight {start_weight:g}")
         ),
         "machine": "x86_64, 2 cores",
     }
@@ -728,6 +752,14 @@ def main(argv: list[str] | None = None) -> None:
         f"{APEX_WINDOW:g} of {APEX_HEADING:g} x pi/2) W times the others in each refit (default 1)",
     )
     ap.add_argument(
+        "--start-weight",
+        type=positive_float,
+        default=1.0,
+        metavar="W",
+        help=f"weigh the states of each episode's first {START_WINDOW_S:g} s (where a rolling start "
+        "leaves the speed band) W times the others in each refit (default 1)",
+    )
+    ap.add_argument(
         "--activation",
         choices=ACTIVATIONS,
         default=DEFAULT_ACTIVATION,
@@ -763,6 +795,7 @@ def main(argv: list[str] | None = None) -> None:
         ensemble=a.ensemble,
         apex_weight=a.apex_weight,
         activation=a.activation,
+        start_weight=a.start_weight,
     )
 
 

@@ -447,6 +447,24 @@ def test_apex_weights_weigh_the_states_near_the_apex_and_keep_the_mean_loss_scal
         imitate.imitate(apex_weight=0.5)
 
 
+def test_start_weights_weigh_each_episodes_first_seconds_and_compose_with_the_apex():
+    from agents import imitate
+
+    x = np.zeros((6, 16), np.float32)
+    x[:, imitate.ELAPSED_CHANNEL] = np.array([0.0, 1.0, 1.9, 2.1, 30.0, 1.0]) / imitate.ELAPSED_SCALE_S
+    x[:, imitate.HEADING_CHANNEL] = [0.0, 0.0, 0.0, 0.0, -0.5, -0.5]
+    assert imitate.sample_weights(x, 1.0, 1.0) is None
+    w = imitate.sample_weights(x, 1.0, 3.0)
+    assert w is not None and w.mean() == pytest.approx(1.0)
+    np.testing.assert_allclose(w / w[3], [3.0, 3.0, 3.0, 1.0, 1.0, 3.0], rtol=1e-6)
+    # Both: an early state at the apex gets the product.
+    both = imitate.sample_weights(x, 2.0, 3.0)
+    assert both is not None and both.mean() == pytest.approx(1.0)
+    np.testing.assert_allclose(both / both[3], [3.0, 3.0, 3.0, 1.0, 2.0, 6.0], rtol=1e-6)
+    with pytest.raises(ValueError, match="start_weight = 0.5: valid values are >= 1"):
+        imitate.imitate(start_weight=0.5)
+
+
 def test_history_shows_each_envs_own_past_and_restarts_with_its_episode():
     h = policies.History(2)
     o0 = np.array([[1.0, 1.0], [2.0, 2.0]], np.float32)
