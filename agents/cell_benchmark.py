@@ -34,7 +34,15 @@ if TYPE_CHECKING:
     from latticeweld.envs import LatticeWeldEnv
 
 ENV_ID = "LatticeWeld/LatticeCell-v0"
-POLICIES = ("paper", "tuned", "hybrid_mpc", "hybrid_dagger", "hybrid_ppo", "hybrid_ppo_dr")
+POLICIES = (
+    "paper",
+    "tuned",
+    "hybrid_mpc",
+    "hybrid_dagger",
+    "hybrid_dagger_rolling",
+    "hybrid_ppo",
+    "hybrid_ppo_dr",
+)
 #: The randomised cells: sizes drawn per episode, from the env's seeded RNG.
 CELLS = {"cell_width_range": (0.8, 1.2), "cell_length_range": (1.0, 1.2)}
 #: The corner benchmark's scenarios a cell can take (not the magnet: see the docstring).

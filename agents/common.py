@@ -45,7 +45,14 @@ IMITATED: dict[str, Agent] = {
         "ppo",
         1,
         "DAgger from the MPC on the robot's measurements onto an observation-only policy, CornerTurn-v3",
-    )
+    ),
+    "dagger_rolling": Agent(
+        "dagger_rolling",
+        "ppo",
+        2,
+        "dagger_mpc's recipe with rolling starts in the data (a cell's handover): the cell's learned "
+        "corner skill, CornerTurn-v3",
+    ),
 }
 
 

@@ -41,7 +41,7 @@ from latticeweld import markdown
 from latticeweld.spec import OBS_CHANNEL_INDEX, OBS_CHANNELS
 
 from agents.cli_args import non_negative_int, positive_float, positive_int, unit_interval
-from agents.common import IMITATION_ENV, imitated_dir, next_run_dir, run_files
+from agents.common import IMITATED, IMITATION_ENV, imitated_dir, next_run_dir, run_files
 from agents.policies import normalize_observation, save_vecnormalize_json
 from agents.scenarios import GENERALISATION, SCENARIOS
 
@@ -348,7 +348,7 @@ def imitate(
     epochs: int = 15,
     val_episodes: int = 32,
     out: Path | None = None,
-    export: bool = False,
+    export: bool | str = False,
     distribution: str = DEFAULT_DISTRIBUTION,
     history: int = DEFAULT_HISTORY,
     history_actions: bool = True,
@@ -554,7 +554,7 @@ def imitate(
         venv.close()
     write_card(out)
     if export:
-        _export(out)
+        _export(out, "dagger_mpc" if export is True else str(export))
     return out
 
 
@@ -567,10 +567,12 @@ def _save_stats(rms: _Obs, path: Path) -> None:
     save_vecnormalize_json(_Shell, path)
 
 
-def _export(run: Path) -> Path:
+def _export(run: Path, agent: str = "dagger_mpc") -> Path:
     import shutil
 
-    dest = imitated_dir("dagger_mpc")
+    if agent not in IMITATED:
+        raise ValueError(f"invalid export = {agent!r}: valid values are {list(IMITATED)}")
+    dest = imitated_dir(agent)
     if dest.exists():
         shutil.rmtree(dest)
     shutil.copytree(run, dest)
@@ -766,7 +768,21 @@ def main(argv: list[str] | None = None) -> None:
         help=f"the MLP's hidden activation (default {DEFAULT_ACTIVATION}, SB3's)",
     )
     ap.add_argument("--out", type=Path, default=None, help="run directory (default runs/dagger_mpc/...)")
-    ap.add_argument("--export", action="store_true", help="ship the run as the dagger_mpc agent")
+    ap.add_argument(
+        "--export",
+        nargs="?",
+        const="dagger_mpc",
+        choices=list(IMITATED),
+        default=None,
+        metavar="AGENT",
+        help=f"ship the run as this agent (one of {list(IMITATED)}; default dagger_mpc)",
+    )
+    ap.add_argument(
+        "--export-run",
+        type=Path,
+        metavar="RUN",
+        help="only ship a finished run as the --export agent",
+    )
     ap.add_argument("--card", type=Path, metavar="RUN", help="only write the model card of a run")
     ap.add_argument("--report", type=Path, nargs="+", metavar="RUN", help="only print a table of runs")
     a = ap.parse_args(argv)
@@ -776,6 +792,9 @@ def main(argv: list[str] | None = None) -> None:
     if a.card:
         print(write_card(a.card))
         return
+    if a.export_run:
+        _export(a.export_run, a.export or "dagger_mpc")
+        return
     imitate(
         a.seed,
         a.rounds,
@@ -783,7 +802,7 @@ def main(argv: list[str] | None = None) -> None:
         a.steps,
         val_episodes=a.val_episodes,
         out=a.out,
-        export=a.export,
+        export=a.export or False,
         distribution=a.distribution,
         history=a.history,
         history_actions=not a.no_history_actions,

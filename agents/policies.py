@@ -490,7 +490,13 @@ def save_vecnormalize_json(vec_normalize, path: Path) -> None:
 
 
 #: Hybrid LatticeCell policies: name -> the CornerTurn agent (on DEFAULT_ENV) used as the corner skill.
-HYBRIDS = {"hybrid_ppo": "ppo", "hybrid_ppo_dr": "ppo_dr", "hybrid_mpc": "mpc", "hybrid_dagger": "dagger_mpc"}
+HYBRIDS = {
+    "hybrid_ppo": "ppo",
+    "hybrid_ppo_dr": "ppo_dr",
+    "hybrid_mpc": "mpc",
+    "hybrid_dagger": "dagger_mpc",
+    "hybrid_dagger_rolling": "dagger_rolling",
+}
 #: ``hybrid:<skill>`` is the hybrid with any CornerTurn policy load_policy knows as its corner
 #: skill (``hybrid:runs/dagger_mpc/ppo/LatticeWeld-CornerTurn-v3_1``).
 HYBRID_PREFIX = "hybrid:"

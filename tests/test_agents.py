@@ -109,6 +109,27 @@ def test_model_card_reports_the_models_evaluation(tmp_path):
     assert (run / "LatticeWeld-CornerTurn-v2" / "learning_curve.png").stat().st_size > 0
 
 
+def test_a_finished_imitation_run_ships_as_the_agent_named(tmp_path, monkeypatch):
+    import shutil
+
+    from agents import imitate
+
+    run = tmp_path / "run"
+    shutil.copytree(common.imitated_dir("dagger_rolling"), run)
+    monkeypatch.setattr(imitate, "imitated_dir", lambda name: tmp_path / "pretrained" / name)
+    imitate.main(["--export", "dagger_rolling", "--export-run", str(run)])
+    shipped = tmp_path / "pretrained" / "dagger_rolling"
+    assert (shipped / "LatticeWeld-CornerTurn-v3.zip").read_bytes() == (
+        run / "LatticeWeld-CornerTurn-v3.zip"
+    ).read_bytes()
+    imitate.main(["--export-run", str(run)])  # --export alone, or absent: dagger_mpc
+    assert (tmp_path / "pretrained" / "dagger_mpc" / "LatticeWeld-CornerTurn-v3.zip").exists()
+    with pytest.raises(ValueError, match=r"invalid export = 'nope': valid values are \['dagger_mpc'"):
+        imitate._export(run, "nope")
+    with pytest.raises(SystemExit):
+        imitate.main(["--export", "nope", "--export-run", str(run)])
+
+
 def test_an_imitation_runs_card_has_the_metadata_its_rounds_and_a_working_load_snippet(tmp_path):
     import shutil
     import subprocess
