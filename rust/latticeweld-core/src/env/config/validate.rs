@@ -31,7 +31,7 @@ impl EnvConfig {
             ));
         }
         self.validate_cell()?;
-        self.validate_start_rotation()?;
+        self.validate_corner_turn_starts()?;
         self.validate_mismatch_range()?;
         if self.seam_lost_bound > self.nominal.l_torch {
             return Err(Error::invalid(
@@ -174,7 +174,7 @@ impl EnvConfig {
     /// `start_rotation` places the robot part-way through CornerTurn's one turn and
     /// `start_speed` starts it rolling into it; other tasks start on a straight run and have
     /// no such start.
-    fn validate_start_rotation(&self) -> Result<()> {
+    fn validate_corner_turn_starts(&self) -> Result<()> {
         let corner_turn = self.task.kind.is_corner();
         for (name, value, unit) in [
             ("start_rotation", self.start_rotation, " rad"),
