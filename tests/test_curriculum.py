@@ -1,5 +1,6 @@
-"""CornerTurn-v2's reward against v1's on the same episode, and the start-state curriculum
-(``start_rotation``), rolling starts (``start_speed``) with the trainer's training-only options."""
+"""CornerTurn-v2's reward against v1's on the same episode, the start-state curriculum
+(``start_rotation``) with the trainer's training-only options, and rolling starts
+(``start_speed``)."""
 
 import gymnasium as gym
 import latticeweld as lw
