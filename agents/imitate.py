@@ -262,24 +262,21 @@ def _model(seed: int, obs_space, history: int, history_actions: bool, activation
 
 
 def sample_weights(x: np.ndarray, apex_weight: float, start_weight: float) -> np.ndarray | None:
-    """Per-sample weights of a refit, mean 1: ``apex_weight`` near the apex (as
-    :func:`apex_weights`) times ``start_weight`` for the states within START_WINDOW_S of the
-    episode's start (the elapsed-time channel); None when both are 1."""
+    """Per-sample weights of a refit, mean 1: ``apex_weight`` for the states whose heading
+    channel is within APEX_WINDOW of the apex's (APEX_HEADING), times ``start_weight`` for
+    the states within START_WINDOW_S of the episode's start (the elapsed-time channel); None
+    when both are 1."""
     if apex_weight == 1.0 and start_weight == 1.0:
         return None
+    near = np.abs(x[:, HEADING_CHANNEL] - APEX_HEADING) < APEX_WINDOW
     early = x[:, ELAPSED_CHANNEL] * ELAPSED_SCALE_S < START_WINDOW_S
-    w = np.where(early, start_weight, 1.0) * (apex_weights(x, apex_weight) if apex_weight != 1.0 else 1.0)
+    w = np.where(near, apex_weight, 1.0) * np.where(early, start_weight, 1.0)
     return (w / w.mean()).astype(np.float32)
 
 
 def apex_weights(x: np.ndarray, apex_weight: float) -> np.ndarray | None:
-    """Per-sample weights of a refit, mean 1: ``apex_weight`` for the states whose heading
-    channel is within APEX_WINDOW of the apex's (APEX_HEADING), 1 elsewhere; None at 1."""
-    if apex_weight == 1.0:
-        return None
-    near = np.abs(x[:, HEADING_CHANNEL] - APEX_HEADING) < APEX_WINDOW
-    w = np.where(near, apex_weight, 1.0)
-    return (w / w.mean()).astype(np.float32)
+    """:func:`sample_weights` with the apex's weight alone."""
+    return sample_weights(x, apex_weight, 1.0)
 
 
 def _fit(
@@ -340,6 +337,27 @@ def _split(num_envs: int, sets: tuple[tuple[float, dict[str, Any]], ...]) -> lis
     return counts
 
 
+def rollout_envs(distribution: str, num_envs: int) -> list[Any]:
+    """One single-threaded CornerTurn-v3 vector env per rollout set of the distribution, in
+    the policy's interface, the envs split by the sets' shares (same-step autoreset)."""
+    import latticeweld as lw
+    from gymnasium.vector import AutoresetMode
+
+    train_options, sets = DISTRIBUTIONS[distribution]
+    return [
+        lw.CornerTurnVectorEnv(
+            num_envs=n,
+            num_threads=1,
+            task="corner_turn_v3",
+            autoreset_mode=AutoresetMode.SAME_STEP,
+            **INTERFACE,
+            **train_options,
+            **extra,
+        )
+        for n, (_, extra) in zip(_split(num_envs, sets), sets, strict=True)
+    ]
+
+
 def imitate(
     seed: int = 0,
     rounds: int = 10,
@@ -364,7 +382,6 @@ def imitate(
 ) -> Path:
     import latticeweld as lw
     import torch
-    from gymnasium.vector import AutoresetMode
 
     from agents.evaluate import evaluate, summarize
     from agents.policies import Ensemble, History, LearnedPolicy, ObservationPredictor, member_file
@@ -395,18 +412,7 @@ def imitate(
     torch.set_num_threads(1)
     rng = np.random.default_rng(seed)
     t0 = time.perf_counter()
-    venvs = [
-        lw.CornerTurnVectorEnv(
-            num_envs=n,
-            num_threads=1,
-            task="corner_turn_v3",
-            autoreset_mode=AutoresetMode.SAME_STEP,
-            **INTERFACE,
-            **train_options,
-            **extra,
-        )
-        for n, (_, extra) in zip(_split(num_envs, sets), sets, strict=True)
-    ]
+    venvs = rollout_envs(distribution, num_envs)
     experts = [lw.MpcPolicy(v, oracle=oracle, settings=expert_settings) for v in venvs]
     # Member 0 has the run's seed (an ensemble of one is the single policy); member i > 0 its own.
     members = [

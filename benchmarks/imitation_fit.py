@@ -20,7 +20,6 @@ import argparse
 import latticeweld as lw
 import numpy as np
 import torch
-from gymnasium.vector import AutoresetMode
 
 from agents import imitate
 from agents.policies import History, ObservationPredictor, load_policy
@@ -31,20 +30,7 @@ OFFSETS = range(-4, 3)
 
 def rollouts(seed: int) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """(inputs, expert actions, env index) of one expert round and two learner rounds."""
-    options, sets = imitate.DISTRIBUTIONS["as_built_disturbed"]
-    counts = imitate._split(32, sets)
-    venvs = [
-        lw.CornerTurnVectorEnv(
-            num_envs=n,
-            num_threads=1,
-            task="corner_turn_v3",
-            autoreset_mode=AutoresetMode.SAME_STEP,
-            **imitate.INTERFACE,
-            **options,
-            **extra,
-        )
-        for n, (_, extra) in zip(counts, sets, strict=True)
-    ]
+    venvs = imitate.rollout_envs("as_built_disturbed", 32)
     experts = [lw.MpcPolicy(v, oracle=False) for v in venvs]
     shipped = load_policy("dagger_mpc", imitate.ENV_ID)
 
