@@ -18,12 +18,14 @@ DEFAULT_ENV = "LatticeWeld/CornerTurn-v2"
 @dataclass(frozen=True)
 class Agent:
     """A trainable agent: its config is agents/configs/<name>.yml; its shipped model is RL
-    Zoo's run ``agents/pretrained/<algo>/<EnvName>_<exp_id>``."""
+    Zoo's run ``agents/pretrained/<algo>/<EnvName>_<exp_id>``, of ``env_id`` when the agent
+    is shipped for that env only (its task observes what it needs), else of the env asked for."""
 
     name: str
     algo: str
     exp_id: int
     summary: str
+    env_id: str | None = None
 
 
 AGENTS: dict[str, Agent] = {
@@ -33,6 +35,14 @@ AGENTS: dict[str, Agent] = {
         Agent("ppo_dr", "ppo", 2, "PPO trained on weld speeds and turning offsets drawn per episode"),
         Agent("residual_ppo", "ppo", 3, "PPO residual on the paper's controller, trained under mismatch"),
         Agent("sac", "sac", 1, "SAC"),
+        Agent(
+            "residual_mpc",
+            "ppo",
+            3,
+            "PPO residual on the measured MPC, trained over weld speeds, offsets, disturbances and "
+            "rolling starts, CornerTurn-v3",
+            env_id="LatticeWeld/CornerTurn-v3",
+        ),
     )
 }
 
@@ -62,10 +72,18 @@ def imitated_dir(name: str) -> Path:
 
 
 #: This project's own keys of a config (under ``latticeweld:``, which RL Zoo ignores): checkpoint
-#: selection, the residual's zero start, and per-episode options of a share of the training envs
+#: selection, the residual's zero start and critic warm-up (PPO's actor held fixed for that
+#: many steps), and per-episode options of a share of the training envs
 #: only (a training aid such as a start-state curriculum; validation and the benchmark never see
 #: them).
-OWN_KEYS = ("eval_freq", "eval_episodes", "zero_init_actor", "train_only_env_kwargs", "train_only_share")
+OWN_KEYS = (
+    "eval_freq",
+    "eval_episodes",
+    "zero_init_actor",
+    "critic_warmup_steps",
+    "train_only_env_kwargs",
+    "train_only_share",
+)
 
 #: Keys of an RL Zoo config section that are not the algorithm's keyword arguments.
 ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "env_wrapper", "frame_stack")
@@ -109,7 +127,7 @@ def next_run_dir(folder: Path, algo: str, env_id: str) -> Path:
 
 def pretrained_dir(agent: str, env_id: str = DEFAULT_ENV) -> Path:
     a = AGENTS[agent]
-    return run_dir(PRETRAINED, a.algo, env_id, a.exp_id)
+    return run_dir(PRETRAINED, a.algo, a.env_id or env_id, a.exp_id)
 
 
 def run_files(run: Path, env_id: str | None = None) -> tuple[Path, Path]:
@@ -126,12 +144,19 @@ def run_files(run: Path, env_id: str | None = None) -> tuple[Path, Path]:
     return run / f"{name}.zip", run / name
 
 
-def load_config(agent: str, env_id: str = DEFAULT_ENV, path: Path | None = None) -> dict[str, Any]:
-    """The RL Zoo config section of `agent` for `env_id` (agents/configs/<agent>.yml), with
-    this project's own keys for it (under ``latticeweld:``) merged in."""
+def agent_env(agent: str) -> str:
+    """The env an agent trains on by default: its own (``Agent.env_id``), else DEFAULT_ENV."""
     if agent not in AGENTS:
         raise ValueError(f"invalid agent = {agent!r}: valid values are {sorted(AGENTS)}")
-    return config_section(path or CONFIGS / f"{agent}.yml", env_id)
+    return AGENTS[agent].env_id or DEFAULT_ENV
+
+
+def load_config(agent: str, env_id: str | None = None, path: Path | None = None) -> dict[str, Any]:
+    """The RL Zoo config section of `agent` for `env_id` (default: :func:`agent_env`) in
+    agents/configs/<agent>.yml, with this project's own keys for it (under ``latticeweld:``)
+    merged in."""
+    default = agent_env(agent)
+    return config_section(path or CONFIGS / f"{agent}.yml", env_id or default)
 
 
 def config_section(path: Path, env_id: str) -> dict[str, Any]:

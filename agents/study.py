@@ -23,7 +23,7 @@ from latticeweld import markdown
 
 from agents import common
 from agents.cli_args import existing_dir, non_negative_int, positive_int
-from agents.common import AGENTS, DEFAULT_ENV, env_name, plain_doc, progress
+from agents.common import AGENTS, DEFAULT_ENV, agent_env, env_name, plain_doc, progress
 from agents.evaluate import selection_key
 
 
@@ -234,7 +234,7 @@ def main(argv: list[str] | None = None) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     ap.add_argument("--agent", choices=sorted(AGENTS), required=True, help="agent to train")
-    ap.add_argument("--env", default=DEFAULT_ENV, help=f"env id (default {DEFAULT_ENV})")
+    ap.add_argument("--env", default=None, help=f"env id (default: the agent's own, {DEFAULT_ENV} for most)")
     ap.add_argument(
         "--seeds",
         type=non_negative_int,
@@ -271,19 +271,20 @@ def main(argv: list[str] | None = None) -> None:
     )
     ap.add_argument("--every", type=positive_int, default=1, help="with --curve-table: every k-th validation")
     args = ap.parse_args(argv)
+    env_id = args.env or agent_env(args.agent)
     if args.curve_table:
         print(curve_table(args.curve_table, args.every))
         return
     args.out.mkdir(parents=True, exist_ok=True)
     if not args.report_only:
-        train_seeds(args.agent, args.env, args.seeds, args.out, args.parallel, args.config, args.timesteps)
-    report(args.agent, args.env, args.seeds, args.out, args.parallel)
+        train_seeds(args.agent, env_id, args.seeds, args.out, args.parallel, args.config, args.timesteps)
+    report(args.agent, env_id, args.seeds, args.out, args.parallel)
     if args.export_best:
         from agents.train import export_run
 
-        seed = best_seed(args.agent, args.env, args.seeds, args.out)
+        seed = best_seed(args.agent, env_id, args.seeds, args.out)
         print(f"the best seed is {seed}")
-        export_run(run_dir(args.out, args.agent, args.env, seed), args.agent, args.env)
+        export_run(run_dir(args.out, args.agent, env_id, seed), args.agent, env_id)
 
 
 def best_seed(agent: str, env_id: str, seeds: list[int], out: Path) -> int:

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from agents import common, distributed
 from agents.cli_args import non_negative_int, positive_int
-from agents.common import AGENTS, DEFAULT_ENV, plain_doc, progress
+from agents.common import AGENTS, DEFAULT_ENV, agent_env, plain_doc, progress
 from agents.study import report, run_dir
 
 
@@ -92,7 +92,7 @@ def main(argv: list[str] | None = None) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     ap.add_argument("--agent", choices=sorted(AGENTS), required=True, help="agent to train")
-    ap.add_argument("--env", default=DEFAULT_ENV, help=f"env id (default {DEFAULT_ENV})")
+    ap.add_argument("--env", default=None, help=f"env id (default: the agent's own, {DEFAULT_ENV} for most)")
     ap.add_argument(
         "--seeds",
         type=non_negative_int,
@@ -108,7 +108,8 @@ def main(argv: list[str] | None = None) -> None:
         "--ray", default=None, metavar="ADDRESS", help="a Ray cluster's address (default: local Ray)"
     )
     args = ap.parse_args(argv)
-    print(f"wrote {sweep(args.agent, args.seeds, args.out, args.env, args.timesteps, args.ray)}")
+    env_id = args.env or agent_env(args.agent)
+    print(f"wrote {sweep(args.agent, args.seeds, args.out, env_id, args.timesteps, args.ray)}")
 
 
 if __name__ == "__main__":

@@ -40,6 +40,7 @@ from agents.common import (
     OWN_KEYS,
     TRAINING_SETTINGS,
     ZOO_KEYS,
+    agent_env,
     load_config,
     next_run_dir,
     plain_doc,
@@ -155,9 +156,40 @@ def make_selection_callback(
     return SelectByEvaluation()
 
 
+def make_critic_warmup_callback(steps: int):
+    """Holds the actor (its layers, action head and log-std) fixed for the first `steps`
+    steps, so that the value function learns the analytic base's returns before the policy
+    moves (a residual agent's burn-in: an untrained critic's advantages would move a
+    zero-initialised residual away from its base at random)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class CriticWarmup(BaseCallback):
+        def actor_parameters(self):
+            policy = self.model.policy
+            yield from policy.mlp_extractor.policy_net.parameters()
+            yield from policy.action_net.parameters()
+            yield policy.log_std
+
+        def _set_trainable(self, trainable: bool) -> None:
+            for p in self.actor_parameters():
+                p.requires_grad_(trainable)
+
+        def _on_training_start(self) -> None:
+            self._set_trainable(self.num_timesteps >= steps)
+
+        def _on_rollout_start(self) -> None:
+            if self.num_timesteps >= steps:
+                self._set_trainable(True)
+
+        def _on_step(self) -> bool:
+            return True
+
+    return CriticWarmup()
+
+
 def train(
     agent: str,
-    env_id: str = DEFAULT_ENV,
+    env_id: str | None = None,
     seed: int = 0,
     timesteps: int | None = None,
     out: Path | None = None,
@@ -171,8 +203,14 @@ def train(
     from latticeweld.sb3 import LatticeWeldVecEnv
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
+    env_id = env_id or agent_env(agent)
     cfg = load_config(agent, env_id, config)
     algo = AGENTS[agent].algo
+    warmup = cfg.get("critic_warmup_steps", 0)
+    if isinstance(warmup, bool) or not isinstance(warmup, int) or warmup < 0:
+        raise ValueError(f"invalid critic_warmup_steps = {warmup!r}: valid values are integers >= 0")
+    if warmup and algo != "ppo":
+        raise ValueError(f"invalid critic_warmup_steps = {warmup}: only PPO agents have one (got {algo})")
     timesteps = int(timesteps or cfg["n_timesteps"])
     out = Path(out or next_run_dir(Path("runs") / agent, algo, env_id))
     model_file, params = run_files(out, env_id)
@@ -233,8 +271,11 @@ def train(
         env_id,
         distribution,
     )
+    callbacks = [selection]
+    if warmup:
+        callbacks.append(make_critic_warmup_callback(warmup))
     t0 = time.perf_counter()
-    model.learn(total_timesteps=timesteps, callback=selection, progress_bar=progress_bar)
+    model.learn(total_timesteps=timesteps, callback=callbacks, progress_bar=progress_bar)
     wall = time.perf_counter() - t0
     if not selection.rows or selection.rows[-1]["timesteps"] != model.num_timesteps:
         selection.num_timesteps = model.num_timesteps
@@ -322,7 +363,7 @@ def main(argv: list[str] | None = None) -> None:
         required=True,
         help="agent to train (its config is agents/configs/<agent>.yml)",
     )
-    ap.add_argument("--env", default=DEFAULT_ENV, help=f"env id (default {DEFAULT_ENV})")
+    ap.add_argument("--env", default=None, help=f"env id (default: the agent's own, {DEFAULT_ENV} for most)")
     ap.add_argument("--seed", type=non_negative_int, default=0, help="training seed (default 0)")
     ap.add_argument("--timesteps", type=positive_int, default=None, help="override the config's n_timesteps")
     ap.add_argument(

@@ -753,3 +753,35 @@ def test_a_racing_policy_does_not_flatten_the_time_series_panel():
     assert hi - lo < 2.0  # the steady policies fill the panel, not 60 mm/s of it
     # Nobody off scale: the range is everyone's extremes.
     assert benchmark.robust_limits(steady)[2] == set()
+
+
+@pytest.mark.parametrize("warmup", [0, 8192])
+def test_the_critic_warmup_holds_the_residual_actor_at_its_base(tmp_path, warmup):
+    import yaml
+    from stable_baselines3 import PPO
+
+    config = yaml.safe_load((common.CONFIGS / "residual_mpc.yml").read_text())
+    env_id = common.agent_env("residual_mpc")
+    config["latticeweld"][env_id].update(eval_episodes=2, critic_warmup_steps=warmup)
+    path = tmp_path / "residual_mpc.yml"
+    path.write_text(yaml.safe_dump(config))
+    out = train.train("residual_mpc", timesteps=4096, out=tmp_path / "run", progress_bar=False, config=path)
+    model = PPO.load(out / "last_model.zip")
+    actor_moved = bool(model.policy.action_net.weight.abs().sum() > 0)
+    log_std = model.policy.log_std.detach().numpy()
+    # One PPO update moves a free actor off its zero start; the warm-up keeps it there.
+    assert actor_moved == (warmup == 0)
+    assert np.all(log_std == -2.0) == (warmup > 0)
+    meta = json.loads((common.run_files(out)[1] / "meta.json").read_text())
+    assert meta["env_id"] == "LatticeWeld/CornerTurn-v3"
+
+
+def test_a_bad_critic_warmup_is_refused_by_name(tmp_path):
+    import yaml
+
+    config = yaml.safe_load((common.CONFIGS / "residual_mpc.yml").read_text())
+    config["latticeweld"][common.agent_env("residual_mpc")]["critic_warmup_steps"] = -5
+    path = tmp_path / "residual_mpc.yml"
+    path.write_text(yaml.safe_dump(config))
+    with pytest.raises(ValueError, match="critic_warmup_steps"):
+        train.train("residual_mpc", timesteps=256, out=tmp_path / "run", progress_bar=False, config=path)

@@ -1,6 +1,8 @@
 """The MPC policy and the acceptable-weld rule, from Python: SB3's predict, both variants,
 settings errors, the tables the core exports, and the agents' MPC names."""
 
+import pickle
+
 import gymnasium as gym
 import latticeweld as lw
 import numpy as np
@@ -252,3 +254,40 @@ def test_recording_its_own_actions_changes_nothing_and_bad_records_are_refused()
     mpc_t.predict(torque.reset(seed=1)[0])
     with pytest.raises(ValueError, match="computed_torque"):
         mpc_t.record_applied(np.zeros((2, 3), np.float32))
+
+
+def test_a_residual_mpc_env_with_a_zero_policy_is_the_mpc_on_a_plain_env():
+    # A second formulation: the MPC outside the env (lw.MpcPolicy on a plain batch) against
+    # the MPC inside it (residual="mpc"), on a noisy robot with a delay; 1 and 2 threads.
+    options = dict(task="corner_turn_v3", action_mode="computed_torque", noise=1.0, measurement_delay=1)
+    plain = lw.CornerTurnVectorEnv(num_envs=4, num_threads=1, **options)
+    mpc = lw.MpcPolicy(plain)
+    obs, _ = plain.reset(seed=7)
+    start = np.ones(4, bool)
+    reference = []
+    for _ in range(250):
+        action, _ = mpc.predict(obs, episode_start=start)
+        obs, _, te, tr, _ = plain.step(action)
+        start = te | tr
+        reference.append(obs.copy())
+    for threads in (1, 2):
+        residual = lw.CornerTurnVectorEnv(num_envs=4, num_threads=threads, residual="mpc", **options)
+        got, _ = residual.reset(seed=7)
+        for k in range(250):
+            got, _, _, _, info = residual.step(np.zeros((4, 3), np.float32))
+            assert np.array_equal(got, reference[k]), (threads, k)
+        assert np.array_equal(info["applied_action"], action)
+
+
+def test_a_residual_mpc_env_refuses_torque_actions_by_name_and_pickles_mid_episode():
+    with pytest.raises(ValueError, match="residual.*computed_torque"):
+        lw.CornerTurnEnv(residual="mpc")
+    env = lw.CornerTurnEnv(residual="mpc", action_mode="computed_torque", noise=0.5)
+    env.reset(seed=3)
+    push = np.array([0.1, -0.05, 0.2], np.float32)
+    for _ in range(120):
+        env.step(push)
+    clone = pickle.loads(pickle.dumps(env))
+    for _ in range(60):
+        a = env.step(-push)[0]
+        assert np.array_equal(clone.step(-push)[0], a)

@@ -22,15 +22,15 @@ def run(*args: str, cwd: Path = ROOT) -> str:
 
 @pytest.mark.parametrize("agent", common.AGENTS)
 def test_rl_zoo_trains_from_the_projects_configs(agent, tmp_path):
-    algo = common.AGENTS[agent].algo
+    algo, env_id = common.AGENTS[agent].algo, common.agent_env(agent)
     cfg = common.load_config(agent)
     steps = cfg.get("n_steps", 8) * cfg["n_envs"]  # one PPO rollout; SAC stays before learning_starts
     run(
-        "rl_zoo3.train", "--algo", algo, "--env", common.DEFAULT_ENV, "--gym-packages", "latticeweld",
+        "rl_zoo3.train", "--algo", algo, "--env", env_id, "--gym-packages", "latticeweld",
         "-conf", str(ROOT / "agents/configs" / f"{agent}.yml"), "-n", str(steps), "-f", str(tmp_path),
         "--eval-freq", "-1", "--vec-env", "dummy", "--seed", "0",
     )  # fmt: skip
-    model, params = common.run_files(common.run_dir(tmp_path, algo, common.DEFAULT_ENV, 1))
+    model, params = common.run_files(common.run_dir(tmp_path, algo, env_id, 1))
     assert model.exists() and (params / "config.yml").exists()
 
 
@@ -62,8 +62,8 @@ def test_the_shim_leaves_explicit_kwargs_and_configs_without_a_curriculum_alone(
 
 
 def shipped():
-    for agent in common.AGENTS:
-        for env_id in ("LatticeWeld/CornerTurn-v0", common.DEFAULT_ENV):
+    for agent, a in common.AGENTS.items():
+        for env_id in (a.env_id,) if a.env_id else ("LatticeWeld/CornerTurn-v0", common.DEFAULT_ENV):
             if common.run_files(common.pretrained_dir(agent, env_id))[0].exists():
                 yield agent, env_id
 

@@ -286,8 +286,9 @@ def _docstring(description: str, starting_state: str, episode_end: str, versions
     Limits: ``tau_wheel_max = 0.1`` N m, ``tau_slider_max = 400`` N m (the paper's slider
     units, where J = 100 kg m²), ``u_p_max = 8`` rad/s². In computed-torque mode the wheel
     torques are computed with the nominal model and the measured wheel speeds, then clipped to
-    ``tau_wheel_max``. With ``residual="paper"`` or ``"tuned"`` the plant receives
-    ``clip(a_analytic + residual_scale · a)``; ``info["applied_action"]`` is what it received.
+    ``tau_wheel_max``. With ``residual="paper"``, ``"tuned"`` or ``"mpc"`` (the measured MPC;
+    computed-torque actions only) the plant receives ``clip(a_base + residual_scale · a)``;
+    ``info["applied_action"]`` is what it received.
 
     ## Observation Space
 

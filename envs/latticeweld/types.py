@@ -68,7 +68,7 @@ ActionMode = Literal["torque", "computed_torque"]
 #: Values of the ``sampling`` option.
 Sampling = Literal["substep", "control_step"]
 #: Values of the ``residual`` option.
-Residual = Literal["none", "paper", "tuned"]
+Residual = Literal["none", "paper", "tuned", "mpc"]
 #: Episode outcomes, in the order of their codes.
 TerminationReason = Literal[
     "running",
@@ -194,8 +194,9 @@ class EnvOptions(EpisodeOptions, total=False):
     tau_slider_max: float
     #: wheel acceleration limit in computed-torque mode (default 8); rad/s^2, valid (0, inf]
     u_p_max: float
-    #: analytic controller added to the policy's action: 'none', 'paper' or 'tuned'; valid one of 'none',
-    #: 'paper', 'tuned'
+    #: analytic controller added to the policy's action: 'none', 'paper', 'tuned' or 'mpc' (the measured
+    #: MPC at its default settings; computed-torque actions, CornerTurn tasks); valid one of 'none',
+    #: 'paper', 'tuned', 'mpc'
     residual: Residual
     #: action = clip(base + residual_scale * policy action) when residual is set (default 0.1); valid (0,
     #: 2]

@@ -14,8 +14,9 @@ impl Env {
             let base = prior.act(&self.last_obs[..self.config.obs_dim()]);
             let k = self.config.residual_scale;
             for i in 0..ACT_DIM {
-                a[i] = base[i] as f64 + k * a[i];
+                a[i] = (base[i] as f64 + k * a[i]).clamp(-1.0, 1.0);
             }
+            prior.applied(&a.map(|v| v as f32));
         }
         a.map(|v| v.clamp(-1.0, 1.0))
     }

@@ -19,6 +19,8 @@ crate::closed_set! {
         None = "none",
         Paper = "paper",
         Tuned = "tuned",
+        /// The measured MPC (`crate::mpc`, default settings), on the env's observations.
+        Mpc = "mpc",
     }
 }
 

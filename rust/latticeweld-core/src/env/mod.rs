@@ -50,6 +50,9 @@ pub trait ActionPrior: Debug + Send + Sync {
     fn reset(&mut self, episode: &EnvConfig);
     /// The prior's action in [-1, 1]^3 for an observation of this env.
     fn act(&mut self, obs: &[f32]) -> [f32; ACT_DIM];
+    /// The action the plant received for that observation (the prior's plus the policy's,
+    /// clipped): a prior with an observer of the robot's commands (the MPC) records it.
+    fn applied(&mut self, _action: &[f32; ACT_DIM]) {}
     fn box_clone(&self) -> Box<dyn ActionPrior>;
     /// Internal state as bytes ([`crate::codec`]), for snapshots.
     fn state_bytes(&self) -> Vec<u8>;

@@ -14,6 +14,8 @@
 //! The noise levels are design values, not the env's: the estimator does not know them.
 //! Velocities (φ̇, v, ẋ_ts) and x_ts are the encoders' readings.
 
+use serde::{Deserialize, Serialize};
+
 use crate::geometry::{Cell, Vec2};
 use crate::params::RobotParams;
 use crate::sensors::Measured;
@@ -35,7 +37,7 @@ const JACOBIAN_STEP: f64 = 1e-6;
 /// cell narrower than the map, a corner's far wall).
 const GATE_SIGMAS: f64 = 4.0;
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Estimator {
     /// [p0_x, p0_y, φ] (world frame of the job's cell).
     pub mean: [f64; 3],

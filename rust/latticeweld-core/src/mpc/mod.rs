@@ -24,6 +24,7 @@ mod measured;
 pub mod model;
 pub mod observer;
 pub mod predictor;
+mod prior;
 mod settings;
 
 pub use batch::BatchMpc;

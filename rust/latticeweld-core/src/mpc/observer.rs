@@ -7,6 +7,8 @@
 
 use std::collections::VecDeque;
 
+use serde::{Deserialize, Serialize};
+
 use super::estimator::{Estimator, Reading};
 use super::model::{self, ModelConstants, A_DIM, SAMPLES_PER_BLOCK, Z};
 use crate::env::observation::measured_from_obs;
@@ -16,7 +18,7 @@ use crate::plant::Plant;
 use crate::sensors::Measured;
 
 /// One control step's input: the block commanded and what the actuators held at its start.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 struct Applied {
     block: [f64; A_DIM],
     held: [f64; A_DIM],
@@ -34,7 +36,7 @@ pub struct Observed {
     pub eta: [f64; 2],
 }
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Observer {
     /// The wheel-speed filter's gain per control step: predicted from the commanded wheel
     /// accelerations (exact on the nominal plant under (25)), corrected towards the encoders.
