@@ -66,7 +66,11 @@ INTERFACE: dict[str, Any] = {"action_mode": "computed_torque"}
 #: ``as_built_disturbed_spread``: ``as_built_disturbed`` with start spreads up to 1.5 (the
 #: benchmark's 1.0 inside the range instead of at its edge). ``as_built_disturbed_rolling``:
 #: ``as_built_disturbed`` with starts rolling at 0-1 × the weld speed (``start_speed``), from
-#: rest to a LatticeCell supervisor's handover.
+#: rest to a LatticeCell supervisor's handover. ``as_built_disturbed_handover``:
+#: ``as_built_disturbed`` with a set of its own for the rolling starts, without the placement
+#: spread: a cell hands a turn over from a settled straight seam, and correcting a placement
+#: error while the speed band already holds swings the torch out of it (the MPC welds 15% of
+#: rolling starts with a start spread of 1.0, 100% without; docs/benchmark.md).
 _COMMON: dict[str, Any] = {
     # 510 mm of seam at 4 mm/s is 128 s: a longer limit than the registered 120 s.
     "max_episode_steps": 1500,
@@ -122,6 +126,16 @@ DISTRIBUTIONS: dict[str, tuple[dict[str, Any], tuple[tuple[float, dict[str, Any]
     "as_built_disturbed_rolling": (
         {**_LAGGED, "start_speed_range": (0.0, 1.0)},
         _DISTURBED_SETS,
+    ),
+    "as_built_disturbed_handover": (
+        _LAGGED,
+        (
+            (0.25, {}),
+            (0.25, {"measurement_delay": 1}),
+            (0.15, {"magnet_hold": 5.0}),
+            *_DISTURBED_SETS[3:],
+            (0.15, {"start_speed_range": (0.0, 1.0), "init_spread_range": (0.0, 0.0)}),
+        ),
     ),
     "wide": (
         {**_COMMON, "noise_range": (0.0, 1.0)},
@@ -351,8 +365,7 @@ def rollout_envs(distribution: str, num_envs: int) -> list[Any]:
             task="corner_turn_v3",
             autoreset_mode=AutoresetMode.SAME_STEP,
             **INTERFACE,
-            **train_options,
-            **extra,
+            **{**train_options, **extra},  # a set's options replace the distribution's
         )
         for n, (_, extra) in zip(_split(num_envs, sets), sets, strict=True)
     ]
