@@ -595,6 +595,12 @@ def _export(run: Path, agent: str = "dagger_mpc") -> Path:
     if dest.exists():
         shutil.rmtree(dest)
     shutil.copytree(run, dest)
+    # The shipped copy is that agent: its meta and card say so.
+    meta_file = run_files(dest)[1] / "meta.json"
+    meta = json.loads(meta_file.read_text())
+    meta["agent"] = agent
+    meta_file.write_text(json.dumps(meta, indent=1, default=str))
+    write_card(dest)
     print(f"exported {run} to {dest}")
     return dest
 
@@ -620,7 +626,7 @@ def card_text(meta: dict[str, Any]) -> str:
     expert = meta["config"].get("expert", DEFAULT_EXPERT)  # runs before the option: the oracle
     base = expert.partition(":")[0]
     lines = [
-        f"# dagger_mpc (seed {meta['seed']}) on {meta['env_id']}",
+        f"# {meta.get('agent', 'dagger_mpc')} (seed {meta['seed']}) on {meta['env_id']}",
         "",
         f"DAgger from `{expert}` ({EXPERT_TEXT[base]}"
         + ("" if base == expert else ", with the settings after the colon (latticeweld.spec.MPC_SETTINGS)")

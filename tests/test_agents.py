@@ -122,8 +122,14 @@ def test_a_finished_imitation_run_ships_as_the_agent_named(tmp_path, monkeypatch
     assert (shipped / "LatticeWeld-CornerTurn-v3.zip").read_bytes() == (
         run / "LatticeWeld-CornerTurn-v3.zip"
     ).read_bytes()
+    # The shipped copy is named the agent it ships as, in its meta and its card's title.
+    meta = json.loads((common.run_files(shipped)[1] / "meta.json").read_text())
+    assert meta["agent"] == "dagger_rolling"
+    assert (shipped / "README.md").read_text().startswith(f"# dagger_rolling (seed {meta['seed']})")
     imitate.main(["--export-run", str(run)])  # --export alone, or absent: dagger_mpc
     assert (tmp_path / "pretrained" / "dagger_mpc" / "LatticeWeld-CornerTurn-v3.zip").exists()
+    meta = json.loads((common.run_files(tmp_path / "pretrained" / "dagger_mpc")[1] / "meta.json").read_text())
+    assert meta["agent"] == "dagger_mpc"
     with pytest.raises(ValueError, match=r"invalid export = 'nope': valid values are \['dagger_mpc'"):
         imitate._export(run, "nope")
     with pytest.raises(SystemExit):
