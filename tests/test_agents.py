@@ -791,3 +791,19 @@ def test_a_bad_critic_warmup_is_refused_by_name(tmp_path):
     path.write_text(yaml.safe_dump(config))
     with pytest.raises(ValueError, match="critic_warmup_steps"):
         train.train("residual_mpc", timesteps=256, out=tmp_path / "run", progress_bar=False, config=path)
+
+
+def test_every_imitation_distribution_builds_its_rollout_sets_and_the_handover_set_rolls():
+    from agents import imitate
+
+    v_weld = imitate.OBS_CHANNEL_INDEX["v_weld"]
+    for name, (_, sets) in imitate.DISTRIBUTIONS.items():
+        venvs = imitate.rollout_envs(name, 32)
+        assert sum(v.num_envs for v in venvs) == 32 and len(venvs) == len(sets), name
+        starts = [v.reset(seed=4)[0] for v in venvs]
+        for v in venvs:
+            v.close()
+        if name == "as_built_disturbed_handover":
+            # Only the last set rolls at its start (a set's options replace the distribution's).
+            assert all(np.all(np.abs(obs[:, v_weld]) < 0.05) for obs in starts[:-1])
+            assert np.any(starts[-1][:, v_weld] > 0.3)

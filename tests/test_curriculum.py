@@ -123,6 +123,22 @@ def test_a_rolling_start_is_the_same_draw_with_both_wheels_at_the_weld_speed():
     np.testing.assert_array_equal(rest.reset(seed=5, options={"start_speed": 1.0})[0], o_roll)
 
 
+def test_counting_encoders_read_a_rolling_starts_speed_at_its_first_observation():
+    # The encoders counted the period before the handover: the first reading is the rolling
+    # speed to one count per period, not 0; from rest it stays exactly the uncounted 0.
+    wheels = [lw.spec.OBS_CHANNEL_INDEX["dtheta_r"], lw.spec.OBS_CHANNEL_INDEX["dtheta_l"]]
+    counts, period = 20000, 0.1
+    one_count = 2 * np.pi / counts / period  # rad/s; the channel's scale is 1 rad/s
+    rolling = gym.make("LatticeWeld/CornerTurn-v3", start_speed=1.0, encoder_counts=counts)
+    exact = gym.make("LatticeWeld/CornerTurn-v3", start_speed=1.0)
+    for seed in range(4):
+        counted, true = rolling.reset(seed=seed)[0][wheels], exact.reset(seed=seed)[0][wheels]
+        assert np.all(np.abs(counted - true) <= one_count + 0.02), (counted, true)  # + the spread's
+        assert np.all(counted > 0.25)
+    rest = gym.make("LatticeWeld/CornerTurn-v3", encoder_counts=counts).reset(seed=0)[0]
+    assert np.all(rest[wheels] == 0.0)
+
+
 def test_a_rolling_start_holds_the_weld_speed_band_from_the_first_step():
     brake = np.array([-1.0, -1.0, 0.0], np.float32)  # both wheels at -u_p_max: 20 mm/s off in 0.1 s
     reasons = {}

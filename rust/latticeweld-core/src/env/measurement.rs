@@ -19,7 +19,9 @@ impl Env {
             &mut self.rng,
         );
         let (counts, dt) = (self.episode.encoder_counts, self.config.control_dt);
-        self.realism.count_wheels(&mut r, &self.state, counts, dt);
+        let rolling = super::tasks::rolling_wheel_speed(&self.episode);
+        self.realism
+            .count_wheels(&mut r, &self.state, counts, dt, rolling);
         let mut m = measure(
             &self.config.nominal,
             &r,

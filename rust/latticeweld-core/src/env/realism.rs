@@ -46,7 +46,16 @@ impl Realism {
 
     /// Replaces the wheel-speed readings by count differences over `dt` of encoders with
     /// `counts` per revolution, keeping each reading's noise (so the RNG stream is the same).
-    pub fn count_wheels(&mut self, r: &mut SensorReadings, x: &State, counts: f64, dt: f64) {
+    /// `rolling` is the wheel speed the robot was driving at before the episode's start (a
+    /// rolling start's, rad/s; 0 from rest), which the first reading counts.
+    pub fn count_wheels(
+        &mut self,
+        r: &mut SensorReadings,
+        x: &State,
+        counts: f64,
+        dt: f64,
+        rolling: f64,
+    ) {
         if counts <= 0.0 {
             return;
         }
@@ -56,10 +65,16 @@ impl Realism {
             (x[idx::TH_L] / step).floor() * step,
         ];
         let noise = [r.dtheta_r - x[idx::DTH_R], r.dtheta_l - x[idx::DTH_L]];
-        let speed = match self.last_count {
-            Some(last) => [(now[0] - last[0]) / dt, (now[1] - last[1]) / dt],
-            None => [0.0, 0.0],
-        };
+        // The episode's first reading: the encoders counted the period before it, driven at
+        // `rolling` (from rest: no count, 0, exactly; a rolling start, a cell's handover: its
+        // speed, to one count per period). The start spread is the pose at the start itself.
+        let last = self.last_count.unwrap_or_else(|| {
+            [
+                ((x[idx::TH_R] - rolling * dt) / step).floor() * step,
+                ((x[idx::TH_L] - rolling * dt) / step).floor() * step,
+            ]
+        });
+        let speed = [(now[0] - last[0]) / dt, (now[1] - last[1]) / dt];
         self.last_count = Some(now);
         r.dtheta_r = speed[0] + noise[0];
         r.dtheta_l = speed[1] + noise[1];
@@ -103,6 +118,40 @@ mod tests {
     }
 
     #[test]
+    fn a_first_reading_counts_the_speed_the_wheels_already_turn_at() {
+        let reading = |x: &[f64; 9], rolling: f64| {
+            let mut s = SensorReadings {
+                x_s: 0.0,
+                rear: 0.0,
+                prox: 0.0,
+                heading: 0.0,
+                dtheta_r: x[idx::DTH_R],
+                dtheta_l: x[idx::DTH_L],
+                theta_r: 0.0,
+                theta_l: 0.0,
+                x_ts: 0.0,
+                dx_ts: 0.0,
+            };
+            Realism::default().count_wheels(&mut s, x, 20000.0, 0.1, rolling);
+            [s.dtheta_r, s.dtheta_l]
+        };
+        let mut x = [0.0; 9];
+        x[idx::TH_R] = 0.37;
+        x[idx::TH_L] = -1.2;
+        // From rest a first reading is exactly 0, whatever speed the start spread gave.
+        x[idx::DTH_R] = 0.01;
+        assert_eq!(reading(&x, 0.0), [0.0, 0.0]);
+        x[idx::DTH_R] = 0.3;
+        x[idx::DTH_L] = 0.29;
+        let count = std::f64::consts::TAU / 20000.0 / 0.1; // one count per period, rad/s
+        let got = reading(&x, 0.3);
+        assert!(
+            (got[0] - 0.3).abs() <= count && (got[1] - 0.3).abs() <= count,
+            "{got:?}"
+        );
+    }
+
+    #[test]
     fn counted_wheel_speeds_are_count_differences() {
         let mut r = Realism::default();
         let mut x = [0.0; 9];
@@ -118,11 +167,11 @@ mod tests {
             x_ts: 0.0,
             dx_ts: 0.0,
         };
-        r.count_wheels(&mut s, &x, 100.0, 0.1);
+        r.count_wheels(&mut s, &x, 100.0, 0.1, 0.0);
         x[idx::TH_R] = 0.1; // 1.59 counts of 2π/100: one count in 0.1 s
         x[idx::DTH_R] = 1.0;
         s.dtheta_r = 1.0 + 0.5; // a noise of 0.5 rad/s kept
-        r.count_wheels(&mut s, &x, 100.0, 0.1);
+        r.count_wheels(&mut s, &x, 100.0, 0.1, 0.0);
         let one_count = std::f64::consts::TAU / 100.0 / 0.1;
         assert!(
             (s.dtheta_r - (one_count + 0.5)).abs() < 1e-12,

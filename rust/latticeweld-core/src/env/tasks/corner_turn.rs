@@ -103,10 +103,17 @@ fn initial_state(c: &EnvConfig, l: &Layout, rng: &mut Xoshiro256PlusPlus) -> Sta
     let x_ts = start_reach(c.turn_offset, theta) - c.nominal.l_torch + spread_draw(c, rng, 2);
     let mut x = start_state(c, rng, p0, phi, x_ts);
     // Added after the spread's draws, so the seeded stream is the same at any start speed.
-    let rolling = c.start_speed * c.v_ref / c.nominal.r_w;
+    let rolling = rolling_wheel_speed(c);
     x[crate::plant::idx::DTH_R] += rolling;
     x[crate::plant::idx::DTH_L] += rolling;
     x
+}
+
+/// The wheel speed of a rolling start (`start_speed` × v_ref / r_w, the nominal radius, as
+/// the robot's straight-seam controller drives them), rad/s; 0 from rest and in tasks
+/// without one.
+pub(crate) fn rolling_wheel_speed(c: &EnvConfig) -> f64 {
+    c.start_speed * c.v_ref / c.nominal.r_w
 }
 
 /// Distance from the turning point to the seam along the slider when the robot has turned

@@ -6,6 +6,7 @@ mod corner_turn;
 pub mod lattice_cell;
 mod straight_seam;
 
+pub(crate) use corner_turn::rolling_wheel_speed;
 pub use corner_turn::{CORNER_TURN_V0, CORNER_TURN_V1, CORNER_TURN_V2, CORNER_TURN_V3};
 pub use lattice_cell::LATTICE_CELL_V0;
 pub use straight_seam::STRAIGHT_SEAM_V0;
