@@ -39,8 +39,8 @@ AGENTS: dict[str, Agent] = {
             "residual_mpc",
             "ppo",
             3,
-            "PPO residual on the measured MPC, trained over weld speeds, offsets, disturbances and "
-            "rolling starts, CornerTurn-v3",
+            "PPO residual on the measured MPC, trained over weld speeds, turning offsets, "
+            "disturbances and the robot as built, CornerTurn-v3",
             env_id="LatticeWeld/CornerTurn-v3",
         ),
     )

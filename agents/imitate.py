@@ -69,8 +69,8 @@ INTERFACE: dict[str, Any] = {"action_mode": "computed_torque"}
 #: rest to a LatticeCell supervisor's handover. ``as_built_disturbed_handover``:
 #: ``as_built_disturbed`` with a set of its own for the rolling starts, without the placement
 #: spread: a cell hands a turn over from a settled straight seam, and correcting a placement
-#: error while the speed band already holds swings the torch out of it (the MPC welds 15% of
-#: rolling starts with a start spread of 1.0, 100% without; docs/benchmark.md).
+#: error while the speed band already holds swings the torch out of it (the MPC welds 18% of
+#: rolling starts with a start spread of 1.0, 100% without: benchmarks/rolling_start_feasibility.py).
 _COMMON: dict[str, Any] = {
     # 510 mm of seam at 4 mm/s is 128 s: a longer limit than the registered 120 s.
     "max_episode_steps": 1500,

@@ -558,6 +558,13 @@ class HybridCellPolicy:
         observer = getattr(corner, "observer", None)
         if observer is not None and corner.history.depth:
             raise ValueError("invalid corner skill: one with a History cannot act in the cell")
+        residual = self.env_kwargs.get("residual", "none")
+        if residual not in ("none", None):
+            raise ValueError(
+                f"invalid corner skill: one trained as a residual (residual = {residual!r}) acts "
+                "on top of a controller inside its env, which the cell env does not have; valid "
+                "skills act alone (residual 'none')"
+            )
         if env is not None and (isinstance(corner, lw.MpcPolicy) or observer is not None):
             config = {k: v for k, v in task_of(env)[1].items() if k in MPC_SKILL_OPTIONS}
         if isinstance(corner, lw.MpcPolicy) and env is not None:

@@ -4,7 +4,9 @@
         [--timesteps N] [--out DIR] [--export]
 
 Agents: ppo, ppo_dr (PPO with per-episode weld-speed and turning-offset draws), sac,
-residual_ppo (PPO on the env's ``residual="paper"`` option).
+residual_ppo (PPO on the env's ``residual="paper"`` option), residual_mpc (PPO on
+``residual="mpc"``, on CornerTurn-v3, its default env; ``critic_warmup_steps`` holds the
+actor at its zero start while the critic learns).
 Hyperparameters come from agents/configs/<agent>.yml, in RL Zoo's format (``rl_zoo3.train``
 reads the same file). Every ``eval_freq`` steps the current policy runs 100 seeded
 validation episodes of the training distribution (seeds disjoint from the benchmark's) on

@@ -173,6 +173,9 @@ def test_a_hybrid_takes_any_corner_skill_by_name():
         start = te | tr
     with pytest.raises(FileNotFoundError, match="no trained model at no_such_run"):
         policies.load_policy("hybrid:no_such_run", "LatticeWeld/LatticeCell-v0")
+    # A residual skill needs its controller inside its env, which the cell env has not.
+    with pytest.raises(ValueError, match="invalid corner skill: one trained as a residual"):
+        policies.load_policy("hybrid:residual_mpc", "LatticeWeld/LatticeCell-v0")
 
 
 _AS_BUILT = {"measurement_delay": 1, "actuator_lag": 0.01, "encoder_counts": 20000}
