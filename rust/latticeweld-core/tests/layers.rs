@@ -20,9 +20,9 @@ const LAYERS: [&str; 18] = [
     "pool",
     "env",
     "policy",
+    "mpc",
     "factory",
     "batch",
-    "mpc",
     "paper",
     "bench",
 ];
