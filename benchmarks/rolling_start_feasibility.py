@@ -14,19 +14,22 @@ the seam faster than the band allows. Prints a Markdown table.
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 from agents.cli_args import positive_int
 from agents.evaluate import evaluate, summarize
+from agents.scenarios import GENERALISATION, SCENARIOS
 
 ENV_ID = "LatticeWeld/CornerTurn-v3"
-ROLLING = {"start_speed": 1.0, "max_episode_steps": 1500}
-#: Each disturbance at the widest the training distributions draw it.
-CASES: dict[str, dict[str, float]] = {
+ROLLING = {**GENERALISATION["rolling_start"], "max_episode_steps": 1500}
+#: Each disturbance at the widest the training distributions draw it (the benchmark's
+#: scenarios where they are the same).
+CASES: dict[str, dict[str, Any]] = {
     "alone": {},
-    "start spread 1.0": {"init_spread": 1.0},
+    "start spread 1.0": SCENARIOS["init_spread"],
     "start spread 0.5": {"init_spread": 0.5},
-    "mismatch 0.2": {"mismatch": 0.2},
-    "noise 1.0": {"noise": 1.0},
+    "mismatch 0.2": SCENARIOS["model_mismatch"],
+    "noise 1.0": SCENARIOS["sensor_noise"],
     "delay 1 period": {"measurement_delay": 1},
     "actuator lag 10 ms": {"actuator_lag": 0.01},
     "4 mm/s": {"v_ref": 0.004},

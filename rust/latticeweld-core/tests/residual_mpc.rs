@@ -20,7 +20,7 @@ fn config(residual: bool, pairs: &[(&str, ConfigValue)]) -> EnvConfig {
     EnvConfig::from_pairs(&CORNER_TURN_V3, &all).unwrap()
 }
 
-/// Observations (as bits) of `steps` control steps, and the episode's seam max (mm).
+/// Observations (as bits) of up to `steps` control steps, until the episode ends.
 fn run(
     env: &mut Env,
     seed: u64,

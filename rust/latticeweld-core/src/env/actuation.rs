@@ -18,7 +18,7 @@ impl Env {
             }
             prior.applied(&a.map(|v| v as f32));
         }
-        a.map(|v| v.clamp(-1.0, 1.0))
+        a
     }
 
     /// Torques the actuators apply for a clipped action. The computed-torque action uses the
