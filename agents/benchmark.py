@@ -119,7 +119,9 @@ def comparison_lines(rows: list[dict[str, Any]], scenarios: list[str]) -> list[s
 
 
 def available_policies(env_id: str) -> list[str]:
-    learned = [a for a in AGENTS if run_files(pretrained_dir(a, env_id))[0].exists()]
+    # An agent with an env of its own runs there (policy_env); the others only on their envs.
+    mine = [a for a, agent in AGENTS.items() if agent.env_id or env_id in agent.envs]
+    learned = [a for a in mine if run_files(pretrained_dir(a, env_id))[0].exists()]
     imitated = [a for a in IMITATED if run_files(imitated_dir(a))[0].exists()]
     return [*ANALYTIC, *learned, *imitated]
 
@@ -388,7 +390,8 @@ def run(
     ]
     startup = tol["startup_window_s"]
     lines += [
-        f"**Acceptable weld**: completed and, after the first {startup:g} s (where the arc is struck),"
+        f"**Acceptable weld**: completed and, after the first {startup:g} s (where the arc is struck;"
+        f" or once the bead has advanced v_ref × {startup:g} s, if that is first),"
         f" |seam error| ≤ {seam_tol:g} mm and |weld speed − v_ref| ≤ {band:.0%} of v_ref"
         " (outside 2 mm of the vertex; in a cell the speed also gets the window after each handover).",
         f"Apex lower bound v²/(8 a_max) at 7.5 mm/s: {apex_bound_mm(env_id):.3f} mm (docs/model.md §8.4);"

@@ -13,6 +13,10 @@ ROOT = Path(__file__).resolve().parent
 CONFIGS = ROOT / "configs"
 PRETRAINED = ROOT / "pretrained"
 DEFAULT_ENV = "LatticeWeld/CornerTurn-v2"
+#: The envs an agent without an env of its own is shipped for. CornerTurn-v3's slots
+#: (agents/pretrained/<algo>/LatticeWeld-CornerTurn-v3_<exp id>) belong to the agents shipped
+#: for it alone and to the imitated policies, whose exp ids would collide with theirs.
+SHARED_ENVS = ("LatticeWeld/CornerTurn-v0", "LatticeWeld/CornerTurn-v1", DEFAULT_ENV)
 
 
 @dataclass(frozen=True)
@@ -26,6 +30,11 @@ class Agent:
     exp_id: int
     summary: str
     env_id: str | None = None
+
+    @property
+    def envs(self) -> tuple[str, ...]:
+        """The envs the agent's models are shipped for: its own, else :data:`SHARED_ENVS`."""
+        return (self.env_id,) if self.env_id else SHARED_ENVS
 
 
 AGENTS: dict[str, Agent] = {
@@ -41,6 +50,29 @@ AGENTS: dict[str, Agent] = {
             3,
             "PPO residual on the measured MPC, trained over weld speeds, turning offsets, "
             "disturbances and the robot as built, CornerTurn-v3",
+            env_id="LatticeWeld/CornerTurn-v3",
+        ),
+        Agent(
+            "ppo_dr_v3",
+            "ppo",
+            5,
+            "PPO from scratch on CornerTurn-v3, trained over weld speeds, turning offsets, "
+            "disturbances and the robot as built",
+            env_id="LatticeWeld/CornerTurn-v3",
+        ),
+        Agent(
+            "residual_tuned",
+            "ppo",
+            4,
+            "PPO residual on the tuned controller, trained over weld speeds, turning offsets, "
+            "disturbances and the robot as built, CornerTurn-v3",
+            env_id="LatticeWeld/CornerTurn-v3",
+        ),
+        Agent(
+            "sac_residual_mpc",
+            "sac",
+            1,
+            "SAC residual on the measured MPC, residual_mpc's distribution, CornerTurn-v3",
             env_id="LatticeWeld/CornerTurn-v3",
         ),
     )
@@ -126,8 +158,25 @@ def next_run_dir(folder: Path, algo: str, env_id: str) -> Path:
 
 
 def pretrained_dir(agent: str, env_id: str = DEFAULT_ENV) -> Path:
+    """The shipped model's run directory of `agent` for `env_id` (its own env if it has one);
+    a ValueError for an env the agent is not shipped for, whose slot is another agent's."""
     a = AGENTS[agent]
-    return run_dir(PRETRAINED, a.algo, a.env_id or env_id, a.exp_id)
+    env_id = a.env_id or env_id
+    if env_id not in a.envs:
+        raise ValueError(f"invalid env_id = {env_id!r} for agent {agent!r}: valid values are {list(a.envs)}")
+    return run_dir(PRETRAINED, a.algo, env_id, a.exp_id)
+
+
+def shipped_slots() -> dict[Path, str]:
+    """Every run directory a shipped model may have, and the agent (or imitated policy) it is
+    for; no two share one (tests/test_agents.py)."""
+    slots = [(pretrained_dir(a, e), a) for a, agent in AGENTS.items() for e in agent.envs]
+    slots += [(imitated_dir(name), name) for name in IMITATED]
+    owners: dict[Path, str] = {}
+    for path, name in slots:
+        if owners.setdefault(path, name) != name:
+            raise RuntimeError(f"{path} is the slot of both {owners[path]!r} and {name!r}")
+    return owners
 
 
 def run_files(run: Path, env_id: str | None = None) -> tuple[Path, Path]:

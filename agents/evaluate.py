@@ -29,7 +29,7 @@ from latticeweld import markdown
 from agents import distributed
 from agents.cli_args import json_options, positive_int
 from agents.common import DEFAULT_ENV, plain_doc, progress
-from agents.policies import load_policy, policy_env
+from agents.policies import load_policy, one_torch_thread, policy_env
 from agents.scenarios import GENERALISATION, SCENARIOS, SEED_BASE
 
 
@@ -85,21 +85,22 @@ def evaluate(
     bar = progress(
         total=options["max_episode_steps"], desc="evaluate", unit="step", disable=not show_progress
     )
-    while any(r is None for r in results):
-        bar.update()
-        action, _ = predictor.predict(obs, episode_start=start, deterministic=True)
-        obs, _, te, tr, info = venv.step(action)
-        start = te | tr
-        if "episode_metrics" in info:
-            m = info["episode_metrics"]
-            for i in np.flatnonzero(info["_episode_metrics"]):
-                if results[i] is None:
-                    row: dict[str, Any] = {k: m[k][i].item() for k in lw.spec.METRIC_NAMES}
-                    row["termination_reason"] = info["termination_reason"][i]
-                    row["seed"] = seed_base + int(i)
-                    if sections:  # read before the next step resets env i
-                        row["sections"] = cast(Any, venv.unwrapped).section_metrics(int(i))
-                    results[i] = row
+    with one_torch_thread():
+        while any(r is None for r in results):
+            bar.update()
+            action, _ = predictor.predict(obs, episode_start=start, deterministic=True)
+            obs, _, te, tr, info = venv.step(action)
+            start = te | tr
+            if "episode_metrics" in info:
+                m = info["episode_metrics"]
+                for i in np.flatnonzero(info["_episode_metrics"]):
+                    if results[i] is None:
+                        row: dict[str, Any] = {k: m[k][i].item() for k in lw.spec.METRIC_NAMES}
+                        row["termination_reason"] = info["termination_reason"][i]
+                        row["seed"] = seed_base + int(i)
+                        if sections:  # read before the next step resets env i
+                            row["sections"] = cast(Any, venv.unwrapped).section_metrics(int(i))
+                        results[i] = row
     bar.close()
     stats = getattr(predictor, "stats", None)
     if stats is not None:  # the MPC: solver counts per env's first episode

@@ -5,6 +5,8 @@ policies, and ``load_policy``, which builds any of them by name or run directory
 from __future__ import annotations
 
 import json
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Literal, cast
 
@@ -50,6 +52,26 @@ def parse_mpc(name: str) -> tuple[bool, dict[str, float]] | None:
         except ValueError:
             raise ValueError(f"invalid MPC setting {item!r} in {name!r}: {value!r} is not a number") from None
     return base == "mpc_oracle", settings
+
+
+@contextmanager
+def one_torch_thread() -> Iterator[None]:
+    """Learned inference on one torch thread while the env's pool steps on the cores: torch's
+    own threads only contend with it (on this machine's 2 busy cores a 100-env batch of
+    dagger_mpc takes 2.4x as long on two threads: ``benchmarks/inference_threads.py``). The
+    actions are the same bit for bit. Restores the thread count after; a no-op without torch."""
+    import sys
+
+    torch = sys.modules.get("torch")
+    if torch is None:
+        yield
+        return
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(threads)
 
 
 def load_policy(name: str, env_id: str = DEFAULT_ENV, venv=None):
@@ -607,8 +629,8 @@ class HybridCellPolicy:
             restart = ~(turning & self._turned_last_step(turning, episode_start))
             tail = np.broadcast_to(self._skill_tail, (len(batch), len(self._skill_tail)))
             seen = self._observer.features(np.hstack([batch[:, : self._corner_dim], tail]), restart)
-            skill = self.corner.deterministic_action(seen)
-            out[turning] = skill[turning]
+            if turning.any():  # a row's action depends on that row only (deterministic_action)
+                out[turning] = self.corner.deterministic_action(seen[turning])
             self._observer.push(out)
         elif turning.any():
             out[turning], _ = self.corner.predict(batch[turning, : self._corner_dim], deterministic=True)

@@ -6,7 +6,9 @@
 Agents: ppo, ppo_dr (PPO with per-episode weld-speed and turning-offset draws), sac,
 residual_ppo (PPO on the env's ``residual="paper"`` option), residual_mpc (PPO on
 ``residual="mpc"``, on CornerTurn-v3, its default env; ``critic_warmup_steps`` holds the
-actor at its zero start while the critic learns).
+actor at its zero start while the critic learns), residual_tuned (the same on
+``residual="tuned"``), ppo_dr_v3 (PPO from scratch on CornerTurn-v3's training distribution),
+sac_residual_mpc (SAC on residual_mpc's residual; the critic warm-up holds SAC's actor too).
 Hyperparameters come from agents/configs/<agent>.yml, in RL Zoo's format (``rl_zoo3.train``
 reads the same file). Every ``eval_freq`` steps the current policy runs 100 seeded
 validation episodes of the training distribution (seeds disjoint from the benchmark's) on
@@ -31,7 +33,9 @@ import platform
 import shutil
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import yaml
 
@@ -158,22 +162,46 @@ def make_selection_callback(
     return SelectByEvaluation()
 
 
+def actor_parameters(model: Any) -> Iterator[Any]:
+    """The parameters that set a policy's actions: PPO's policy layers, action head and
+    log-std; SAC's actor (its layers, mean and log-std heads)."""
+    policy = model.policy
+    if hasattr(policy, "actor"):
+        yield from policy.actor.parameters()
+    else:
+        yield from policy.mlp_extractor.policy_net.parameters()
+        yield from policy.action_net.parameters()
+        yield policy.log_std
+
+
+def zero_init_actor(model: Any, log_std: float) -> None:
+    """A residual agent starts as its analytic base: the mean action is 0. SAC's log-std is
+    a head of its own (SB3 reads ``log_std_init`` only with gSDE); it starts at `log_std`
+    for every state, as PPO's does."""
+    import torch
+
+    with torch.no_grad():
+        if hasattr(model.policy, "actor"):
+            actor = model.policy.actor
+            actor.mu.weight.zero_()
+            actor.mu.bias.zero_()
+            actor.log_std.weight.zero_()
+            actor.log_std.bias.fill_(log_std)
+        else:
+            model.policy.action_net.weight.zero_()
+            model.policy.action_net.bias.zero_()
+
+
 def make_critic_warmup_callback(steps: int):
-    """Holds the actor (its layers, action head and log-std) fixed for the first `steps`
-    steps, so that the value function learns the analytic base's returns before the policy
-    moves (a residual agent's burn-in: an untrained critic's advantages would move a
-    zero-initialised residual away from its base at random)."""
+    """Holds the actor (:func:`actor_parameters`) fixed for the first `steps` steps, so that
+    the critic learns the analytic base's returns before the policy moves (a residual agent's
+    burn-in: an untrained critic would move a zero-initialised residual away from its base
+    at random)."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     class CriticWarmup(BaseCallback):
-        def actor_parameters(self):
-            policy = self.model.policy
-            yield from policy.mlp_extractor.policy_net.parameters()
-            yield from policy.action_net.parameters()
-            yield policy.log_std
-
         def _set_trainable(self, trainable: bool) -> None:
-            for p in self.actor_parameters():
+            for p in actor_parameters(self.model):
                 p.requires_grad_(trainable)
 
         def _on_training_start(self) -> None:
@@ -206,13 +234,17 @@ def train(
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     env_id = env_id or agent_env(agent)
+    if export:
+        pretrained_dir(agent, env_id)  # refused now, not after training, where the slot is another's
     cfg = load_config(agent, env_id, config)
     algo = AGENTS[agent].algo
     warmup = cfg.get("critic_warmup_steps", 0)
     if isinstance(warmup, bool) or not isinstance(warmup, int) or warmup < 0:
         raise ValueError(f"invalid critic_warmup_steps = {warmup!r}: valid values are integers >= 0")
-    if warmup and algo != "ppo":
-        raise ValueError(f"invalid critic_warmup_steps = {warmup}: only PPO agents have one (got {algo})")
+    if warmup and algo not in ("ppo", "sac"):
+        raise ValueError(
+            f"invalid critic_warmup_steps = {warmup}: only PPO and SAC agents have one (got {algo})"
+        )
     timesteps = int(timesteps or cfg["n_timesteps"])
     out = Path(out or next_run_dir(Path("runs") / agent, algo, env_id))
     model_file, params = run_files(out, env_id)
@@ -260,10 +292,7 @@ def train(
         **kwargs,
     )
     if cfg.get("zero_init_actor"):
-        # A residual agent starts as its analytic base: the policy's mean action is 0.
-        with torch.no_grad():
-            model.policy.action_net.weight.zero_()
-            model.policy.action_net.bias.zero_()
+        zero_init_actor(model, float((cfg.get("policy_kwargs") or {}).get("log_std_init", 0.0)))
     selection = make_selection_callback(
         venv,
         interface,

@@ -22,6 +22,22 @@ def test_unknown_agent_is_a_clear_error():
         common.load_config("dqn")
 
 
+def test_every_shipped_model_sits_in_its_own_agents_slot():
+    # CornerTurn-v3's ppo slots are the imitated policies' and the v3 agents': "ppo" there
+    # would be dagger_mpc's model. Each slot has one owner, and each shipped run says it is its.
+    slots = common.shipped_slots()
+    for run in common.PRETRAINED.glob("*/*"):
+        meta = json.loads(next(run.glob("*/meta.json")).read_text())
+        assert slots.get(run) == meta["agent"], run
+    assert "ppo" not in benchmark.available_policies("LatticeWeld/CornerTurn-v3")
+    for env_id in ("LatticeWeld/CornerTurn-v3", common.DEFAULT_ENV):  # v3's own run on v2 too
+        assert {"residual_mpc", "dagger_mpc"} <= set(benchmark.available_policies(env_id))
+    with pytest.raises(ValueError, match=r"env_id = 'LatticeWeld/CornerTurn-v3' for agent 'ppo'"):
+        policies.load_policy("ppo", "LatticeWeld/CornerTurn-v3")
+    with pytest.raises(ValueError, match="env_id"):  # before any training
+        train.train("ppo", timesteps=64, env_id="LatticeWeld/CornerTurn-v3", export=True)
+
+
 def test_short_training_run_writes_rl_zoos_layout_and_evaluates(tmp_path):
     out = train.train(
         "ppo", timesteps=2048, out=tmp_path / "ppo" / "LatticeWeld-CornerTurn-v2_1", progress_bar=False
@@ -780,6 +796,29 @@ def test_the_critic_warmup_holds_the_residual_actor_at_its_base(tmp_path, warmup
     assert np.all(log_std == -2.0) == (warmup > 0)
     meta = json.loads((common.run_files(out)[1] / "meta.json").read_text())
     assert meta["env_id"] == "LatticeWeld/CornerTurn-v3"
+
+
+@pytest.mark.parametrize("warmup", [0, 100_000])
+def test_sacs_residual_actor_starts_at_its_base_and_the_warmup_holds_it_there(tmp_path, warmup):
+    import yaml
+    from stable_baselines3 import SAC
+
+    agent = "sac_residual_mpc"
+    config = yaml.safe_load((common.CONFIGS / f"{agent}.yml").read_text())
+    env_id = common.agent_env(agent)
+    config["latticeweld"][env_id].update(eval_episodes=2, critic_warmup_steps=warmup)
+    path = tmp_path / f"{agent}.yml"
+    path.write_text(yaml.safe_dump(config))
+    out = train.train(agent, timesteps=1024, out=tmp_path / "run", progress_bar=False, config=path)
+    actor = SAC.load(out / "last_model.zip").policy.actor
+    log_std_init = config[env_id]["policy_kwargs"]["log_std_init"]
+    held = (
+        bool(actor.mu.weight.abs().sum() == 0)
+        and bool(actor.log_std.weight.abs().sum() == 0)
+        and bool(np.all(actor.log_std.bias.detach().numpy() == log_std_init))
+    )
+    # 128 SAC updates move a free actor; with the warm-up it is exactly its zero start.
+    assert held == (warmup > 0)
 
 
 def test_a_bad_critic_warmup_is_refused_by_name(tmp_path):

@@ -226,6 +226,26 @@ def test_policy_rejects_badly_shaped_observations():
     assert policy.predict(np.zeros((3, 10), np.float32))[0].shape == (3, 3)
 
 
+def test_the_start_up_window_excuses_a_start_never_a_fast_weld():
+    # The tuned controller told a job of 2 x v_ref: it welds at 15 mm/s from its start. The
+    # window ends once the bead has covered v_ref x 5 s (37.5 mm), not at 5 s: a policy
+    # racing inside the window (one did: the whole corner in 4.8 s) fails there.
+    channel = lw.spec.OBS_CHANNEL_INDEX
+    env = gym.make("LatticeWeld/CornerTurn-v3")
+    policy = lw.AnalyticPolicy("tuned", env)
+    obs, _ = env.reset(seed=0)
+    steps, done = 0, False
+    while not done:
+        told = obs.copy()
+        told[channel["v_ref"]] *= 2.0
+        told[channel["v_weld"]] /= 2.0
+        obs, _, te, tr, info = env.step(policy.predict(told, episode_start=np.array([steps == 0]))[0])
+        steps, done = steps + 1, te or tr
+    assert info["termination_reason"] == "speed_out_of_band"
+    assert steps * 0.1 < lw.spec.WELD_TOLERANCES["startup_window_s"]
+    assert info["weld_speed_mm_s"] > 1.9 * 7.5
+
+
 def test_v3_ends_the_welds_it_cannot_accept_and_completes_the_acceptable_ones():
     env = gym.make("LatticeWeld/CornerTurn-v3")
     reasons = []

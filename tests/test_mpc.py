@@ -156,6 +156,24 @@ def test_the_cell_learned_skill_reads_the_cell_through_its_own_observer():
         policies.HybridCellPolicy(memory)
 
 
+def test_a_learned_skills_actions_on_the_turning_rows_alone_are_its_actions_on_all_rows():
+    # The hybrid runs its learned skill on the turning envs only; a row's action must not
+    # depend on the rows beside it, at any batch size and torch thread count.
+    import torch
+
+    skill = policies.load_policy("dagger_mpc", "LatticeWeld/CornerTurn-v3")
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=(130, skill.model.observation_space.shape[0])).astype(np.float32)
+    every = skill.deterministic_action(x)
+    for turning in (rng.random(130) < 0.2, np.arange(130) == 129, np.ones(130, bool)):
+        np.testing.assert_array_equal(skill.deterministic_action(x[turning]), every[turning])
+    threads = torch.get_num_threads()
+    with policies.one_torch_thread():
+        assert torch.get_num_threads() == 1
+        np.testing.assert_array_equal(skill.deterministic_action(x), every)
+    assert torch.get_num_threads() == threads
+
+
 def test_a_hybrid_takes_any_corner_skill_by_name():
     # hybrid:<skill> is the named hybrid when the skill is the same: the same actions in a cell.
     env = gym.make_vec("LatticeWeld/LatticeCell-v0", num_envs=2, vectorization_mode="vector_entry_point")

@@ -63,7 +63,7 @@ def test_the_shim_leaves_explicit_kwargs_and_configs_without_a_curriculum_alone(
 
 def shipped():
     for agent, a in common.AGENTS.items():
-        for env_id in (a.env_id,) if a.env_id else ("LatticeWeld/CornerTurn-v0", common.DEFAULT_ENV):
+        for env_id in a.envs:
             if common.run_files(common.pretrained_dir(agent, env_id))[0].exists():
                 yield agent, env_id
 

@@ -374,8 +374,9 @@ class CornerTurnEnv(LatticeWeldEnv):
     v1 and later make turning in place a constraint: the episode ends when the true P0 leaves
     the turning point by more than ``turn_point_tolerance`` (20 mm), and the robot observes its
     own odometric estimate of that displacement (dead-reckoned from its noisy encoders and
-    heading) and its clock. v3 makes the acceptable weld the task: after the 5 s start-up
-    window the episode ends when the seam error leaves ±1.5 mm or the weld speed leaves
+    heading) and its clock. v3 makes the acceptable weld the task: after the start-up window
+    (5 s, or until the bead has advanced v_ref × 5 s if that is first: it excuses a start,
+    never a fast weld) the episode ends when the seam error leaves ±1.5 mm or the weld speed leaves
     v_ref ± 10% (``latticeweld.spec.WELD_TOLERANCES``), so a completed v3 episode is an
     acceptable weld, and the robot observes its job settings, v_ref and the turning offset.
     (v3 observes the supervisor channels of LatticeCell too; in CornerTurn they read 0.)
@@ -390,8 +391,9 @@ class CornerTurnEnv(LatticeWeldEnv):
     training; the benchmark and validation start at θ = 0. ``start_speed`` = s (≤ 1.5;
     drawable with ``start_speed_range``) starts it rolling forward instead of at rest, both
     wheels at s × v_ref / r_w more than the spread, as a LatticeCell supervisor hands a turn
-    over at the weld speed; the weld-speed band then holds from (1 − s) × the 5 s start-up
-    window (from the first step at s ≥ 1), as it does after a cell's handover into a corner.
+    over at the weld speed; the weld-speed band then holds from (1 − s) × the start-up
+    window, in time and in length (from the first step at s ≥ 1), as it does after a cell's
+    handover into a corner.
 """,
         episode_end="""
     * ``terminated`` (v3): ``seam_out_of_tolerance`` or ``speed_out_of_band`` when a welding
@@ -405,7 +407,10 @@ class CornerTurnEnv(LatticeWeldEnv):
       ``seam_out_of_tolerance`` and ``speed_out_of_band``); observation channel 15, the job's
       turning offset (channels 13 and 14, LatticeCell's supervisor state, read 0). The
       ``start_speed`` option (all versions; 0 by default, which keeps every version's
-      results) came later without a version change.
+      results) came later without a version change, and so did the start-up window's bound
+      in length (a fault fixed: a policy could weld the whole corner inside the window,
+      racing; a start from rest reaches neither bound's end before 5 s, so the analytic and
+      shipped policies' episodes are unchanged).
     * v2: the v2 reward (a success earns 50 once instead of 0.5 per step left, which paid for
       racing once the seam error reached a few mm); everything else as v1. The
       ``start_rotation`` option (all versions; 0 by default) is new. The ``sampling``

@@ -328,11 +328,6 @@ impl Env {
         self.plant = plant;
         self.rng = rng;
         self.steps = 0;
-        self.acc = Accumulator::default();
-        // A rolling start (CornerTurn's start_speed) has that much less start-up to excuse:
-        // the weld-speed band holds from (1 - start_speed) x the window, from the first step
-        // when it starts at v_ref, as after a cell's handover into a corner.
-        self.acc.window_start = -self.episode.start_speed.min(1.0) * weld::STARTUP_WINDOW_S;
         self.sections = Sections::default();
         self.odometry = Odometry::default();
         self.supervisor = Supervisor::default();
@@ -350,6 +345,10 @@ impl Env {
         self.progress = 0.0;
         self.progress = self.progress_of(geo.tip);
         self.front = self.progress;
+        // A rolling start (CornerTurn's start_speed) has that much less start-up to excuse:
+        // the weld-speed band holds from (1 - start_speed) x the window, from the first step
+        // when it starts at v_ref, as after a cell's handover into a corner.
+        self.acc = Accumulator::new(self.episode.v_ref, self.episode.start_speed, self.front);
         let obs = self.observe();
         self.last_obs = obs;
         Ok((obs, self.info()))

@@ -114,9 +114,9 @@ impl Env {
         let geo = sub.tip;
         let s = self.progress_of(geo.tip);
         let section = self.layout.section_at(s);
-        self.acc.tick(sample_dt, section);
-        self.sections.add_energy(section, energy);
         let front = self.front.max(s);
+        self.acc.tick(sample_dt, section, front);
+        self.sections.add_energy(section, energy);
         // Each reward version's sums only: the other's would cost per sample for nothing.
         let version = self.config.task.reward;
         if version.uses_front() {

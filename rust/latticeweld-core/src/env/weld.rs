@@ -27,7 +27,8 @@ pub const DEFAULT_TOLERANCE: WeldTolerance = WeldTolerance {
 /// is struck: a start placed up to 1.9 mm off the seam is corrected within it), and the weld
 /// speed to its band from this long after the start and after each corner handover (the
 /// tip leaving a corner's turning zone for a straight run), s: the start from rest reaches
-/// v_ref within it.
+/// v_ref within it. A window also ends once the bead has advanced v_ref × this since it
+/// began (`Accumulator::settled`): it excuses a start, never a fast weld.
 pub const STARTUP_WINDOW_S: f64 = 5.0;
 
 /// The apex is the seam within this arc length of a corner's vertex (`vertex_seam_max_mm`), m:
@@ -52,7 +53,7 @@ pub const TOLERANCES: [(&str, f64, &str, &str); 3] = [
         "startup_window_s",
         STARTUP_WINDOW_S,
         "s",
-        "after the start the seam, after the start and after each corner handover the weld speed, is not held to its tolerance",
+        "after the start the seam, after the start and after each corner handover the weld speed, is not held to its tolerance for this long, or until the bead has advanced v_ref x this, whichever is first",
     ),
 ];
 

@@ -385,7 +385,7 @@ mod tests {
         names.sort();
         names.dedup();
         assert_eq!(names.len(), METRICS.len());
-        let mut acc = Accumulator::default();
+        let mut acc = Accumulator::new(0.0075, 0.0, 0.0);
         acc.add_weld_sample(0.003, -0.004);
         acc.add_weld_sample(-0.001, 0.0);
         let m = acc.metrics(Outcome::Success, 7, 0.1);

@@ -1,0 +1,40 @@
+# RL Zoo's format: python -m rl_zoo3.train --algo ppo --env LatticeWeld/CornerTurn-v3 --gym-packages latticeweld -conf agents/configs/ppo_dr_v3.yml
+# agents.train reads the same sections (on the native batched VecEnv) plus its own keys under
+# `latticeweld:` (checkpoint selection), which RL Zoo ignores. env_kwargs is the training env.
+# PPO with domain randomisation on CornerTurn-v3, from scratch: ppo_dr's hyperparameters and
+# start-state curriculum, on the training distribution of the residual agents
+# (residual_mpc.yml: weld speeds 4-12 mm/s, the whole feasible turning-offset range, noise,
+# mismatch, start spread and the robot as built, drawn per episode), with a 3M-step budget.
+LatticeWeld/CornerTurn-v3:
+  n_envs: 16
+  n_timesteps: 3000000
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: true, gamma: 0.999}
+  env_kwargs:
+    action_mode: computed_torque
+    max_episode_steps: 1500
+    v_ref_range: [0.004, 0.012]
+    turn_offset_range: [0.165, 0.265]
+    noise_range: [0.0, 1.0]
+    mismatch_range: [0.0, 0.2]
+    init_spread_range: [0.0, 1.0]
+    measurement_delay_range: [0.0, 1.0]
+    actuator_lag_range: [0.0, 0.01]
+    encoder_counts_range: [15000.0, 40000.0]
+  n_steps: 256
+  batch_size: 1024
+  n_epochs: 10
+  gamma: 0.999
+  gae_lambda: 0.98
+  learning_rate: 0.0003
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_kwargs:
+    log_std_init: -2.0
+    net_arch: [64, 64]
+# agents.train only: validation every eval_freq steps, the best checkpoint kept.
+latticeweld:
+  LatticeWeld/CornerTurn-v3:
+    eval_freq: 100000
+    eval_episodes: 100
+    train_only_env_kwargs: {start_rotation_range: [0.0, 1.4]}
