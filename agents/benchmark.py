@@ -544,8 +544,10 @@ def main(argv: list[str] | None = None) -> None:
     if args.train:
         from agents.train import train
 
+        # The RL agents, each on its own env; the imitated policies' recipes are agents.imitate's.
         for agent in available_policies(args.env)[len(ANALYTIC) :]:
-            train(agent, args.env, seed=0, export=True, progress_bar=False)
+            if agent in AGENTS:
+                train(agent, AGENTS[agent].env_id or args.env, seed=0, export=True, progress_bar=False)
     run(
         args.episodes,
         args.out,

@@ -36,6 +36,8 @@ def test_every_shipped_model_sits_in_its_own_agents_slot():
         policies.load_policy("ppo", "LatticeWeld/CornerTurn-v3")
     with pytest.raises(ValueError, match="env_id"):  # before any training
         train.train("ppo", timesteps=64, env_id="LatticeWeld/CornerTurn-v3", export=True)
+    with pytest.raises(ValueError, match="for exporting 'residual_mpc'"):  # v3's slot, a v2 model
+        train.train("residual_mpc", timesteps=64, env_id=common.DEFAULT_ENV, export=True)
 
 
 def test_short_training_run_writes_rl_zoos_layout_and_evaluates(tmp_path):

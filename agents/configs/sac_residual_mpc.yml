@@ -5,7 +5,10 @@
 # the measured MPC's action to 0.1 x the policy's. What is to keep it stable: the actor
 # starts as the base (zero mean, log-std -2 in every state: zero_init_actor), no random
 # warm-up actions (learning_starts 0), and the actor is held there for the first 100,000
-# steps while the twin critics learn the base's returns (critic_warmup_steps).
+# steps while the twin critics learn the base's returns (critic_warmup_steps). The entropy
+# coefficient starts at 0.001 (SB3's "auto_<init>"): from SB3's 1.0 it was still 0.29 when
+# the warm-up ended, and the actor traded the base's welds for entropy (0% at the next
+# validation; docs/benchmark.md).
 LatticeWeld/CornerTurn-v3:
   n_envs: 16
   n_timesteps: 300000
@@ -32,7 +35,7 @@ LatticeWeld/CornerTurn-v3:
   tau: 0.005
   train_freq: 1
   gradient_steps: 2
-  ent_coef: auto
+  ent_coef: auto_0.001
   policy_kwargs:
     log_std_init: -2.0
     net_arch: [128, 128]
