@@ -6,9 +6,9 @@
 # starts as the base (zero mean, log-std -2 in every state: zero_init_actor), no random
 # warm-up actions (learning_starts 0), and the actor is held there for the first 100,000
 # steps while the twin critics learn the base's returns (critic_warmup_steps). The entropy
-# coefficient starts at 0.001 (SB3's "auto_<init>"): from SB3's 1.0 it was still 0.29 when
-# the warm-up ended, and the actor traded the base's welds for entropy (0% at the next
-# validation; docs/benchmark.md).
+# coefficient starts at 0.001 (SB3's "auto_<init>"; from SB3's 1.0 it was still 0.29 when
+# the warm-up ended). Neither start keeps SAC at its base once the actor moves
+# (docs/benchmark.md): not yet a stable recipe.
 LatticeWeld/CornerTurn-v3:
   n_envs: 16
   n_timesteps: 300000
