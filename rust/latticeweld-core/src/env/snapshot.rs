@@ -20,7 +20,7 @@ use crate::sensors::SensorNoise;
 use crate::supervisor::{Odometry, Supervisor};
 
 /// The snapshot format's version.
-pub const SNAPSHOT_FORMAT: u32 = 3;
+pub const SNAPSHOT_FORMAT: u32 = 4;
 
 /// Everything an episode changes, and the episode's own option values.
 #[derive(Serialize, Deserialize)]
