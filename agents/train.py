@@ -234,11 +234,13 @@ def train(
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     env_id = env_id or agent_env(agent)
-    own = AGENTS[agent].env_id
-    if export and own is not None and env_id != own:
-        raise ValueError(f"invalid env_id = {env_id!r} for exporting {agent!r}: valid values are [{own!r}]")
-    if export:
-        pretrained_dir(agent, env_id)  # refused now, not after training, where the slot is another's
+    if export:  # refused now, not after training, where the slot is another's
+        own = AGENTS[agent].env_id
+        if own is not None and env_id != own:
+            raise ValueError(
+                f"invalid env_id = {env_id!r} for exporting {agent!r}: valid values are [{own!r}]"
+            )
+        pretrained_dir(agent, env_id)
     cfg = load_config(agent, env_id, config)
     algo = AGENTS[agent].algo
     warmup = cfg.get("critic_warmup_steps", 0)

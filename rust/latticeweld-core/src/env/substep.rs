@@ -178,12 +178,12 @@ impl Env {
             geo.weld_speed - self.episode.v_ref
         };
         self.acc.add_weld_sample(e, ev);
-        self.acc.add_settled(e, ev);
+        self.acc.add_settled(e, ev, self.front);
         let broken = match version {
             super::reward::RewardVersion::V3 => super::weld::tolerance_broken(
                 e,
                 ev,
-                self.acc.settled(),
+                self.acc.settled(self.front),
                 self.episode.v_ref,
                 &super::weld::DEFAULT_TOLERANCE,
             ),

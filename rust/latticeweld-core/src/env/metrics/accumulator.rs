@@ -30,8 +30,6 @@ pub struct Accumulator {
     pub window_front: f64,
     /// The bead front at the episode's start, where the seam's window began, m.
     pub start_front: f64,
-    /// The bead front at the last sample, m.
-    pub front: f64,
     /// The most seam a start-up window excuses: v_ref × `weld::STARTUP_WINDOW_S`, m.
     pub window_length: f64,
     /// The section of the last sample.
@@ -54,7 +52,6 @@ impl Accumulator {
             window_start: -rolled * crate::env::weld::STARTUP_WINDOW_S,
             window_front: front - rolled * window_length,
             start_front: front,
-            front,
             window_length,
             ..Self::default()
         }
@@ -71,10 +68,9 @@ impl Accumulator {
 
     /// Advances the clock by one sample of `dt` in `section`, the bead front now at `front`
     /// (m); a corner handover (a corner's zone left for a straight run) starts a new
-    /// start-up window.
+    /// start-up window there.
     pub fn tick(&mut self, dt: f64, section: usize, front: f64) {
         self.time += dt;
-        self.front = front;
         if section % 2 == 0 && self.last_section % 2 == 1 {
             self.window_start = self.time;
             self.window_front = front;
@@ -85,8 +81,8 @@ impl Accumulator {
     /// A welding sample's seam and scored weld-speed errors, held to the tolerances once
     /// the start-up window is over: the seam from the episode's start (where the arc is
     /// struck), the speed also from each corner handover.
-    pub fn add_settled(&mut self, seam_error: f64, speed_error: f64) {
-        let (seam, speed) = self.settled();
+    pub fn add_settled(&mut self, seam_error: f64, speed_error: f64, front: f64) {
+        let (seam, speed) = self.settled(front);
         if seam {
             self.seam_max_settled = self.seam_max_settled.max(seam_error.abs());
         }
@@ -97,14 +93,15 @@ impl Accumulator {
 
     /// Whether the seam, and the weld speed, are held to their tolerances now: after the
     /// start-up window from the start, and for the speed also from the last corner handover.
-    /// A window ends after `weld::STARTUP_WINDOW_S` or once the bead has advanced v_ref ×
-    /// that since it began, whichever is first: it excuses a start, never a fast weld.
-    pub fn settled(&self) -> (bool, bool) {
+    /// A window ends after `weld::STARTUP_WINDOW_S` or once the bead front (`front`, m) has
+    /// advanced v_ref × that since it began, whichever is first: it excuses a start, never a
+    /// fast weld.
+    pub fn settled(&self, front: f64) -> (bool, bool) {
         let window = crate::env::weld::STARTUP_WINDOW_S;
         let length = self.window_length;
         (
-            self.time >= window || self.front - self.start_front >= length,
-            self.time >= self.window_start + window || self.front - self.window_front >= length,
+            self.time >= window || front - self.start_front >= length,
+            self.time >= self.window_start + window || front - self.window_front >= length,
         )
     }
 
@@ -146,18 +143,18 @@ mod tests {
         let window = crate::env::weld::STARTUP_WINDOW_S;
         let mut acc = Accumulator::new(0.0075, 0.0, 0.0);
         acc.tick(window - 0.5, 1, 0.03);
-        acc.add_settled(0.005, 0.004);
+        acc.add_settled(0.005, 0.004, 0.03);
         assert_eq!(acc.speed_max_settled, 0.0, "inside the start-up window");
         assert_eq!(acc.seam_max_settled, 0.0, "the arc is being struck");
         acc.tick(1.0, 1, 0.035);
-        acc.add_settled(-0.001, -0.002);
+        acc.add_settled(-0.001, -0.002, 0.035);
         assert_eq!(
             (acc.seam_max_settled, acc.speed_max_settled),
             (0.001, 0.002)
         );
         // The tip leaves corner 1's zone (section 1) for the straight run after it.
         acc.tick(0.01, 2, 0.036);
-        acc.add_settled(0.002, 0.009);
+        acc.add_settled(0.002, 0.009, 0.036);
         assert_eq!(
             acc.speed_max_settled, 0.002,
             "a handover opens a new speed window"
@@ -167,7 +164,7 @@ mod tests {
             "but not for the seam: the bead goes on"
         );
         acc.tick(window, 2, 0.06);
-        acc.add_settled(0.0, 0.003);
+        acc.add_settled(0.0, 0.003, 0.06);
         assert_eq!(acc.speed_max_settled, 0.003);
         assert_eq!(
             crate::codec::decode::<Accumulator>("acc", &crate::codec::encode(&acc)).unwrap(),
@@ -181,18 +178,18 @@ mod tests {
         // much seam, not after 5 s (a whole corner could be welded inside the window).
         let mut acc = Accumulator::new(0.0075, 0.0, 0.01);
         acc.tick(1.0, 0, 0.01 + 0.0374);
-        assert_eq!(acc.settled(), (false, false));
+        assert_eq!(acc.settled(0.01 + 0.0374), (false, false));
         acc.tick(0.01, 0, 0.01 + 0.0375);
-        assert_eq!(acc.settled(), (true, true));
+        assert_eq!(acc.settled(0.01 + 0.0375), (true, true));
         // A handover restarts the speed's window, by time and by length.
         acc.tick(0.01, 1, 0.05);
         acc.tick(0.01, 2, 0.06);
-        assert_eq!(acc.settled(), (true, false));
+        assert_eq!(acc.settled(0.06), (true, false));
         acc.tick(0.01, 2, 0.06 + 0.0375);
-        assert_eq!(acc.settled(), (true, true));
+        assert_eq!(acc.settled(0.06 + 0.0375), (true, true));
         // A rolling start at v_ref has no speed window left, and the seam's full window.
         let rolling = Accumulator::new(0.0075, 1.0, 0.02);
-        assert_eq!(rolling.settled(), (false, true));
+        assert_eq!(rolling.settled(0.02), (false, true));
         let half = Accumulator::new(0.0075, 0.5, 0.02);
         assert_eq!(half.window_front, 0.02 - 0.01875);
     }
