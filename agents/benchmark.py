@@ -19,7 +19,7 @@ from __future__ import annotations
 import argparse
 import csv
 import time
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
@@ -27,7 +27,7 @@ import numpy as np
 from latticeweld import markdown
 
 from agents import distributed
-from agents.cli_args import positive_int
+from agents.cli_args import add_jobs_argument, positive_int
 from agents.common import (
     AGENTS,
     DEFAULT_ENV,
@@ -45,6 +45,7 @@ from agents.evaluate import (
     SUMMARY,
     apply_tolerance,
     evaluate,
+    evaluate_pairs,
     summarize,
     summary_table,
 )
@@ -323,9 +324,11 @@ def run(
     seam_tolerance_mm: float | None = None,
     speed_band: float | None = None,
     tradeoff: bool = True,
+    jobs: int = 1,
 ) -> Path:
     """Runs the benchmark; with `ray_address` ("local" or a cluster's address) every
-    (policy, scenario, block of `ray_block` seeds) is a Ray task (agents.distributed).
+    (policy, scenario, block of `ray_block` seeds) is a Ray task (agents.distributed), else
+    each (policy, scenario) pair runs in one of `jobs` processes (``evaluate_pairs``).
     The tolerances default to the core's (``latticeweld.spec.WELD_TOLERANCES``)."""
     import latticeweld as lw
 
@@ -347,10 +350,14 @@ def run(
         distributed.init(ray_address)
         results = distributed.evaluate_many(work, episodes, env_id, ray_block, evaluate=evaluate)
     else:
-        # Lazily, so that each pair's line is printed as it finishes.
-        results = (
-            evaluate(p, s, episodes, env_id, solve_times=solve_times.setdefault((p, s), [])) for p, s in work
-        )
+
+        def in_order() -> Iterator[list[dict[str, Any]]]:
+            pairs = evaluate_pairs(work, episodes, env_id, jobs)
+            for pair, (rows, times) in zip(work, pairs, strict=True):
+                solve_times[pair] = times
+                yield rows
+
+        results = in_order()  # lazily, so that each pair's line is printed as it finishes
     bar = progress(total=len(work), desc="benchmark", unit="pair")
     for (p, s), rows in zip(work, results, strict=True):
         apply_tolerance(rows, seam_tol, band)
@@ -413,8 +420,8 @@ def run(
     plot_boxes(per_episode, out / "boxplots.png")
     if tradeoff and "nominal" in scenarios:
         picture = {p: per_episode[(p, "nominal")] for p in policies}
-        for name in TRADEOFF_MPC:
-            rows = evaluate(name, "nominal", episodes, env_id)
+        sweep = [(name, "nominal") for name in TRADEOFF_MPC]
+        for (name, _), (rows, _) in zip(sweep, evaluate_pairs(sweep, episodes, env_id, jobs), strict=True):
             apply_tolerance(rows, seam_tol, band)
             picture[name] = rows
         v_ref_mm_s = picture[policies[0]][0]["v_ref_mm_s"]
@@ -536,8 +543,11 @@ def main(argv: list[str] | None = None) -> None:
         help="only print the acceptable-weld rates of earlier runs' summary.csv, side by side",
     )
     ap.add_argument("--stat", default="acceptable_rate", choices=sorted(STAT_BY_NAME), help="with --table")
+    add_jobs_argument(ap)
     distributed.add_arguments(ap)
     args = ap.parse_args(argv)
+    if args.jobs > 1 and args.ray is not None:
+        ap.error("--jobs and --ray are exclusive: Ray places the work itself")
     if args.table:
         print(acceptable_table(args.table, args.stat))
         return
@@ -560,6 +570,7 @@ def main(argv: list[str] | None = None) -> None:
         args.seam_tolerance_mm,
         args.speed_band,
         not args.no_tradeoff,
+        args.jobs,
     )
 
 

@@ -24,9 +24,9 @@ from typing import TYPE_CHECKING, Any, cast
 import numpy as np
 from latticeweld import markdown
 
-from agents.cli_args import positive_int
+from agents.cli_args import add_jobs_argument, positive_int
 from agents.common import plain_doc, progress
-from agents.evaluate import SUMMARY, evaluate, summarize, summary_table
+from agents.evaluate import SUMMARY, evaluate_pairs, summarize, summary_table
 from agents.policies import load_policy
 from agents.scenarios import SCENARIOS, SEED_BASE
 
@@ -50,32 +50,34 @@ CELL_SCENARIOS = {k: v for k, v in SCENARIOS.items() if "magnet_hold" not in v}
 COLUMNS = [st for st in SUMMARY if st.name != "duration_s"]
 
 
-def run(episodes: int, out: Path, policies=POLICIES, scenarios=tuple(CELL_SCENARIOS)) -> Path:
+def run(episodes: int, out: Path, policies=POLICIES, scenarios=tuple(CELL_SCENARIOS), jobs: int = 1) -> Path:
+    """Runs the benchmark, each (policy, scenario) pair in one of `jobs` processes."""
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     summary_rows, episode_rows = [], []
     nominal_sections: dict[str, list[list[dict[str, Any]]]] = {}
     bar = progress(total=len(scenarios) * len(policies), desc="cell benchmark", unit="pair")
-    for scenario in scenarios:
-        for policy in policies:
-            rows = evaluate(policy, {**CELL_SCENARIOS[scenario], **CELLS}, episodes, ENV_ID, sections=True)
-            s = summarize(rows)
-            summary_rows.append({"scenario": scenario, "policy": policy, **s})
-            for r in rows:
-                episode_rows.append(
-                    {
-                        "scenario": scenario,
-                        "policy": policy,
-                        **{k: v for k, v in r.items() if k != "sections"},
-                    }
-                )
-            if scenario == "nominal":
-                nominal_sections[policy] = [r["sections"] for r in rows]
-            # Written as each pair ends, so a long run that stops keeps what it measured.
-            write_csv(out / "summary.csv", summary_rows)
-            write_csv(out / "episodes.csv", episode_rows)
-            bar.update()
-            bar.write(f"{scenario:>15} {policy:>14}: completion {s['completion_rate']:.0%}")
+    names = [(scenario, policy) for scenario in scenarios for policy in policies]
+    work = [(policy, {**CELL_SCENARIOS[scenario], **CELLS}) for scenario, policy in names]
+    pairs = evaluate_pairs(work, episodes, ENV_ID, jobs, sections=True)
+    for (scenario, policy), (rows, _) in zip(names, pairs, strict=True):
+        s = summarize(rows)
+        summary_rows.append({"scenario": scenario, "policy": policy, **s})
+        for r in rows:
+            episode_rows.append(
+                {
+                    "scenario": scenario,
+                    "policy": policy,
+                    **{k: v for k, v in r.items() if k != "sections"},
+                }
+            )
+        if scenario == "nominal":
+            nominal_sections[policy] = [r["sections"] for r in rows]
+        # Written as each pair ends, so a long run that stops keeps what it measured.
+        write_csv(out / "summary.csv", summary_rows)
+        write_csv(out / "episodes.csv", episode_rows)
+        bar.update()
+        bar.write(f"{scenario:>15} {policy:>14}: completion {s['completion_rate']:.0%}")
     bar.close()
     wall = time.perf_counter() - t0
     write_summary(out / "summary.md", summary_rows, episodes, wall)
@@ -251,8 +253,9 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument(
         "--scenarios", nargs="*", default=list(CELL_SCENARIOS), choices=list(CELL_SCENARIOS), help="scenarios"
     )
+    add_jobs_argument(ap)
     args = ap.parse_args(argv)
-    run(args.episodes, args.out, tuple(args.policies), tuple(args.scenarios))
+    run(args.episodes, args.out, tuple(args.policies), tuple(args.scenarios), args.jobs)
 
 
 if __name__ == "__main__":

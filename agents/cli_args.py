@@ -72,3 +72,14 @@ def existing_dir(text: str) -> Path:
     if not path.is_dir():
         raise argparse.ArgumentTypeError(f"{text!r} is not an existing directory")
     return path
+
+
+def add_jobs_argument(ap: argparse.ArgumentParser) -> None:
+    """The benchmarks' `--jobs N`: (policy, scenario) pairs evaluated in N processes at once."""
+    ap.add_argument(
+        "--jobs",
+        type=positive_int,
+        default=1,
+        help="evaluate this many (policy, scenario) pairs at once, each in its own process "
+        "(default 1; the results do not depend on it)",
+    )

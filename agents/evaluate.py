@@ -18,7 +18,7 @@ import argparse
 import csv
 import json
 import math
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, cast
@@ -114,6 +114,34 @@ def evaluate(
             solve_times.extend(st["solve_us"].tolist())
     venv.close()
     return [r for r in results if r is not None]
+
+
+def _evaluate_pair(task: tuple[Any, Any, int, str, bool]) -> tuple[list[dict[str, Any]], list[float]]:
+    policy, scenario, episodes, env_id, sections = task
+    solve_times: list[float] = []
+    rows = evaluate(policy, scenario, episodes, env_id, sections=sections, solve_times=solve_times)
+    return rows, solve_times
+
+
+def evaluate_pairs(
+    work: list[tuple[Any, Any]], episodes: int, env_id: str, jobs: int = 1, sections: bool = False
+) -> Iterator[tuple[list[dict[str, Any]], list[float]]]:
+    """Each (policy, scenario) pair of `work` evaluated as :func:`evaluate` does, yielded in
+    order as (rows, the MPC's solve times in µs): in this process, or with `jobs` > 1 in that
+    many worker processes, one pair at a time each. The rows are the same either way: an
+    episode depends on its seed alone, and a learned policy's inference not on the batch."""
+    if jobs < 1:
+        raise ValueError(f"invalid jobs = {jobs}: valid values are whole numbers >= 1")
+    tasks = [(p, s, episodes, env_id, sections) for p, s in work]
+    if jobs == 1:
+        yield from map(_evaluate_pair, tasks)
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    # Spawned, not forked: a fork would copy the parent's torch and thread-pool state.
+    with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+        yield from pool.map(_evaluate_pair, tasks)
 
 
 @dataclass(frozen=True)

@@ -317,6 +317,60 @@ class Ensemble:
         return rows[pick, np.arange(rows.shape[1])].reshape(actions.shape[1:]).astype(np.float32), None
 
 
+def deterministic_network(model: Any) -> Any:
+    """SB3's deterministic ``predict`` of a PPO (or A2C) or SAC model on a flat Box
+    observation, as its network's torch operations alone: the same operations in the same order
+    (so the same bits) without predict's per-call checks and distribution objects, which cost
+    a small network most of its inference time. A function of a float32 batch, or None for any
+    other model (gSDE, another extractor, an ensemble), which then acts through its ``predict``."""
+    import torch as th
+    from gymnasium import spaces
+    from stable_baselines3.common.distributions import DiagGaussianDistribution
+    from stable_baselines3.common.policies import ActorCriticPolicy
+    from stable_baselines3.common.torch_layers import FlattenExtractor
+    from stable_baselines3.sac.policies import SACPolicy
+
+    policy = getattr(model, "policy", None)
+    boxes = isinstance(getattr(model, "observation_space", None), spaces.Box) and isinstance(
+        getattr(model, "action_space", None), spaces.Box
+    )
+    if not boxes:
+        return None
+    if (
+        isinstance(policy, ActorCriticPolicy)
+        and not policy.use_sde
+        and isinstance(policy.action_dist, DiagGaussianDistribution)
+        and isinstance(policy.pi_features_extractor, FlattenExtractor)
+        and not policy.squash_output
+    ):
+
+        def network(x: Any) -> Any:  # ActorCriticPolicy._predict: the Gaussian's mode
+            return policy.action_net(policy.mlp_extractor.forward_actor(policy.pi_features_extractor(x)))
+
+    elif (
+        isinstance(policy, SACPolicy)
+        and not policy.actor.use_sde
+        and isinstance(policy.actor.features_extractor, FlattenExtractor)
+    ):
+        actor = policy.actor
+
+        def network(x: Any) -> Any:  # the squashed Gaussian's mode
+            return th.tanh(actor.mu(actor.latent_pi(actor.features_extractor(x))))
+
+    else:
+        return None
+    low, high = model.action_space.low, model.action_space.high
+    policy.set_training_mode(False)
+
+    def act(batch: np.ndarray) -> np.ndarray:
+        with th.no_grad():
+            action = network(th.as_tensor(batch, device=policy.device).float()).cpu().numpy()
+        # BasePolicy.predict's own post-processing, to the bit.
+        return policy.unscale_action(action) if policy.squash_output else np.clip(action, low, high)
+
+    return act
+
+
 class LearnedPolicy:
     """A trained SB3 model plus its VecNormalize statistics, with SB3's ``predict`` signature,
     acting on raw env observations (the statistics are applied here, frozen). A run trained
@@ -349,6 +403,7 @@ class LearnedPolicy:
     ):
         self.obs_mean: np.ndarray | None = None
         self.obs_var: np.ndarray | None = None
+        self._network_of: tuple[Any, Any] | None = None
         self.clip, self.eps = clip_obs, epsilon
         self.history = History(history, history_actions)
         self.observer = (
@@ -468,11 +523,28 @@ class LearnedPolicy:
         n = len(z)
         padded = np.zeros((-(-n // INFERENCE_CHUNK) * INFERENCE_CHUNK, z.shape[1]), np.float32)
         padded[:n] = z
-        chunks = [
-            self.model.predict(padded[i : i + INFERENCE_CHUNK], deterministic=True)[0]
-            for i in range(0, len(padded), INFERENCE_CHUNK)
-        ]
+        act = self._network()
+        chunks = [act(padded[i : i + INFERENCE_CHUNK]) for i in range(0, len(padded), INFERENCE_CHUNK)]
         return np.clip(np.concatenate(chunks)[:n], -1.0, 1.0).astype(np.float32)
+
+    def _network(self) -> Any:
+        """The model's deterministic action function: :func:`deterministic_network` where it
+        reproduces the model's ``predict`` on a probe batch, else ``predict`` itself. Cached
+        per model object."""
+        if self._network_of is not None and self._network_of[0] is self.model:
+            return self._network_of[1]
+
+        def predict(batch: np.ndarray) -> np.ndarray:
+            return self.model.predict(batch, deterministic=True)[0]
+
+        act = deterministic_network(self.model)
+        if act is not None:
+            dim = self.model.observation_space.shape[0]
+            probe = np.random.default_rng(0).normal(0.0, 3.0, (INFERENCE_CHUNK, dim)).astype(np.float32)
+            if not np.array_equal(act(probe), predict(probe)):
+                act = None
+        self._network_of = (self.model, act or predict)
+        return self._network_of[1]
 
     def bind(self, env: Any) -> LearnedPolicy:
         """Configures the observation predictor (if any) for `env`'s period, limits, delay and lag."""

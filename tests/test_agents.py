@@ -192,20 +192,32 @@ def test_cell_benchmark_writes_the_report_the_top_view_and_the_gif(tmp_path):
 def test_cell_benchmark_keeps_the_pairs_it_measured_when_a_run_stops(tmp_path, monkeypatch):
     from agents import cell_benchmark
 
-    real = cell_benchmark.evaluate
+    real = evaluate.evaluate
 
     def stop_at_the_second_pair(policy, *args, **kwargs):
         if policy != "tuned":
             raise KeyboardInterrupt
         return real(policy, *args, **kwargs)
 
-    monkeypatch.setattr(cell_benchmark, "evaluate", stop_at_the_second_pair)
+    monkeypatch.setattr(evaluate, "evaluate", stop_at_the_second_pair)
     with pytest.raises(KeyboardInterrupt):
         cell_benchmark.run(2, tmp_path / "cell", ("tuned", "paper"), ("nominal",))
     summary = (tmp_path / "cell" / "summary.csv").read_text().splitlines()
     episodes = (tmp_path / "cell" / "episodes.csv").read_text().splitlines()
     assert len(summary) == 2 and summary[1].startswith("nominal,tuned,")
     assert len(episodes) == 3 and all(row.startswith("nominal,tuned,") for row in episodes[1:])
+
+
+def test_pairs_evaluated_in_worker_processes_give_the_same_rows_in_the_same_order():
+    # Two processes, each pair in one: the rows equal the in-process run's, the MPC's solve
+    # times come back with its pair, and the order is the work's.
+    work = [("tuned", "nominal"), ("mpc", "sensor_noise"), ("paper", "friction")]
+    here = list(evaluate.evaluate_pairs(work, 2, "LatticeWeld/CornerTurn-v2"))
+    there = list(evaluate.evaluate_pairs(work, 2, "LatticeWeld/CornerTurn-v2", jobs=2))
+    assert [rows for rows, _ in there] == [rows for rows, _ in here]
+    assert [bool(times) for _, times in there] == [False, True, False]
+    with pytest.raises(ValueError, match="jobs = 0"):
+        next(evaluate.evaluate_pairs(work, 2, "LatticeWeld/CornerTurn-v2", jobs=0))
 
 
 def test_the_study_ships_the_seed_that_validated_best(tmp_path):
@@ -848,3 +860,35 @@ def test_every_imitation_distribution_builds_its_rollout_sets_and_the_handover_s
             # Only the last set rolls at its start (a set's options replace the distribution's).
             assert all(np.all(np.abs(obs[:, v_weld]) < 0.05) for obs in starts[:-1])
             assert np.any(starts[-1][:, v_weld] > 0.3)
+
+
+@pytest.mark.parametrize("agent", ["ppo", "sac"])
+def test_the_network_fast_path_acts_as_sb3s_predict_to_the_bit(agent):
+    # A PPO and a SAC model's deterministic actions through their network's operations alone
+    # equal SB3's predict, inside and far outside the observations' normal range (clipped and
+    # squashed actions included); the learned policy then acts through that path.
+    model = policies.load_policy(agent, "LatticeWeld/CornerTurn-v2").model
+    act = policies.deterministic_network(model)
+    assert act is not None
+    rng = np.random.default_rng(7)
+    for scale in (0.5, 3.0, 30.0):
+        x = rng.normal(0.0, scale, (policies.INFERENCE_CHUNK, model.observation_space.shape[0]))
+        x = x.astype(np.float32)
+        np.testing.assert_array_equal(act(x), model.predict(x, deterministic=True)[0])
+    assert policies.load_policy(agent, "LatticeWeld/CornerTurn-v2")._network().__name__ == "act"
+
+
+def test_a_model_the_fast_path_does_not_cover_acts_through_predict(tmp_path):
+    # gSDE's deterministic action is not the plain network's: such a model keeps SB3's predict.
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+
+    env = gym.make("LatticeWeld/CornerTurn-v2")
+    model = PPO("MlpPolicy", env, use_sde=True, n_steps=8, batch_size=8, device="cpu")
+    assert policies.deterministic_network(model) is None
+    policy = policies.LearnedPolicy(model=model)
+    shape = (policies.INFERENCE_CHUNK, model.observation_space.shape[0])
+    x = np.random.default_rng(0).normal(size=shape).astype(np.float32)
+    np.testing.assert_array_equal(
+        policy.deterministic_action(x), np.clip(model.predict(x, deterministic=True)[0], -1.0, 1.0)
+    )
