@@ -32,6 +32,7 @@ from agents.common import (
     AGENTS,
     DEFAULT_ENV,
     IMITATED,
+    IMITATION_ENV,
     env_name,
     imitated_dir,
     plain_doc,
@@ -79,7 +80,8 @@ def label(policy: str) -> str:
     tolerance breaks, so its completion is its acceptable-weld rate)."""
     if policy in ORACLES:
         return f"{policy} (true state: upper reference)"
-    if policy in IMITATED:
+    agent = AGENTS.get(policy)
+    if policy in IMITATED or (agent is not None and agent.env_id == IMITATION_ENV):
         return f"{policy} (on CornerTurn-v3)"
     return policy
 
@@ -441,7 +443,8 @@ def solver_lines(
     lines = [
         "## The MPC's solver, per scenario",
         "",
-        "Wall time of one PANOC solve on one thread of the benchmark's pool (the other thread busy).",
+        "Wall time of one PANOC solve on one thread of the benchmark's pool (the other core busy:"
+        " the pool's other thread, or with --jobs another pair's process).",
         "",
         "| policy | scenario | solves | fallbacks | unconverged | solve median (µs) | solve p99 (µs) |",
         "|---|---|---|---|---|---|---|",

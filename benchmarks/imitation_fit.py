@@ -16,6 +16,10 @@ slider rows show the expert's slider input and each fit's, averaged over the rev
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # agents/, as in ray_scaling.py
 
 import latticeweld as lw
 import numpy as np

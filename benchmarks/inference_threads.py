@@ -13,7 +13,11 @@ most where the cores are busy.
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # agents/, as in ray_scaling.py
 
 import numpy as np
 import torch

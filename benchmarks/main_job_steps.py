@@ -12,8 +12,11 @@ from __future__ import annotations
 
 import argparse
 import csv
+import sys
 from collections import defaultdict
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # agents/, as in ray_scaling.py
 
 from agents.scenarios import GENERALISATION, SCENARIOS
 

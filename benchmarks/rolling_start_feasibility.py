@@ -14,7 +14,11 @@ the seam faster than the band allows. Prints a Markdown table.
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 from typing import Any
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # agents/, as in ray_scaling.py
 
 from agents.cli_args import positive_int
 from agents.evaluate import evaluate, summarize

@@ -892,3 +892,12 @@ def test_a_model_the_fast_path_does_not_cover_acts_through_predict(tmp_path):
     np.testing.assert_array_equal(
         policy.deterministic_action(x), np.clip(model.predict(x, deterministic=True)[0], -1.0, 1.0)
     )
+
+
+def test_jobs_and_ray_are_refused_together_and_jobs_must_be_positive(capsys):
+    for argv in (["--jobs", "2", "--ray"], ["--jobs", "0"]):
+        with pytest.raises(SystemExit) as stop:
+            benchmark.main(argv)
+        assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert "--jobs and --ray are exclusive" in err and "0 is out of range" in err

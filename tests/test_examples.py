@@ -55,3 +55,13 @@ def test_batched_rollout_completes_every_corner():
 def test_the_typed_user_script_runs():
     out = run("tests/typing/sb3_user_script.py", pythonpath=True)
     assert out.count("+/-") == 3
+
+
+@pytest.mark.parametrize(
+    "script", sorted(p.name for p in (ROOT / "benchmarks").glob("*.py") if p.name != "jax_peer.py")
+)
+def test_every_benchmark_script_starts_as_its_docstring_runs_it(script):
+    # `.venv/bin/python benchmarks/<script> --help` from the clone, no PYTHONPATH: the script
+    # finds agents/ and every import it needs (jax_peer.py is a module the throughput script
+    # imports, not a command).
+    assert "usage:" in run(f"benchmarks/{script}", "--help")
