@@ -43,7 +43,7 @@ from latticeweld.spec import OBS_CHANNEL_INDEX, OBS_CHANNELS
 from agents.cli_args import non_negative_int, positive_float, positive_int, unit_interval
 from agents.common import IMITATED, IMITATION_ENV, imitated_dir, next_run_dir, run_files
 from agents.policies import normalize_observation, save_vecnormalize_json
-from agents.scenarios import GENERALISATION, SCENARIOS
+from agents.scenarios import AS_BUILT_RANGES, GENERALISATION, SCENARIOS, TRAINING_COMMON
 
 ENV_ID = IMITATION_ENV
 #: The policy's interface, fixed at construction: the wheel accelerations of the
@@ -71,25 +71,13 @@ INTERFACE: dict[str, Any] = {"action_mode": "computed_torque"}
 #: spread: a cell hands a turn over from a settled straight seam, and correcting a placement
 #: error while the speed band already holds swings the torch out of it (the MPC welds 18% of
 #: rolling starts with a start spread of 1.0, 100% without: benchmarks/rolling_start_feasibility.py).
-_COMMON: dict[str, Any] = {
-    # 510 mm of seam at 4 mm/s is 128 s: a longer limit than the registered 120 s.
-    "max_episode_steps": 1500,
-    "v_ref_range": (0.004, 0.012),
-    "turn_offset_range": (0.165, 0.265),
-    "mismatch_range": (0.0, 0.2),
-    "init_spread_range": (0.0, 1.0),
-}
-_AS_BUILT: dict[str, Any] = {
-    "measurement_delay_range": (0.0, 1.0),
-    "actuator_lag_range": (0.0, 0.01),
-    "encoder_counts_range": (15000.0, 40000.0),
-}
+
 #: Noise up to 1.0 on robots with actuator lag and counting encoders (no measurement delay).
 _LAGGED: dict[str, Any] = {
-    **_COMMON,
+    **TRAINING_COMMON,
     "noise_range": (0.0, 1.0),
-    "actuator_lag_range": _AS_BUILT["actuator_lag_range"],
-    "encoder_counts_range": _AS_BUILT["encoder_counts_range"],
+    "actuator_lag_range": AS_BUILT_RANGES["actuator_lag_range"],
+    "encoder_counts_range": AS_BUILT_RANGES["encoder_counts_range"],
 }
 #: The rollout sets of ``as_built_disturbed``: the ideal robot, the one-period delay, the magnet,
 #: and friction below and above the benchmark's.
@@ -101,8 +89,8 @@ _DISTURBED_SETS: tuple[tuple[float, dict[str, Any]], ...] = (
     (0.1, {"wheel_friction": 0.0015, "slider_friction": 3.0}),
 )
 DISTRIBUTIONS: dict[str, tuple[dict[str, Any], tuple[tuple[float, dict[str, Any]], ...]]] = {
-    "narrow": ({**_COMMON, "noise_range": (0.0, 0.5)}, ((1.0, {}),)),
-    "noisy": ({**_COMMON, "noise_range": (0.0, 1.0)}, ((1.0, {}),)),
+    "narrow": ({**TRAINING_COMMON, "noise_range": (0.0, 0.5)}, ((1.0, {}),)),
+    "noisy": ({**TRAINING_COMMON, "noise_range": (0.0, 1.0)}, ((1.0, {}),)),
     "lagged": (
         _LAGGED,
         ((1.0, {}),),
@@ -138,8 +126,8 @@ DISTRIBUTIONS: dict[str, tuple[dict[str, Any], tuple[tuple[float, dict[str, Any]
         ),
     ),
     "wide": (
-        {**_COMMON, "noise_range": (0.0, 1.0)},
-        ((0.5, {}), (0.25, _AS_BUILT), (0.25, {"magnet_hold": 5.0})),
+        {**TRAINING_COMMON, "noise_range": (0.0, 1.0)},
+        ((0.5, {}), (0.25, AS_BUILT_RANGES), (0.25, {"magnet_hold": 5.0})),
     ),
 }
 DEFAULT_DISTRIBUTION = "narrow"

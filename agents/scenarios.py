@@ -36,3 +36,26 @@ GENERALISATION: dict[str, dict[str, Any]] = {
 SEED_BASE = 10_000
 #: Seeds of checkpoint selection (validation), disjoint from SEED_BASE's block.
 VALIDATION_SEED_BASE = 20_000
+
+#: What every CornerTurn-v3 training distribution draws per episode: weld speeds of 4-12 mm/s,
+#: the whole feasible turning-offset range, mismatch and start spread up to the benchmark's,
+#: and a limit long enough for 510 mm of seam at 4 mm/s (128 s).
+TRAINING_COMMON: dict[str, Any] = {
+    "max_episode_steps": 1500,
+    "v_ref_range": (0.004, 0.012),
+    "turn_offset_range": (0.165, 0.265),
+    "mismatch_range": (0.0, 0.2),
+    "init_spread_range": (0.0, 1.0),
+}
+#: The robot as built, drawn per episode: a measurement delay of 0 or 1 control period, up to
+#: 10 ms of actuator lag, 15000-40000-count wheel encoders.
+AS_BUILT_RANGES: dict[str, Any] = {
+    "measurement_delay_range": (0.0, 1.0),
+    "actuator_lag_range": (0.0, 0.01),
+    "encoder_counts_range": (15000.0, 40000.0),
+}
+#: The CornerTurn-v3 RL recipes' training distribution: TRAINING_COMMON, sensor noise up to
+#: the benchmark's and the robot as built. Their RL Zoo configs (residual_mpc.yml,
+#: residual_tuned.yml, ppo_dr_v3.yml, sac_residual_mpc.yml) spell it out, since RL Zoo reads
+#: them as they are; a test checks that each agrees with it.
+V3_TRAINING_DISTRIBUTION: dict[str, Any] = {**TRAINING_COMMON, "noise_range": (0.0, 1.0), **AS_BUILT_RANGES}

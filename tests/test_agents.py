@@ -17,6 +17,16 @@ def test_configs_load_and_name_their_budget(agent):
     assert "hyperparams" not in cfg  # RL Zoo's flat format
 
 
+@pytest.mark.parametrize("agent", ["residual_mpc", "residual_tuned", "ppo_dr_v3", "sac_residual_mpc"])
+def test_the_v3_recipes_configs_draw_the_one_training_distribution(agent):
+    # RL Zoo reads the YAML as it is, so each config spells the distribution out; it must be
+    # agents.scenarios.V3_TRAINING_DISTRIBUTION, the one the recipes are compared on.
+    env_kwargs = common.load_config(agent)["env_kwargs"]
+    interface = {"action_mode", "residual", "residual_scale"}
+    drawn = {k: tuple(v) if isinstance(v, list) else v for k, v in env_kwargs.items() if k not in interface}
+    assert drawn == scenarios.V3_TRAINING_DISTRIBUTION
+
+
 def test_unknown_agent_is_a_clear_error():
     with pytest.raises(ValueError, match="agent"):
         common.load_config("dqn")

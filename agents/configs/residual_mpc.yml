@@ -8,7 +8,8 @@
 # training starts from the MPC. Trained (and its checkpoints selected) on weld speeds of
 # 4-12 mm/s, the whole feasible turning-offset range, noise, mismatch, start spread and the
 # robot as built (delay of 0 or 1 control period, actuator lag, counting encoders), drawn per
-# episode. No rolling starts: with the start spread they are mostly unweldable
+# episode: agents.scenarios.V3_TRAINING_DISTRIBUTION, which every v3 recipe's config spells out
+# (a test checks they agree). No rolling starts: with the start spread they are mostly unweldable
 # (benchmarks/rolling_start_feasibility.py), and the recipe with them degraded its base.
 LatticeWeld/CornerTurn-v3:
   n_envs: 16

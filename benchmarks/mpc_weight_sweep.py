@@ -1,0 +1,59 @@
+"""How close the MPC's weights bring its apex to the bound while the weld speed holds the
+band: a grid of speed, seam-normal and smoothness weights (the other settings at their
+defaults, latticeweld.spec.MPC_DEFAULTS), each on the benchmark's 100 seeded nominal
+CornerTurn-v2 episodes, scored by the acceptable weld and the vertex peak over the bound
+v²/(8 a_max) (docs/model.md §8.4).
+
+    .venv/bin/python benchmarks/mpc_weight_sweep.py [--policy mpc_oracle] [--episodes 100] [--jobs 2]
+
+Prints a Markdown table, the frontier's settings in bold: those no other setting beats on
+both the acceptable-weld rate and the mean vertex / bound.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # agents/, as in ray_scaling.py
+
+from agents.cli_args import positive_int
+from agents.evaluate import apply_tolerance, evaluate_pairs, summarize
+
+ENV_ID = "LatticeWeld/CornerTurn-v2"
+W_SPEED = (2.0, 2.5, 3.0, 3.5, 4.0, 6.0)
+W_NORMAL = (1.0, 1.5, 2.0)
+W_SMOOTHNESS = (0.001, 0.0)
+
+
+def main() -> None:
+    import latticeweld as lw
+
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--policy", default="mpc_oracle", choices=("mpc", "mpc_oracle"))
+    ap.add_argument("--episodes", type=positive_int, default=100)
+    ap.add_argument("--jobs", type=positive_int, default=2, help="settings evaluated at once")
+    args = ap.parse_args()
+    tol = lw.spec.WELD_TOLERANCES
+    grid = list(itertools.product(W_SPEED, W_NORMAL, W_SMOOTHNESS))
+    names = [f"{args.policy}:w_speed={s:g},w_normal={n:g},w_smoothness={m:g}" for s, n, m in grid]
+    work = [(name, "nominal") for name in names]
+    rows = []
+    for (name, _), (episodes, _) in zip(
+        work, evaluate_pairs(work, args.episodes, ENV_ID, args.jobs), strict=True
+    ):
+        apply_tolerance(episodes, tol["seam_mm"], tol["speed_band"])
+        s = summarize(episodes)
+        rows.append((name, s["acceptable_rate"], s["apex_over_bound"], s["speed_max_err_settled_mm_s"]))
+    print("| setting | acceptable weld | vertex / bound | speed max err after start-up (mm/s) |")
+    print("|---|---|---|---|")
+    for name, rate, ratio, speed in rows:
+        dominated = any(r >= rate and q <= ratio and (r, q) != (rate, ratio) for _, r, q, _ in rows)
+        shown = name if dominated else f"**{name}**"
+        print(f"| {shown} | {rate:.0%} | {ratio:.2f} | {speed:.3f} |")
+
+
+if __name__ == "__main__":
+    main()
