@@ -116,15 +116,22 @@ def evaluate(
     return [r for r in results if r is not None]
 
 
-def _evaluate_pair(task: tuple[Any, Any, int, str, bool]) -> tuple[list[dict[str, Any]], list[float]]:
-    policy, scenario, episodes, env_id, sections = task
+def _evaluate_pair(task: tuple[Any, Any, int, str, bool, int]) -> tuple[list[dict[str, Any]], list[float]]:
+    policy, scenario, episodes, env_id, sections, seed_base = task
     solve_times: list[float] = []
-    rows = evaluate(policy, scenario, episodes, env_id, sections=sections, solve_times=solve_times)
+    rows = evaluate(
+        policy, scenario, episodes, env_id, seed_base=seed_base, sections=sections, solve_times=solve_times
+    )
     return rows, solve_times
 
 
 def evaluate_pairs(
-    work: list[tuple[Any, Any]], episodes: int, env_id: str, jobs: int = 1, sections: bool = False
+    work: list[tuple[Any, Any]],
+    episodes: int,
+    env_id: str,
+    jobs: int = 1,
+    sections: bool = False,
+    seed_base: int = SEED_BASE,
 ) -> Iterator[tuple[list[dict[str, Any]], list[float]]]:
     """Each (policy, scenario) pair of `work` evaluated as :func:`evaluate` does, yielded in
     order as (rows, the MPC's solve times in µs): in this process, or with `jobs` > 1 in that
@@ -132,7 +139,7 @@ def evaluate_pairs(
     episode depends on its seed alone, and a learned policy's inference not on the batch."""
     if jobs < 1:
         raise ValueError(f"invalid jobs = {jobs}: valid values are whole numbers >= 1")
-    tasks = [(p, s, episodes, env_id, sections) for p, s in work]
+    tasks = [(p, s, episodes, env_id, sections, seed_base) for p, s in work]
     if jobs == 1:
         yield from map(_evaluate_pair, tasks)
         return

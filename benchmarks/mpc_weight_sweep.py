@@ -1,13 +1,16 @@
 """How close the MPC's weights bring its apex to the bound while the weld speed holds the
 band: a grid of speed, seam-normal and smoothness weights (the other settings at their
-defaults, latticeweld.spec.MPC_DEFAULTS), each on the benchmark's 100 seeded nominal
+defaults, latticeweld.spec.MPC_DEFAULTS), each on 100 seeded nominal
 CornerTurn-v2 episodes, scored by the acceptable weld and the vertex peak over the bound
 v²/(8 a_max) (docs/model.md §8.4).
 
     .venv/bin/python benchmarks/mpc_weight_sweep.py [--policy mpc_oracle] [--episodes 100] [--jobs 2]
+        [--seeds validation|benchmark] [--w-speed 2 3 ...] [--w-normal 1 1.5 ...] [--w-smoothness 0.001 0]
 
 Prints a Markdown table, the frontier's settings in bold: those no other setting beats on
-both the acceptable-weld rate and the mean vertex / bound.
+both the acceptable-weld rate and the mean vertex / bound. Choose settings on the
+validation seeds (agents.scenarios.VALIDATION_SEED_BASE, the default) and report them on the
+benchmark's (``--seeds benchmark``), as a checkpoint is chosen.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # agents/, as in r
 
 from agents.cli_args import positive_int
 from agents.evaluate import apply_tolerance, evaluate_pairs, summarize
+from agents.scenarios import SEED_BASE, VALIDATION_SEED_BASE
 
 ENV_ID = "LatticeWeld/CornerTurn-v2"
 W_SPEED = (2.0, 2.5, 3.0, 3.5, 4.0, 6.0)
@@ -35,14 +39,19 @@ def main() -> None:
     ap.add_argument("--policy", default="mpc_oracle", choices=("mpc", "mpc_oracle"))
     ap.add_argument("--episodes", type=positive_int, default=100)
     ap.add_argument("--jobs", type=positive_int, default=2, help="settings evaluated at once")
+    ap.add_argument("--seeds", choices=("validation", "benchmark"), default="validation")
+    ap.add_argument("--w-speed", type=float, nargs="+", default=list(W_SPEED))
+    ap.add_argument("--w-normal", type=float, nargs="+", default=list(W_NORMAL))
+    ap.add_argument("--w-smoothness", type=float, nargs="+", default=list(W_SMOOTHNESS))
     args = ap.parse_args()
     tol = lw.spec.WELD_TOLERANCES
-    grid = list(itertools.product(W_SPEED, W_NORMAL, W_SMOOTHNESS))
+    seed_base = VALIDATION_SEED_BASE if args.seeds == "validation" else SEED_BASE
+    grid = list(itertools.product(args.w_speed, args.w_normal, args.w_smoothness))
     names = [f"{args.policy}:w_speed={s:g},w_normal={n:g},w_smoothness={m:g}" for s, n, m in grid]
     work = [(name, "nominal") for name in names]
     rows = []
     for (name, _), (episodes, _) in zip(
-        work, evaluate_pairs(work, args.episodes, ENV_ID, args.jobs), strict=True
+        work, evaluate_pairs(work, args.episodes, ENV_ID, args.jobs, seed_base=seed_base), strict=True
     ):
         apply_tolerance(episodes, tol["seam_mm"], tol["speed_band"])
         s = summarize(episodes)
