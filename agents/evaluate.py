@@ -147,8 +147,11 @@ def evaluate_pairs(
     from concurrent.futures import ProcessPoolExecutor
 
     # Spawned, not forked: a fork would copy the parent's torch and thread-pool state.
-    with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+    pool = ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"))
+    try:
         yield from pool.map(_evaluate_pair, tasks)
+    finally:  # a run that stops (an error, Ctrl-C, a consumer that stops reading) drops the queue
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 @dataclass(frozen=True)
