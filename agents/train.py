@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import platform
 import shutil
 import sys
@@ -192,6 +193,24 @@ def zero_init_actor(model: Any, log_std: float) -> None:
             model.policy.action_net.bias.zero_()
 
 
+def regularise_toward_base(model: Any, std: float) -> None:
+    """SAC's soft objective relative to a prior at the zero action, the residual agent's base:
+    its log-probability becomes log π(a) − log p(a), with p a Gaussian of standard deviation
+    `std` per action component at 0, so the actor's loss and the critic's soft target charge
+    ``ent_coef`` × KL(π ‖ p) instead of rewarding entropy alone. The critic learns the base's
+    returns from small actions only; without the prior the actor climbs the critic's
+    extrapolation out of that support (docs/benchmark.md). Training only: acting, saving and
+    loading are SB3's."""
+    actor = model.policy.actor
+    log_prob_of = actor.action_log_prob
+
+    def action_log_prob(obs: Any) -> Any:
+        actions, log_prob = log_prob_of(obs)
+        return actions, log_prob + (actions**2).sum(dim=1) / (2.0 * std**2)
+
+    actor.action_log_prob = action_log_prob
+
+
 def make_critic_warmup_callback(steps: int):
     """Holds the actor (:func:`actor_parameters`) fixed for the first `steps` steps, so that
     the critic learns the analytic base's returns before the policy moves (a residual agent's
@@ -250,6 +269,18 @@ def train(
         raise ValueError(
             f"invalid critic_warmup_steps = {warmup}: only PPO and SAC agents have one (got {algo})"
         )
+    prior_std = cfg.get("action_prior_std")
+    if prior_std is not None:
+        if (
+            isinstance(prior_std, bool)
+            or not isinstance(prior_std, (int, float))
+            or not 0 < prior_std < math.inf
+        ):
+            raise ValueError(
+                f"invalid action_prior_std = {prior_std!r}: valid values are numbers in (0, inf)"
+            )
+        if algo != "sac":
+            raise ValueError(f"invalid action_prior_std = {prior_std}: only SAC agents have one (got {algo})")
     timesteps = int(timesteps or cfg["n_timesteps"])
     out = Path(out or next_run_dir(Path("runs") / agent, algo, env_id))
     model_file, params = run_files(out, env_id)
@@ -298,6 +329,8 @@ def train(
     )
     if cfg.get("zero_init_actor"):
         zero_init_actor(model, float((cfg.get("policy_kwargs") or {}).get("log_std_init", 0.0)))
+    if prior_std is not None:
+        regularise_toward_base(model, float(prior_std))
     selection = make_selection_callback(
         venv,
         interface,

@@ -845,6 +845,38 @@ def test_sacs_residual_actor_starts_at_its_base_and_the_warmup_holds_it_there(tm
     assert held == (warmup > 0)
 
 
+def test_sacs_prior_at_the_base_charges_the_squared_action_in_its_log_probability():
+    # log π(a) − log p(a) for p = N(0, std²) per component: the same sampled action, its
+    # log-probability raised by |a|² / (2 std²), so far actions cost more the smaller std is.
+    import gymnasium as gym
+    import torch
+    from stable_baselines3 import SAC
+
+    model = SAC("MlpPolicy", gym.make("LatticeWeld/CornerTurn-v3"), device="cpu", seed=0)
+    obs = torch.as_tensor(np.random.default_rng(0).normal(size=(8, 16)), dtype=torch.float32)
+    torch.manual_seed(3)
+    plain_actions, plain = model.actor.action_log_prob(obs)
+    train.regularise_toward_base(model, 0.1)
+    torch.manual_seed(3)
+    actions, relative = model.actor.action_log_prob(obs)
+    torch.testing.assert_close(actions, plain_actions)
+    torch.testing.assert_close(relative, plain + (actions**2).sum(dim=1) / (2 * 0.1**2))
+    assert bool((relative >= plain).all())
+
+
+@pytest.mark.parametrize(("value", "agent"), [(0.0, "sac_residual_mpc"), (0.1, "residual_mpc")])
+def test_a_bad_action_prior_is_refused_by_name(tmp_path, value, agent):
+    # A prior needs a positive width, and only SAC has one.
+    import yaml
+
+    config = yaml.safe_load((common.CONFIGS / f"{agent}.yml").read_text())
+    config["latticeweld"][common.agent_env(agent)]["action_prior_std"] = value
+    path = tmp_path / f"{agent}.yml"
+    path.write_text(yaml.safe_dump(config))
+    with pytest.raises(ValueError, match="action_prior_std"):
+        train.train(agent, timesteps=256, out=tmp_path / "run", progress_bar=False, config=path)
+
+
 def test_a_bad_critic_warmup_is_refused_by_name(tmp_path):
     import yaml
 
