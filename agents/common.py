@@ -106,9 +106,9 @@ def imitated_dir(name: str) -> Path:
 #: This project's own keys of a config (under ``latticeweld:``, which RL Zoo ignores): checkpoint
 #: selection, the residual's zero start and critic warm-up (the actor held fixed for that
 #: many steps), SAC's prior at the base (``action_prior_std``, train.regularise_toward_base),
-#: and per-episode options of a share of the training envs
-#: only (a training aid such as a start-state curriculum; validation and the benchmark never see
-#: them).
+#: per-episode options of a share of the training envs only (a training aid such as a
+#: start-state curriculum; validation and the benchmark never see them), and construction
+#: options of sets of the training envs (``train_env_sets``: another control period).
 OWN_KEYS = (
     "eval_freq",
     "eval_episodes",
@@ -116,6 +116,7 @@ OWN_KEYS = (
     "critic_warmup_steps",
     "action_prior_std",
     "train_only_env_kwargs",
+    "train_env_sets",
     "train_only_share",
 )
 

@@ -16,7 +16,10 @@ the native batched env with the training VecNormalize statistics; the checkpoint
 best (acceptable-weld rate, completion, return) is the run's model
 (agents.evaluate.selection_key). The config's ``train_only_env_kwargs`` (under
 ``latticeweld:``; a start-state curriculum for PPO and SAC, and optionally
-``sampling: control_step``) go to the training envs only, never to validation. The run directory is laid
+``sampling: control_step``) go to the training envs only, never to validation;
+``train_env_sets`` gives shares of the training envs construction options of their own (a
+control period), and ``action_prior_std`` measures SAC's soft objective against a prior at
+its residual's base (:func:`regularise_toward_base`). The run directory is laid
 out as RL Zoo's (``runs/<agent>/<algo>/<EnvName>_<N>``, so ``rl_zoo3.enjoy -f runs/<agent>``
 plays it): ``<EnvName>.zip`` and ``best_model.zip`` (the selected checkpoint),
 ``last_model.zip``, and ``<EnvName>/`` with vecnormalize.pkl (and .json) of the selected
@@ -38,6 +41,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from agents.cli_args import non_negative_int, positive_int
@@ -56,6 +60,84 @@ from agents.common import (
     split_env_kwargs,
 )
 from agents.policies import algo_class, save_vecnormalize_json
+
+
+def make_concat_venv_class():
+    """SB3 VecEnvs side by side as one, env i of the whole the i-th of the parts in order:
+    training envs built with different construction options (``train_env_sets``), which one
+    batched env cannot mix (its config is one)."""
+    from stable_baselines3.common.vec_env import VecEnv
+
+    class ConcatVecEnv(VecEnv):
+        def __init__(self, parts: list[Any]):
+            first = parts[0]
+            for part in parts[1:]:
+                if (
+                    part.observation_space != first.observation_space
+                    or part.action_space != first.action_space
+                ):
+                    raise ValueError("invalid train_env_sets: every set must have the same spaces")
+            self.parts = parts
+            self._starts = np.cumsum([0] + [p.num_envs for p in parts])
+            super().__init__(int(self._starts[-1]), first.observation_space, first.action_space)
+
+        def _split(self, indices: Any) -> list[tuple[Any, list[int]]]:
+            chosen = list(self._get_indices(indices))
+            out = []
+            for k, part in enumerate(self.parts):
+                lo, hi = self._starts[k], self._starts[k + 1]
+                mine = [int(i - lo) for i in chosen if lo <= i < hi]
+                if mine:
+                    out.append((part, mine))
+            return out
+
+        def reset(self) -> Any:
+            return np.concatenate([p.reset() for p in self.parts])
+
+        def seed(self, seed: int | None = None) -> list[Any]:
+            # Each part's envs continue the whole's numbering: env i gets seed + i.
+            return [
+                s
+                for k, p in enumerate(self.parts)
+                for s in p.seed(None if seed is None else seed + int(self._starts[k]))
+            ]
+
+        def step_async(self, actions: np.ndarray) -> None:
+            for k, p in enumerate(self.parts):
+                p.step_async(actions[self._starts[k] : self._starts[k + 1]])
+
+        def step_wait(self) -> Any:
+            results = [p.step_wait() for p in self.parts]
+            obs, rewards, dones, infos = zip(*results, strict=True)
+            return (
+                np.concatenate(obs),
+                np.concatenate(rewards),
+                np.concatenate(dones),
+                [i for x in infos for i in x],
+            )
+
+        def close(self) -> None:
+            for p in self.parts:
+                p.close()
+
+        def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
+            return [v for p, mine in self._split(indices) for v in p.get_attr(attr_name, mine)]
+
+        def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:
+            for p, mine in self._split(indices):
+                p.set_attr(attr_name, value, mine)
+
+        def env_method(self, method_name: str, *args: Any, indices: Any = None, **kwargs: Any) -> list[Any]:
+            return [
+                v
+                for p, mine in self._split(indices)
+                for v in p.env_method(method_name, *args, indices=mine, **kwargs)
+            ]
+
+        def env_is_wrapped(self, wrapper_class: type, indices: Any = None) -> list[bool]:
+            return [v for p, mine in self._split(indices) for v in p.env_is_wrapped(wrapper_class, mine)]
+
+    return ConcatVecEnv
 
 
 def make_timed_venv_class():
@@ -236,6 +318,35 @@ def make_critic_warmup_callback(steps: int):
     return CriticWarmup()
 
 
+def training_envs(env_id: str, num_envs: int, kwargs: dict[str, Any], sets: Any = None) -> Any:
+    """The training VecEnv: one batched env of `num_envs`, or with ``train_env_sets`` (a list
+    of ``{share, env_kwargs}``: construction options such as ``control_dt`` for that share of
+    the envs) the sets' batched envs side by side, the rest on the config's options first."""
+    from latticeweld.sb3 import LatticeWeldVecEnv
+
+    if not sets:
+        return LatticeWeldVecEnv(env_id, num_envs=num_envs, **kwargs)
+    if not isinstance(sets, list) or not all(
+        isinstance(x, dict) and set(x) == {"share", "env_kwargs"} for x in sets
+    ):
+        raise ValueError(
+            f"invalid train_env_sets = {sets!r}: valid values are lists of {{share, env_kwargs}} mappings"
+        )
+    counts = [round(float(x["share"]) * num_envs) for x in sets]
+    rest = num_envs - sum(counts)
+    if any(c < 1 for c in counts) or rest < 1:
+        raise ValueError(
+            f"invalid train_env_sets shares {[x['share'] for x in sets]}: each set and the rest need at "
+            f"least one of the {num_envs} envs"
+        )
+    parts = [LatticeWeldVecEnv(env_id, num_envs=rest, **kwargs)]
+    parts += [
+        LatticeWeldVecEnv(env_id, num_envs=c, **{**kwargs, **x["env_kwargs"]})
+        for c, x in zip(counts, sets, strict=True)
+    ]
+    return make_concat_venv_class()(parts)
+
+
 def train(
     agent: str,
     env_id: str | None = None,
@@ -249,7 +360,6 @@ def train(
 ) -> Path:
     import latticeweld
     import torch
-    from latticeweld.sb3 import LatticeWeldVecEnv
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     env_id = env_id or agent_env(agent)
@@ -302,7 +412,7 @@ def train(
             f"{list(TRAINING_SETTINGS)} may differ between training and validation"
         )
 
-    raw = LatticeWeldVecEnv(env_id, num_envs=int(cfg["n_envs"]), **{**env_kwargs, **settings})
+    raw = training_envs(env_id, int(cfg["n_envs"]), {**env_kwargs, **settings}, cfg.get("train_env_sets"))
     # The training-only options go to the first train_only_share of the envs; the others keep
     # the validation distribution.
     share = float(cfg.get("train_only_share", 1.0))

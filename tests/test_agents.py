@@ -943,3 +943,44 @@ def test_jobs_and_ray_are_refused_together_and_jobs_must_be_positive(capsys):
         assert stop.value.code == 2
     err = capsys.readouterr().err
     assert "--jobs and --ray are exclusive" in err and "0 is out of range" in err
+
+
+def test_training_env_sets_side_by_side_act_as_one_batched_env():
+    # Two sets with the same options are the single batched env of their total size, step
+    # for step: env i gets seed + i, actions and results keep their order, and the
+    # curriculum's set_attr reaches the envs it names across the sets.
+    from latticeweld.sb3 import LatticeWeldVecEnv
+
+    options = {"action_mode": "computed_torque", "max_episode_steps": 40}
+    whole = LatticeWeldVecEnv("LatticeWeld/CornerTurn-v3", num_envs=6, **options)
+    sides = train.training_envs("LatticeWeld/CornerTurn-v3", 6, options, [{"share": 0.5, "env_kwargs": {}}])
+    assert sides.num_envs == 6 and [p.num_envs for p in sides.parts] == [3, 3]
+    for venv in (whole, sides):
+        venv.seed(11)
+        venv.set_attr("start_rotation", 0.2, indices=[1, 4])
+    np.testing.assert_array_equal(sides.reset(), whole.reset())
+    assert sides.get_attr("start_rotation") == whole.get_attr("start_rotation")
+    rng = np.random.default_rng(0)
+    for _ in range(60):  # through the 40-step limit: autoresets included
+        action = rng.uniform(-1, 1, (6, 3)).astype(np.float32)
+        whole.step_async(action)
+        sides.step_async(action)
+        (o1, r1, d1, i1), (o2, r2, d2, i2) = whole.step_wait(), sides.step_wait()
+        np.testing.assert_array_equal(o1, o2)
+        np.testing.assert_array_equal(r1, r2)
+        np.testing.assert_array_equal(d1, d2)
+        assert [sorted(i) for i in i1] == [sorted(i) for i in i2]
+
+
+def test_a_training_env_set_gets_its_own_construction_options_and_bad_sets_are_refused():
+    sets = [{"share": 0.25, "env_kwargs": {"control_dt": 0.01}}]
+    venv = train.training_envs("LatticeWeld/CornerTurn-v3", 8, {}, sets)
+    assert [p._core.env_spec.control_dt for p in venv.parts] == [0.1, 0.01]
+    assert [p.num_envs for p in venv.parts] == [6, 2]
+    for bad in (
+        [{"share": 0.01, "env_kwargs": {}}],
+        [{"share": 1.0, "env_kwargs": {}}],
+        [{"env_kwargs": {}}],
+    ):
+        with pytest.raises(ValueError, match="train_env_sets"):
+            train.training_envs("LatticeWeld/CornerTurn-v3", 8, {}, bad)

@@ -1,7 +1,7 @@
 # Does a prior at the base keep SAC on its residual once the actor moves? sac_residual_mpc.yml
 # (SAC on the measured MPC's residual, zero-initialised actor held for the critic's
 # 100,000-step warm-up) with SAC's soft objective taken relative to a Gaussian prior of
-# standard deviation 0.1 at the zero action (action_prior_std: the actor and the critic's
+# standard deviation 0.02 at the zero action (action_prior_std: the actor and the critic's
 # target pay ent_coef x KL(pi || prior)), at a fixed ent_coef of 0.002. The answer is in
 # docs/benchmark.md.
 #   .venv/bin/python -m agents.train --agent sac_residual_mpc --seed 0 \
@@ -43,4 +43,4 @@ latticeweld:
     eval_episodes: 100
     zero_init_actor: true
     critic_warmup_steps: 100000
-    action_prior_std: 0.1
+    action_prior_std: 0.02
