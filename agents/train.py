@@ -169,11 +169,32 @@ def make_timed_venv_class():
     return TimedVecEnv
 
 
+def validation_blocks(scenario: dict, episodes: int, sets: Any = None) -> list[tuple[dict, int, int]]:
+    """The validation's (options, episodes, first seed offset) blocks: the training
+    distribution `scenario`, and with ``train_env_sets`` each set's options on its share of the
+    `episodes` (at least one), on consecutive seeds."""
+    shares = [(dict(x["env_kwargs"]), max(1, round(float(x["share"]) * episodes))) for x in sets or []]
+    rest = max(1, episodes - sum(n for _, n in shares))
+    blocks, offset = [], 0
+    for options, n in [({}, rest), *shares]:
+        blocks.append(({**scenario, **options}, n, offset))
+        offset += n
+    return blocks
+
+
 def make_selection_callback(
-    venv_norm, env_kwargs, out: Path, eval_freq: int, episodes: int, env_id: str, scenario: dict
+    venv_norm,
+    env_kwargs,
+    out: Path,
+    eval_freq: int,
+    episodes: int,
+    env_id: str,
+    scenario: dict,
+    sets: Any = None,
 ):
     """Evaluates the policy every `eval_freq` steps on seeded validation episodes of the
-    training distribution (`scenario`) and saves the best checkpoint; the VecNormalize
+    training distribution (`scenario`; with ``train_env_sets``, each set on its share of the
+    episodes: :func:`validation_blocks`) and saves the best checkpoint; the VecNormalize
     statistics are read from the training env at each evaluation (kept in sync)."""
     from stable_baselines3.common.callbacks import BaseCallback
 
@@ -213,7 +234,12 @@ def make_selection_callback(
                 epsilon=venv_norm.epsilon,
                 env_kwargs=env_kwargs,
             )
-            s = summarize(evaluate(policy, scenario, episodes, env_id, seed_base=VALIDATION_SEED_BASE))
+            rows = [
+                r
+                for options, n, offset in validation_blocks(scenario, episodes, sets)
+                for r in evaluate(policy, options, n, env_id, seed_base=VALIDATION_SEED_BASE + offset)
+            ]
+            s = summarize(rows)
             row = {
                 "timesteps": int(self.num_timesteps),
                 "wall_s": round(time.perf_counter() - train_t0, 1),
@@ -449,6 +475,7 @@ def train(
         int(cfg.get("eval_episodes", 100)),
         env_id,
         distribution,
+        cfg.get("train_env_sets"),
     )
     callbacks = [selection]
     if warmup:

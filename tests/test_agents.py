@@ -984,3 +984,14 @@ def test_a_training_env_set_gets_its_own_construction_options_and_bad_sets_are_r
     ):
         with pytest.raises(ValueError, match="train_env_sets"):
             train.training_envs("LatticeWeld/CornerTurn-v3", 8, {}, bad)
+
+
+def test_validation_covers_each_training_env_set_on_its_share_of_the_seeds():
+    scenario = {"v_ref_range": (0.004, 0.012)}
+    sets = [{"share": 0.25, "env_kwargs": {"control_dt": 0.01, "max_episode_steps": 15000}}]
+    blocks = train.validation_blocks(scenario, 100, sets)
+    assert blocks == [
+        (scenario, 75, 0),
+        ({**scenario, "control_dt": 0.01, "max_episode_steps": 15000}, 25, 75),
+    ]
+    assert train.validation_blocks(scenario, 100) == [(scenario, 100, 0)]

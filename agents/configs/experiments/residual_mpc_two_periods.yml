@@ -1,10 +1,10 @@
 # Does the residual hold the band at the paper's 10 ms control period once it trains there
 # too? residual_mpc.yml (PPO on the measured MPC's residual) with 4 of its 16 training envs at
 # control_dt = 0.01 s (train_env_sets). Seeds 2, 3 and 4 of residual_mpc.yml, trained at
-# 0.1 s only, weld 0%, 0% and 65% of the benchmark's paper_period episodes. Validation stays on
-# the 0.1 s period. The answer is in docs/benchmark.md.
+# 0.1 s only, weld 0%, 0% and 65% of the benchmark's paper_period episodes. Validation covers
+# both periods, a quarter of its episodes at 10 ms. The answer is in docs/benchmark.md.
 #   .venv/bin/python -m agents.train --agent residual_mpc --seed 2 \
-#       --config agents/configs/experiments/residual_mpc_two_periods.yml --out runs/residual_mpc/two_periods_seed2
+#       --config agents/configs/experiments/residual_mpc_two_periods.yml --out runs/residual_mpc/two_periods_v_seed2
 LatticeWeld/CornerTurn-v3:
   n_envs: 16
   n_timesteps: 1000000
