@@ -108,7 +108,8 @@ def imitated_dir(name: str) -> Path:
 #: many steps), SAC's prior at the base (``action_prior_std``, train.regularise_toward_base),
 #: per-episode options of a share of the training envs only (a training aid such as a
 #: start-state curriculum; validation and the benchmark never see them), and construction
-#: options of sets of the training envs (``train_env_sets``: another control period).
+#: options of sets of the training envs (``train_env_sets``: another control period) or of
+#: the validation episodes only (``validation_env_sets``).
 OWN_KEYS = (
     "eval_freq",
     "eval_episodes",
@@ -117,6 +118,7 @@ OWN_KEYS = (
     "action_prior_std",
     "train_only_env_kwargs",
     "train_env_sets",
+    "validation_env_sets",
     "train_only_share",
 )
 

@@ -18,7 +18,8 @@ best (acceptable-weld rate, completion, return) is the run's model
 ``latticeweld:``; a start-state curriculum for PPO and SAC, and optionally
 ``sampling: control_step``) go to the training envs only, never to validation;
 ``train_env_sets`` gives shares of the training envs construction options of their own (a
-control period), and ``action_prior_std`` measures SAC's soft objective against a prior at
+control period), ``validation_env_sets`` (the same form) shares of the validation episodes
+only, and ``action_prior_std`` measures SAC's soft objective against a prior at
 its residual's base (:func:`regularise_toward_base`). The run directory is laid
 out as RL Zoo's (``runs/<agent>/<algo>/<EnvName>_<N>``, so ``rl_zoo3.enjoy -f runs/<agent>``
 plays it): ``<EnvName>.zip`` and ``best_model.zip`` (the selected checkpoint),
@@ -344,6 +345,16 @@ def make_critic_warmup_callback(steps: int):
     return CriticWarmup()
 
 
+def check_env_sets(name: str, sets: Any) -> None:
+    """``train_env_sets`` and ``validation_env_sets``: lists of {share, env_kwargs} mappings."""
+    if not isinstance(sets, list) or not all(
+        isinstance(x, dict) and set(x) == {"share", "env_kwargs"} for x in sets
+    ):
+        raise ValueError(
+            f"invalid {name} = {sets!r}: valid values are lists of {{share, env_kwargs}} mappings"
+        )
+
+
 def training_envs(env_id: str, num_envs: int, kwargs: dict[str, Any], sets: Any = None) -> Any:
     """The training VecEnv: one batched env of `num_envs`, or with ``train_env_sets`` (a list
     of ``{share, env_kwargs}``: construction options such as ``control_dt`` for that share of
@@ -352,12 +363,7 @@ def training_envs(env_id: str, num_envs: int, kwargs: dict[str, Any], sets: Any 
 
     if not sets:
         return LatticeWeldVecEnv(env_id, num_envs=num_envs, **kwargs)
-    if not isinstance(sets, list) or not all(
-        isinstance(x, dict) and set(x) == {"share", "env_kwargs"} for x in sets
-    ):
-        raise ValueError(
-            f"invalid train_env_sets = {sets!r}: valid values are lists of {{share, env_kwargs}} mappings"
-        )
+    check_env_sets("train_env_sets", sets)
     counts = [round(float(x["share"]) * num_envs) for x in sets]
     rest = num_envs - sum(counts)
     if any(c < 1 for c in counts) or rest < 1:
@@ -405,6 +411,8 @@ def train(
         raise ValueError(
             f"invalid critic_warmup_steps = {warmup}: only PPO and SAC agents have one (got {algo})"
         )
+    if cfg.get("validation_env_sets"):
+        check_env_sets("validation_env_sets", cfg["validation_env_sets"])
     prior_std = cfg.get("action_prior_std")
     if prior_std is not None:
         if (
@@ -475,7 +483,7 @@ def train(
         int(cfg.get("eval_episodes", 100)),
         env_id,
         distribution,
-        cfg.get("train_env_sets"),
+        [*(cfg.get("train_env_sets") or []), *(cfg.get("validation_env_sets") or [])],
     )
     callbacks = [selection]
     if warmup:

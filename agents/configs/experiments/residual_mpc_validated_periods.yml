@@ -1,0 +1,49 @@
+# Does choosing the checkpoint on both control periods give a residual that holds the band at
+# the paper's 10 ms period too? residual_mpc.yml (PPO on the measured MPC's residual, trained at
+# 0.1 s) with a quarter of its validation episodes at control_dt = 0.01 s
+# (validation_env_sets). Seeds 2, 3 and 4 of residual_mpc.yml, selected on 0.1 s episodes
+# only, weld 0%, 0% and 65% of the benchmark's paper_period episodes. The answer is in
+# docs/benchmark.md.
+#   for S in 0 1 2 3 4; do .venv/bin/python -m agents.train --agent residual_mpc --seed $S \
+#       --config agents/configs/experiments/residual_mpc_validated_periods.yml --out runs/residual_mpc/valp_seed$S; done
+LatticeWeld/CornerTurn-v3:
+  n_envs: 16
+  n_timesteps: 1000000
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: true, gamma: 0.999}
+  env_kwargs:
+    action_mode: computed_torque
+    residual: mpc
+    residual_scale: 0.1
+    max_episode_steps: 1500
+    v_ref_range: [0.004, 0.012]
+    turn_offset_range: [0.165, 0.265]
+    noise_range: [0.0, 1.0]
+    mismatch_range: [0.0, 0.2]
+    init_spread_range: [0.0, 1.0]
+    measurement_delay_range: [0.0, 1.0]
+    actuator_lag_range: [0.0, 0.01]
+    encoder_counts_range: [15000.0, 40000.0]
+  n_steps: 256
+  batch_size: 1024
+  n_epochs: 10
+  gamma: 0.999
+  gae_lambda: 0.98
+  learning_rate: 0.0001
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_kwargs:
+    log_std_init: -2.0
+    net_arch: [64, 64]
+# agents.train only: validation every eval_freq steps, the best checkpoint kept.
+latticeweld:
+  LatticeWeld/CornerTurn-v3:
+    eval_freq: 100000
+    eval_episodes: 100
+    zero_init_actor: true
+    critic_warmup_steps: 200000
+    # A quarter of the validation episodes at the paper's 10 ms control period (training stays
+    # at 0.1 s): the checkpoint must hold the band at both.
+    validation_env_sets:
+      - share: 0.25
+        env_kwargs: {control_dt: 0.01, max_episode_steps: 15000}
