@@ -172,8 +172,9 @@ def make_timed_venv_class():
 
 def validation_blocks(scenario: dict, episodes: int, sets: Any = None) -> list[tuple[dict, int, int]]:
     """The validation's (options, episodes, first seed offset) blocks: the training
-    distribution `scenario`, and with ``train_env_sets`` each set's options on its share of the
-    `episodes` (at least one), on consecutive seeds."""
+    distribution `scenario`, and each of `sets` (``train_env_sets``, then
+    ``validation_env_sets``) with its options on its share of the `episodes` (at least one),
+    on consecutive seeds."""
     shares = [(dict(x["env_kwargs"]), max(1, round(float(x["share"]) * episodes))) for x in sets or []]
     rest = max(1, episodes - sum(n for _, n in shares))
     blocks, offset = [], 0
@@ -194,8 +195,8 @@ def make_selection_callback(
     sets: Any = None,
 ):
     """Evaluates the policy every `eval_freq` steps on seeded validation episodes of the
-    training distribution (`scenario`; with ``train_env_sets``, each set on its share of the
-    episodes: :func:`validation_blocks`) and saves the best checkpoint; the VecNormalize
+    training distribution (`scenario`; each of `sets` on its share of the episodes:
+    :func:`validation_blocks`) and saves the best checkpoint; the VecNormalize
     statistics are read from the training env at each evaluation (kept in sync)."""
     from stable_baselines3.common.callbacks import BaseCallback
 
@@ -306,10 +307,10 @@ def regularise_toward_base(model: Any, std: float) -> None:
     """SAC's soft objective relative to a prior at the zero action, the residual agent's base:
     its log-probability becomes log π(a) − log p(a), with p a Gaussian of standard deviation
     `std` per action component at 0, so the actor's loss and the critic's soft target charge
-    ``ent_coef`` × KL(π ‖ p) instead of rewarding entropy alone. The critic learns the base's
-    returns from small actions only; without the prior the actor climbs the critic's
-    extrapolation out of that support (docs/benchmark.md). Training only: acting, saving and
-    loading are SB3's."""
+    ``ent_coef`` × KL(π ‖ p) instead of rewarding entropy alone: the critic learns the base's
+    returns from small actions only, and the prior charges the actions far from them. On
+    sac_residual_mpc it slows the actor's drift from its base but does not stop it
+    (docs/benchmark.md). Training only: acting, saving and loading are SB3's."""
     actor = model.policy.actor
     log_prob_of = actor.action_log_prob
 
