@@ -354,6 +354,13 @@ def check_env_sets(name: str, sets: Any) -> None:
         raise ValueError(
             f"invalid {name} = {sets!r}: valid values are lists of {{share, env_kwargs}} mappings"
         )
+    shares = [x["share"] for x in sets]
+    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and 0 < v < 1 for v in shares):
+        raise ValueError(f"invalid {name} shares {shares}: valid values are numbers in (0, 1)")
+    if sum(shares) >= 1:
+        raise ValueError(
+            f"invalid {name} shares {shares}: their sum must stay below 1, leaving the rest a share"
+        )
 
 
 def training_envs(env_id: str, num_envs: int, kwargs: dict[str, Any], sets: Any = None) -> Any:

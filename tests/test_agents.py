@@ -881,11 +881,16 @@ def test_bad_validation_env_sets_are_refused_by_name(tmp_path):
     import yaml
 
     config = yaml.safe_load((common.CONFIGS / "residual_mpc.yml").read_text())
-    config["latticeweld"][common.agent_env("residual_mpc")]["validation_env_sets"] = [{"share": 0.25}]
-    path = tmp_path / "residual_mpc.yml"
-    path.write_text(yaml.safe_dump(config))
-    with pytest.raises(ValueError, match="validation_env_sets"):
-        train.train("residual_mpc", timesteps=256, out=tmp_path / "run", progress_bar=False, config=path)
+    for bad in (
+        [{"share": 0.25}],
+        [{"share": 5.0, "env_kwargs": {}}],
+        [{"share": 0.6, "env_kwargs": {}}] * 2,
+    ):
+        config["latticeweld"][common.agent_env("residual_mpc")]["validation_env_sets"] = bad
+        path = tmp_path / "residual_mpc.yml"
+        path.write_text(yaml.safe_dump(config))
+        with pytest.raises(ValueError, match="validation_env_sets"):
+            train.train("residual_mpc", timesteps=256, out=tmp_path / "run", progress_bar=False, config=path)
 
 
 def test_a_bad_critic_warmup_is_refused_by_name(tmp_path):
