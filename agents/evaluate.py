@@ -34,14 +34,16 @@ from agents.scenarios import GENERALISATION, SCENARIOS, SEED_BASE
 
 
 def episode_limit(env_id: str, options: dict[str, Any]) -> int:
-    """The registered episode length in seconds, at the scenario's control period."""
+    """The registered episode length in seconds, in steps of `options`' period (the action
+    period when it is set, else the control period)."""
     import gymnasium as gym
     import latticeweld as lw
 
     steps = gym.spec(env_id).max_episode_steps or 1
-    # The task's own control period, from the core (the registered limit is in its steps).
-    registered_dt = lw.CoreEnv(cast(Any, lw.spec.TASK_BY_ID[env_id].name)).env_spec.control_dt
-    return int(round(steps * registered_dt / options.get("control_dt", registered_dt)))
+    # The task's own step, from the core (the registered limit is in its steps).
+    registered_dt = lw.CoreEnv(cast(Any, lw.spec.TASK_BY_ID[env_id].name)).env_spec.step_dt
+    step_dt = options.get("action_period") or options.get("control_dt", registered_dt)
+    return int(round(steps * registered_dt / step_dt))
 
 
 def evaluate(

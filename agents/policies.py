@@ -659,6 +659,13 @@ class HybridCellPolicy:
                 "on top of a controller inside its env, which the cell env does not have; valid "
                 "skills act alone (residual 'none')"
             )
+        period = self.env_kwargs.get("action_period")
+        if period:
+            raise ValueError(
+                f"invalid corner skill: one trained with action_period = {period!r} "
+                "acts once per action period, and the cell's straight law acts at every control step; "
+                "valid skills act every control step (action_period 0)"
+            )
         if env is not None and (isinstance(corner, lw.MpcPolicy) or observer is not None):
             config = {k: v for k, v in task_of(env)[1].items() if k in MPC_SKILL_OPTIONS}
         if isinstance(corner, lw.MpcPolicy) and env is not None:

@@ -194,6 +194,11 @@ def test_a_hybrid_takes_any_corner_skill_by_name():
     # A residual skill needs its controller inside its env, which the cell env has not.
     with pytest.raises(ValueError, match="invalid corner skill: one trained as a residual"):
         policies.load_policy("hybrid:residual_mpc", "LatticeWeld/LatticeCell-v0")
+    # A skill that acts once per action period cannot take over a cell's every control step.
+    from types import SimpleNamespace
+
+    with pytest.raises(ValueError, match="invalid corner skill: one trained with action_period = 0.1"):
+        policies.HybridCellPolicy(SimpleNamespace(env_kwargs={"action_period": 0.1}))
 
 
 _AS_BUILT = {"measurement_delay": 1, "actuator_lag": 0.01, "encoder_counts": 20000}

@@ -197,3 +197,38 @@ def test_control_step_sampling_keeps_the_observations_and_is_fixed():
         gym.make(ENV_ID, sampling="sometimes")
     venv = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="vector_entry_point", sampling="control_step")
     assert venv.reset(seed=0)[0].shape == (2, fine.observation_space.shape[0])
+
+
+def test_an_action_period_holds_each_action_over_its_control_steps_at_any_entry_point():
+    # action_period 0.1 at the paper's 10 ms period: one step is ten 10 ms steps with the action
+    # held (the MPC inside still acting at each), the TimeLimit counts the agent's steps, and the
+    # batched env gives the same bits.
+    kwargs = {"action_mode": "computed_torque", "residual": "mpc", "control_dt": 0.01, "noise": 1.0}
+    held = gym.make("LatticeWeld/CornerTurn-v3", max_episode_steps=6, action_period=0.1, **kwargs)
+    fine = gym.make("LatticeWeld/CornerTurn-v3", max_episode_steps=60, **kwargs)
+    assert held.metadata["render_fps"] == 10 and fine.metadata["render_fps"] == 100
+    acts = actions(3, 6)
+    obs, _ = held.reset(seed=3)
+    np.testing.assert_array_equal(obs, fine.reset(seed=3)[0])
+    for i, a in enumerate(acts):
+        obs, _, te, tr, info = held.step(a)
+        for _ in range(10):
+            obs_f, _, te_f, tr_f, info_f = fine.step(a)
+        np.testing.assert_array_equal(obs, obs_f)
+        assert (te, tr) == (te_f, tr_f) == (False, i == 5)
+    assert info["episode_metrics"]["steps"] == info_f["episode_metrics"]["steps"] == 60
+    vector = {"num_envs": 2, "vectorization_mode": "vector_entry_point"}
+    venv = gym.make_vec("LatticeWeld/CornerTurn-v3", **vector, action_period=0.1, **kwargs)
+    batched, _ = venv.reset(seed=3)
+    for a in acts[:3]:
+        batched, *_ = venv.step(np.stack([a, a]))
+    one = lw.CornerTurnEnv(task="corner_turn_v3", action_period=0.1, **kwargs)
+    obs, _ = one.reset(seed=3)
+    for a in acts[:3]:
+        obs, *_ = one.step(a)
+    np.testing.assert_array_equal(batched[0], obs)
+    with pytest.raises(ValueError, match="action_period is fixed"):
+        one.reset(options={"action_period": 0.2})
+    refused = r"invalid action_period = 0.015.*whole multiple of control_dt \(0.01 s\)"
+    with pytest.raises(ValueError, match=refused):
+        gym.make("LatticeWeld/CornerTurn-v3", control_dt=0.01, action_period=0.015)

@@ -35,5 +35,5 @@ def spaces_of(spec: _core.EnvSpec) -> tuple[spaces.Box, spaces.Box]:
 
 
 def render_fps(spec: _core.EnvSpec) -> int:
-    """Frames per second of a rendering: one frame per control period."""
-    return round(1.0 / spec.control_dt)
+    """Frames per second of a rendering: one frame per step (control or action period)."""
+    return round(1.0 / spec.step_dt)

@@ -95,8 +95,8 @@ class EpisodeOptions(TypedDict, total=False):
     each option not fixed at construction, its ``<name>_range`` draw where it has one, and
     ``noise`` per channel."""
 
-    #: control steps before truncation (the task's registered limit); steps, valid whole numbers in [1,
-    #: 4000000000)
+    #: steps before truncation (the task's registered limit; each step is action_period long when that is
+    #: set); steps, valid whole numbers in [1, 4000000000)
     max_episode_steps: int
     #: reference weld speed (default 0.0075); m/s, valid (0, 0.05]
     v_ref: float
@@ -181,6 +181,10 @@ class EnvOptions(EpisodeOptions, total=False):
 
     #: control period; a whole multiple of physics_dt (default 0.1); s, valid (0, 1]
     control_dt: float
+    #: how often the agent acts: each action is held over this many seconds of control steps, a whole
+    #: number of them, and a step reports them as one (0, the default: every control step); a residual's
+    #: base still acts every control step; s, valid [0, 1]
+    action_period: float
     #: RK4 step (default 0.01, the paper's sampling time); s, valid (0, 0.05]
     physics_dt: float
     #: 'torque' or 'computed_torque' (eq 25); valid one of 'torque', 'computed_torque'

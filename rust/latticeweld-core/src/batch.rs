@@ -8,7 +8,7 @@ use crate::pool::{check_num_envs, Workers};
 
 pub use crate::pool::{default_threads, MAX_ENVS};
 
-/// The most RK4 substeps one batched step may run (num_envs × control_dt / physics_dt),
+/// The most RK4 substeps one batched step may run (num_envs × the step's period / physics_dt),
 /// so that one call, which cannot be interrupted, stays within seconds.
 pub const MAX_SUBSTEPS_PER_CALL: usize = 1 << 25;
 
@@ -69,14 +69,14 @@ impl BatchEnv {
         mode: AutoresetMode,
     ) -> Result<Self> {
         check_num_envs(num_envs)?;
-        if num_envs * config.substeps() > MAX_SUBSTEPS_PER_CALL {
+        let per_step = config.substeps() * config.control_steps_per_action() as usize;
+        if num_envs * per_step > MAX_SUBSTEPS_PER_CALL {
             return Err(Error::invalid(
                 "num_envs",
                 num_envs,
                 &format!(
-                    "[1, {}] at {} substeps per control step (at most 2^25 RK4 substeps per batched step)",
-                    MAX_SUBSTEPS_PER_CALL / config.substeps(),
-                    config.substeps()
+                    "[1, {}] at {per_step} substeps per step (at most 2^25 RK4 substeps per batched step)",
+                    MAX_SUBSTEPS_PER_CALL / per_step,
                 ),
             ));
         }

@@ -65,6 +65,11 @@ impl PyEnvSpec {
     fn control_dt(&self) -> f64 {
         self.config.control_dt
     }
+    /// Time one step covers, s: the action period, or the control period when it is 0.
+    #[getter]
+    fn step_dt(&self) -> f64 {
+        self.config.control_dt * self.config.control_steps_per_action() as f64
+    }
     #[getter]
     fn max_episode_steps(&self) -> u32 {
         self.config.max_episode_steps

@@ -10,7 +10,7 @@ impl Env {
     /// Ends the episode on a terminal outcome or the time limit.
     pub(super) fn finish(&mut self, outcome: Outcome, obs: Obs, reward: f64) -> StepResult {
         let terminated = outcome != Outcome::Running;
-        let truncated = !terminated && self.steps >= self.episode.max_episode_steps;
+        let truncated = !terminated && self.at_step_limit();
         let outcome = if truncated {
             Outcome::TimeLimit
         } else {

@@ -366,7 +366,17 @@ impl Env {
         }
     }
 
-    /// One control step. On an invalid action returns an error and changes nothing.
+    /// Whether the episode has taken its `max_episode_steps` steps (each of
+    /// `control_steps_per_action` control steps).
+    pub(super) fn at_step_limit(&self) -> bool {
+        let per_action = self.config.control_steps_per_action() as u64;
+        self.steps as u64 >= self.episode.max_episode_steps as u64 * per_action
+    }
+
+    /// One step: the action held over `control_steps_per_action` control steps (one unless
+    /// `action_period` is set; fewer when the episode ends first), a residual's base acting at
+    /// each, and reported as one step whose reward is the task's for one period of that
+    /// length. On an invalid action returns an error and changes nothing.
     pub fn step(&mut self, action: &[f32]) -> Result<StepResult> {
         check_action(action)?;
         if self.needs_reset {
@@ -374,30 +384,38 @@ impl Env {
                 "call reset() before step(); the episode has ended or never started".into(),
             ));
         }
-        let a = self.applied_action(action);
-        let tau = self.torques(a);
-        self.last_torque = tau;
-        self.last_action = a.map(|v| v as f32);
+        let per_action = self.config.control_steps_per_action();
         let prev_progress = self.progress;
-        let mut summary = StepSummary {
-            effort: (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) / 3.0,
-            max_episode_steps: self.episode.max_episode_steps,
-            ..Default::default()
+        let mut summary = StepSummary::default();
+        let (mut effort, mut taken) = (0.0, 0u32);
+        let (outcome, obs) = loop {
+            let a = self.applied_action(action);
+            let tau = self.torques(a);
+            self.last_torque = tau;
+            self.last_action = a.map(|v| v as f32);
+            effort += (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) / 3.0;
+            let outcome = self.integrate(&tau, &mut summary);
+            // Constraint residual |A(q) q̇| of (2)–(4), sampled once per control step.
+            self.acc.violation = self.acc.violation.max(
+                self.plant
+                    .constraint_residual_at(&self.state, self.phi_sin_cos()),
+            );
+            self.steps += 1;
+            taken += 1;
+            let obs = self.observe_after_step();
+            if outcome != Outcome::Running || taken == per_action || self.at_step_limit() {
+                break (outcome, obs);
+            }
         };
-        let outcome = self.integrate(&tau, &mut summary);
-        // Constraint residual |A(q) q̇| of (2)–(4), sampled once per control step.
-        self.acc.violation = self.acc.violation.max(
-            self.plant
-                .constraint_residual_at(&self.state, self.phi_sin_cos()),
-        );
-        self.steps += 1;
-        let obs = self.observe_after_step();
+        summary.effort = effort / taken as f64;
         summary.progress_delta = self.progress - prev_progress;
         summary.outcome = outcome;
-        summary.steps = self.steps;
+        // The reward counts steps, and the steps left of the limit, in the agent's steps.
+        summary.steps = self.steps.div_ceil(per_action);
+        summary.max_episode_steps = self.episode.max_episode_steps;
         let scales = RewardScales {
             v_ref: self.episode.v_ref,
-            control_dt: self.config.control_dt,
+            control_dt: self.config.control_dt * taken as f64,
             seam_lost_bound: self.episode.seam_lost_bound,
         };
         let r = reward(self.config.task.reward, &scales, &summary);

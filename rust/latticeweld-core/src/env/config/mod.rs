@@ -33,6 +33,9 @@ pub struct DrawRange {
 pub struct EnvConfig {
     pub task: &'static TaskDef,
     pub control_dt: f64,
+    /// How often the agent acts, s: each action is held for this many seconds of control
+    /// steps (a whole number of them); 0, the default, is every control step.
+    pub action_period: f64,
     pub physics_dt: f64,
     pub max_episode_steps: u32,
     pub action_mode: ActionMode,
@@ -96,6 +99,7 @@ impl EnvConfig {
         let mut c = Self {
             task,
             control_dt: 0.1,
+            action_period: 0.0,
             physics_dt: 0.01,
             max_episode_steps: task.max_episode_steps,
             action_mode: ActionMode::Torque,
@@ -134,6 +138,15 @@ impl EnvConfig {
 
     pub fn substeps(&self) -> usize {
         (self.control_dt / self.physics_dt).round() as usize
+    }
+
+    /// Control steps each action is held for (`action_period` / `control_dt`, at least 1).
+    pub fn control_steps_per_action(&self) -> u32 {
+        if self.action_period == 0.0 {
+            1
+        } else {
+            (self.action_period / self.control_dt).round().max(1.0) as u32
+        }
     }
 
     pub fn obs_dim(&self) -> usize {

@@ -86,10 +86,11 @@ const NON_NEGATIVE: Valid = Valid::Interval {
 };
 
 /// Every option, in docs order. Name-valued options store their index as the number.
-pub const OPTIONS: [OptionSpec; 27] = [
+pub const OPTIONS: [OptionSpec; 28] = [
     OptionSpec { name: "control_dt", unit: "s", valid: Valid::Interval { lo: 0.0, hi: 1.0, closed_low: false }, doc: "control period; a whole multiple of physics_dt (default 0.1)", fixed: true, drawable: false, get: |c| c.control_dt, set: |c, v| c.control_dt = v },
+    OptionSpec { name: "action_period", unit: "s", valid: Valid::Interval { lo: 0.0, hi: 1.0, closed_low: true }, doc: "how often the agent acts: each action is held over this many seconds of control steps, a whole number of them, and a step reports them as one (0, the default: every control step); a residual's base still acts every control step", fixed: true, drawable: false, get: |c| c.action_period, set: |c, v| c.action_period = v },
     OptionSpec { name: "physics_dt", unit: "s", valid: Valid::Interval { lo: 0.0, hi: 0.05, closed_low: false }, doc: "RK4 step (default 0.01, the paper's sampling time)", fixed: true, drawable: false, get: |c| c.physics_dt, set: |c, v| c.physics_dt = v },
-    OptionSpec { name: "max_episode_steps", unit: "steps", valid: Valid::Whole { lo: 1.0, hi: 4.0e9 }, doc: "control steps before truncation (the task's registered limit)", fixed: false, drawable: false, get: |c| c.max_episode_steps as f64, set: |c, v| c.max_episode_steps = v as u32 },
+    OptionSpec { name: "max_episode_steps", unit: "steps", valid: Valid::Whole { lo: 1.0, hi: 4.0e9 }, doc: "steps before truncation (the task's registered limit; each step is action_period long when that is set)", fixed: false, drawable: false, get: |c| c.max_episode_steps as f64, set: |c, v| c.max_episode_steps = v as u32 },
     OptionSpec { name: "action_mode", unit: "-", valid: Valid::Name(ActionMode::NAMES), doc: "'torque' or 'computed_torque' (eq 25)", fixed: true, drawable: false, get: |c| c.action_mode.index() as f64, set: |c, v| c.action_mode = ActionMode::ALL[v as usize] },
     OptionSpec { name: "sampling", unit: "-", valid: Valid::Name(Sampling::NAMES), doc: "'substep' (default) or 'control_step': where the seam metrics, the reward's sums and the episode-end checks are sampled", fixed: true, drawable: false, get: |c| c.sampling.index() as f64, set: |c, v| c.sampling = Sampling::ALL[v as usize] },
     OptionSpec { name: "tau_wheel_max", unit: "N m", valid: POSITIVE, doc: "wheel torque limit (default 0.1)", fixed: true, drawable: false, get: |c| c.tau_wheel_max, set: |c, v| c.tau_wheel_max = v },

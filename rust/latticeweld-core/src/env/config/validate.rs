@@ -69,6 +69,20 @@ impl EnvConfig {
                 "at least control_dt / 10000 (at most 10000 substeps per control step)",
             ));
         }
+        let per_action = self.action_period / self.control_dt;
+        if self.action_period != 0.0
+            && (per_action < 1.0 - 1e-9
+                || (per_action - per_action.round()).abs() > 1e-9 * per_action)
+        {
+            return Err(Error::invalid(
+                "action_period",
+                self.action_period,
+                &format!(
+                    "0 (every control step) or a whole multiple of control_dt ({} s), at most 1 s",
+                    self.control_dt
+                ),
+            ));
+        }
         Ok(())
     }
 
