@@ -4,8 +4,9 @@ learned CornerTurn corner skill) on seeded randomised LatticeCell-v0 cells.
     .venv/bin/python -m agents.cell_benchmark [--episodes 100] [--out out/cell_benchmark]
 
 Every policy welds the same seeded cells (widths 0.8-1.2 m, lengths 1.0-1.2 m drawn per
-episode) in the corner benchmark's scenarios, except ``magnet``: the magnet model holds P0
-all episode, which a cell cannot use. Writes summary.csv and episodes.csv as each policy and
+episode) in the corner benchmark's scenarios, except ``magnet`` (the magnet model holds P0
+all episode, which a cell cannot use), and at its two other weld speeds, 5 and 10 mm/s (the
+time limit stretched for the slower cell). Writes summary.csv and episodes.csv as each policy and
 scenario ends (a run that stops keeps what it measured), then summary.md (every scenario),
 sections.md (the nominal mean per straight run and corner), topview.png (one nominal cell per
 policy, the bead coloured by its seam error) and cell.gif (one full cell).
@@ -28,7 +29,7 @@ from agents.cli_args import add_jobs_argument, positive_int
 from agents.common import plain_doc, progress
 from agents.evaluate import SUMMARY, evaluate_pairs, summarize, summary_table
 from agents.policies import load_policy
-from agents.scenarios import SCENARIOS, SEED_BASE
+from agents.scenarios import GENERALISATION, SCENARIOS, SEED_BASE
 
 if TYPE_CHECKING:
     from latticeweld.envs import LatticeWeldEnv
@@ -45,8 +46,25 @@ POLICIES = (
 )
 #: The randomised cells: sizes drawn per episode, from the env's seeded RNG.
 CELLS = {"cell_width_range": (0.8, 1.2), "cell_length_range": (1.0, 1.2)}
-#: The corner benchmark's scenarios a cell can take (not the magnet: see the docstring).
-CELL_SCENARIOS = {k: v for k, v in SCENARIOS.items() if "magnet_hold" not in v}
+
+
+def weld_speed_scenario(v_ref: float) -> dict[str, Any]:
+    """A cell at weld speed `v_ref` (m/s), with the cell's time limit (900 s, set for its default
+    7.5 mm/s) stretched as the weld is slower: a 5 mm/s cell takes 770-900 s."""
+    import latticeweld as lw
+
+    spec = lw.CoreEnv(cast(Any, lw.spec.TASK_BY_ID[ENV_ID].name)).env_spec
+    stretch = max(1.0, spec.options()["v_ref"] / v_ref)
+    return {"v_ref": v_ref, "max_episode_steps": int(np.ceil(spec.max_episode_steps * stretch))}
+
+
+#: The corner benchmark's scenarios a cell can take (not the magnet: see the docstring), and
+#: its weld speeds outside the default (the corner benchmark's generalisation speeds).
+CELL_SCENARIOS = {k: v for k, v in SCENARIOS.items() if "magnet_hold" not in v} | {
+    name: weld_speed_scenario(options["v_ref"])
+    for name, options in GENERALISATION.items()
+    if "v_ref" in options
+}
 COLUMNS = [st for st in SUMMARY if st.name != "duration_s"]
 
 

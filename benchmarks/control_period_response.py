@@ -44,6 +44,7 @@ def main() -> None:
     options["max_episode_steps"] = episode_limit(ENV_ID, options)
     n = args.episodes
     venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point", **options)
+    step_dt = options.get("action_period") or args.control_dt  # the time one step covers
     bind = getattr(policy, "bind", None)
     if bind is not None:
         policy = bind(venv)
@@ -62,12 +63,12 @@ def main() -> None:
                 if terminated[i] or truncated[i]:
                     done[i], ends[i] = (
                         True,
-                        f"{info['termination_reason'][i]} at {len(speeds[i]) * args.control_dt:.1f} s",
+                        f"{info['termination_reason'][i]} at {len(speeds[i]) * step_dt:.1f} s",
                     )
             start = terminated | truncated
             if done.all():
                 break
-    every = max(1, round(0.5 / args.control_dt))
+    every = max(1, round(0.5 / step_dt))
     print(f"`{args.policy}` at control_dt = {args.control_dt:g} s, each action held {args.hold} step(s):")
     print()
     print("| seed | end | weld speed every 0.5 s (mm/s) |")

@@ -199,6 +199,23 @@ def test_cell_benchmark_writes_the_report_the_top_view_and_the_gif(tmp_path):
         assert (out / name).stat().st_size > 0
 
 
+def test_a_slower_cells_time_limit_is_stretched_so_that_it_can_be_welded():
+    from agents import cell_benchmark
+    from agents.evaluate import evaluate
+
+    slow = cell_benchmark.CELL_SCENARIOS["v_ref_5mm_s"]
+    assert slow == {"v_ref": 0.005, "max_episode_steps": 13500}  # 900 s x 7.5 / 5
+    assert cell_benchmark.CELL_SCENARIOS["v_ref_10mm_s"]["max_episode_steps"] == 9000
+    # The second benchmark cell at 5 mm/s takes more than the 900 s the default speed needs.
+    options = {**slow, **cell_benchmark.CELLS}
+    (stretched,) = evaluate("hybrid_mpc", options, 1, cell_benchmark.ENV_ID, seed_base=10_001)
+    assert stretched["termination_reason"] == "success" and stretched["duration_s"] > 900
+    (default,) = evaluate(
+        "hybrid_mpc", {**options, "max_episode_steps": 9000}, 1, cell_benchmark.ENV_ID, seed_base=10_001
+    )
+    assert default["termination_reason"] == "time_limit"
+
+
 def test_cell_benchmark_keeps_the_pairs_it_measured_when_a_run_stops(tmp_path, monkeypatch):
     from agents import cell_benchmark
 
