@@ -27,6 +27,24 @@ def test_the_v3_recipes_configs_draw_the_one_training_distribution(agent):
     assert drawn == scenarios.V3_TRAINING_DISTRIBUTION
 
 
+@pytest.mark.parametrize("path", sorted((common.CONFIGS / "experiments").glob("*.yml")), ids=lambda p: p.stem)
+def test_every_experiment_config_builds_its_training_and_validation_envs(path):
+    # The configs docs/benchmark.md's experiments name: each env section's options, and each
+    # of its env sets', are valid options of that env (a typo or a refused value fails here).
+    import yaml
+    from latticeweld.sb3 import LatticeWeldVecEnv
+
+    sections = [k for k in yaml.safe_load(path.read_text()) if k != "latticeweld"]
+    assert sections
+    for env_id in sections:
+        cfg = common.config_section(path, env_id)
+        venv = train.training_envs(env_id, cfg["n_envs"], cfg["env_kwargs"], cfg.get("train_env_sets"))
+        assert venv.reset().shape == (cfg["n_envs"], venv.observation_space.shape[0])
+        for env_set in cfg.get("validation_env_sets") or []:
+            options = {**cfg["env_kwargs"], **env_set["env_kwargs"]}
+            LatticeWeldVecEnv(env_id, num_envs=1, **options).reset()
+
+
 def test_unknown_agent_is_a_clear_error():
     with pytest.raises(ValueError, match="agent"):
         common.load_config("dqn")
