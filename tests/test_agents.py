@@ -45,6 +45,19 @@ def test_every_experiment_config_builds_its_training_and_validation_envs(path):
             LatticeWeldVecEnv(env_id, num_envs=1, **options).reset()
 
 
+def test_an_evaluations_step_limit_is_the_registered_time_in_the_scenarios_steps():
+    # CornerTurn-v3: 1200 steps of 0.1 s. At 10 ms, 12000 control steps; acting every 0.1 s
+    # there (action_period), 1200 steps again; LatticeCell-v0's 900 s likewise.
+    assert evaluate.episode_limit("LatticeWeld/CornerTurn-v3", {}) == 1200
+    assert evaluate.episode_limit("LatticeWeld/CornerTurn-v3", {"control_dt": 0.01}) == 12000
+    assert (
+        evaluate.episode_limit("LatticeWeld/CornerTurn-v3", {"control_dt": 0.01, "action_period": 0.1})
+        == 1200
+    )
+    assert evaluate.episode_limit("LatticeWeld/CornerTurn-v3", {"action_period": 0.2}) == 600
+    assert evaluate.episode_limit("LatticeWeld/LatticeCell-v0", {"control_dt": 0.02}) == 45000
+
+
 def test_unknown_agent_is_a_clear_error():
     with pytest.raises(ValueError, match="agent"):
         common.load_config("dqn")
