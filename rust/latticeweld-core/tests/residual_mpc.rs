@@ -139,3 +139,59 @@ fn torque_actions_and_other_tasks_are_refused_by_name() {
     };
     assert!(err.contains("task") && err.contains("CornerTurn"), "{err}");
 }
+
+/// At a control period shorter than the MPC's 0.1 s block, the MPC applies its block's input
+/// at every control step of the block, so a constant residual adds the same k × action to it
+/// at each: the MPC's share of the applied action (applied − k × action) stays constant
+/// within each block, and a small constant residual is a disturbance the MPC rejects, as it
+/// is at 0.1 s, not one that grows step by step through the block.
+#[test]
+fn a_residual_is_added_to_the_mpcs_block_not_accumulated_into_it() {
+    let residual = [0.1f32, 0.1, 0.0];
+    let k = 0.1f32; // the default residual_scale
+    for control_dt in [0.01, 0.1] {
+        let steps = (100.0 / control_dt) as usize; // 100 s; the corner takes about 68 s
+        let mut env = make_env(config(
+            true,
+            &[
+                ("control_dt", ConfigValue::Num(control_dt)),
+                ("max_episode_steps", ConfigValue::Num(steps as f64)),
+            ],
+        ))
+        .unwrap();
+        let block_steps = (0.1 / control_dt).round() as usize;
+        env.reset(Some(10_000)).unwrap();
+        let mut shares = Vec::new();
+        let mut outcome = None;
+        for step in 0..steps {
+            let r = env.step(&residual).unwrap();
+            let share: Vec<f32> = (0..2)
+                .map(|i| r.info.applied_action[i] - k * residual[i])
+                .collect();
+            shares.push(share);
+            if step % block_steps == block_steps - 1 {
+                let block = &shares[shares.len() - block_steps..];
+                for s in block {
+                    for i in 0..2 {
+                        assert!(
+                            (s[i] - block[0][i]).abs() < 1e-6,
+                            "control_dt {control_dt}, step {step}: {block:?}"
+                        );
+                    }
+                }
+            }
+            if r.terminated || r.truncated {
+                outcome = Some(env.episode_metrics().outcome);
+                break;
+            }
+        }
+        // The MPC welds through the bias at both periods.
+        assert!(
+            matches!(
+                outcome,
+                None | Some(latticeweld_core::env::Outcome::Success)
+            ),
+            "control_dt {control_dt}: {outcome:?}"
+        );
+    }
+}

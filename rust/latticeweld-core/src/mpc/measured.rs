@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use super::observer::Observer;
-use super::{MpcPolicy, MpcVariant, Situation, A_DIM};
+use super::{MpcPolicy, MpcVariant, Situation};
 use crate::env::observation::{ch, CHANNELS};
 use crate::env::{ActionMode, EnvConfig, Layout, ACT_DIM};
 use crate::error::{Error, Result};
@@ -62,6 +62,7 @@ impl MpcPolicy {
         let block = self.current_block();
         self.observer.record(&self.config, block);
         self.last_action = Some(action);
+        self.applied_block = None;
         Ok(action)
     }
 
@@ -93,8 +94,11 @@ impl MpcPolicy {
         }
         self.observer.replace_last(&self.config, block);
         if self.have_plan {
-            // The next solve's input-change term starts from what was applied.
-            self.plan[..A_DIM].copy_from_slice(&block);
+            // The next solve's input-change term starts from what was applied. The plan's
+            // block stays what the MPC applies for the rest of its block (at a control period
+            // shorter than the block, writing the applied one into the plan would add another
+            // controller's share to the MPC's own at every remaining step).
+            self.applied_block = Some(block);
         }
         Ok(())
     }

@@ -91,6 +91,10 @@ pub struct MpcPolicy {
     observer: Observer,
     /// The measured variant's last action (what `record_applied` compares with).
     last_action: Option<[f32; ACT_DIM]>,
+    /// The input block actually applied at the last control step when it was not this
+    /// policy's own (`record_applied`): the next solve's input-change term starts from it,
+    /// while the block being applied stays the plan's.
+    applied_block: Option<[f64; A_DIM]>,
     pub stats: MpcStats,
 }
 
@@ -168,6 +172,7 @@ impl MpcPolicy {
             turning_point: None,
             observer: Observer::new(RATE_FILTER_GAIN),
             last_action: None,
+            applied_block: None,
             settings,
             stats: MpcStats::default(),
         })
@@ -181,6 +186,7 @@ impl MpcPolicy {
         self.turning_point = None;
         self.observer.reset();
         self.last_action = None;
+        self.applied_block = None;
     }
 
     /// The normalised input block being applied (zeros before the first plan).
@@ -289,7 +295,10 @@ impl MpcPolicy {
             r.tangent.push(t);
             r.normal.push([-t[1], t[0]]);
         }
-        r.previous_input.copy_from_slice(&self.plan[..A_DIM]);
+        match self.applied_block {
+            Some(applied) => r.previous_input = applied,
+            None => r.previous_input.copy_from_slice(&self.plan[..A_DIM]),
+        }
         r
     }
 

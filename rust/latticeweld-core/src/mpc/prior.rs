@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::observer::Observer;
-use super::{MpcPolicy, MpcVariant};
+use super::{MpcPolicy, MpcVariant, A_DIM};
 use crate::codec;
 use crate::env::{ActionMode, ActionPrior, EnvConfig, ACT_DIM};
 use crate::error::{Error, Result};
@@ -38,6 +38,7 @@ struct MpcPriorState {
     turning_point: Option<Vec2>,
     observer: Observer,
     last_action: Option<[f32; ACT_DIM]>,
+    applied_block: Option<[f64; A_DIM]>,
 }
 
 impl ActionPrior for MpcPolicy {
@@ -77,6 +78,7 @@ impl ActionPrior for MpcPolicy {
             turning_point: self.turning_point,
             observer: self.observer.clone(),
             last_action: self.last_action,
+            applied_block: self.applied_block,
         })
     }
 
@@ -98,6 +100,7 @@ impl ActionPrior for MpcPolicy {
         self.turning_point = s.turning_point;
         self.observer = s.observer;
         self.last_action = s.last_action;
+        self.applied_block = s.applied_block;
         Ok(())
     }
 }
