@@ -346,16 +346,22 @@ def run(
     summary_rows = []
     t0 = time.perf_counter()
     work = [(p, s) for s in scenarios for p in policies]
+    # The trade-off picture's MPC settings, evaluated after the benchmark's pairs.
+    sweep = [(name, "nominal") for name in TRADEOFF_MPC] if tradeoff and "nominal" in scenarios else []
     solve_times: dict[tuple[str, str], list[float]] = {}
     results: Iterable[list[dict[str, Any]]]
+    swept: Iterator[tuple[list[dict[str, Any]], list[float]]]
     if ray_address is not None:
         distributed.init(ray_address)
         results = distributed.evaluate_many(work, episodes, env_id, ray_block, evaluate=evaluate)
+        swept = evaluate_pairs(sweep, episodes, env_id, jobs)
     else:
+        # One pool for both, so that the sweep fills the cores the benchmark's last pairs leave.
+        swept = evaluate_pairs(work + sweep, episodes, env_id, jobs)
 
         def in_order() -> Iterator[list[dict[str, Any]]]:
-            pairs = evaluate_pairs(work, episodes, env_id, jobs)
-            for pair, (rows, times) in zip(work, pairs, strict=True):
+            for pair in work:
+                rows, times = next(swept)
                 solve_times[pair] = times
                 yield rows
 
@@ -372,6 +378,7 @@ def run(
         )
     bar.close()
     elapsed = time.perf_counter() - t0
+    swept_rows = [rows for rows, _ in swept]  # the rest of the pool's pairs; it then shuts down
 
     with open(out / "episodes.csv", "w", newline="") as f:
         # Every key of every row (the MPC's rows add its solver counts), blank where absent.
@@ -420,10 +427,9 @@ def run(
     series = {p: timeseries(p, env_id, SEED_BASE) for p in policies}
     plot_timeseries(series, out / "timeseries.png")
     plot_boxes(per_episode, out / "boxplots.png")
-    if tradeoff and "nominal" in scenarios:
+    if sweep:
         picture = {p: per_episode[(p, "nominal")] for p in policies}
-        sweep = [(name, "nominal") for name in TRADEOFF_MPC]
-        for (name, _), (rows, _) in zip(sweep, evaluate_pairs(sweep, episodes, env_id, jobs), strict=True):
+        for (name, _), rows in zip(sweep, swept_rows, strict=True):
             apply_tolerance(rows, seam_tol, band)
             picture[name] = rows
         v_ref_mm_s = picture[policies[0]][0]["v_ref_mm_s"]

@@ -197,14 +197,20 @@ def plot_topview(beads: dict[str, dict[str, Any]], path: Path) -> None:
     )
     norm = plt.Normalize(0.0, 5.0)
 
-    def draw(ax, run, stride: int, width: float) -> None:
+    def draw(ax, run, stride: int, width: float, window: tuple[float, float] | None = None) -> None:
         x0, x1, y0, y1 = run["cell"]
         ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], color="0.3", lw=width)
         b = run["bead"][::stride]
         if len(b) > 1:
-            segments = list(np.stack([b[:-1, :2], b[1:, :2]], axis=1))
-            lc = LineCollection(segments, cmap="viridis", norm=norm, linewidths=width)
-            lc.set_array(np.abs(b[1:, 2]) * 1e3)
+            segments = np.stack([b[:-1, :2], b[1:, :2]], axis=1)
+            error_mm = np.abs(b[1:, 2]) * 1e3
+            if window is not None:
+                # An inset shows ±CORNER_ZOOM_M around its corner: only the segments with an end
+                # near it (a whole bead per inset made the picture most of the cell run's tail).
+                near = (np.abs(segments - np.asarray(window)) <= 2 * CORNER_ZOOM_M).all(axis=2).any(axis=1)
+                segments, error_mm = segments[near], error_mm[near]
+            lc = LineCollection(list(segments), cmap="viridis", norm=norm, linewidths=width)
+            lc.set_array(error_mm)
             ax.add_collection(lc)
 
     for ax, (name, run) in zip(axes[0], beads.items(), strict=True):
@@ -227,7 +233,7 @@ def plot_topview(beads: dict[str, dict[str, Any]], path: Path) -> None:
             strict=True,
         ):
             inset = ax.inset_axes((fx, fy, 0.34, 0.28))
-            draw(inset, run, 1, 1.5)
+            draw(inset, run, 1, 1.5, window=(cx, cy))
             inset.set_xlim(cx - z, cx + z)
             inset.set_ylim(cy - z, cy + z)
             inset.set_aspect("equal")
