@@ -22,33 +22,9 @@ def test_the_v3_recipes_configs_draw_the_one_training_distribution(agent):
     # RL Zoo reads the YAML as it is, so each config spells the distribution out; it must be
     # agents.scenarios.V3_TRAINING_DISTRIBUTION, the one the recipes are compared on.
     env_kwargs = common.load_config(agent)["env_kwargs"]
-    interface = {"action_mode", "action_period", "residual", "residual_scale"}
+    interface = {"action_mode", "residual", "residual_scale"}
     drawn = {k: tuple(v) if isinstance(v, list) else v for k, v in env_kwargs.items() if k not in interface}
     assert drawn == scenarios.V3_TRAINING_DISTRIBUTION
-
-
-def test_the_residual_recipes_action_period_changes_nothing_at_its_training_period():
-    # residual_mpc's config holds each residual action over 0.1 s so that at the paper's 10 ms
-    # the residual still acts at the period it trained at; at 0.1 s that is the env without it,
-    # bit for bit, so the runs trained before the option was in the config are its runs.
-    from latticeweld.sb3 import LatticeWeldVecEnv
-
-    env_kwargs = common.load_config("residual_mpc")["env_kwargs"]
-    assert env_kwargs["action_period"] == 0.1
-    without = {k: v for k, v in env_kwargs.items() if k != "action_period"}
-    rng = np.random.default_rng(7)
-    actions = rng.uniform(-1.0, 1.0, (120, 3, 3)).astype(np.float32)
-    runs = []
-    for options in (env_kwargs, without):
-        venv = LatticeWeldVecEnv("LatticeWeld/CornerTurn-v3", num_envs=3, **options)
-        venv.seed(11)
-        rows = [venv.reset()]
-        for a in actions:
-            obs, reward, done, _ = venv.step(a)
-            rows.append(np.concatenate([obs.ravel(), reward, done]))
-        runs.append(np.concatenate([r.ravel() for r in rows]))
-    np.testing.assert_array_equal(runs[0], runs[1])
-    assert not np.array_equal(runs[0][:100], np.zeros(100))
 
 
 @pytest.mark.parametrize("path", sorted((common.CONFIGS / "experiments").glob("*.yml")), ids=lambda p: p.stem)

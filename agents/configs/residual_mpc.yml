@@ -11,9 +11,6 @@
 # episode: agents.scenarios.V3_TRAINING_DISTRIBUTION, which every v3 recipe's config spells out
 # (a test checks they agree). No rolling starts: with the start spread they are mostly unweldable
 # (benchmarks/rolling_start_feasibility.py), and the recipe with them degraded its base.
-# action_period: the residual acts every 0.1 s, the period it trains at, at any control period
-# (at the paper's 10 ms the MPC inside still acts at every control step); at 0.1 s it changes
-# nothing, bit for bit.
 LatticeWeld/CornerTurn-v3:
   n_envs: 16
   n_timesteps: 1000000
@@ -21,7 +18,6 @@ LatticeWeld/CornerTurn-v3:
   normalize: {norm_obs: true, norm_reward: true, gamma: 0.999}
   env_kwargs:
     action_mode: computed_torque
-    action_period: 0.1
     residual: mpc
     residual_scale: 0.1
     max_episode_steps: 1500

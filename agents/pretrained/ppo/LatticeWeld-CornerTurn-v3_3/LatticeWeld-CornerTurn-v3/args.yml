@@ -2,7 +2,6 @@ algo: ppo
 env: LatticeWeld/CornerTurn-v3
 env_kwargs:
   action_mode: computed_torque
-  action_period: 0.1
   actuator_lag_range:
   - 0.0
   - 0.01

@@ -3,7 +3,6 @@ clip_range: 0.2
 ent_coef: 0.0
 env_kwargs:
   action_mode: computed_torque
-  action_period: 0.1
   actuator_lag_range:
   - 0.0
   - 0.01
