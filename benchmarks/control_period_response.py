@@ -86,9 +86,9 @@ def main() -> None:
     print()
     print("| seed | end | weld speed every 0.5 s (mm/s) |")
     print("|---|---|---|")
-    for i in range(n):
-        shown = " ".join(f"{v:.2f}" for v in speeds[i][every - 1 :: every])
-        print(f"| {SEED_BASE + i} | {ends[i] or 'running'} | {shown} |")
+    for row in range(n):
+        shown = " ".join(f"{v:.2f}" for v in speeds[row][every - 1 :: every])
+        print(f"| {SEED_BASE + row} | {ends[row] or 'running'} | {shown} |")
 
 
 if __name__ == "__main__":
