@@ -43,17 +43,6 @@ def positive_float(text: str) -> float:
     return value
 
 
-def non_negative_float(text: str) -> float:
-    """A finite number >= 0 (a period where 0 means "every step")."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not (0 <= value < float("inf")):
-        raise argparse.ArgumentTypeError(f"{value} is out of range: valid values are finite numbers >= 0")
-    return value
-
-
 def unit_interval(text: str) -> float:
     """A number in (0, 1] (filter gains)."""
     try:

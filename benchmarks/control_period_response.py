@@ -2,12 +2,10 @@
 trained at: per seeded nominal episode, how it ended, and the tip's weld speed (step info
 ``weld_speed_mm_s``) sampled every 0.5 s, optionally with the policy queried only every
 ``--hold`` steps and its action held in between (a learned part run at its training period
-beside a faster loop). The env gets the policy's own options; ``--action-period`` sets the
-env's ``action_period`` (s; each step then covers that long, the action held over its
-control steps).
+beside a faster loop). The env gets the policy's own options.
 
     .venv/bin/python benchmarks/control_period_response.py --policy residual_mpc
-        [--control-dt 0.01] [--action-period 0] [--hold 10] [--episodes 4]
+        [--control-dt 0.01] [--hold 10] [--episodes 4]
 
 ``--policy`` is anything agents.policies.load_policy takes (a shipped agent, a run directory
 of agents.train such as runs/residual_mpc/warm_seed2, an analytic policy). Prints a Markdown
@@ -24,7 +22,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # agents/, as in r
 
 import numpy as np
 
-from agents.cli_args import non_negative_float, positive_float, positive_int
+from agents.cli_args import positive_float, positive_int
 from agents.evaluate import episode_limit
 from agents.policies import load_policy, one_torch_thread
 from agents.scenarios import SEED_BASE
@@ -38,19 +36,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--policy", required=True)
     ap.add_argument("--control-dt", type=positive_float, default=0.01, help="control period, s")
-    ap.add_argument(
-        "--action-period",
-        type=non_negative_float,
-        default=None,
-        help="the env's action_period, s (default: the policy's own; 0: every control step)",
-    )
     ap.add_argument("--hold", type=positive_int, default=1, help="steps each action is held")
     ap.add_argument("--episodes", type=positive_int, default=4)
     args = ap.parse_args()
     policy = load_policy(args.policy, ENV_ID)
     options = {**getattr(policy, "env_kwargs", {}), "control_dt": args.control_dt}
-    if args.action_period is not None:
-        options["action_period"] = args.action_period
     options["max_episode_steps"] = episode_limit(ENV_ID, options)
     n = args.episodes
     venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point", **options)
