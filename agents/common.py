@@ -69,6 +69,13 @@ AGENTS: dict[str, Agent] = {
             env_id="LatticeWeld/CornerTurn-v3",
         ),
         Agent(
+            "ppo_from_dagger",
+            "ppo",
+            6,
+            "PPO fine-tuning of dagger_mpc on its own distribution, through its observer, CornerTurn-v3",
+            env_id="LatticeWeld/CornerTurn-v3",
+        ),
+        Agent(
             "sac_residual_mpc",
             "sac",
             1,
@@ -109,7 +116,9 @@ def imitated_dir(name: str) -> Path:
 #: per-episode options of a share of the training envs only (a training aid such as a
 #: start-state curriculum; validation and the benchmark never see them), and construction
 #: options of sets of the training envs (``train_env_sets``: another control period) or of
-#: the validation episodes only (``validation_env_sets``).
+#: the validation episodes only (``validation_env_sets``); the policy a PPO fine-tuning starts
+#: from (``init_policy``: its actor, its observation statistics frozen, and its observation
+#: predictor, which the run's meta records as ``wheel_speed_filter`` and ``estimated_pose``).
 OWN_KEYS = (
     "eval_freq",
     "eval_episodes",
@@ -120,6 +129,9 @@ OWN_KEYS = (
     "train_env_sets",
     "validation_env_sets",
     "train_only_share",
+    "init_policy",
+    "wheel_speed_filter",
+    "estimated_pose",
 )
 
 #: Keys of an RL Zoo config section that are not the algorithm's keyword arguments.

@@ -268,6 +268,19 @@ class ObservationPredictor:
         starts = None if episode_start is None else [bool(s) for s in np.asarray(episode_start).reshape(-1)]
         return cast(np.ndarray, self._core.predict(obs, starts))
 
+    def restart(self, obs: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        """The first observations of the new episodes of the envs flagged in `rows`, each
+        read as :meth:`features` reads an episode's first (its predictor starts afresh); the
+        other envs are untouched and their rows returned as given. For a vector env that resets
+        an env inside its step: the old episode's last observation goes through
+        :meth:`features`, the new one's first through this."""
+        obs = np.ascontiguousarray(obs, np.float32)
+        if self._core is None or self._core.num_envs != len(obs):
+            raise ValueError(
+                f"invalid obs of {len(obs)} envs: restart follows features on the same batch of envs"
+            )
+        return cast(np.ndarray, self._core.restart(obs, [bool(r) for r in np.asarray(rows).reshape(-1)]))
+
     def _make(self, num_envs: int) -> Any:
         from latticeweld import _core
 

@@ -170,6 +170,93 @@ def make_timed_venv_class():
     return TimedVecEnv
 
 
+def make_observed_venv_class():
+    from stable_baselines3.common.vec_env import VecEnvWrapper
+
+    from agents.policies import ObservationPredictor
+
+    class ObservedVecEnv(VecEnvWrapper):
+        """A latticeweld VecEnv's observations read through an :class:`ObservationPredictor`
+        (the MPC's observer), as a :class:`LearnedPolicy` with that predictor reads them when
+        it acts; the actions stepped are recorded to it. In a step that ends an episode, the
+        old episode's last observation (``terminal_observation``) and the new one's first are
+        each read as the policy would read them."""
+
+        def __init__(self, venv, gain: float, estimated_pose: bool):
+            super().__init__(venv)
+            self.observer = ObservationPredictor(gain, venv, estimated_pose)
+
+        def reset(self):
+            obs = self.venv.reset()
+            return self.observer.features(obs, np.ones(self.num_envs, bool))
+
+        def step_async(self, actions):
+            self.observer.push(np.asarray(actions, np.float32))
+            self.venv.step_async(actions)
+
+        def step_wait(self):
+            obs, rewards, dones, infos = self.venv.step_wait()
+            done = np.asarray(dones, bool)
+            last = np.array(obs, np.float32)
+            for i in np.flatnonzero(done):
+                last[i] = infos[i]["terminal_observation"]
+            features = self.observer.features(last, None)
+            if done.any():
+                for i in np.flatnonzero(done):
+                    infos[i]["terminal_observation"] = features[i].copy()
+                features[done] = self.observer.restart(obs, done)[done]
+            return features, rewards, dones, infos
+
+    return ObservedVecEnv
+
+
+def load_init_policy(name: Any, env_id: str) -> Any:
+    """The policy a fine-tuning starts from (``init_policy``): an imitated agent's name
+    (``dagger_mpc``: its shipped run) or a run directory, loaded as a :class:`LearnedPolicy`.
+    It must be an SB3 PPO policy of `env_id`'s task with one network and no history."""
+    from agents.common import IMITATED, imitated_dir
+    from agents.policies import LearnedPolicy
+
+    if not isinstance(name, str) or not name:
+        raise ValueError(
+            f"invalid init_policy = {name!r}: valid values are {sorted(IMITATED)} or a run directory"
+        )
+    path = imitated_dir(name) if name in IMITATED else Path(name)
+    if not path.is_dir():
+        raise ValueError(
+            f"invalid init_policy = {name!r}: valid values are {sorted(IMITATED)} or a run directory "
+            f"({path} is not one)"
+        )
+    policy = LearnedPolicy(path)
+    own_env = policy.env_id or DEFAULT_ENV
+    if own_env != env_id:
+        raise ValueError(f"invalid init_policy = {name!r}: it acts on {own_env}, not on {env_id}")
+    if (
+        policy.meta.get("algo") != "ppo"
+        or policy.history.depth
+        or policy.meta["config"].get("ensemble", 1) != 1
+    ):
+        raise ValueError(
+            f"invalid init_policy = {name!r}: valid policies are single PPO networks without a history"
+        )
+    return policy
+
+
+def warm_start_actor(model: Any, init: Any, log_std: float) -> None:
+    """`model`'s actor (policy layers and action head) set to `init`'s, its log-std to
+    `log_std`; the critic stays `model`'s own (an imitated policy's is untrained)."""
+    import torch
+
+    src, dst = init.model.policy, model.policy
+    with torch.no_grad():
+        for a, b in (
+            (src.mlp_extractor.policy_net, dst.mlp_extractor.policy_net),
+            (src.action_net, dst.action_net),
+        ):
+            b.load_state_dict(a.state_dict())
+        dst.log_std.fill_(log_std)
+
+
 def validation_blocks(scenario: dict, episodes: int, sets: Any = None) -> list[tuple[dict, int, int]]:
     """The validation's (options, episodes, first seed offset) blocks: the training
     distribution `scenario`, and each of `sets` (``train_env_sets``, then
@@ -193,11 +280,14 @@ def make_selection_callback(
     env_id: str,
     scenario: dict,
     sets: Any = None,
+    observer: tuple[float, bool] | None = None,
 ):
     """Evaluates the policy every `eval_freq` steps on seeded validation episodes of the
     training distribution (`scenario`; each of `sets` on its share of the episodes:
     :func:`validation_blocks`) and saves the best checkpoint; the VecNormalize
-    statistics are read from the training env at each evaluation (kept in sync)."""
+    statistics are read from the training env at each evaluation (kept in sync). With
+    `observer` (gain, estimated pose) the policy reads its observations through it, as it
+    trains."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     from agents.evaluate import (
@@ -235,6 +325,8 @@ def make_selection_callback(
                 clip_obs=venv_norm.clip_obs,
                 epsilon=venv_norm.epsilon,
                 env_kwargs=env_kwargs,
+                wheel_speed_filter=None if observer is None else observer[0],
+                estimated_pose=observer is not None and observer[1],
             )
             rows = [
                 r
@@ -363,14 +455,26 @@ def check_env_sets(name: str, sets: Any) -> None:
         )
 
 
-def training_envs(env_id: str, num_envs: int, kwargs: dict[str, Any], sets: Any = None) -> Any:
+def training_envs(
+    env_id: str,
+    num_envs: int,
+    kwargs: dict[str, Any],
+    sets: Any = None,
+    observer: tuple[float, bool] | None = None,
+) -> Any:
     """The training VecEnv: one batched env of `num_envs`, or with ``train_env_sets`` (a list
     of ``{share, env_kwargs}``: construction options such as ``control_dt`` for that share of
-    the envs) the sets' batched envs side by side, the rest on the config's options first."""
+    the envs) the sets' batched envs side by side, the rest on the config's options first.
+    With `observer` (a wheel-speed filter gain, estimated pose) each batched env's
+    observations are read through an :class:`ObservationPredictor` configured for it."""
     from latticeweld.sb3 import LatticeWeldVecEnv
 
+    def batched(n: int, options: dict[str, Any]) -> Any:
+        venv = LatticeWeldVecEnv(env_id, num_envs=n, **options)
+        return venv if observer is None else make_observed_venv_class()(venv, *observer)
+
     if not sets:
-        return LatticeWeldVecEnv(env_id, num_envs=num_envs, **kwargs)
+        return batched(num_envs, kwargs)
     check_env_sets("train_env_sets", sets)
     counts = [round(float(x["share"]) * num_envs) for x in sets]
     rest = num_envs - sum(counts)
@@ -379,11 +483,8 @@ def training_envs(env_id: str, num_envs: int, kwargs: dict[str, Any], sets: Any 
             f"invalid train_env_sets shares {[x['share'] for x in sets]}: each set and the rest need at "
             f"least one of the {num_envs} envs"
         )
-    parts = [LatticeWeldVecEnv(env_id, num_envs=rest, **kwargs)]
-    parts += [
-        LatticeWeldVecEnv(env_id, num_envs=c, **{**kwargs, **x["env_kwargs"]})
-        for c, x in zip(counts, sets, strict=True)
-    ]
+    parts = [batched(rest, kwargs)]
+    parts += [batched(c, {**kwargs, **x["env_kwargs"]}) for c, x in zip(counts, sets, strict=True)]
     return make_concat_venv_class()(parts)
 
 
@@ -433,6 +534,20 @@ def train(
             )
         if algo != "sac":
             raise ValueError(f"invalid action_prior_std = {prior_std}: only SAC agents have one (got {algo})")
+    init_policy = None
+    observer: tuple[float, bool] | None = None
+    if cfg.get("init_policy") is not None:
+        if algo != "ppo":
+            raise ValueError(f"invalid init_policy: only PPO agents start from one (got {algo})")
+        init_policy = load_init_policy(cfg["init_policy"], env_id)
+        if init_policy.observer is not None:
+            observer = (init_policy.observer.gain, init_policy.observer.estimated_pose)
+        # The run acts as its initial policy reads: LearnedPolicy finds these in its meta.
+        cfg = {
+            **cfg,
+            "wheel_speed_filter": None if observer is None else observer[0],
+            "estimated_pose": observer is not None and observer[1],
+        }
     timesteps = int(timesteps or cfg["n_timesteps"])
     out = Path(out or next_run_dir(Path("runs") / agent, algo, env_id))
     model_file, params = run_files(out, env_id)
@@ -454,7 +569,9 @@ def train(
             f"{list(TRAINING_SETTINGS)} may differ between training and validation"
         )
 
-    raw = training_envs(env_id, int(cfg["n_envs"]), {**env_kwargs, **settings}, cfg.get("train_env_sets"))
+    raw = training_envs(
+        env_id, int(cfg["n_envs"]), {**env_kwargs, **settings}, cfg.get("train_env_sets"), observer
+    )
     # The training-only options go to the first train_only_share of the envs; the others keep
     # the validation distribution.
     share = float(cfg.get("train_only_share", 1.0))
@@ -468,8 +585,29 @@ def train(
     normalize = dict(cfg.get("normalize") or {})
     if "gamma" in cfg:  # as RL Zoo does: the return is normalised with the agent's discount
         normalize["gamma"] = cfg["gamma"]
+    if init_policy is not None and init_policy.obs_mean is not None:
+        if not normalize.get("norm_obs", True):
+            raise ValueError(
+                "invalid normalize.norm_obs = False: the init_policy reads normalised observations"
+            )
+        normalize.update(clip_obs=init_policy.clip, epsilon=init_policy.eps)
     venv = VecNormalize(VecMonitor(timed), **normalize)
-    kwargs = {k: v for k, v in cfg.items() if k not in ZOO_KEYS and k not in OWN_KEYS}
+    kwargs: dict[str, Any] = {k: v for k, v in cfg.items() if k not in ZOO_KEYS and k not in OWN_KEYS}
+    log_std_init = float((cfg.get("policy_kwargs") or {}).get("log_std_init", 0.0))
+    if init_policy is not None:
+        if init_policy.obs_mean is not None:
+            from agents.frozen_stats import FrozenRunningMeanStd
+
+            frozen: Any = FrozenRunningMeanStd(init_policy.obs_mean, init_policy.obs_var)
+            venv.obs_rms = frozen
+        # The network is the initial policy's; the config may set only what it does not fix.
+        fixed = dict(init_policy.model.policy_kwargs)
+        asked = dict(kwargs.get("policy_kwargs") or {})
+        clash = sorted(k for k in asked if k in fixed and asked[k] != fixed[k])
+        if clash:
+            theirs = ", ".join(f"{k}: {fixed[k]!r}" for k in clash)
+            raise ValueError(f"invalid policy_kwargs {clash}: the init_policy's are {{{theirs}}}")
+        kwargs["policy_kwargs"] = {**fixed, **asked}
     model = algo_class(algo)(
         cfg.get("policy", "MlpPolicy"),
         venv,
@@ -479,8 +617,17 @@ def train(
         verbose=0,
         **kwargs,
     )
+    if init_policy is not None:
+        if model.observation_space != init_policy.model.observation_space:
+            raise ValueError(
+                f"invalid init_policy = {cfg['init_policy']!r}: its observation space "
+                f"{init_policy.model.observation_space} is not the env's {model.observation_space}"
+            )
+        if cfg.get("zero_init_actor"):
+            raise ValueError("invalid zero_init_actor = True: the actor starts as the init_policy")
+        warm_start_actor(model, init_policy, log_std_init)
     if cfg.get("zero_init_actor"):
-        zero_init_actor(model, float((cfg.get("policy_kwargs") or {}).get("log_std_init", 0.0)))
+        zero_init_actor(model, log_std_init)
     if prior_std is not None:
         regularise_toward_base(model, float(prior_std))
     selection = make_selection_callback(
@@ -492,6 +639,7 @@ def train(
         env_id,
         distribution,
         [*(cfg.get("train_env_sets") or []), *(cfg.get("validation_env_sets") or [])],
+        observer,
     )
     callbacks = [selection]
     if warmup:

@@ -1059,3 +1059,131 @@ def test_validation_covers_each_training_env_set_on_its_share_of_the_seeds():
         ({**scenario, "control_dt": 0.01, "max_episode_steps": 15000}, 25, 75),
     ]
     assert train.validation_blocks(scenario, 100) == [(scenario, 100, 0)]
+
+
+def _fine_tune_config(tmp_path, **latticeweld):
+    import yaml
+
+    config = yaml.safe_load((common.CONFIGS / "ppo_from_dagger.yml").read_text())
+    env_id = common.agent_env("ppo_from_dagger")
+    config[env_id].update(n_envs=10, n_steps=128, batch_size=640)  # one env per 0.1 share
+    config["latticeweld"][env_id].update(latticeweld)
+    path = tmp_path / "ppo_from_dagger.yml"
+    path.write_text(yaml.safe_dump(config))
+    return path
+
+
+def test_the_fine_tuning_configs_distribution_is_its_initial_policys():
+    # RL Zoo's YAML spells it out; it must be agents.imitate's as_built_disturbed, the one
+    # dagger_mpc was trained on, with the same shares of envs in the same sets.
+    from agents import imitate
+
+    cfg = common.load_config("ppo_from_dagger")
+    options, sets = imitate.DISTRIBUTIONS["as_built_disturbed"]
+    drawn = {k: tuple(v) if isinstance(v, list) else v for k, v in cfg["env_kwargs"].items()}
+    assert drawn == {"action_mode": "computed_torque", **options}
+    configured = [(x["share"], x["env_kwargs"]) for x in cfg["train_env_sets"]]
+    rest = 1.0 - sum(share for share, _ in configured)
+    assert sorted(map(repr, [(round(rest, 6), {}), *configured])) == sorted(map(repr, sets))
+    assert policies.load_policy("dagger_mpc").meta["config"]["distribution"] == "as_built_disturbed"
+
+
+def test_the_training_observation_is_the_one_the_policy_reads_when_it_acts():
+    # The observed VecEnv against a twin batched env read by dagger_mpc's own predictor (its
+    # LearnedPolicy path) on the same seeds and actions: bit-identical observations, with
+    # episodes ending and restarting inside the steps; each ended episode's last observation
+    # (terminal_observation) against a one-env predictor fed that episode alone.
+    from latticeweld.sb3 import LatticeWeldVecEnv
+
+    init = train.load_init_policy("dagger_mpc", "LatticeWeld/CornerTurn-v3")
+    observer = (init.observer.gain, init.observer.estimated_pose)
+    options = {
+        "action_mode": "computed_torque",
+        "max_episode_steps": 25,
+        "noise_range": (0.0, 1.0),
+        "v_ref_range": (0.004, 0.012),
+        "measurement_delay": 1,
+    }
+    observed = train.training_envs("LatticeWeld/CornerTurn-v3", 3, options, None, observer)
+    twin = LatticeWeldVecEnv("LatticeWeld/CornerTurn-v3", num_envs=3, **options)
+    observed.seed(7)
+    twin.seed(7)
+    init.bind(twin)
+    seen, raw = observed.reset(), twin.reset()
+    start = np.ones(3, bool)
+    episodes: list[list] = [[(raw[i], None)] for i in range(3)]
+    ended = 0
+    for _ in range(60):
+        expected = init.observer.features(raw, start)
+        np.testing.assert_array_equal(seen, expected)
+        action = init.deterministic_action(expected)
+        init.observer.push(action)
+        seen, _, done, infos = observed.step(action)
+        raw, _, done_twin, infos_twin = twin.step(action)
+        np.testing.assert_array_equal(done, done_twin)
+        for i in range(3):
+            if done[i]:
+                ended += 1
+                alone = policies.ObservationPredictor(init.observer.gain, twin, init.observer.estimated_pose)
+                steps = [*episodes[i][1:], (infos_twin[i]["terminal_observation"], None)]
+                last = alone.features(episodes[i][0][0][None], np.ones(1, bool))
+                for (obs, _), (_, act) in zip(steps, episodes[i][1:] + [(None, action[i])], strict=True):
+                    alone.push(act[None])
+                    last = alone.features(np.asarray(obs, np.float32)[None], None)
+                np.testing.assert_array_equal(infos[i]["terminal_observation"], last[0])
+                episodes[i] = [(raw[i], None)]
+            else:
+                episodes[i].append((raw[i], action[i]))
+        start = done_twin
+    assert ended >= 6  # two ends per env at 25 steps
+
+
+def test_a_fine_tuning_starts_as_its_initial_policy_and_acts_through_its_observer(tmp_path):
+    # Held by the critic warm-up for the whole short run, the selected checkpoint is
+    # dagger_mpc itself: on the same seeded episodes (the robot as built, its delay predicted
+    # over) it welds exactly as dagger_mpc does.
+    path = _fine_tune_config(tmp_path, eval_freq=1280, eval_episodes=10, critic_warmup_steps=100_000)
+    out = train.train(
+        "ppo_from_dagger", timesteps=2560, out=tmp_path / "run", progress_bar=False, config=path
+    )
+    meta = json.loads((common.run_files(out, common.IMITATION_ENV)[1] / "meta.json").read_text())
+    assert meta["config"]["wheel_speed_filter"] == 0.25 and meta["config"]["estimated_pose"] is True
+    tuned, shipped = policies.load_policy(str(out)), policies.load_policy("dagger_mpc")
+    for policy in (tuned, shipped):
+        assert policy.observer is not None and policy.observer.estimated_pose
+    rows = [
+        [
+            {k: v for k, v in r.items() if k != "policy"}
+            for r in evaluate.evaluate(p, "realistic", 3, common.IMITATION_ENV)
+        ]
+        for p in (tuned, shipped)
+    ]
+    assert rows[0] == rows[1]
+    assert {r["completed"] for r in rows[0]} == {True}
+
+
+@pytest.mark.parametrize(
+    ("update", "message"),
+    [
+        ({"init_policy": "nowhere"}, r"init_policy = 'nowhere': valid values are \['dagger_mpc'"),
+        ({"init_policy": 3}, r"init_policy = 3: valid values"),
+        ({"zero_init_actor": True}, r"zero_init_actor = True: the actor starts as the init_policy"),
+    ],
+)
+def test_a_fine_tuning_refuses_what_it_cannot_start_from(tmp_path, update, message):
+    path = _fine_tune_config(tmp_path, **update)
+    with pytest.raises(ValueError, match=message):
+        train.train("ppo_from_dagger", timesteps=256, out=tmp_path / "run", progress_bar=False, config=path)
+
+
+def test_a_fine_tuning_refuses_a_network_other_than_its_initial_policys(tmp_path):
+    import yaml
+
+    path = _fine_tune_config(tmp_path)
+    config = yaml.safe_load(path.read_text())
+    config[common.IMITATION_ENV]["policy_kwargs"]["net_arch"] = [64, 64]
+    path.write_text(yaml.safe_dump(config))
+    with pytest.raises(
+        ValueError, match=r"policy_kwargs \['net_arch'\]: the init_policy's are \{net_arch: \[256, 256\]\}"
+    ):
+        train.train("ppo_from_dagger", timesteps=256, out=tmp_path / "run", progress_bar=False, config=path)

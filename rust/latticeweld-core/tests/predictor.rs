@@ -216,3 +216,72 @@ fn bad_input_is_refused_and_leaves_the_predictor_as_it_was() {
         .to_string();
     assert!(e.contains("task") && e.contains("CornerTurn"), "{e}");
 }
+
+/// A vector env that resets env 0 inside a step: the old episode's last observation through
+/// `predict`, then the new one's first through `restart`, must leave the batch as one that
+/// saw only the new episode's first observation with an episode start (as a policy acting on
+/// the vector env's returned observations does), and env 1 as if nothing had happened.
+#[test]
+fn restart_reads_a_new_episodes_first_observation_as_an_episode_start_does() {
+    let c = config(1.0, &[]);
+    let mut env = Env::new(c.clone()).unwrap();
+    let d = env.obs_dim();
+    let mut tuned = AnalyticPolicy::new(Variant::Tuned, &c).unwrap();
+    let (first, _) = env.reset(Some(3)).unwrap();
+    let mut stream = vec![first[..d].to_vec()];
+    let mut actions = Vec::new();
+    for _ in 0..30 {
+        let a = tuned.act(stream.last().unwrap());
+        actions.push(a);
+        stream.push(env.step(&a).unwrap().obs[..d].to_vec());
+    }
+    let (fresh, _) = env.reset(Some(9)).unwrap();
+    let pair = |a: &[f32], b: &[f32]| -> Vec<f32> { a.iter().chain(b).copied().collect() };
+    let mut split = BatchPredictor::new(&c, 0.25, 2, true).unwrap();
+    let mut started = split.clone();
+    let mut out = vec![0f32; 2 * d];
+    let mut reference = vec![0f32; 2 * d];
+    for t in 0..20 {
+        let obs = pair(&stream[t], &stream[t]);
+        split.predict(&obs, None, &mut out).unwrap();
+        started.predict(&obs, None, &mut reference).unwrap();
+        let a: Vec<f32> = actions[t].iter().chain(&actions[t]).copied().collect();
+        split.record(&a).unwrap();
+        started.record(&a).unwrap();
+    }
+    // Env 0's episode ends at step 20 (its last observation), env 1's goes on.
+    split
+        .predict(&pair(&stream[20], &stream[20]), None, &mut out)
+        .unwrap();
+    let ends_env1 = out[d..].to_vec();
+    let mut restarted = vec![0f32; 2 * d];
+    split
+        .restart(&pair(&fresh[..d], &stream[20]), &[true, false], &mut restarted)
+        .unwrap();
+    started
+        .predict(
+            &pair(&fresh[..d], &stream[20]),
+            Some(&[true, false]),
+            &mut reference,
+        )
+        .unwrap();
+    assert_eq!(restarted[..d], reference[..d]);
+    assert_eq!(restarted[d..], stream[20][..]);
+    assert_eq!(ends_env1[..], reference[d..]);
+    assert_eq!(format!("{split:?}"), format!("{started:?}"));
+
+    let before = format!("{split:?}");
+    let mut bad = pair(&fresh[..d], &stream[20]);
+    bad[2] = f32::NAN;
+    let e = split
+        .restart(&bad, &[true, false], &mut restarted)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("observation[") && e.contains("finite"), "{e}");
+    let e = split
+        .restart(&pair(&fresh[..d], &stream[20]), &[true], &mut restarted)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("rows") && e.contains("2 flags"), "{e}");
+    assert_eq!(format!("{split:?}"), before);
+}

@@ -216,6 +216,28 @@ impl PyObservationPredictor {
         Ok(out)
     }
 
+    /// A new episode's first observation for each env flagged in `rows` (shape (N,)): its
+    /// predictor starts afresh on it; the other envs are untouched and their rows returned
+    /// as given. For a vector env that resets inside its step: the old episodes' last
+    /// observations go through `predict`, the new episodes' first through this.
+    fn restart<'py>(
+        &mut self,
+        py: Python<'py>,
+        obs: PyReadonlyArray2<'py, f32>,
+        rows: Vec<bool>,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let (n, d) = (self.predictor.predictors.len(), self.predictor.obs_dim());
+        let o = crate::conversions::f32_matrix("observation", &obs, n, d)?;
+        let out = PyArray2::<f32>::zeros(py, [n, d], false);
+        {
+            // SAFETY: freshly created, contiguous, unshared.
+            let a = unsafe { out.as_slice_mut()? };
+            let predictor = &mut self.predictor;
+            py.detach(|| guarded(|| predictor.restart(o, &rows, a)))?;
+        }
+        Ok(out)
+    }
+
     /// Records the computed-torque actions applied to the last observations, shape (N, 3).
     fn record(&mut self, actions: PyReadonlyArray2<'_, f32>) -> PyResult<()> {
         let n = self.predictor.predictors.len();

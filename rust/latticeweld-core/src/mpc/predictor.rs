@@ -215,6 +215,29 @@ impl BatchPredictor {
         Ok(())
     }
 
+    /// A new episode's first observation for each env flagged in `rows`: its predictor starts
+    /// afresh on it. The other envs' predictors are untouched and their rows of `out` are
+    /// their observations as given. (A vector env that resets an env inside its step returns
+    /// the last observation of the old episode and the first of the new one in one step: the
+    /// first goes through [`Self::predict`], the second through this.) Every input is checked
+    /// before any predictor changes.
+    pub fn restart(&mut self, obs: &[f32], rows: &[bool], out: &mut [f32]) -> Result<()> {
+        let (n, d) = (self.predictors.len(), self.obs_dim());
+        let shape = format!("shape ({n}, {d})");
+        check_len("observation", obs.len(), n * d, &shape)?;
+        check_len("out", out.len(), n * d, &shape)?;
+        check_len("rows", rows.len(), n, &format!("{n} flags"))?;
+        check_finite_obs(obs)?;
+        out.copy_from_slice(obs);
+        for (k, p) in self.predictors.iter_mut().enumerate() {
+            if rows[k] {
+                p.reset();
+                p.predict(&obs[k * d..(k + 1) * d], &mut out[k * d..(k + 1) * d])?;
+            }
+        }
+        Ok(())
+    }
+
     /// Records the actions applied to the last observations, shape (N, 3).
     pub fn record(&mut self, actions: &[f32]) -> Result<()> {
         let n = self.predictors.len();
