@@ -256,7 +256,11 @@ fn restart_reads_a_new_episodes_first_observation_as_an_episode_start_does() {
     let ends_env1 = out[d..].to_vec();
     let mut restarted = vec![0f32; 2 * d];
     split
-        .restart(&pair(&fresh[..d], &stream[20]), &[true, false], &mut restarted)
+        .restart(
+            &pair(&fresh[..d], &stream[20]),
+            &[true, false],
+            &mut restarted,
+        )
         .unwrap();
     started
         .predict(
