@@ -1187,3 +1187,39 @@ def test_a_fine_tuning_refuses_a_network_other_than_its_initial_policys(tmp_path
         ValueError, match=r"policy_kwargs \['net_arch'\]: the init_policy's are \{net_arch: \[256, 256\]\}"
     ):
         train.train("ppo_from_dagger", timesteps=256, out=tmp_path / "run", progress_bar=False, config=path)
+
+
+def _exploration_noise_module():
+    import importlib.util
+
+    path = common.ROOT.parent / "benchmarks" / "exploration_noise.py"
+    spec = importlib.util.spec_from_file_location("exploration_noise", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_exploration_noise_of_zero_is_the_policy_and_noise_reaches_the_robot_and_its_observer():
+    noisy = _exploration_noise_module().NoisyActions
+    env = common.IMITATION_ENV
+    plain = evaluate.evaluate("dagger_mpc", "nominal", 2, env)
+    quiet = evaluate.evaluate(noisy(policies.load_policy("dagger_mpc"), 0.0), "nominal", 2, env)
+    strip = lambda rows: [{k: v for k, v in r.items() if k != "policy"} for r in rows]  # noqa: E731
+    assert strip(quiet) == strip(plain)
+    # A large noise breaks the speed band soon after the start-up window, and the policy's
+    # observer was told every noisy action it applied (its filtered wheel speeds follow them).
+    policy = policies.load_policy("dagger_mpc")
+    loud = noisy(policy, 0.05, seed=1)
+    clean: list[np.ndarray] = []
+    told: list[np.ndarray] = []
+    act, push = policy.deterministic_action, policy.observer.push
+    policy.deterministic_action = lambda x: (clean.append(act(x)), clean[-1])[1]
+    policy.observer.push = lambda a: (told.append(np.array(a)), push(a))[1]
+    rows = evaluate.evaluate(loud, "nominal", 2, env)
+    assert {r["termination_reason"] for r in rows} == {"speed_out_of_band"}
+    assert max(r["duration_s"] for r in rows) < 20.0
+    applied = np.concatenate(told)
+    offset = applied - np.concatenate(clean)
+    assert np.all(np.abs(applied) <= 1.0)
+    assert 0.04 < float(np.std(offset[np.abs(applied) < 1.0])) < 0.06

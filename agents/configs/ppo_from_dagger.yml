@@ -31,7 +31,7 @@ LatticeWeld/CornerTurn-v3:
   n_epochs: 10
   gamma: 0.999
   gae_lambda: 0.98
-  learning_rate: 0.00003
+  learning_rate: 0.000002
   clip_range: 0.1
   target_kl: 0.02
   ent_coef: 0.0
