@@ -8,7 +8,8 @@ residual_ppo (PPO on the env's ``residual="paper"`` option), residual_mpc (PPO o
 ``residual="mpc"``, on CornerTurn-v3, its default env; ``critic_warmup_steps`` holds the
 actor at its zero start while the critic learns), residual_tuned (the same on
 ``residual="tuned"``), ppo_dr_v3 (PPO from scratch on CornerTurn-v3's training distribution),
-sac_residual_mpc (SAC on residual_mpc's residual; the critic warm-up holds SAC's actor too).
+sac_residual_mpc (SAC on residual_mpc's residual; the critic warm-up holds SAC's actor too),
+ppo_from_dagger (PPO fine-tuning of the imitated dagger_mpc: ``init_policy``).
 Hyperparameters come from agents/configs/<agent>.yml, in RL Zoo's format (``rl_zoo3.train``
 reads the same file). Every ``eval_freq`` steps the current policy runs 100 seeded
 validation episodes of the training distribution (seeds disjoint from the benchmark's) on
@@ -20,7 +21,11 @@ best (acceptable-weld rate, completion, return) is the run's model
 ``train_env_sets`` gives shares of the training envs construction options of their own (a
 control period), ``validation_env_sets`` (the same form) shares of the validation episodes
 only, and ``action_prior_std`` measures SAC's soft objective against a prior at
-its residual's base (:func:`regularise_toward_base`). The run directory is laid
+its residual's base (:func:`regularise_toward_base`). ``init_policy`` (an imitated agent's
+name or a run directory) starts a PPO agent as that policy: its actor network, its
+observation statistics (frozen), and its observation predictor, through which the training
+envs and the validation are read (:func:`make_observed_venv_class`); the critic is the new
+model's own, and ``critic_warmup_steps`` lets it learn the policy's returns first. The run directory is laid
 out as RL Zoo's (``runs/<agent>/<algo>/<EnvName>_<N>``, so ``rl_zoo3.enjoy -f runs/<agent>``
 plays it): ``<EnvName>.zip`` and ``best_model.zip`` (the selected checkpoint),
 ``last_model.zip``, and ``<EnvName>/`` with vecnormalize.pkl (and .json) of the selected

@@ -398,7 +398,12 @@ class CornerTurnEnv(LatticeWeldEnv):
         episode_end="""
     * ``terminated`` (v3): ``seam_out_of_tolerance`` or ``speed_out_of_band`` when a welding
       tolerance breaks after the start-up window (the speed band is not applied within 2 mm
-      of the vertex, nor for 5 s after the corner handover).
+      of the vertex, nor for 5 s after the corner handover). The band is narrow against an
+      exploration that adds white noise to computed-torque actions (wheel accelerations): the
+      noise walks the weld speed out of it soon after the window ends. Measured with
+      ``benchmarks/exploration_noise.py`` on nominal episodes, ``dagger_mpc`` welds 100% at a
+      standard deviation of 0.002 of the action, 50% at 0.005 and none at 0.018, each episode
+      then ending at about 5 s; a PPO actor's default log-std of 0 is a deviation of 1.
     * ``truncated``: the time limit. Registered as ``LatticeWeld/CornerTurn-v0`` to ``-v3``,
       all with ``max_episode_steps=1200`` (120 s).
 """,
