@@ -1223,3 +1223,15 @@ def test_exploration_noise_of_zero_is_the_policy_and_noise_reaches_the_robot_and
     offset = applied - np.concatenate(clean)
     assert np.all(np.abs(applied) <= 1.0)
     assert 0.04 < float(np.std(offset[np.abs(applied) < 1.0])) < 0.06
+
+
+@pytest.mark.parametrize("name", ["mpc", "dagger_mpc"])
+def test_an_observer_refuses_a_measurement_delay_drawn_per_episode(name):
+    # Built for the construction delay, the MPC and dagger_mpc welded 0% of corners whose
+    # delay of one period was drawn per episode (100% with it fixed): both now refuse, naming
+    # the option; with the delay fixed they weld.
+    options = {"measurement_delay_range": (1.0, 1.0)}
+    with pytest.raises(ValueError, match=r"measurement_delay_range = \(1, 1\).*measurement_delay fixed"):
+        evaluate.evaluate(name, options, 2, common.IMITATION_ENV)
+    rows = evaluate.evaluate(name, {"measurement_delay": 1}, 2, common.IMITATION_ENV)
+    assert all(r["acceptable_weld"] for r in rows)

@@ -289,3 +289,40 @@ fn restart_reads_a_new_episodes_first_observation_as_an_episode_start_does() {
     assert!(e.contains("rows") && e.contains("2 flags"), "{e}");
     assert_eq!(format!("{split:?}"), before);
 }
+
+/// A delay drawn per episode is not in the observation: a predictor or a measured MPC built
+/// for the construction value would act on every delayed episode as if it had none (the MPC
+/// welded 0% of delayed corners so, against 100% with the delay fixed). Both refuse it; a
+/// fixed delay and the MPC prior (rebuilt from each episode's config) are unaffected.
+#[test]
+fn an_observer_refuses_a_delay_drawn_per_episode() {
+    use latticeweld_core::mpc::{BatchMpc, MpcSettings, MpcVariant};
+
+    let drawn = EnvConfig::from_pairs(
+        &CORNER_TURN_V2,
+        &[
+            (
+                "action_mode".to_string(),
+                ConfigValue::Str("computed_torque".into()),
+            ),
+            (
+                "measurement_delay_range".to_string(),
+                ConfigValue::Range(0.0, 1.0),
+            ),
+        ],
+    )
+    .unwrap();
+    let e = ObservationPredictor::new(&drawn, 0.25)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("measurement_delay_range = (0, 1)") && e.contains("measurement_delay fixed"),
+        "{e}"
+    );
+    let e = BatchMpc::new(MpcVariant::Measured, MpcSettings::default(), &drawn, 2, 1)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("measurement_delay_range"), "{e}");
+    BatchMpc::new(MpcVariant::Oracle, MpcSettings::default(), &drawn, 2, 1).unwrap();
+    ObservationPredictor::new(&config(1.0, &[]), 0.25).unwrap();
+}

@@ -25,6 +25,9 @@ impl BatchMpc {
         threads: usize,
     ) -> Result<Self> {
         crate::pool::check_num_envs(num_envs)?;
+        if variant == MpcVariant::Measured {
+            super::require_known_delay(config)?;
+        }
         let p = MpcPolicy::new(variant, settings, config)?;
         Ok(Self {
             policies: vec![p; num_envs],

@@ -127,6 +127,23 @@ fn require_corner_task(config: &EnvConfig, why: &str) -> Result<()> {
     }
 }
 
+/// The observer predicts over the robot's measurement delay, which it must know: a delay
+/// drawn per episode (`measurement_delay_range`) is not observed, and an observer built for
+/// the construction value would act on every delayed episode as if it had none. An MPC
+/// prior is rebuilt from each episode's config, which holds the drawn delay, so it is not
+/// checked here.
+fn require_known_delay(config: &EnvConfig) -> Result<()> {
+    match config.draws.iter().find(|d| d.0 == "measurement_delay") {
+        Some((_, r)) => Err(Error::invalid(
+            "measurement_delay_range",
+            format!("({}, {})", r.low, r.high),
+            "unset, with measurement_delay fixed (an observer acting on the observations \
+             predicts over the robot's own delay, which a per-episode draw hides from it)",
+        )),
+        None => Ok(()),
+    }
+}
+
 impl ModelConstants {
     /// The nominal model of a config: its robot's constants, and the largest
     /// wheel-acceleration box the torque limit allows for any sign combination, with 10% kept

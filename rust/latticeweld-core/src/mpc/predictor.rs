@@ -41,6 +41,7 @@ impl ObservationPredictor {
     /// For envs of `config`; `rate_gain` is the wheel-speed filter's gain per control step.
     pub fn new(config: &EnvConfig, rate_gain: f64) -> Result<Self> {
         super::require_corner_task(config, "the predictor's map is the job's one corner")?;
+        super::require_known_delay(config)?;
         if config.action_mode != ActionMode::ComputedTorque {
             return Err(Error::invalid(
                 "action_mode",
