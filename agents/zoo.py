@@ -10,7 +10,10 @@ It runs the script through :mod:`latticeweld.zoo` (the envs registered, which
 (``train_only_env_kwargs`` under ``latticeweld:``, such as the start-state curriculum) as
 ``agents.train`` does: to the training envs, not to RL Zoo's evaluation envs. It passes them
 as ``--env-kwargs`` (with the section's own ``env_kwargs``) and the section's ``env_kwargs``
-alone as ``--eval-env-kwargs``. A command line that sets either flag itself is run unchanged.
+alone as ``--eval-env-kwargs``. A command line that sets either flag itself is run
+unchanged. A config that starts from a policy (``init_policy``, as ``ppo_from_dagger``
+does) is refused: RL Zoo would train it from scratch instead; ``python -m agents.train``
+runs it.
 
     .venv/bin/python -m agents.zoo train --algo ppo --env LatticeWeld/CornerTurn-v2 \
         --gym-packages latticeweld -conf agents/configs/ppo.yml
@@ -68,6 +71,19 @@ def curriculum_args(args: list[str]) -> list[str]:
     return training + _kwargs_args("--eval-env-kwargs", evaluation)
 
 
+def init_policy_of(args: list[str]) -> str | None:
+    """The ``init_policy`` of the config section RL Zoo ``train`` arguments name, if any."""
+    from agents.common import config_section
+
+    conf, env_id = _flag_value(args, ("-conf", "--conf-file")), _flag_value(args, ("--env",))
+    if conf is None or env_id is None:
+        return None
+    try:
+        return config_section(Path(conf), env_id).get("init_policy")
+    except ValueError:
+        return None
+
+
 def main(argv: list[str] | None = None) -> None:
     from latticeweld.zoo import SCRIPTS, run
 
@@ -76,6 +92,12 @@ def main(argv: list[str] | None = None) -> None:
         sys.exit(f"usage: python -m agents.zoo {{{','.join(SCRIPTS)}}} [RL Zoo arguments]\n{__doc__}")
     script, rest = args[0], args[1:]
     if script == "train":
+        start = init_policy_of(rest)
+        if start is not None:
+            sys.exit(
+                f"invalid config: it starts from init_policy = {start!r}, which RL Zoo cannot do "
+                "(it would train from scratch); run it with python -m agents.train --agent <agent>"
+            )
         rest = rest + curriculum_args(rest)
     run(script, rest)
 

@@ -20,7 +20,11 @@ def run(*args: str, cwd: Path = ROOT) -> str:
     return proc.stdout
 
 
-@pytest.mark.parametrize("agent", common.AGENTS)
+#: Agents RL Zoo can train as configured: not those that start from a policy (init_policy).
+ZOO_TRAINABLE = [a for a in common.AGENTS if common.load_config(a).get("init_policy") is None]
+
+
+@pytest.mark.parametrize("agent", ZOO_TRAINABLE)
 def test_rl_zoo_trains_from_the_projects_configs(agent, tmp_path):
     algo, env_id = common.AGENTS[agent].algo, common.agent_env(agent)
     cfg = common.load_config(agent)
@@ -98,3 +102,22 @@ def test_the_tuning_recipe_finishes_two_trials_at_a_small_budget(tmp_path):
     )  # fmt: skip
     assert "Number of finished trials:  2" in out  # RL Zoo prints two spaces
     assert list((tmp_path / "ppo").glob("report_LatticeWeld-CornerTurn-v3_2-trials-*.csv"))
+
+
+def test_the_shim_refuses_a_config_that_starts_from_a_policy():
+    # RL Zoo cannot start PPO from dagger_mpc's network and observer: it would train from
+    # scratch under the agent's name, so the shim refuses and names the way that can.
+    from agents import zoo
+
+    args = [
+        "--algo",
+        "ppo",
+        "--env",
+        "LatticeWeld/CornerTurn-v3",
+        "-conf",
+        str(ROOT / "agents/configs/ppo_from_dagger.yml"),
+    ]
+    assert zoo.init_policy_of(args) == "dagger_mpc"
+    with pytest.raises(SystemExit, match="init_policy = 'dagger_mpc'.*python -m agents.train"):
+        zoo.main(["train", *args])
+    assert "ppo_from_dagger" not in ZOO_TRAINABLE and "residual_mpc" in ZOO_TRAINABLE

@@ -1,5 +1,6 @@
-# RL Zoo's format for the sections below; RL Zoo itself cannot run this agent: it starts from a
-# policy (latticeweld.init_policy) and reads its observations through that policy's observer.
+# RL Zoo's format for the sections below; RL Zoo cannot run this agent (python -m agents.zoo
+# train refuses it): it starts from a policy (latticeweld.init_policy) and reads its
+# observations through that policy's observer.
 # PPO fine-tuning of the shipped DAgger policy (dagger_mpc, agents/imitate.py): the actor starts
 # as dagger_mpc's network, the observations are read through its observation predictor (the
 # MPC's observer: filtered wheel speeds, the EKF pose, the delay predicted over) and normalised
