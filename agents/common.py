@@ -118,7 +118,8 @@ def imitated_dir(name: str) -> Path:
 #: options of sets of the training envs (``train_env_sets``: another control period) or of
 #: the validation episodes only (``validation_env_sets``); the policy a PPO fine-tuning starts
 #: from (``init_policy``: its actor, its observation statistics frozen, and its observation
-#: predictor, which the run's meta records as ``wheel_speed_filter`` and ``estimated_pose``).
+#: predictor); the observation predictor a run reads through (``wheel_speed_filter``, a gain,
+#: and ``estimated_pose``: the init_policy's, or the config's own; the run's meta records them).
 OWN_KEYS = (
     "eval_freq",
     "eval_episodes",

@@ -247,6 +247,43 @@ def load_init_policy(name: Any, env_id: str) -> Any:
     return policy
 
 
+def training_observer(cfg: dict[str, Any], init_policy: Any = None) -> tuple[float, bool] | None:
+    """The observation predictor a run reads through, as (wheel-speed filter gain, estimated
+    pose): the config's ``wheel_speed_filter`` and ``estimated_pose``, or the init_policy's
+    (a config may repeat those, not change them). None without either. Refused on a residual
+    env, where the predictor would be told the policy's action instead of the applied sum."""
+    gain, estimated = cfg.get("wheel_speed_filter"), cfg.get("estimated_pose")
+    if estimated is not None and not isinstance(estimated, bool):
+        raise ValueError(f"invalid estimated_pose = {estimated!r}: valid values are true and false")
+    if gain is not None and (
+        isinstance(gain, bool) or not isinstance(gain, (int, float)) or not 0 < gain <= 1
+    ):
+        raise ValueError(f"invalid wheel_speed_filter = {gain!r}: valid values are numbers in (0, 1]")
+    if init_policy is not None:
+        own = init_policy.observer
+        theirs = None if own is None else (own.gain, own.estimated_pose)
+        for name, asked, value in (
+            ("wheel_speed_filter", gain, None if theirs is None else theirs[0]),
+            ("estimated_pose", estimated, None if theirs is None else theirs[1]),
+        ):
+            if asked is not None and asked != value:
+                raise ValueError(
+                    f"invalid {name} = {asked!r}: the init_policy reads through {value!r}, as the run does"
+                )
+        return theirs
+    if gain is None:
+        if estimated:
+            raise ValueError("invalid estimated_pose = True: it needs a wheel_speed_filter")
+        return None
+    residual = (cfg.get("env_kwargs") or {}).get("residual", "none")
+    if residual != "none":
+        raise ValueError(
+            f"invalid wheel_speed_filter = {gain!r} with residual = {residual!r}: the predictor "
+            "would be told the policy's action, not the applied sum"
+        )
+    return (float(gain), bool(estimated))
+
+
 def warm_start_actor(model: Any, init: Any, log_std: float) -> None:
     """`model`'s actor (policy layers and action head) set to `init`'s, its log-std to
     `log_std`; the critic stays `model`'s own (an imitated policy's is untrained)."""
@@ -540,19 +577,17 @@ def train(
         if algo != "sac":
             raise ValueError(f"invalid action_prior_std = {prior_std}: only SAC agents have one (got {algo})")
     init_policy = None
-    observer: tuple[float, bool] | None = None
     if cfg.get("init_policy") is not None:
         if algo != "ppo":
             raise ValueError(f"invalid init_policy: only PPO agents start from one (got {algo})")
         init_policy = load_init_policy(cfg["init_policy"], env_id)
-        if init_policy.observer is not None:
-            observer = (init_policy.observer.gain, init_policy.observer.estimated_pose)
-        # The run acts as its initial policy reads: LearnedPolicy finds these in its meta.
-        cfg = {
-            **cfg,
-            "wheel_speed_filter": None if observer is None else observer[0],
-            "estimated_pose": observer is not None and observer[1],
-        }
+    observer = training_observer(cfg, init_policy)
+    # The run acts as it trained: LearnedPolicy finds the predictor in its meta.
+    cfg = {
+        **cfg,
+        "wheel_speed_filter": None if observer is None else observer[0],
+        "estimated_pose": observer is not None and observer[1],
+    }
     timesteps = int(timesteps or cfg["n_timesteps"])
     out = Path(out or next_run_dir(Path("runs") / agent, algo, env_id))
     model_file, params = run_files(out, env_id)

@@ -1235,3 +1235,48 @@ def test_an_observer_refuses_a_measurement_delay_drawn_per_episode(name):
         evaluate.evaluate(name, options, 2, common.IMITATION_ENV)
     rows = evaluate.evaluate(name, {"measurement_delay": 1}, 2, common.IMITATION_ENV)
     assert all(r["acceptable_weld"] for r in rows)
+
+
+def test_a_run_reads_through_the_predictor_its_config_names(tmp_path):
+    # Without an init_policy the config's own wheel_speed_filter is applied, in training and
+    # validation, and recorded, so the run acts through the same predictor.
+    import yaml
+
+    path = _fine_tune_config(tmp_path, eval_freq=1280, eval_episodes=10)
+    config = yaml.safe_load(path.read_text())
+    env_id = common.IMITATION_ENV
+    del config["latticeweld"][env_id]["init_policy"]
+    config["latticeweld"][env_id].update(wheel_speed_filter=0.5, estimated_pose=False, critic_warmup_steps=0)
+    path.write_text(yaml.safe_dump(config))
+    out = train.train(
+        "ppo_from_dagger", timesteps=1280, out=tmp_path / "run", progress_bar=False, config=path
+    )
+    policy = policies.load_policy(str(out))
+    assert policy.observer is not None and policy.observer.gain == 0.5 and not policy.observer.estimated_pose
+
+
+@pytest.mark.parametrize(
+    ("update", "message"),
+    [
+        ({"wheel_speed_filter": 0.5}, r"wheel_speed_filter = 0.5: the init_policy reads through 0.25"),
+        ({"estimated_pose": False}, r"estimated_pose = False: the init_policy reads through True"),
+        (
+            {"init_policy": None, "wheel_speed_filter": 1.5},
+            r"wheel_speed_filter = 1.5: valid values are numbers in \(0, 1\]",
+        ),
+        (
+            {"init_policy": None, "estimated_pose": True},
+            r"estimated_pose = True: it needs a wheel_speed_filter",
+        ),
+    ],
+)
+def test_a_runs_predictor_is_applied_exactly_or_refused(tmp_path, update, message):
+    path = _fine_tune_config(tmp_path, **update)
+    with pytest.raises(ValueError, match=message):
+        train.train("ppo_from_dagger", timesteps=256, out=tmp_path / "run", progress_bar=False, config=path)
+
+
+def test_a_residual_run_refuses_a_predictor():
+    cfg = {**common.load_config("residual_mpc"), "wheel_speed_filter": 0.25}
+    with pytest.raises(ValueError, match=r"wheel_speed_filter = 0.25 with residual = 'mpc'"):
+        train.training_observer(cfg)
