@@ -27,7 +27,7 @@ import numpy as np
 from latticeweld import markdown
 
 from agents import distributed
-from agents.cli_args import add_jobs_argument, positive_int
+from agents.cli_args import add_jobs_argument, positive_int, run_command
 from agents.common import (
     AGENTS,
     DEFAULT_ENV,
@@ -584,4 +584,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_command(main, "python -m agents.benchmark")

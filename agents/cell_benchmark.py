@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any, cast
 import numpy as np
 from latticeweld import markdown
 
-from agents.cli_args import add_jobs_argument, positive_int
+from agents.cli_args import add_jobs_argument, positive_int, run_command
 from agents.common import plain_doc, progress
 from agents.evaluate import SUMMARY, evaluate_pairs, summarize, summary_table
 from agents.policies import load_policy
@@ -283,4 +283,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_command(main, "python -m agents.cell_benchmark")

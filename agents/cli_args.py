@@ -1,12 +1,33 @@
 """Argument types of the agents' command lines: a bad value fails at parsing, with a usage
-message and exit status 2, before anything is trained or written."""
+message and exit status 2, before anything is trained or written. :func:`run_command` ends a
+command the same way when a value is refused later (an env option, a config key)."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
+
+#: Set (to anything but empty) for the traceback of a refused value instead of its message.
+TRACEBACK_VARIABLE = "LATTICEWELD_TRACEBACK"
+
+
+def run_command(main: Callable[[], None], prog: str) -> None:
+    """Runs a command's `main`. A ``ValueError`` (the project's error for a refused value: it
+    names the parameter and its valid range, from the env, a config or a policy) ends it with
+    ``<prog>: error: <message>`` and exit status 2, as a bad argument does, not a traceback;
+    with :data:`TRACEBACK_VARIABLE` set it is raised as it is."""
+    try:
+        main()
+    except ValueError as exc:
+        if os.environ.get(TRACEBACK_VARIABLE):
+            raise
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None
 
 
 def _whole(text: str) -> int:

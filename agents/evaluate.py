@@ -27,7 +27,7 @@ import numpy as np
 from latticeweld import markdown
 
 from agents import distributed
-from agents.cli_args import json_options, positive_int
+from agents.cli_args import json_options, positive_int, run_command
 from agents.common import DEFAULT_ENV, plain_doc, progress
 from agents.policies import load_policy, one_torch_thread, policy_env
 from agents.scenarios import GENERALISATION, SCENARIOS, SEED_BASE
@@ -318,4 +318,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_command(main, "python -m agents.evaluate")

@@ -40,7 +40,7 @@ import numpy as np
 from latticeweld import markdown
 from latticeweld.spec import OBS_CHANNEL_INDEX, OBS_CHANNELS
 
-from agents.cli_args import non_negative_int, positive_float, positive_int, unit_interval
+from agents.cli_args import non_negative_int, positive_float, positive_int, run_command, unit_interval
 from agents.common import IMITATED, IMITATION_ENV, imitated_dir, next_run_dir, run_files
 from agents.policies import normalize_observation, save_vecnormalize_json
 from agents.scenarios import AS_BUILT_RANGES, GENERALISATION, SCENARIOS, TRAINING_COMMON
@@ -832,4 +832,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_command(main, "python -m agents.imitate")

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 from latticeweld import markdown
 
-from agents.cli_args import positive_int
+from agents.cli_args import positive_int, run_command
 from agents.common import AGENTS, IMITATED, PRETRAINED, imitated_dir, plain_doc, run_files
 from agents.evaluate import STAT_BY_NAME, evaluate, summarize
 from agents.scenarios import SCENARIOS, SEED_BASE
@@ -398,4 +398,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_command(main, "python -m agents.model_card")

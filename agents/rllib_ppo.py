@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
-from agents.cli_args import non_negative_int, positive_int
+from agents.cli_args import non_negative_int, positive_int, run_command
 from agents.common import DEFAULT_ENV, load_config, plain_doc
 from agents.policies import RLLIB_ENV_OPTIONS as ENV_OPTIONS
 from agents.policies import RLlibPolicy
@@ -220,4 +220,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_command(main, "python -m agents.rllib_ppo")

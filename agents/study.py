@@ -22,7 +22,7 @@ import numpy as np
 from latticeweld import markdown
 
 from agents import common
-from agents.cli_args import existing_dir, non_negative_int, positive_int
+from agents.cli_args import existing_dir, non_negative_int, positive_int, run_command
 from agents.common import AGENTS, DEFAULT_ENV, agent_env, env_name, plain_doc, progress
 from agents.evaluate import selection_key
 
@@ -298,4 +298,4 @@ def best_seed(agent: str, env_id: str, seeds: list[int], out: Path) -> int:
 
 
 if __name__ == "__main__":
-    main()
+    run_command(main, "python -m agents.study")

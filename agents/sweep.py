@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 
 from agents import common, distributed
-from agents.cli_args import non_negative_int, positive_int
+from agents.cli_args import non_negative_int, positive_int, run_command
 from agents.common import AGENTS, DEFAULT_ENV, agent_env, plain_doc, progress
 from agents.study import report, run_dir
 
@@ -113,4 +113,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_command(main, "python -m agents.sweep")

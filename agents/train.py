@@ -50,7 +50,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from agents.cli_args import non_negative_int, positive_int
+from agents.cli_args import non_negative_int, positive_int, run_command
 from agents.common import (
     AGENTS,
     DEFAULT_ENV,
@@ -810,4 +810,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_command(main, "python -m agents.train")

@@ -25,6 +25,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from agents.cli_args import run_command
+
 
 def _flag_value(args: list[str], names: tuple[str, ...]) -> str | None:
     for i, a in enumerate(args):
@@ -103,4 +105,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_command(main, "python -m agents.zoo")

@@ -100,3 +100,28 @@ def test_a_missing_agents_dependency_names_the_extra(tmp_path):
     out = agent("benchmark", "--help", env={"PYTHONPATH": f"{tmp_path}:{ROOT}"})
     assert out.returncode != 0
     assert "latticeweld[agents]" in out.stderr and "No module named 'yaml'" not in out.stderr.splitlines()[-1]
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (
+            ("evaluate", "--policy", "mpc", "--env", "LatticeWeld/CornerTurn-v3", "--episodes", "2",
+             "--options", '{"measurement_delay_range": [1, 1]}'),
+            "invalid measurement_delay_range = (1, 1)",
+        ),
+        (("evaluate", "--policy", "tuned", "--episodes", "2", "--options", '{"noise": -1}'), "invalid noise"),
+    ],
+)  # fmt: skip
+def test_a_value_refused_after_parsing_ends_the_command_with_its_message(args, message, tmp_path):
+    # An env option is checked where the env is built, past argparse: the same exit status 2
+    # and one line naming the option and its valid range, no traceback; and nothing written.
+    out = agent(*args, cwd=tmp_path)
+    assert out.returncode == 2, out.stderr
+    lines = out.stderr.splitlines()
+    assert any(line.startswith(f"python -m agents.{args[0]}: error: {message}") for line in lines), out.stderr
+    assert "Traceback" not in out.stderr
+    assert list(tmp_path.iterdir()) == []
+    # With LATTICEWELD_TRACEBACK set, the ValueError is raised as it is.
+    out = agent(*args, cwd=tmp_path, env={"LATTICEWELD_TRACEBACK": "1"})
+    assert out.returncode == 1 and "Traceback" in out.stderr and f"ValueError: {message}" in out.stderr
