@@ -202,13 +202,14 @@ def make_observed_venv_class():
         def step_wait(self):
             obs, rewards, dones, infos = self.venv.step_wait()
             done = np.asarray(dones, bool)
+            ended = np.flatnonzero(done)
             last = np.array(obs, np.float32)
-            for i in np.flatnonzero(done):
+            for i in ended:
                 last[i] = infos[i]["terminal_observation"]
             features = self.observer.features(last, None)
-            if done.any():
-                for i in np.flatnonzero(done):
-                    infos[i]["terminal_observation"] = features[i].copy()
+            for i in ended:
+                infos[i]["terminal_observation"] = features[i].copy()
+            if len(ended):
                 features[done] = self.observer.restart(obs, done)[done]
             return features, rewards, dones, infos
 

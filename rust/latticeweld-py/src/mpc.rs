@@ -168,6 +168,28 @@ pub struct PyObservationPredictor {
     predictor: BatchPredictor,
 }
 
+impl PyObservationPredictor {
+    /// `step` run on the batch's observations (checked to shape (N, obs_dim)) into a fresh
+    /// (N, obs_dim) array, outside the GIL.
+    fn predicted<'py>(
+        &mut self,
+        py: Python<'py>,
+        obs: &PyReadonlyArray2<'py, f32>,
+        step: impl FnOnce(&mut BatchPredictor, &[f32], &mut [f32]) -> core::error::Result<()> + Send,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let (n, d) = (self.predictor.predictors.len(), self.predictor.obs_dim());
+        let o = crate::conversions::f32_matrix("observation", obs, n, d)?;
+        let out = PyArray2::<f32>::zeros(py, [n, d], false);
+        {
+            // SAFETY: freshly created, contiguous, unshared.
+            let a = unsafe { out.as_slice_mut()? };
+            let predictor = &mut self.predictor;
+            py.detach(|| guarded(|| step(predictor, o, a)))?;
+        }
+        Ok(out)
+    }
+}
+
 #[pymethods]
 impl PyObservationPredictor {
     #[new]
@@ -203,17 +225,8 @@ impl PyObservationPredictor {
         obs: PyReadonlyArray2<'py, f32>,
         episode_start: Option<Vec<bool>>,
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        let (n, d) = (self.predictor.predictors.len(), self.predictor.obs_dim());
-        let o = crate::conversions::f32_matrix("observation", &obs, n, d)?;
-        let out = PyArray2::<f32>::zeros(py, [n, d], false);
-        {
-            // SAFETY: freshly created, contiguous, unshared.
-            let a = unsafe { out.as_slice_mut()? };
-            let predictor = &mut self.predictor;
-            let starts = episode_start.as_deref();
-            py.detach(|| guarded(|| predictor.predict(o, starts, a)))?;
-        }
-        Ok(out)
+        let starts = episode_start.as_deref();
+        self.predicted(py, &obs, |p, o, a| p.predict(o, starts, a))
     }
 
     /// A new episode's first observation for each env flagged in `rows` (shape (N,)): its
@@ -226,16 +239,7 @@ impl PyObservationPredictor {
         obs: PyReadonlyArray2<'py, f32>,
         rows: Vec<bool>,
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        let (n, d) = (self.predictor.predictors.len(), self.predictor.obs_dim());
-        let o = crate::conversions::f32_matrix("observation", &obs, n, d)?;
-        let out = PyArray2::<f32>::zeros(py, [n, d], false);
-        {
-            // SAFETY: freshly created, contiguous, unshared.
-            let a = unsafe { out.as_slice_mut()? };
-            let predictor = &mut self.predictor;
-            py.detach(|| guarded(|| predictor.restart(o, &rows, a)))?;
-        }
-        Ok(out)
+        self.predicted(py, &obs, |p, o, a| p.restart(o, &rows, a))
     }
 
     /// Records the computed-torque actions applied to the last observations, shape (N, 3).

@@ -191,6 +191,25 @@ impl BatchPredictor {
         self.predictors[0].obs_dim()
     }
 
+    /// The shapes of a batch's observations, output and per-env flags (named), and the
+    /// observations' finiteness, checked before any predictor changes; the observation size.
+    fn check_batch(
+        &self,
+        obs: &[f32],
+        out: &[f32],
+        flags: Option<(&str, &[bool])>,
+    ) -> Result<usize> {
+        let (n, d) = (self.predictors.len(), self.obs_dim());
+        let shape = format!("shape ({n}, {d})");
+        check_len("observation", obs.len(), n * d, &shape)?;
+        check_len("out", out.len(), n * d, &shape)?;
+        if let Some((name, f)) = flags {
+            check_len(name, f.len(), n, &format!("{n} flags"))?;
+        }
+        check_finite_obs(obs)?;
+        Ok(d)
+    }
+
     /// Predicted observations for a batch; an env flagged in `episode_start` starts afresh.
     /// Every input is checked before any predictor changes.
     pub fn predict(
@@ -199,14 +218,7 @@ impl BatchPredictor {
         episode_start: Option<&[bool]>,
         out: &mut [f32],
     ) -> Result<()> {
-        let (n, d) = (self.predictors.len(), self.obs_dim());
-        let shape = format!("shape ({n}, {d})");
-        check_len("observation", obs.len(), n * d, &shape)?;
-        check_len("out", out.len(), n * d, &shape)?;
-        if let Some(s) = episode_start {
-            check_len("episode_start", s.len(), n, &format!("{n} flags"))?;
-        }
-        check_finite_obs(obs)?;
+        let d = self.check_batch(obs, out, episode_start.map(|s| ("episode_start", s)))?;
         for (k, p) in self.predictors.iter_mut().enumerate() {
             if episode_start.is_some_and(|s| s[k]) {
                 p.reset();
@@ -223,12 +235,7 @@ impl BatchPredictor {
     /// first goes through [`Self::predict`], the second through this.) Every input is checked
     /// before any predictor changes.
     pub fn restart(&mut self, obs: &[f32], rows: &[bool], out: &mut [f32]) -> Result<()> {
-        let (n, d) = (self.predictors.len(), self.obs_dim());
-        let shape = format!("shape ({n}, {d})");
-        check_len("observation", obs.len(), n * d, &shape)?;
-        check_len("out", out.len(), n * d, &shape)?;
-        check_len("rows", rows.len(), n, &format!("{n} flags"))?;
-        check_finite_obs(obs)?;
+        let d = self.check_batch(obs, out, Some(("rows", rows)))?;
         out.copy_from_slice(obs);
         for (k, p) in self.predictors.iter_mut().enumerate() {
             if rows[k] {
