@@ -3,24 +3,26 @@ observations, on ``LatticeWeld/CornerTurn-v3``.
 
 The expert is ``mpc_oracle`` (default): a deterministic solve from the true state, so it can
 label any state the learner visits. With ``--expert mpc`` it is the measured MPC, the one that
-acts on the same observations as the learner: its observer is told the actions actually
-applied (``MpcPolicy.record_applied``), so its labels are what it would do on the robot's
-measurements of the learner's states. The learner is an SB3 PPO policy (an MLP on the
-normalised observation) trained by regression on the expert's actions; it acts on the
-observation alone, as every other policy does (with ``--history``, also on its past
-observations and actions: :class:`agents.policies.History`; with ``--wheel-speed-filter``, on
-its observations through the MPC's observer: wheel speeds filtered against its own commands,
-and on a robot with a measurement delay every channel predicted over the delay,
+acts on the same observations as the learner: its observer is told the actions actually applied
+(``MpcPolicy.record_applied``), so its labels are what it would do on the robot's measurements
+of the learner's states. The learner is an SB3 PPO policy (an MLP on the normalised
+observation) trained by regression on the expert's actions; it acts on the observation alone,
+as every other policy does (with ``--history``, also on its past observations and actions:
+:class:`agents.policies.History`; with ``--wheel-speed-filter``, on its observations through
+the MPC's observer: wheel speeds filtered against its own commands, and on a robot with a
+measurement delay every channel predicted over the delay,
 :class:`agents.policies.ObservationPredictor`). Round 0 rolls out the expert; each later round
-rolls out the learner (mixed with the expert at probability ``beta``, halved per round),
-labels every visited state with the expert, aggregates and refits, the learning rate decaying
-over each refit. With ``--ensemble K`` the learner is K such policies, each initialised from its
-own seed and fitted to the same data, acting with their mean action
-(:class:`agents.policies.Ensemble`). Each round is validated on the acceptable-weld rate (v3 completion) over
-seeded validation episodes of the training distribution, of the benchmark's generalisation
-extremes (weld speeds, turning offsets, the rolling start of a cell's handover) and of five of
-its disturbances (noise, the robot as built, the magnet, friction, the initial spread); the
-best round is kept (the worst case first, then the mean).
+rolls out the learner (mixed with the expert at probability ``beta``, halved per round), labels
+every visited state with the expert, aggregates and refits, the learning rate decaying over
+each refit. With ``--action-noise STD`` every applied rollout action is perturbed by Gaussian
+noise, each state still labelled with the expert's clean action (DART). With ``--ensemble K``
+the learner is K such policies, each initialised from its own seed and fitted to the same data,
+acting with their mean action (:class:`agents.policies.Ensemble`). Each round is validated on
+the acceptable-weld rate (v3 completion) over seeded validation episodes of the training
+distribution, of the benchmark's generalisation extremes (weld speeds, turning offsets, the
+rolling start of a cell's handover) and of five of its disturbances (noise, the robot as built,
+the magnet, friction, the initial spread); the best round is kept (the worst case first, then
+the mean).
 
     python -m agents.imitate --seed 0 [--export]
 
@@ -194,6 +196,10 @@ APEX_HEADING, APEX_WINDOW = -0.5, 0.05
 ELAPSED_CHANNEL = OBS_CHANNEL_INDEX["elapsed"]
 ELAPSED_SCALE_S = float(OBS_CHANNELS[ELAPSED_CHANNEL][3].split()[0])  # the channel's scale, "60 s"
 START_WINDOW_S = 2.0
+#: The largest ``--action-noise`` (a standard deviation of the applied action, in the action's
+#: units): at 0.018 no measured welds outlive the start-up window (docs/benchmark.md,
+#: "Exploration the speed band survives"), so the bound leaves room and refuses nonsense.
+MAX_ACTION_NOISE = 0.1
 #: Member i of an ensemble is initialised from seed + i * MEMBER_SEED_STRIDE.
 MEMBER_SEED_STRIDE = 10_000
 #: The observation normalisation's clip and epsilon (VecNormalize's defaults), saved with the run.
@@ -214,10 +220,22 @@ def _normalize(obs: np.ndarray, rms: _Obs) -> np.ndarray:
 
 
 def _rollout(
-    venv, expert, learner, memory, observer, beta: float, steps: int, rng: np.random.Generator, seed: int
+    venv,
+    expert,
+    learner,
+    memory,
+    observer,
+    beta: float,
+    steps: int,
+    rng: np.random.Generator,
+    seed: int,
+    action_noise: float = 0.0,
 ):
     """The inputs (observation, filtered, and its History) of the states the mixed policy
-    visits, and the expert's action in each."""
+    visits, and the expert's action in each. With ``action_noise`` > 0 the applied action is
+    the mixed policy's plus N(0, action_noise²) per component, clipped to the action space
+    (DART, Laskey et al. 2017): the rollouts visit the states just off the policy's path, and
+    each is labelled with the expert's clean action there."""
     memory.reset()
     obs, _ = venv.reset(seed=seed)
     start = np.ones(venv.num_envs, bool)
@@ -233,6 +251,11 @@ def _rollout(
             own = learner(x)
             use_expert = rng.random(venv.num_envs) < beta
             action = np.where(use_expert[:, None], expert_action, own).astype(np.float32)
+        if action_noise > 0.0:
+            noise = rng.normal(0.0, action_noise, action.shape)
+            action = np.clip(action + noise, -1.0, 1.0).astype(np.float32)
+        # The applied action, noise included, is what the History, the observer and the
+        # measured expert's observer are told, as a robot's observer is told its commands.
         memory.push(seen, action)
         if observer is not None:
             observer.push(action)
@@ -380,6 +403,7 @@ def imitate(
     apex_weight: float = 1.0,
     activation: str = DEFAULT_ACTIVATION,
     start_weight: float = 1.0,
+    action_noise: float = 0.0,
 ) -> Path:
     import latticeweld as lw
     import torch
@@ -405,6 +429,11 @@ def imitate(
         )
     if activation not in ACTIVATIONS:
         raise ValueError(f"invalid activation = {activation!r}: valid values are {list(ACTIVATIONS)}")
+    if not 0.0 <= action_noise <= MAX_ACTION_NOISE:
+        raise ValueError(
+            f"invalid action_noise = {action_noise}: valid range is [0, {MAX_ACTION_NOISE}] "
+            "(a standard deviation in the action's units; 0: no noise)"
+        )
     if not 0 < lr_decay <= 1:
         raise ValueError(f"invalid lr_decay = {lr_decay}: valid values are in (0, 1]")
     train_options, sets = DISTRIBUTIONS[distribution]
@@ -454,7 +483,16 @@ def imitate(
                 else ObservationPredictor(wheel_speed_filter, venv, estimated_pose)
             )
             x, y = _rollout(
-                venv, teacher, learner, memory, observer, beta, steps, rng, seed * 1000 + 100 * j + k
+                venv,
+                teacher,
+                learner,
+                memory,
+                observer,
+                beta,
+                steps,
+                rng,
+                seed * 1000 + 100 * j + k,
+                action_noise,
             )
             xs.append(x)
             ys.append(y)
@@ -534,6 +572,7 @@ def imitate(
             "ensemble": ensemble,
             "apex_weight": apex_weight,
             "start_weight": start_weight,
+            "action_noise": action_noise,
             "normalize": {},
         },
         "command": (
@@ -549,6 +588,7 @@ def imitate(
             + ("" if apex_weight == 1.0 else f" --apex-weight {apex_weight:g}")
             + ("" if activation == DEFAULT_ACTIVATION else f" --activation {activation}")
             + ("" if start_weight == 1.0 else f" --start-weight {start_weight:g}")
+            + ("" if action_noise == 0.0 else f" --action-noise {action_noise:g}")
         ),
         "machine": "x86_64, 2 cores",
     }
@@ -643,6 +683,12 @@ def card_text(meta: dict[str, Any]) -> str:
                 else "."
             )
             if (gain := meta["config"].get("wheel_speed_filter")) is not None
+            else ""
+        )
+        + (
+            f" Every applied rollout action carries N(0, {noise:g}²) noise per component, the labels "
+            "the expert's clean actions (DART)."
+            if (noise := meta["config"].get("action_noise", 0.0))
             else ""
         ),
         "",
@@ -775,6 +821,14 @@ def main(argv: list[str] | None = None) -> None:
         "leaves the speed band) W times the others in each refit (default 1)",
     )
     ap.add_argument(
+        "--action-noise",
+        type=float,
+        default=0.0,
+        metavar="STD",
+        help="add N(0, STD^2) to every applied action of the rollouts, the labels staying the expert's "
+        f"clean actions (DART; in the action's units, at most {MAX_ACTION_NOISE:g}; default 0: none)",
+    )
+    ap.add_argument(
         "--activation",
         choices=ACTIVATIONS,
         default=DEFAULT_ACTIVATION,
@@ -828,6 +882,7 @@ def main(argv: list[str] | None = None) -> None:
         apex_weight=a.apex_weight,
         activation=a.activation,
         start_weight=a.start_weight,
+        action_noise=a.action_noise,
     )
 
 

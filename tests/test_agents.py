@@ -417,12 +417,16 @@ def test_the_measured_expert_labels_the_learners_states_told_its_actions(tmp_pat
         expert="mpc",
         wheel_speed_filter=0.25,
         estimated_pose=True,
+        action_noise=0.004,
     )
     meta = json.loads((common.run_files(run)[1] / "meta.json").read_text())
     assert meta["config"]["expert"] == "mpc" and meta["config"]["estimated_pose"] is True
-    assert meta["command"].endswith(" --wheel-speed-filter 0.25 --estimated-pose --expert mpc")
+    assert meta["config"]["action_noise"] == 0.004
+    expected = " --wheel-speed-filter 0.25 --estimated-pose --expert mpc --action-noise 0.004"
+    assert meta["command"].endswith(expected)
     card = (run / "README.md").read_text()
     assert "DAgger from `mpc` (the MPC on the robot's observations" in card and "EKF pose" in card
+    assert "N(0, 0.004²) noise per component" in card
     # The loaded policy reads its observations as it was trained to.
     loaded = policies.load_policy(str(run))
     assert loaded.observer is not None and loaded.observer.estimated_pose and loaded.observer.gain == 0.25
@@ -434,6 +438,74 @@ def test_the_measured_expert_labels_the_learners_states_told_its_actions(tmp_pat
     assert imitate.expert_of("mpc") == (False, {})
     with pytest.raises(ValueError, match="w_speed"):  # the MPC's own check of its settings
         imitate.imitate(expert="mpc:w_speed=-1", rounds=1, num_envs=2, steps=5, epochs=1, val_episodes=1)
+
+
+def test_rollout_action_noise_perturbs_the_applied_action_and_keeps_the_experts_labels():
+    import latticeweld as lw
+    from gymnasium.vector import AutoresetMode
+
+    from agents import imitate
+    from agents.policies import History
+
+    def venv():
+        return lw.CornerTurnVectorEnv(
+            num_envs=2,
+            task="corner_turn_v3",
+            autoreset_mode=AutoresetMode.SAME_STEP,
+            measurement_delay=1,
+            **imitate.INTERFACE,
+        )
+
+    class Recording:  # the env, recording every action it is stepped with
+        def __init__(self, env):
+            self.env, self.applied = env, []
+            self.num_envs = env.num_envs
+
+        def reset(self, **kw):
+            return self.env.reset(**kw)
+
+        def step(self, action):
+            self.applied.append(np.array(action))
+            return self.env.step(action)
+
+    own = np.float32([0.02, 0.01, 0.0])
+
+    def learner(x):
+        return np.tile(own, (len(x), 1))
+
+    def rollout(noise: float):
+        env = venv()
+        recording = Recording(env)
+        rng = np.random.default_rng(0)
+        _, labels = imitate._rollout(
+            recording, lw.MpcPolicy(env), learner, History(0, True), None, 0.0, 40, rng, 5, noise
+        )
+        return labels, np.stack(recording.applied)
+
+    _, clean = rollout(0.0)
+    np.testing.assert_array_equal(clean, np.broadcast_to(own, clean.shape))  # no noise: the learner's action
+    labels, applied = rollout(0.01)
+    deviation = applied - own
+    assert 0.008 < deviation.std() < 0.012 and abs(deviation.mean()) < 0.003
+
+    # Each label is the expert's clean action at the visited state, the expert told the noisy action.
+    env, mpc = venv(), lw.MpcPolicy(venv())
+    obs, _ = env.reset(seed=5)
+    start = np.ones(2, bool)
+    replayed = []
+    for action in applied:
+        replayed.append(mpc.predict(obs, episode_start=start)[0])
+        mpc.record_applied(action)
+        obs, _, te, tr, _ = env.step(action)
+        start = te | tr
+    np.testing.assert_array_equal(labels, np.concatenate(replayed))
+
+    with pytest.raises(ValueError, match=r"invalid action_noise = -0.01: valid range is \[0, 0.1\]"):
+        imitate.imitate(action_noise=-0.01)
+    with pytest.raises(ValueError, match="invalid action_noise = nan"):
+        imitate.imitate(action_noise=float("nan"))
+    with pytest.raises(SystemExit):
+        imitate.main(["--action-noise", "oops"])
 
 
 def test_imitation_writes_a_loadable_run_that_is_evaluated_on_its_own_task(tmp_path):
