@@ -15,14 +15,15 @@ measurement delay every channel predicted over the delay,
 rolls out the learner (mixed with the expert at probability ``beta``, halved per round), labels
 every visited state with the expert, aggregates and refits, the learning rate decaying over
 each refit. With ``--action-noise STD`` every applied rollout action is perturbed by Gaussian
-noise, each state still labelled with the expert's clean action (DART). With ``--ensemble K``
-the learner is K such policies, each initialised from its own seed and fitted to the same data,
-acting with their mean action (:class:`agents.policies.Ensemble`). Each round is validated on
-the acceptable-weld rate (v3 completion) over seeded validation episodes of the training
-distribution, of the benchmark's generalisation extremes (weld speeds, turning offsets, the
-rolling start of a cell's handover) and of five of its disturbances (noise, the robot as built,
-the magnet, friction, the initial spread); the best round is kept (the worst case first, then
-the mean).
+noise, each state still labelled with the expert's clean action (DART); with ``--band-
+relative`` each state weighs 1/v_ref² in the refits, the band being ±10% of v_ref. With
+``--ensemble K`` the learner is K such policies, each initialised from its own seed and fitted
+to the same data, acting with their mean action (:class:`agents.policies.Ensemble`). Each round
+is validated on the acceptable-weld rate (v3 completion) over seeded validation episodes of the
+training distribution, of the benchmark's generalisation extremes (weld speeds, turning
+offsets, the rolling start of a cell's handover) and of five of its disturbances (noise, the
+robot as built, the magnet, friction, the initial spread); the best round is kept (the worst
+case first, then the mean).
 
     python -m agents.imitate --seed 0 [--export]
 
@@ -200,6 +201,9 @@ START_WINDOW_S = 2.0
 #: units): at 0.018 no measured welds outlive the start-up window (docs/benchmark.md,
 #: "Exploration the speed band survives"), so the bound leaves room and refuses nonsense.
 MAX_ACTION_NOISE = 0.1
+#: The episode's v_ref, which --band-relative weighs each state by (its channel's scale, "0.01 m/s").
+V_REF_CHANNEL = OBS_CHANNEL_INDEX["v_ref"]
+V_REF_SCALE_M_S = float(OBS_CHANNELS[V_REF_CHANNEL][3].split()[0])
 #: Member i of an ensemble is initialised from seed + i * MEMBER_SEED_STRIDE.
 MEMBER_SEED_STRIDE = 10_000
 #: The observation normalisation's clip and epsilon (VecNormalize's defaults), saved with the run.
@@ -286,16 +290,23 @@ def _model(seed: int, obs_space, history: int, history_actions: bool, activation
     return PPO("MlpPolicy", Shell(), seed=seed, learning_rate=LR_START, policy_kwargs=kwargs)
 
 
-def sample_weights(x: np.ndarray, apex_weight: float, start_weight: float) -> np.ndarray | None:
+def sample_weights(
+    x: np.ndarray, apex_weight: float, start_weight: float, band_relative: bool = False
+) -> np.ndarray | None:
     """Per-sample weights of a refit, mean 1: ``apex_weight`` for the states whose heading
     channel is within APEX_WINDOW of the apex's (APEX_HEADING), times ``start_weight`` for
-    the states within START_WINDOW_S of the episode's start (the elapsed-time channel); None
-    when both are 1."""
-    if apex_weight == 1.0 and start_weight == 1.0:
+    the states within START_WINDOW_S of the episode's start (the elapsed-time channel), times,
+    with ``band_relative``, 1 / v_ref² of the state's episode (the v_ref channel); None when
+    every state weighs alike."""
+    if apex_weight == 1.0 and start_weight == 1.0 and not band_relative:
         return None
     near = np.abs(x[:, HEADING_CHANNEL] - APEX_HEADING) < APEX_WINDOW
     early = x[:, ELAPSED_CHANNEL] * ELAPSED_SCALE_S < START_WINDOW_S
     w = np.where(near, apex_weight, 1.0) * np.where(early, start_weight, 1.0)
+    if band_relative:
+        # An error in a wheel-acceleration command gives the same weld-speed error at any
+        # v_ref, while the band is ±10% of v_ref: weigh the squared error by the band's 1/v_ref².
+        w = w / np.square(x[:, V_REF_CHANNEL].astype(np.float64) * V_REF_SCALE_M_S)
     return (w / w.mean()).astype(np.float32)
 
 
@@ -404,6 +415,7 @@ def imitate(
     activation: str = DEFAULT_ACTIVATION,
     start_weight: float = 1.0,
     action_noise: float = 0.0,
+    band_relative: bool = False,
 ) -> Path:
     import latticeweld as lw
     import torch
@@ -503,7 +515,7 @@ def imitate(
         # the fit to the aggregated data instead of restarting it from a large step.
         lr_start = max(LR_START * lr_decay**k, lr_end)
         inputs = _normalize(data_x, rms)
-        sample_weight = sample_weights(data_x, apex_weight, start_weight)
+        sample_weight = sample_weights(data_x, apex_weight, start_weight, band_relative)
         # The members' mean loss (each fitted in its own order of the same data).
         fits = [_fit(m.policy, inputs, data_y, epochs, rng, lr_end, lr_start, sample_weight) for m in members]
         loss = float(np.mean(fits))
@@ -573,6 +585,7 @@ def imitate(
             "apex_weight": apex_weight,
             "start_weight": start_weight,
             "action_noise": action_noise,
+            "band_relative": band_relative,
             "normalize": {},
         },
         "command": (
@@ -589,6 +602,7 @@ def imitate(
             + ("" if activation == DEFAULT_ACTIVATION else f" --activation {activation}")
             + ("" if start_weight == 1.0 else f" --start-weight {start_weight:g}")
             + ("" if action_noise == 0.0 else f" --action-noise {action_noise:g}")
+            + (" --band-relative" if band_relative else "")
         ),
         "machine": "x86_64, 2 cores",
     }
@@ -689,6 +703,11 @@ def card_text(meta: dict[str, Any]) -> str:
             f" Every applied rollout action carries N(0, {noise:g}²) noise per component, the labels "
             "the expert's clean actions (DART)."
             if (noise := meta["config"].get("action_noise", 0.0))
+            else ""
+        )
+        + (
+            " Each state weighs 1/v_ref² of its episode in the refits (errors against the speed band)."
+            if meta["config"].get("band_relative")
             else ""
         ),
         "",
@@ -829,6 +848,12 @@ def main(argv: list[str] | None = None) -> None:
         f"clean actions (DART; in the action's units, at most {MAX_ACTION_NOISE:g}; default 0: none)",
     )
     ap.add_argument(
+        "--band-relative",
+        action="store_true",
+        help="weigh each state by 1/v_ref^2 of its episode in each refit, so an action error counts "
+        "against that episode's weld-speed band (+-10%% of v_ref)",
+    )
+    ap.add_argument(
         "--activation",
         choices=ACTIVATIONS,
         default=DEFAULT_ACTIVATION,
@@ -883,6 +908,7 @@ def main(argv: list[str] | None = None) -> None:
         activation=a.activation,
         start_weight=a.start_weight,
         action_noise=a.action_noise,
+        band_relative=a.band_relative,
     )
 
 

@@ -418,15 +418,17 @@ def test_the_measured_expert_labels_the_learners_states_told_its_actions(tmp_pat
         wheel_speed_filter=0.25,
         estimated_pose=True,
         action_noise=0.004,
+        band_relative=True,
     )
     meta = json.loads((common.run_files(run)[1] / "meta.json").read_text())
     assert meta["config"]["expert"] == "mpc" and meta["config"]["estimated_pose"] is True
     assert meta["config"]["action_noise"] == 0.004
-    expected = " --wheel-speed-filter 0.25 --estimated-pose --expert mpc --action-noise 0.004"
+    expected = " --wheel-speed-filter 0.25 --estimated-pose --expert mpc --action-noise 0.004 --band-relative"
     assert meta["command"].endswith(expected)
     card = (run / "README.md").read_text()
     assert "DAgger from `mpc` (the MPC on the robot's observations" in card and "EKF pose" in card
-    assert "N(0, 0.004²) noise per component" in card
+    assert "N(0, 0.004²) noise per component" in card and "1/v_ref² of its episode" in card
+    assert meta["config"]["band_relative"] is True
     # The loaded policy reads its observations as it was trained to.
     loaded = policies.load_policy(str(run))
     assert loaded.observer is not None and loaded.observer.estimated_pose and loaded.observer.gain == 0.25
@@ -650,6 +652,21 @@ def test_start_weights_weigh_each_episodes_first_seconds_and_compose_with_the_ap
     np.testing.assert_allclose(both / both[3], [3.0, 3.0, 3.0, 1.0, 2.0, 6.0], rtol=1e-6)
     with pytest.raises(ValueError, match="start_weight = 0.5: valid values are >= 1"):
         imitate.imitate(start_weight=0.5)
+
+
+def test_band_relative_weights_count_an_action_error_against_its_episodes_speed_band():
+    from agents import imitate
+
+    x = np.zeros((4, 16), np.float32)
+    x[:, imitate.V_REF_CHANNEL] = np.array([0.004, 0.008, 0.012, 0.004]) / imitate.V_REF_SCALE_M_S
+    x[:, imitate.HEADING_CHANNEL] = [0.0, 0.0, 0.0, -0.5]
+    w = imitate.sample_weights(x, 1.0, 1.0, band_relative=True)
+    assert w is not None and w.mean() == pytest.approx(1.0)
+    # The band is ±10% of v_ref: half the speed, a quarter of the squared tolerance, four times the weight.
+    np.testing.assert_allclose(w / w[2], [9.0, 2.25, 1.0, 9.0], rtol=1e-5)
+    both = imitate.sample_weights(x, 2.0, 1.0, band_relative=True)
+    assert both is not None
+    np.testing.assert_allclose(both / both[2], [9.0, 2.25, 1.0, 18.0], rtol=1e-5)  # composes with the apex
 
 
 def test_history_shows_each_envs_own_past_and_restarts_with_its_episode():
