@@ -486,18 +486,33 @@ def tradeoff_lines(picture: dict[str, list[dict[str, Any]]]) -> list[str]:
     return lines
 
 
-def acceptable_table(summaries: list[Path], stat: str = "acceptable_rate") -> str:
+#: The scenario ``--aggregate`` leaves out of the worst case and the mean: a cell's handover,
+#: which no corner policy but the handover recipes trained on.
+AGGREGATE_EXCLUDES = ("rolling_start",)
+
+
+def acceptable_table(summaries: list[Path], stat: str = "acceptable_rate", aggregate: bool = False) -> str:
     """A scenario x policy markdown table of one statistic from benchmark summary.csv files
-    (several runs of the benchmark side by side, e.g. one per training seed)."""
-    cells: dict[str, dict[str, str]] = {}
+    (several runs of the benchmark side by side, e.g. one per training seed). With
+    ``aggregate``, two more rows: each policy's worst case and mean over its scenarios but
+    AGGREGATE_EXCLUDES."""
+    cells: dict[str, dict[str, float]] = {}
     policies: list[str] = []
     fmt = STAT_BY_NAME[stat].fmt
     for path in summaries:
         with open(path) as f:
             for r in csv.DictReader(f):
                 policies += [] if r["policy"] in policies else [r["policy"]]
-                cells.setdefault(r["scenario"], {})[r["policy"]] = fmt.format(float(r[stat]))
-    rows = [[s, *(row.get(p, "—") for p in policies)] for s, row in cells.items()]
+                cells.setdefault(r["scenario"], {})[r["policy"]] = float(r[stat])
+    rows = [[s, *(fmt.format(row[p]) if p in row else "—" for p in policies)] for s, row in cells.items()]
+    if aggregate:
+        kept = {
+            p: [row[p] for s, row in cells.items() if s not in AGGREGATE_EXCLUDES and p in row]
+            for p in policies
+        }
+        without = ", ".join(AGGREGATE_EXCLUDES)
+        rows.append([f"worst case (without {without})", *(fmt.format(min(kept[p])) for p in policies)])
+        rows.append([f"mean (without {without})", *(fmt.format(float(np.mean(kept[p]))) for p in policies)])
     return "\n".join(markdown.table(["scenario", *policies], rows))
 
 
@@ -552,13 +567,19 @@ def main(argv: list[str] | None = None) -> None:
         help="only print the acceptable-weld rates of earlier runs' summary.csv, side by side",
     )
     ap.add_argument("--stat", default="acceptable_rate", choices=sorted(STAT_BY_NAME), help="with --table")
+    ap.add_argument(
+        "--aggregate",
+        action="store_true",
+        help="with --table: add each run's worst case and mean over its scenarios "
+        f"but {', '.join(AGGREGATE_EXCLUDES)}",
+    )
     add_jobs_argument(ap)
     distributed.add_arguments(ap)
     args = ap.parse_args(argv)
     if args.jobs > 1 and args.ray is not None:
         ap.error("--jobs and --ray are exclusive: Ray places the work itself")
     if args.table:
-        print(acceptable_table(args.table, args.stat))
+        print(acceptable_table(args.table, args.stat, args.aggregate))
         return
     if args.train:
         from agents.train import train

@@ -924,6 +924,15 @@ def test_benchmark_tables_put_runs_side_by_side(tmp_path):
     assert table[2:] == ["| nominal | 100% | 37% |", "| magnet | 50% | 50% |"]
     rms = benchmark.acceptable_table([tmp_path / "a.csv"], "seam_rms_mm").splitlines()
     assert rms[2] == "| nominal | 0.050 |"
+    (tmp_path / "c.csv").write_text(
+        "scenario,policy,acceptable_rate\nnominal,c,1.0\nmagnet,c,0.6\nrolling_start,c,0.0\n"
+    )
+    rows = benchmark.acceptable_table([tmp_path / "a.csv", tmp_path / "c.csv"], aggregate=True).splitlines()
+    # rolling_start (a cell's handover) is left out of the worst case and the mean.
+    assert rows[-2:] == [
+        "| worst case (without rolling_start) | 50% | 60% |",
+        "| mean (without rolling_start) | 75% | 80% |",
+    ]
 
 
 def test_a_racing_policy_does_not_flatten_the_time_series_panel():
