@@ -15,8 +15,8 @@ measurement delay every channel predicted over the delay,
 rolls out the learner (mixed with the expert at probability ``beta``, halved per round), labels
 every visited state with the expert, aggregates and refits, the learning rate decaying over
 each refit. With ``--action-noise STD`` every applied rollout action is perturbed by Gaussian
-noise, each state still labelled with the expert's clean action (DART); with ``--band-
-relative`` each state weighs 1/v_ref² in the refits, the band being ±10% of v_ref. With
+noise, each state still labelled with the expert's clean action (DART); with
+``--band-relative`` each state weighs 1/v_ref² in the refits, the band being ±10% of v_ref. With
 ``--ensemble K`` the learner is K such policies, each initialised from its own seed and fitted
 to the same data, acting with their mean action (:class:`agents.policies.Ensemble`). Each round
 is validated on the acceptable-weld rate (v3 completion) over seeded validation episodes of the
@@ -198,7 +198,7 @@ ELAPSED_CHANNEL = OBS_CHANNEL_INDEX["elapsed"]
 ELAPSED_SCALE_S = float(OBS_CHANNELS[ELAPSED_CHANNEL][3].split()[0])  # the channel's scale, "60 s"
 START_WINDOW_S = 2.0
 #: The largest ``--action-noise`` (a standard deviation of the applied action, in the action's
-#: units): at 0.018 no measured welds outlive the start-up window (docs/benchmark.md,
+#: units): at 0.018 no weld of ``dagger_mpc`` outlives the start-up window (docs/benchmark.md,
 #: "Exploration the speed band survives"), so the bound leaves room and refuses nonsense.
 MAX_ACTION_NOISE = 0.1
 #: The episode's v_ref, which --band-relative weighs each state by (its channel's scale, "0.01 m/s").
