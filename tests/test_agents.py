@@ -363,48 +363,58 @@ def test_imitation_decays_each_rounds_starting_rate_and_records_it(tmp_path, mon
         imitate.main(["--lr-decay", "1.5"])
 
 
-def test_the_measured_expert_labels_the_learners_states_told_its_actions(tmp_path):
+def _delayed_imitation_venv():
+    """Two CornerTurn-v3 envs in the imitation interface, on a robot with a one-period delay."""
     import latticeweld as lw
     from gymnasium.vector import AutoresetMode
 
     from agents import imitate
-    from agents.policies import History
 
-    def venv():
-        return lw.CornerTurnVectorEnv(
-            num_envs=2,
-            task="corner_turn_v3",
-            autoreset_mode=AutoresetMode.SAME_STEP,
-            measurement_delay=1,
-            **imitate.INTERFACE,
-        )
+    return lw.CornerTurnVectorEnv(
+        num_envs=2,
+        task="corner_turn_v3",
+        autoreset_mode=AutoresetMode.SAME_STEP,
+        measurement_delay=1,
+        **imitate.INTERFACE,
+    )
+
+
+def _replayed_labels(actions, told: bool) -> np.ndarray:
+    """Seed 5's episodes replayed with `actions` applied: a fresh measured MPC labels each
+    state, told the applied actions or not."""
+    import latticeweld as lw
+
+    env, mpc = _delayed_imitation_venv(), lw.MpcPolicy(_delayed_imitation_venv())
+    obs, _ = env.reset(seed=5)
+    start = np.ones(2, bool)
+    out = []
+    for action in actions:
+        out.append(mpc.predict(obs, episode_start=start)[0])
+        if told:
+            mpc.record_applied(action)
+        obs, _, te, tr, _ = env.step(action)
+        start = te | tr
+    return np.concatenate(out)
+
+
+def test_the_measured_expert_labels_the_learners_states_told_its_actions(tmp_path):
+    import latticeweld as lw
+
+    from agents import imitate
+    from agents.policies import History
 
     def learner(x):  # a learner that brakes the right wheel: states the expert never visits
         return np.tile(np.float32([-0.3, 0.2, 0.0]), (len(x), 1))
 
-    env = venv()
+    env = _delayed_imitation_venv()
     expert = lw.MpcPolicy(env)
     rng = np.random.default_rng(0)
     _, labels = imitate._rollout(env, expert, learner, History(0, True), None, 0.0, 30, rng, 5)
 
-    def replayed(told: bool) -> np.ndarray:
-        """The same episode replayed: the learner acts, a fresh measured MPC labels each state,
-        told the learner's actions or not."""
-        env, mpc = venv(), lw.MpcPolicy(venv())
-        obs, _ = env.reset(seed=5)
-        start = np.ones(2, bool)
-        out = []
-        for _ in range(30):
-            out.append(mpc.predict(obs, episode_start=start)[0])
-            action = learner(obs)
-            if told:
-                mpc.record_applied(action)
-            obs, _, te, tr, _ = env.step(action)
-            start = te | tr
-        return np.concatenate(out)
-
-    np.testing.assert_array_equal(labels, replayed(told=True))
-    assert not np.array_equal(labels, replayed(told=False))
+    # The same episodes replayed, the learner acting (its action ignores the observation).
+    actions = [learner(np.zeros((2, 1)))] * 30
+    np.testing.assert_array_equal(labels, _replayed_labels(actions, told=True))
+    assert not np.array_equal(labels, _replayed_labels(actions, told=False))
 
     run = imitate.imitate(
         seed=0,
@@ -444,19 +454,9 @@ def test_the_measured_expert_labels_the_learners_states_told_its_actions(tmp_pat
 
 def test_rollout_action_noise_perturbs_the_applied_action_and_keeps_the_experts_labels():
     import latticeweld as lw
-    from gymnasium.vector import AutoresetMode
 
     from agents import imitate
     from agents.policies import History
-
-    def venv():
-        return lw.CornerTurnVectorEnv(
-            num_envs=2,
-            task="corner_turn_v3",
-            autoreset_mode=AutoresetMode.SAME_STEP,
-            measurement_delay=1,
-            **imitate.INTERFACE,
-        )
 
     class Recording:  # the env, recording every action it is stepped with
         def __init__(self, env):
@@ -476,7 +476,7 @@ def test_rollout_action_noise_perturbs_the_applied_action_and_keeps_the_experts_
         return np.tile(own, (len(x), 1))
 
     def rollout(noise: float):
-        env = venv()
+        env = _delayed_imitation_venv()
         recording = Recording(env)
         rng = np.random.default_rng(0)
         _, labels = imitate._rollout(
@@ -491,16 +491,7 @@ def test_rollout_action_noise_perturbs_the_applied_action_and_keeps_the_experts_
     assert 0.008 < deviation.std() < 0.012 and abs(deviation.mean()) < 0.003
 
     # Each label is the expert's clean action at the visited state, the expert told the noisy action.
-    env, mpc = venv(), lw.MpcPolicy(venv())
-    obs, _ = env.reset(seed=5)
-    start = np.ones(2, bool)
-    replayed = []
-    for action in applied:
-        replayed.append(mpc.predict(obs, episode_start=start)[0])
-        mpc.record_applied(action)
-        obs, _, te, tr, _ = env.step(action)
-        start = te | tr
-    np.testing.assert_array_equal(labels, np.concatenate(replayed))
+    np.testing.assert_array_equal(labels, _replayed_labels(applied, told=True))
 
     with pytest.raises(ValueError, match=r"invalid action_noise = -0.01: valid range is \[0, 0.1\]"):
         imitate.imitate(action_noise=-0.01)
