@@ -204,6 +204,9 @@ MAX_ACTION_NOISE = 0.1
 #: The episode's v_ref, which --band-relative weighs each state by (its channel's scale, "0.01 m/s").
 V_REF_CHANNEL = OBS_CHANNEL_INDEX["v_ref"]
 V_REF_SCALE_M_S = float(OBS_CHANNELS[V_REF_CHANNEL][3].split()[0])
+#: The smallest scale of ``--asinh-scale`` (in the action's units), so a channel the expert
+#: mostly leaves at zero is not compared on an infinitely steep scale.
+MIN_ASINH_SCALE = 1e-6
 #: Member i of an ensemble is initialised from seed + i * MEMBER_SEED_STRIDE.
 MEMBER_SEED_STRIDE = 10_000
 #: The observation normalisation's clip and epsilon (VecNormalize's defaults), saved with the run.
@@ -324,17 +327,29 @@ def _fit(
     lr_end: float = LR_END,
     lr_start: float = LR_START,
     sample_weight: np.ndarray | None = None,
+    asinh_scale: float | None = None,
 ) -> float:
     """Regression of the policy's mean action on the expert's, each action weighted by the
     inverse of its spread in the data (the slider input varies less than the wheels'), each
     sample by ``sample_weight`` (mean 1; None: all alike); the learning rate decays linearly
-    from ``lr_start`` to ``lr_end`` over the epochs."""
+    from ``lr_start`` to ``lr_end`` over the epochs. With ``asinh_scale`` F both actions are
+    compared on the scale asinh(a / s), s = F × the channel's median |expert action|
+    (:func:`asinh_scales`): the apex's saturated spikes no longer outweigh the small
+    corrections of the straight runs, where the speed band is lost."""
     import torch
 
     opt = policy.optimizer
-    xt, yt = torch.as_tensor(x), torch.as_tensor(y)
+    xt = torch.as_tensor(x)
+    scales = None if asinh_scale is None else asinh_scales(y, asinh_scale).astype(y.dtype)
+    scale = None if scales is None else torch.as_tensor(scales)
+
+    def compare(a: Any) -> Any:
+        return a if scale is None else torch.asinh(a / scale)
+
+    y_compared = y if scales is None else np.arcsinh(y / scales)
+    yt = torch.as_tensor(y_compared)
     st = None if sample_weight is None else torch.as_tensor(sample_weight)[:, None]
-    weight = torch.as_tensor(1.0 / (y.std(axis=0) + 1e-3) ** 2, dtype=torch.float32)
+    weight = torch.as_tensor(1.0 / (y_compared.std(axis=0) + 1e-3) ** 2, dtype=torch.float32)
     batches = -(-len(x) // 512)
     total, done = epochs * batches, 0
     loss_value = 0.0
@@ -344,7 +359,7 @@ def _fit(
             for group in opt.param_groups:
                 group["lr"] = lr_start + (lr_end - lr_start) * done / max(total - 1, 1)
             batch = order[i : i + 512]
-            mean = policy.get_distribution(xt[batch]).distribution.mean
+            mean = compare(policy.get_distribution(xt[batch]).distribution.mean)
             err = ((mean - yt[batch]) ** 2) * weight
             loss = (err if st is None else err * st[batch]).mean()
             opt.zero_grad()
@@ -353,6 +368,12 @@ def _fit(
             loss_value = float(loss.detach())
             done += 1
     return loss_value
+
+
+def asinh_scales(y: np.ndarray, factor: float) -> np.ndarray:
+    """Per action channel, ``factor`` × its median |expert action| in ``y`` (floored at
+    MIN_ASINH_SCALE): the size below which ``--asinh-scale`` counts an error absolutely."""
+    return np.maximum(factor * np.median(np.abs(y), axis=0), MIN_ASINH_SCALE)
 
 
 def _counts(num_envs: int, sets: tuple[tuple[float, dict[str, Any]], ...]) -> list[int]:
@@ -416,6 +437,7 @@ def imitate(
     start_weight: float = 1.0,
     action_noise: float = 0.0,
     band_relative: bool = False,
+    asinh_scale: float | None = None,
 ) -> Path:
     import latticeweld as lw
     import torch
@@ -445,6 +467,11 @@ def imitate(
         raise ValueError(
             f"invalid action_noise = {action_noise}: valid range is [0, {MAX_ACTION_NOISE}] "
             "(a standard deviation in the action's units; 0: no noise)"
+        )
+    if asinh_scale is not None and not (np.isfinite(asinh_scale) and asinh_scale > 0.0):
+        raise ValueError(
+            f"invalid asinh_scale = {asinh_scale}: valid values are finite and > 0 "
+            "(a factor of each action channel's median |expert action|; None: actions compared as they are)"
         )
     if not 0 < lr_decay <= 1:
         raise ValueError(f"invalid lr_decay = {lr_decay}: valid values are in (0, 1]")
@@ -517,7 +544,10 @@ def imitate(
         inputs = _normalize(data_x, rms)
         sample_weight = sample_weights(data_x, apex_weight, start_weight, band_relative)
         # The members' mean loss (each fitted in its own order of the same data).
-        fits = [_fit(m.policy, inputs, data_y, epochs, rng, lr_end, lr_start, sample_weight) for m in members]
+        fits = [
+            _fit(m.policy, inputs, data_y, epochs, rng, lr_end, lr_start, sample_weight, asinh_scale)
+            for m in members
+        ]
         loss = float(np.mean(fits))
         predictor = LearnedPolicy(
             model=acting,
@@ -586,6 +616,7 @@ def imitate(
             "start_weight": start_weight,
             "action_noise": action_noise,
             "band_relative": band_relative,
+            "asinh_scale": asinh_scale,
             "normalize": {},
         },
         "command": (
@@ -603,6 +634,7 @@ def imitate(
             + ("" if start_weight == 1.0 else f" --start-weight {start_weight:g}")
             + ("" if action_noise == 0.0 else f" --action-noise {action_noise:g}")
             + (" --band-relative" if band_relative else "")
+            + ("" if asinh_scale is None else f" --asinh-scale {asinh_scale:g}")
         ),
         "machine": "x86_64, 2 cores",
     }
@@ -708,6 +740,12 @@ def card_text(meta: dict[str, Any]) -> str:
         + (
             " Each state weighs 1/v_ref² of its episode in the refits (errors against the speed band)."
             if meta["config"].get("band_relative")
+            else ""
+        )
+        + (
+            f" The refits compare actions on the scale asinh(a / s), s = {scale:g} × each channel's "
+            "median |expert action|."
+            if (scale := meta["config"].get("asinh_scale")) is not None
             else ""
         ),
         "",
@@ -854,6 +892,15 @@ def main(argv: list[str] | None = None) -> None:
         "against that episode's weld-speed band (+-10%% of v_ref)",
     )
     ap.add_argument(
+        "--asinh-scale",
+        type=positive_float,
+        default=None,
+        metavar="F",
+        help="compare the learner's and the expert's actions on the scale asinh(a / s) in each refit, "
+        "s = F x each channel's median |expert action|, so the small corrections count as much as "
+        "the apex's large inputs (default: compared as they are)",
+    )
+    ap.add_argument(
         "--activation",
         choices=ACTIVATIONS,
         default=DEFAULT_ACTIVATION,
@@ -909,6 +956,7 @@ def main(argv: list[str] | None = None) -> None:
         start_weight=a.start_weight,
         action_noise=a.action_noise,
         band_relative=a.band_relative,
+        asinh_scale=a.asinh_scale,
     )
 
 

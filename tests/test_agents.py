@@ -346,9 +346,9 @@ def test_imitation_decays_each_rounds_starting_rate_and_records_it(tmp_path, mon
     starts = []
     real_fit = imitate._fit
 
-    def recording_fit(policy, x, y, epochs, rng, lr_end, lr_start, sample_weight):
+    def recording_fit(policy, x, y, epochs, rng, lr_end, lr_start, *rest):
         starts.append(lr_start)
-        return real_fit(policy, x, y, epochs, rng, lr_end, lr_start, sample_weight)
+        return real_fit(policy, x, y, epochs, rng, lr_end, lr_start, *rest)
 
     monkeypatch.setattr(imitate, "_fit", recording_fit)
     run = imitate.imitate(
@@ -429,16 +429,21 @@ def test_the_measured_expert_labels_the_learners_states_told_its_actions(tmp_pat
         estimated_pose=True,
         action_noise=0.004,
         band_relative=True,
+        asinh_scale=2.0,
     )
     meta = json.loads((common.run_files(run)[1] / "meta.json").read_text())
     assert meta["config"]["expert"] == "mpc" and meta["config"]["estimated_pose"] is True
     assert meta["config"]["action_noise"] == 0.004
-    expected = " --wheel-speed-filter 0.25 --estimated-pose --expert mpc --action-noise 0.004 --band-relative"
+    expected = (
+        " --wheel-speed-filter 0.25 --estimated-pose --expert mpc --action-noise 0.004 --band-relative"
+        " --asinh-scale 2"
+    )
     assert meta["command"].endswith(expected)
     card = (run / "README.md").read_text()
     assert "DAgger from `mpc` (the MPC on the robot's observations" in card and "EKF pose" in card
     assert "N(0, 0.004²) noise per component" in card and "1/v_ref² of its episode" in card
-    assert meta["config"]["band_relative"] is True
+    assert "asinh(a / s), s = 2 × each channel's median |expert action|" in card
+    assert meta["config"]["band_relative"] is True and meta["config"]["asinh_scale"] == 2.0
     # The loaded policy reads its observations as it was trained to.
     loaded = policies.load_policy(str(run))
     assert loaded.observer is not None and loaded.observer.estimated_pose and loaded.observer.gain == 0.25
@@ -658,6 +663,44 @@ def test_band_relative_weights_count_an_action_error_against_its_episodes_speed_
     both = imitate.sample_weights(x, 2.0, 1.0, band_relative=True)
     assert both is not None
     np.testing.assert_allclose(both / both[2], [9.0, 2.25, 1.0, 18.0], rtol=1e-5)  # composes with the apex
+
+
+def test_the_asinh_scale_compares_actions_relative_to_each_channels_typical_size():
+    import gymnasium as gym
+    import torch
+
+    from agents import imitate
+
+    y = np.array([[0.001, 0.0, -0.5], [-0.003, 0.0, 0.1], [0.002, 0.0, 1.0]], np.float32)
+    # F x the median |action| per channel, floored where the expert leaves a channel at zero.
+    np.testing.assert_allclose(imitate.asinh_scales(y, 2.0), [0.004, imitate.MIN_ASINH_SCALE, 1.0], rtol=1e-6)
+
+    # The loss _fit reports, with a learning rate of 0 (the model untouched), against a second
+    # formulation in NumPy: both actions on the scale asinh(a / s), each channel weighted by the
+    # inverse of its compared spread.
+    rng = np.random.default_rng(0)
+    x = rng.uniform(-1, 1, (64, 2)).astype(np.float32)
+    y = np.stack([0.002 * x[:, 0], 0.01 * x[:, 1], np.where(x[:, 0] > 0.8, 0.9, 0.003 * x[:, 1])], 1)
+    y = y.astype(np.float32)
+    model = imitate._model(0, gym.spaces.Box(-1, 1, (2,), np.float32), 0, False)
+    with torch.no_grad():
+        pred = model.policy.get_distribution(torch.as_tensor(x)).distribution.mean.numpy()
+    for factor in (None, 1.0, 10.0):
+        loss = imitate._fit(model.policy, x, y, 1, rng, lr_end=0.0, lr_start=0.0, asinh_scale=factor)
+        if factor is None:
+            p, t = pred.astype(np.float64), y.astype(np.float64)
+        else:
+            s = imitate.asinh_scales(y, factor).astype(np.float64)
+            p, t = np.arcsinh(pred / s), np.arcsinh(y / s)
+        expected = (((p - t) ** 2) / (t.std(axis=0) + 1e-3) ** 2).mean()
+        assert loss == pytest.approx(expected, rel=1e-4), factor
+
+    with pytest.raises(ValueError, match="invalid asinh_scale = 0.0: valid values are finite and > 0"):
+        imitate.imitate(asinh_scale=0.0)
+    with pytest.raises(ValueError, match="invalid asinh_scale = nan"):
+        imitate.imitate(asinh_scale=float("nan"))
+    with pytest.raises(SystemExit):
+        imitate.main(["--asinh-scale", "-1"])
 
 
 def test_history_shows_each_envs_own_past_and_restarts_with_its_episode():
