@@ -438,6 +438,7 @@ def imitate(
     action_noise: float = 0.0,
     band_relative: bool = False,
     asinh_scale: float | None = None,
+    select_without: tuple[str, ...] = (),
 ) -> Path:
     import latticeweld as lw
     import torch
@@ -472,6 +473,12 @@ def imitate(
         raise ValueError(
             f"invalid asinh_scale = {asinh_scale}: valid values are finite and > 0 "
             "(a factor of each action channel's median |expert action|; None: actions compared as they are)"
+        )
+    unknown = [c for c in select_without if c not in VALIDATION]
+    if unknown or len(set(select_without)) >= len(VALIDATION):
+        raise ValueError(
+            f"invalid select_without = {list(select_without)}: valid values are distinct validation "
+            f"cases, at least one left to select by, of {list(VALIDATION)}"
         )
     if not 0 < lr_decay <= 1:
         raise ValueError(f"invalid lr_decay = {lr_decay}: valid values are in (0, 1]")
@@ -564,8 +571,10 @@ def imitate(
             )["acceptable_rate"]
             for name, options in validation.items()
         }
-        # Selection: the worst case first, then the mean over the validation cases.
-        score = (min(rates.values()), float(np.mean(list(rates.values()))))
+        # Selection: the worst case first, then the mean over the validation cases (but
+        # select_without's, validated and logged all the same).
+        kept = [r for name, r in rates.items() if name not in select_without]
+        score = (min(kept), float(np.mean(kept)))
         log.append(
             {
                 "round": k,
@@ -617,6 +626,7 @@ def imitate(
             "action_noise": action_noise,
             "band_relative": band_relative,
             "asinh_scale": asinh_scale,
+            "select_without": list(select_without),
             "normalize": {},
         },
         "command": (
@@ -635,13 +645,15 @@ def imitate(
             + ("" if action_noise == 0.0 else f" --action-noise {action_noise:g}")
             + (" --band-relative" if band_relative else "")
             + ("" if asinh_scale is None else f" --asinh-scale {asinh_scale:g}")
+            + ("" if not select_without else " --select-without " + " ".join(select_without))
         ),
         "machine": "x86_64, 2 cores",
     }
     (params / "meta.json").write_text(json.dumps(meta, indent=1, default=str))
     print(
         f"dagger_mpc seed {seed}: {rounds} rounds in {wall:.0f} s; selected round {best[1]} "
-        f"(validation acceptable rate: worst case {best[0][0]:.0%}, mean {best[0][1]:.0%}); saved to {out}"
+        f"(validation acceptable rate{' without ' + ', '.join(select_without) if select_without else ''}: "
+        f"worst case {best[0][0]:.0%}, mean {best[0][1]:.0%}); saved to {out}"
     )
     for venv in venvs:
         venv.close()
@@ -749,7 +761,10 @@ def card_text(meta: dict[str, Any]) -> str:
             else ""
         ),
         "",
-        "Validation acceptable-weld rate per round (v3 completion; seeds 20000+, not the benchmark's):",
+        "Validation acceptable-weld rate per round (v3 completion; seeds 20000+, not the benchmark's); "
+        "the selected round is the best worst case, then the best mean, over the cases"
+        + (f" but {', '.join(left)}" if (left := meta["config"].get("select_without")) else "")
+        + ":",
         "",
     ]
     rows = []
@@ -901,6 +916,15 @@ def main(argv: list[str] | None = None) -> None:
         "the apex's large inputs (default: compared as they are)",
     )
     ap.add_argument(
+        "--select-without",
+        nargs="+",
+        choices=list(VALIDATION),
+        default=[],
+        metavar="CASE",
+        help="validation cases left out of the round selection's worst case and mean (still "
+        f"validated and logged; one or more of {list(VALIDATION)}; default: none)",
+    )
+    ap.add_argument(
         "--activation",
         choices=ACTIVATIONS,
         default=DEFAULT_ACTIVATION,
@@ -957,6 +981,7 @@ def main(argv: list[str] | None = None) -> None:
         action_noise=a.action_noise,
         band_relative=a.band_relative,
         asinh_scale=a.asinh_scale,
+        select_without=tuple(a.select_without),
     )
 
 

@@ -703,6 +703,43 @@ def test_the_asinh_scale_compares_actions_relative_to_each_channels_typical_size
         imitate.main(["--asinh-scale", "-1"])
 
 
+def test_the_round_selection_can_leave_validation_cases_out(tmp_path, monkeypatch):
+    import agents.evaluate as ev
+    from agents import imitate
+
+    cases = list(imitate.VALIDATION)
+    calls = []
+
+    def fake_evaluate(predictor, options, episodes, env_id, seed_base):
+        calls.append(len(calls))
+        return calls[-1]
+
+    def fake_summarize(call):  # round 0 welds only rolling starts; round 1 all but them
+        round_, case = divmod(call, len(cases))
+        rolling = cases[case] == "rolling"
+        return {"acceptable_rate": (0.5 if rolling else 0.1) if round_ == 0 else (0.0 if rolling else 0.9)}
+
+    monkeypatch.setattr(ev, "evaluate", fake_evaluate)
+    monkeypatch.setattr(ev, "summarize", fake_summarize)
+    tiny = dict(seed=0, rounds=2, num_envs=2, steps=5, epochs=1, val_episodes=1)
+    every = imitate.imitate(**tiny, out=tmp_path / "every_1")
+    meta = json.loads((common.run_files(every)[1] / "meta.json").read_text())
+    assert meta["selected_round"] == 0 and meta["config"]["select_without"] == []
+    calls.clear()
+    without = imitate.imitate(**tiny, out=tmp_path / "without_1", select_without=("rolling",))
+    meta = json.loads((common.run_files(without)[1] / "meta.json").read_text())
+    assert meta["selected_round"] == 1 and meta["config"]["select_without"] == ["rolling"]
+    assert meta["history"][1]["rolling"] == 0.0  # validated and logged all the same
+    assert meta["command"].endswith(" --select-without rolling")
+    assert "over the cases but rolling:" in (without / "README.md").read_text()
+    with pytest.raises(ValueError, match=r"invalid select_without = \['roling'\]: valid values are distinct"):
+        imitate.imitate(select_without=("roling",))
+    with pytest.raises(ValueError, match="at least one left to select by"):
+        imitate.imitate(select_without=tuple(cases))
+    with pytest.raises(SystemExit):
+        imitate.main(["--select-without", "bogus"])
+
+
 def test_history_shows_each_envs_own_past_and_restarts_with_its_episode():
     h = policies.History(2)
     o0 = np.array([[1.0, 1.0], [2.0, 2.0]], np.float32)
