@@ -328,6 +328,7 @@ def _fit(
     lr_start: float = LR_START,
     sample_weight: np.ndarray | None = None,
     asinh_scale: float | None = None,
+    asinh_mix: float = 1.0,
 ) -> float:
     """Regression of the policy's mean action on the expert's, each action weighted by the
     inverse of its spread in the data (the slider input varies less than the wheels'), each
@@ -335,7 +336,8 @@ def _fit(
     from ``lr_start`` to ``lr_end`` over the epochs. With ``asinh_scale`` F both actions are
     compared on the scale asinh(a / s), s = F × the channel's median |expert action|
     (:func:`asinh_scales`): the apex's saturated spikes no longer outweigh the small
-    corrections of the straight runs, where the speed band is lost."""
+    corrections of the straight runs, where the speed band is lost. ``asinh_mix`` m < 1 keeps
+    (1 - m) of the plain comparison beside m of that one, each weighted by its own spread."""
     import torch
 
     opt = policy.optimizer
@@ -350,6 +352,9 @@ def _fit(
     yt = torch.as_tensor(y_compared)
     st = None if sample_weight is None else torch.as_tensor(sample_weight)[:, None]
     weight = torch.as_tensor(1.0 / (y_compared.std(axis=0) + 1e-3) ** 2, dtype=torch.float32)
+    mixed = scales is not None and asinh_mix < 1.0
+    y_plain = torch.as_tensor(y)
+    plain_weight = torch.as_tensor(1.0 / (y.std(axis=0) + 1e-3) ** 2, dtype=torch.float32)
     batches = -(-len(x) // 512)
     total, done = epochs * batches, 0
     loss_value = 0.0
@@ -359,8 +364,11 @@ def _fit(
             for group in opt.param_groups:
                 group["lr"] = lr_start + (lr_end - lr_start) * done / max(total - 1, 1)
             batch = order[i : i + 512]
-            mean = compare(policy.get_distribution(xt[batch]).distribution.mean)
-            err = ((mean - yt[batch]) ** 2) * weight
+            action = policy.get_distribution(xt[batch]).distribution.mean
+            err = ((compare(action) - yt[batch]) ** 2) * weight
+            if mixed:
+                plain = ((action - y_plain[batch]) ** 2) * plain_weight
+                err = asinh_mix * err + (1.0 - asinh_mix) * plain
             loss = (err if st is None else err * st[batch]).mean()
             opt.zero_grad()
             loss.backward()
@@ -438,6 +446,7 @@ def imitate(
     action_noise: float = 0.0,
     band_relative: bool = False,
     asinh_scale: float | None = None,
+    asinh_mix: float = 1.0,
     select_without: tuple[str, ...] = (),
 ) -> Path:
     import latticeweld as lw
@@ -473,6 +482,11 @@ def imitate(
         raise ValueError(
             f"invalid asinh_scale = {asinh_scale}: valid values are finite and > 0 "
             "(a factor of each action channel's median |expert action|; None: actions compared as they are)"
+        )
+    if not 0.0 < asinh_mix <= 1.0 or (asinh_mix != 1.0 and asinh_scale is None):
+        raise ValueError(
+            f"invalid asinh_mix = {asinh_mix}: valid range is (0, 1], and a value below 1 needs "
+            "asinh_scale (the share of the asinh comparison beside the plain one)"
         )
     unknown = [c for c in select_without if c not in VALIDATION]
     if unknown or len(set(select_without)) >= len(VALIDATION):
@@ -552,7 +566,9 @@ def imitate(
         sample_weight = sample_weights(data_x, apex_weight, start_weight, band_relative)
         # The members' mean loss (each fitted in its own order of the same data).
         fits = [
-            _fit(m.policy, inputs, data_y, epochs, rng, lr_end, lr_start, sample_weight, asinh_scale)
+            _fit(
+                m.policy, inputs, data_y, epochs, rng, lr_end, lr_start, sample_weight, asinh_scale, asinh_mix
+            )
             for m in members
         ]
         loss = float(np.mean(fits))
@@ -626,6 +642,7 @@ def imitate(
             "action_noise": action_noise,
             "band_relative": band_relative,
             "asinh_scale": asinh_scale,
+            "asinh_mix": asinh_mix,
             "select_without": list(select_without),
             "normalize": {},
         },
@@ -645,6 +662,7 @@ def imitate(
             + ("" if action_noise == 0.0 else f" --action-noise {action_noise:g}")
             + (" --band-relative" if band_relative else "")
             + ("" if asinh_scale is None else f" --asinh-scale {asinh_scale:g}")
+            + ("" if asinh_mix == 1.0 else f" --asinh-mix {asinh_mix:g}")
             + ("" if not select_without else " --select-without " + " ".join(select_without))
         ),
         "machine": "x86_64, 2 cores",
@@ -756,7 +774,12 @@ def card_text(meta: dict[str, Any]) -> str:
         )
         + (
             f" The refits compare actions on the scale asinh(a / s), s = {scale:g} × each channel's "
-            "median |expert action|."
+            "median |expert action|"
+            + (
+                f" ({mix:g} of the loss; the plain comparison the rest)."
+                if (mix := meta["config"].get("asinh_mix", 1.0)) != 1.0
+                else "."
+            )
             if (scale := meta["config"].get("asinh_scale")) is not None
             else ""
         ),
@@ -916,6 +939,14 @@ def main(argv: list[str] | None = None) -> None:
         "the apex's large inputs (default: compared as they are)",
     )
     ap.add_argument(
+        "--asinh-mix",
+        type=float,
+        default=1.0,
+        metavar="M",
+        help="with --asinh-scale: the asinh comparison's share of the loss, the plain comparison "
+        "the rest (in (0, 1]; default 1: the asinh comparison alone)",
+    )
+    ap.add_argument(
         "--select-without",
         nargs="+",
         choices=list(VALIDATION),
@@ -981,6 +1012,7 @@ def main(argv: list[str] | None = None) -> None:
         action_noise=a.action_noise,
         band_relative=a.band_relative,
         asinh_scale=a.asinh_scale,
+        asinh_mix=a.asinh_mix,
         select_without=tuple(a.select_without),
     )
 

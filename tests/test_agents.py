@@ -430,19 +430,20 @@ def test_the_measured_expert_labels_the_learners_states_told_its_actions(tmp_pat
         action_noise=0.004,
         band_relative=True,
         asinh_scale=2.0,
+        asinh_mix=0.5,
     )
     meta = json.loads((common.run_files(run)[1] / "meta.json").read_text())
     assert meta["config"]["expert"] == "mpc" and meta["config"]["estimated_pose"] is True
     assert meta["config"]["action_noise"] == 0.004
     expected = (
         " --wheel-speed-filter 0.25 --estimated-pose --expert mpc --action-noise 0.004 --band-relative"
-        " --asinh-scale 2"
+        " --asinh-scale 2 --asinh-mix 0.5"
     )
     assert meta["command"].endswith(expected)
     card = (run / "README.md").read_text()
     assert "DAgger from `mpc` (the MPC on the robot's observations" in card and "EKF pose" in card
     assert "N(0, 0.004²) noise per component" in card and "1/v_ref² of its episode" in card
-    assert "asinh(a / s), s = 2 × each channel's median |expert action|" in card
+    assert "asinh(a / s), s = 2 × each channel's median |expert action| (0.5 of the loss" in card
     assert meta["config"]["band_relative"] is True and meta["config"]["asinh_scale"] == 2.0
     # The loaded policy reads its observations as it was trained to.
     loaded = policies.load_policy(str(run))
@@ -685,15 +686,20 @@ def test_the_asinh_scale_compares_actions_relative_to_each_channels_typical_size
     model = imitate._model(0, gym.spaces.Box(-1, 1, (2,), np.float32), 0, False)
     with torch.no_grad():
         pred = model.policy.get_distribution(torch.as_tensor(x)).distribution.mean.numpy()
-    for factor in (None, 1.0, 10.0):
-        loss = imitate._fit(model.policy, x, y, 1, rng, lr_end=0.0, lr_start=0.0, asinh_scale=factor)
-        if factor is None:
-            p, t = pred.astype(np.float64), y.astype(np.float64)
-        else:
+
+    def spread_weighted(p, t):
+        return (((p - t) ** 2) / (t.std(axis=0) + 1e-3) ** 2).mean()
+
+    plain = spread_weighted(pred.astype(np.float64), y.astype(np.float64))
+    for factor, mix in ((None, 1.0), (1.0, 1.0), (10.0, 1.0), (10.0, 0.25)):
+        loss = imitate._fit(
+            model.policy, x, y, 1, rng, lr_end=0.0, lr_start=0.0, asinh_scale=factor, asinh_mix=mix
+        )
+        expected = plain
+        if factor is not None:
             s = imitate.asinh_scales(y, factor).astype(np.float64)
-            p, t = np.arcsinh(pred / s), np.arcsinh(y / s)
-        expected = (((p - t) ** 2) / (t.std(axis=0) + 1e-3) ** 2).mean()
-        assert loss == pytest.approx(expected, rel=1e-4), factor
+            expected = mix * spread_weighted(np.arcsinh(pred / s), np.arcsinh(y / s)) + (1 - mix) * plain
+        assert loss == pytest.approx(expected, rel=1e-4), (factor, mix)
 
     with pytest.raises(ValueError, match="invalid asinh_scale = 0.0: valid values are finite and > 0"):
         imitate.imitate(asinh_scale=0.0)
@@ -701,6 +707,12 @@ def test_the_asinh_scale_compares_actions_relative_to_each_channels_typical_size
         imitate.imitate(asinh_scale=float("nan"))
     with pytest.raises(SystemExit):
         imitate.main(["--asinh-scale", "-1"])
+    with pytest.raises(
+        ValueError, match=r"invalid asinh_mix = 0.5: valid range is \(0, 1\], .* needs asinh_scale"
+    ):
+        imitate.imitate(asinh_mix=0.5)
+    with pytest.raises(ValueError, match="invalid asinh_mix = 0.0"):
+        imitate.imitate(asinh_scale=10.0, asinh_mix=0.0)
 
 
 def test_the_round_selection_can_leave_validation_cases_out(tmp_path, monkeypatch):
