@@ -1,0 +1,86 @@
+"""What the measured MPC would do on a learned corner's own path, where the corner fails: the
+learner's and the expert's slider input over the last control steps of each failing episode.
+
+    .venv/bin/python benchmarks/expert_on_learner_path.py [--policy dagger_mpc]
+        [--scenario init_spread] [--episodes 20] [--steps 15]
+
+Runs the learned policy on the benchmark's seeded episodes of the scenario (CornerTurn-v3,
+its own interface), with a measured MPC beside it on the same observations, told the
+learner's applied actions (as `agents.imitate` labels a DAgger round). The MPC never acts.
+For each episode that ends outside the tolerance it prints, over the last `--steps` control
+steps, the weld speed and both slider inputs; then, over every failing episode's last steps,
+the mean slider input of each and the share of steps where they disagree in sign.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # agents/, as in ray_scaling.py
+
+import gymnasium as gym
+import latticeweld as lw
+import numpy as np
+
+from agents.evaluate import episode_limit
+from agents.policies import load_policy
+from agents.scenarios import GENERALISATION, SCENARIOS, SEED_BASE
+
+ENV_ID = "LatticeWeld/CornerTurn-v3"
+SLIDER = 2  # the action's slider input (computed-torque actions: two wheel accelerations, the slider)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--policy", default="dagger_mpc", help="a learned policy: agent name or run directory")
+    ap.add_argument("--scenario", default="init_spread", choices=sorted(SCENARIOS | GENERALISATION))
+    ap.add_argument("--episodes", type=int, default=20)
+    ap.add_argument("--steps", type=int, default=15, help="control steps shown before each failure")
+    a = ap.parse_args()
+    learner = load_policy(a.policy, ENV_ID)
+    options = {**getattr(learner, "env_kwargs", {}), **(SCENARIOS | GENERALISATION)[a.scenario]}
+    options.setdefault("max_episode_steps", episode_limit(ENV_ID, options))
+    venv = gym.make_vec(ENV_ID, num_envs=a.episodes, vectorization_mode="vector_entry_point", **options)
+    expert = lw.MpcPolicy(venv)
+    obs, _ = venv.reset(seed=SEED_BASE)
+    start = np.ones(a.episodes, bool)
+    done = np.zeros(a.episodes, bool)
+    trace: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    ends: dict[int, tuple[int, str]] = {}
+    for t in range(options["max_episode_steps"]):
+        action, _ = learner.predict(obs, episode_start=start, deterministic=True)
+        label, _ = expert.predict(obs, episode_start=start)
+        expert.record_applied(np.asarray(action, np.float32))
+        obs, _, terminated, truncated, info = venv.step(action)
+        trace.append((np.asarray(action)[:, SLIDER].copy(), label[:, SLIDER].copy(), info["weld_speed_mm_s"]))
+        start = terminated | truncated
+        for i in np.flatnonzero(start & ~done):
+            ends[int(i)] = (t, str(info["termination_reason"][i]))
+        done |= start
+        if done.all():
+            break
+    venv.close()
+    failing = {i: end for i, end in ends.items() if end[1] != "success"}
+    print(f"{a.policy} on {a.scenario}: {len(failing)} of {a.episodes} episodes fail")
+    own, labels = [], []
+    for i, (t_end, reason) in sorted(failing.items()):
+        print(f"\nseed {SEED_BASE + i}: {reason} at step {t_end}")
+        print("step | weld speed (mm/s) | learner's slider input | expert's slider input")
+        for t in range(max(0, t_end - a.steps), t_end):
+            mine, theirs, speed = trace[t]
+            print(f"{t} | {speed[i]:.3f} | {mine[i]:+.4f} | {theirs[i]:+.4f}")
+            own.append(mine[i])
+            labels.append(theirs[i])
+    if own:
+        mine_a, theirs_a = np.array(own), np.array(labels)
+        print(
+            f"\nover the failing episodes' last {a.steps} steps: mean slider input learner "
+            f"{mine_a.mean():+.4f}, expert {theirs_a.mean():+.4f}; opposite signs in "
+            f"{np.mean(np.sign(mine_a) != np.sign(theirs_a)):.0%} of the steps"
+        )
+
+
+if __name__ == "__main__":
+    main()
