@@ -48,11 +48,13 @@ def main() -> None:
     start = np.ones(a.episodes, bool)
     done = np.zeros(a.episodes, bool)
     trace: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    welding: list[np.ndarray] = []  # the expert's actions at every step of every running episode
     ends: dict[int, tuple[int, str]] = {}
     for t in range(options["max_episode_steps"]):
         action, _ = learner.predict(obs, episode_start=start, deterministic=True)
         label, _ = expert.predict(obs, episode_start=start)
         expert.record_applied(np.asarray(action, np.float32))
+        welding.append(label[~done])
         obs, _, terminated, truncated, info = venv.step(action)
         trace.append((np.asarray(action)[:, SLIDER].copy(), label[:, SLIDER].copy(), info["weld_speed_mm_s"]))
         start = terminated | truncated
@@ -64,6 +66,13 @@ def main() -> None:
     venv.close()
     failing = {i: end for i, end in ends.items() if end[1] != "success"}
     print(f"{a.policy} on {a.scenario}: {len(failing)} of {a.episodes} episodes fail")
+    labels_all = np.concatenate(welding)
+    print(
+        "the expert's actions (wheels, wheels, slider) over every step: median |a| "
+        + ", ".join(f"{v:.4f}" for v in np.median(np.abs(labels_all), axis=0))
+        + "; std "
+        + ", ".join(f"{v:.4f}" for v in labels_all.std(axis=0))
+    )
     own, labels = [], []
     for i, (t_end, reason) in sorted(failing.items()):
         print(f"\nseed {SEED_BASE + i}: {reason} at step {t_end}")
