@@ -16,14 +16,16 @@ rolls out the learner (mixed with the expert at probability ``beta``, halved per
 every visited state with the expert, aggregates and refits, the learning rate decaying over
 each refit. With ``--action-noise STD`` every applied rollout action is perturbed by Gaussian
 noise, each state still labelled with the expert's clean action (DART); with
-``--band-relative`` each state weighs 1/v_ref² in the refits, the band being ±10% of v_ref. With
+``--band-relative`` each state weighs 1/v_ref² in the refits, the band being ±10% of v_ref; with
+``--asinh-scale F`` the refits compare actions on the scale asinh(a / s), s = F × each
+channel's median |expert action| (``--asinh-mix`` keeps part of the plain comparison). With
 ``--ensemble K`` the learner is K such policies, each initialised from its own seed and fitted
 to the same data, acting with their mean action (:class:`agents.policies.Ensemble`). Each round
 is validated on the acceptable-weld rate (v3 completion) over seeded validation episodes of the
 training distribution, of the benchmark's generalisation extremes (weld speeds, turning
 offsets, the rolling start of a cell's handover) and of five of its disturbances (noise, the
 robot as built, the magnet, friction, the initial spread); the best round is kept (the worst
-case first, then the mean).
+case first, then the mean, over every case but ``--select-without``'s).
 
     python -m agents.imitate --seed 0 [--export]
 
