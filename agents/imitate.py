@@ -337,8 +337,8 @@ def _fit(
     sample by ``sample_weight`` (mean 1; None: all alike); the learning rate decays linearly
     from ``lr_start`` to ``lr_end`` over the epochs. With ``asinh_scale`` F both actions are
     compared on the scale asinh(a / s), s = F × the channel's median |expert action|
-    (:func:`asinh_scales`): the apex's saturated spikes no longer outweigh the small
-    corrections of the straight runs, where the speed band is lost. ``asinh_mix`` m < 1 keeps
+    (:func:`asinh_scales`): the apex's saturated reversals no longer outweigh the small
+    corrections of the approach to it, where the speed band is lost. ``asinh_mix`` m < 1 keeps
     (1 - m) of the plain comparison beside m of that one, each weighted by its own spread."""
     import torch
 
@@ -491,7 +491,8 @@ def imitate(
             "asinh_scale (the share of the asinh comparison beside the plain one)"
         )
     unknown = [c for c in select_without if c not in VALIDATION]
-    if unknown or len(set(select_without)) >= len(VALIDATION):
+    repeated = len(set(select_without)) != len(select_without)
+    if unknown or repeated or len(set(select_without)) >= len(VALIDATION):
         raise ValueError(
             f"invalid select_without = {list(select_without)}: valid values are distinct validation "
             f"cases, at least one left to select by, of {list(VALIDATION)}"

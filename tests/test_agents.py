@@ -748,6 +748,8 @@ def test_the_round_selection_can_leave_validation_cases_out(tmp_path, monkeypatc
         imitate.imitate(select_without=("roling",))
     with pytest.raises(ValueError, match="at least one left to select by"):
         imitate.imitate(select_without=tuple(cases))
+    with pytest.raises(ValueError, match=r"invalid select_without = \['rolling', 'rolling'\]"):
+        imitate.imitate(select_without=("rolling", "rolling"))
     with pytest.raises(SystemExit):
         imitate.main(["--select-without", "bogus"])
 
