@@ -353,10 +353,9 @@ def _fit(
     y_compared = y if scales is None else np.arcsinh(y / scales)
     yt = torch.as_tensor(y_compared)
     st = None if sample_weight is None else torch.as_tensor(sample_weight)[:, None]
-    weight = torch.as_tensor(1.0 / (y_compared.std(axis=0) + 1e-3) ** 2, dtype=torch.float32)
-    mixed = scales is not None and asinh_mix < 1.0
-    y_plain = torch.as_tensor(y)
-    plain_weight = torch.as_tensor(1.0 / (y.std(axis=0) + 1e-3) ** 2, dtype=torch.float32)
+    weight = _spread_weight(y_compared)
+    # The plain comparison beside the asinh one: (targets, weight), or None.
+    plain = (torch.as_tensor(y), _spread_weight(y)) if scales is not None and asinh_mix < 1.0 else None
     batches = -(-len(x) // 512)
     total, done = epochs * batches, 0
     loss_value = 0.0
@@ -368,9 +367,9 @@ def _fit(
             batch = order[i : i + 512]
             action = policy.get_distribution(xt[batch]).distribution.mean
             err = ((compare(action) - yt[batch]) ** 2) * weight
-            if mixed:
-                plain = ((action - y_plain[batch]) ** 2) * plain_weight
-                err = asinh_mix * err + (1.0 - asinh_mix) * plain
+            if plain is not None:
+                y_plain, plain_weight = plain
+                err = asinh_mix * err + (1.0 - asinh_mix) * ((action - y_plain[batch]) ** 2) * plain_weight
             loss = (err if st is None else err * st[batch]).mean()
             opt.zero_grad()
             loss.backward()
@@ -378,6 +377,13 @@ def _fit(
             loss_value = float(loss.detach())
             done += 1
     return loss_value
+
+
+def _spread_weight(y: np.ndarray) -> Any:
+    """Each action channel's weight in a refit: the inverse of its squared spread in ``y``."""
+    import torch
+
+    return torch.as_tensor(1.0 / (y.std(axis=0) + 1e-3) ** 2, dtype=torch.float32)
 
 
 def asinh_scales(y: np.ndarray, factor: float) -> np.ndarray:

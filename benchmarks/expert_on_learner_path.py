@@ -24,11 +24,11 @@ import gymnasium as gym
 import latticeweld as lw
 import numpy as np
 
+from agents.common import IMITATION_ENV as ENV_ID
 from agents.evaluate import episode_limit
 from agents.policies import load_policy
 from agents.scenarios import GENERALISATION, SCENARIOS, SEED_BASE
 
-ENV_ID = "LatticeWeld/CornerTurn-v3"
 SLIDER = 2  # the action's slider input (computed-torque actions: two wheel accelerations, the slider)
 
 
