@@ -11,7 +11,8 @@ as every other policy does (with ``--history``, also on its past observations an
 :class:`agents.policies.History`; with ``--wheel-speed-filter``, on its observations through
 the MPC's observer: wheel speeds filtered against its own commands, and on a robot with a
 measurement delay every channel predicted over the delay,
-:class:`agents.policies.ObservationPredictor`). Round 0 rolls out the expert; each later round
+:class:`agents.policies.ObservationPredictor`; with ``--vertex-steps``, also on the control
+steps its estimated torch tip is short of the corner's vertex). Round 0 rolls out the expert; each later round
 rolls out the learner (mixed with the expert at probability ``beta``, halved per round), labels
 every visited state with the expert, aggregates and refits, the learning rate decaying over
 each refit. With ``--action-noise STD`` every applied rollout action is perturbed by Gaussian
@@ -456,6 +457,7 @@ def imitate(
     asinh_scale: float | None = None,
     asinh_mix: float = 1.0,
     select_without: tuple[str, ...] = (),
+    vertex_steps: bool = False,
 ) -> Path:
     import latticeweld as lw
     import torch
@@ -469,6 +471,10 @@ def imitate(
     if estimated_pose and wheel_speed_filter is None:
         raise ValueError(
             "invalid estimated_pose = True: it reads the observer's pose, so it needs wheel_speed_filter"
+        )
+    if vertex_steps and wheel_speed_filter is None:
+        raise ValueError(
+            "invalid vertex_steps = True: it reads the observer's pose, so it needs wheel_speed_filter"
         )
     oracle, expert_settings = expert_of(expert)
     if isinstance(ensemble, bool) or not isinstance(ensemble, int) or ensemble < 1:
@@ -514,10 +520,15 @@ def imitate(
     venvs = rollout_envs(distribution, num_envs)
     experts = [lw.MpcPolicy(v, oracle=oracle, settings=expert_settings) for v in venvs]
     # Member 0 has the run's seed (an ensemble of one is the single policy); member i > 0 its own.
+    inputs_space = venvs[0].single_observation_space
+    if wheel_speed_filter is not None:
+        inputs_space = ObservationPredictor(wheel_speed_filter, venvs[0], estimated_pose, vertex_steps).space(
+            inputs_space
+        )
     members = [
         _model(
             seed + MEMBER_SEED_STRIDE * i,
-            venvs[0].single_observation_space,
+            inputs_space,
             history,
             history_actions,
             activation,
@@ -549,7 +560,7 @@ def imitate(
             observer = (
                 None
                 if wheel_speed_filter is None
-                else ObservationPredictor(wheel_speed_filter, venv, estimated_pose)
+                else ObservationPredictor(wheel_speed_filter, venv, estimated_pose, vertex_steps)
             )
             x, y = _rollout(
                 venv,
@@ -589,6 +600,7 @@ def imitate(
             history_actions=history_actions,
             wheel_speed_filter=wheel_speed_filter,
             estimated_pose=estimated_pose,
+            vertex_steps=vertex_steps,
         )
         rates = {
             name: summarize(
@@ -641,6 +653,7 @@ def imitate(
             "history_actions": history_actions,
             "wheel_speed_filter": wheel_speed_filter,
             "estimated_pose": estimated_pose,
+            "vertex_steps": vertex_steps,
             "learning_rate": [LR_START, lr_end],
             "lr_decay": lr_decay,
             "net_arch": NET_ARCH,
@@ -663,6 +676,7 @@ def imitate(
             + ("" if lr_decay == 1.0 else f" --lr-decay {lr_decay}")
             + ("" if wheel_speed_filter is None else f" --wheel-speed-filter {wheel_speed_filter}")
             + (" --estimated-pose" if estimated_pose else "")
+            + (" --vertex-steps" if vertex_steps else "")
             + ("" if expert == DEFAULT_EXPERT else f" --expert {expert}")
             + ("" if ensemble == 1 else f" --ensemble {ensemble}")
             + ("" if apex_weight == 1.0 else f" --apex-weight {apex_weight:g}")
@@ -763,8 +777,14 @@ def card_text(meta: dict[str, Any]) -> str:
             f"the wheel speeds filtered (gain {gain}), the weld speed recomputed from them, and on a robot "
             "with a measurement delay every channel predicted over the delay"
             + (
-                "; the pose sensors' channels read from the observer's EKF pose."
+                "; the pose sensors' channels read from the observer's EKF pose"
                 if meta["config"].get("estimated_pose")
+                else ""
+            )
+            + (
+                "; after the channels, the control steps at v_ref its estimated tip is short of the "
+                "corner's vertex."
+                if meta["config"].get("vertex_steps")
                 else "."
             )
             if (gain := meta["config"].get("wheel_speed_filter")) is not None
@@ -892,6 +912,12 @@ def main(argv: list[str] | None = None) -> None:
         action="store_true",
         help="with --wheel-speed-filter: the pose sensors' channels (seam, proximity, rear, heading) "
         "read from the observer's EKF pose, as the MPC plans from it",
+    )
+    ap.add_argument(
+        "--vertex-steps",
+        action="store_true",
+        help="with --wheel-speed-filter: one more input, the control steps at v_ref the observer's "
+        "estimated torch tip is short of the corner's vertex along the seam (negative past it)",
     )
     ap.add_argument(
         "--expert",
@@ -1023,6 +1049,7 @@ def main(argv: list[str] | None = None) -> None:
         asinh_scale=a.asinh_scale,
         asinh_mix=a.asinh_mix,
         select_without=tuple(a.select_without),
+        vertex_steps=a.vertex_steps,
     )
 
 

@@ -230,21 +230,44 @@ class ObservationPredictor:
     Smith predictor does. The weld-speed channel is recomputed from the result (eq 20); an
     episode's first observation is taken as it is (no command acted on it yet). With
     ``estimated_pose``, the pose sensors' channels (seam, proximity, rear, heading) are read
-    from the EKF's pose estimate, as the MPC plans from it, instead of the measurement. What
-    it needs is what a robot has: its encoders, its sensors, its job's map and its own
-    commands.
+    from the EKF's pose estimate, as the MPC plans from it, instead of the measurement. With
+    ``vertex_steps``, one feature follows the channels: the control steps at the episode's
+    v_ref the EKF's torch tip is short of the corner's vertex along the seam (negative past
+    it, clipped to ±``VERTEX_STEPS_BOUND``), the timing of the apex's slider reversal made
+    explicit. What it needs is what a robot has: its encoders, its sensors, its job's map and
+    its own commands.
 
     :meth:`configure` reads the config of the env acted on (a latticeweld env or vector env
     in computed-torque action mode, or an env id: its defaults): its period, limits, delay
     and lag, as the MPC does."""
 
-    def __init__(self, gain: float, env: Any = IMITATION_ENV, estimated_pose: bool = False):
+    def __init__(
+        self,
+        gain: float,
+        env: Any = IMITATION_ENV,
+        estimated_pose: bool = False,
+        vertex_steps: bool = False,
+    ):
         if not 0.0 < gain <= 1.0:
             raise ValueError(f"invalid wheel_speed_filter = {gain!r}: valid values are in (0, 1]")
         self.gain = float(gain)
         self.estimated_pose = bool(estimated_pose)
+        self.vertex_steps = bool(vertex_steps)
         self._core: Any = None
         self.configure(env)
+
+    def space(self, observation_space: Any) -> Any:
+        """The box of :meth:`features`: `observation_space`, then the features' bounds."""
+        import gymnasium as gym
+
+        if not self.vertex_steps:
+            return observation_space
+        from latticeweld._core import VERTEX_STEPS_BOUND
+
+        bound = np.float32(VERTEX_STEPS_BOUND)
+        low = np.append(observation_space.low, -bound).astype(np.float32)
+        high = np.append(observation_space.high, bound).astype(np.float32)
+        return gym.spaces.Box(low, high, dtype=np.float32)
 
     def configure(self, env: Any) -> ObservationPredictor:
         import latticeweld as lw
@@ -285,7 +308,12 @@ class ObservationPredictor:
         from latticeweld import _core
 
         return _core.ObservationPredictor(
-            self._task, num_envs, rate_gain=self.gain, estimated_pose=self.estimated_pose, **self._config
+            self._task,
+            num_envs,
+            rate_gain=self.gain,
+            estimated_pose=self.estimated_pose,
+            vertex_steps=self.vertex_steps,
+            **self._config,
         )
 
     def push(self, action: np.ndarray) -> None:
@@ -388,7 +416,7 @@ class LearnedPolicy:
     """A trained SB3 model plus its VecNormalize statistics, with SB3's ``predict`` signature,
     acting on raw env observations (the statistics are applied here, frozen). A run trained
     with ``history`` (its meta's config) acts on the observation and its :class:`History`;
-    one trained with ``wheel_speed_filter`` (a gain, and ``estimated_pose``) reads its
+    one trained with ``wheel_speed_filter`` (a gain, ``estimated_pose`` and ``vertex_steps``) reads its
     observations through an :class:`ObservationPredictor` (:meth:`bind` configures it for the
     env acted on).
 
@@ -413,6 +441,7 @@ class LearnedPolicy:
         history_actions: bool = True,
         wheel_speed_filter: float | None = None,
         estimated_pose: bool = False,
+        vertex_steps: bool = False,
     ):
         self.obs_mean: np.ndarray | None = None
         self.obs_var: np.ndarray | None = None
@@ -422,7 +451,9 @@ class LearnedPolicy:
         self.observer = (
             None
             if wheel_speed_filter is None
-            else ObservationPredictor(wheel_speed_filter, estimated_pose=estimated_pose)
+            else ObservationPredictor(
+                wheel_speed_filter, estimated_pose=estimated_pose, vertex_steps=vertex_steps
+            )
         )
         if model is not None:
             self.model, self.env_kwargs, self.meta = model, dict(env_kwargs or {}), {}
@@ -447,7 +478,8 @@ class LearnedPolicy:
         gain = config.get("wheel_speed_filter")
         env_id = self.env_id or DEFAULT_ENV
         estimated = bool(config.get("estimated_pose", False))
-        self.observer = None if gain is None else ObservationPredictor(float(gain), env_id, estimated)
+        vertex = bool(config.get("vertex_steps", False))
+        self.observer = None if gain is None else ObservationPredictor(float(gain), env_id, estimated, vertex)
         size = config.get("ensemble", 1)
         if isinstance(size, bool) or not isinstance(size, int) or size < 1:
             raise ValueError(f"invalid run {model_dir}: its ensemble must be an integer >= 1, got {size!r}")
@@ -689,7 +721,9 @@ class HybridCellPolicy:
             # Past the channels the cell shares, what a CornerTurn episode of this config shows:
             # its turning offset, and a corner count and turning flag of 0.
             self._skill_tail = skill_env.reset(seed=0)[0][self._corner_dim : skill_task.obs_dim]
-            self._observer = ObservationPredictor(observer.gain, skill_env, observer.estimated_pose)
+            self._observer = ObservationPredictor(
+                observer.gain, skill_env, observer.estimated_pose, observer.vertex_steps
+            )
 
     def bind(self, env: Any) -> HybridCellPolicy:
         return HybridCellPolicy(self.corner, self.straight_variant, env)

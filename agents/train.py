@@ -241,9 +241,12 @@ def load_init_policy(name: Any, env_id: str) -> Any:
         policy.meta.get("algo") != "ppo"
         or policy.history.depth
         or policy.meta["config"].get("ensemble", 1) != 1
+        or (policy.observer is not None and policy.observer.vertex_steps)
     ):
         raise ValueError(
-            f"invalid init_policy = {name!r}: valid policies are single PPO networks without a history"
+            f"invalid init_policy = {name!r}: valid policies are single PPO networks without a history "
+            "and without the observer's vertex_steps feature (the fine-tuning's env shows the "
+            "observation only)"
         )
     return policy
 

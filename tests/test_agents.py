@@ -431,25 +431,33 @@ def test_the_measured_expert_labels_the_learners_states_told_its_actions(tmp_pat
         band_relative=True,
         asinh_scale=2.0,
         asinh_mix=0.5,
+        vertex_steps=True,
     )
     meta = json.loads((common.run_files(run)[1] / "meta.json").read_text())
     assert meta["config"]["expert"] == "mpc" and meta["config"]["estimated_pose"] is True
     assert meta["config"]["action_noise"] == 0.004
     expected = (
-        " --wheel-speed-filter 0.25 --estimated-pose --expert mpc --action-noise 0.004 --band-relative"
-        " --asinh-scale 2 --asinh-mix 0.5"
+        " --wheel-speed-filter 0.25 --estimated-pose --vertex-steps --expert mpc --action-noise 0.004"
+        " --band-relative --asinh-scale 2 --asinh-mix 0.5"
     )
     assert meta["command"].endswith(expected)
     card = (run / "README.md").read_text()
     assert "DAgger from `mpc` (the MPC on the robot's observations" in card and "EKF pose" in card
+    assert "control steps at v_ref its estimated tip is short of the corner's vertex" in card
     assert "N(0, 0.004²) noise per component" in card and "1/v_ref² of its episode" in card
     assert "asinh(a / s), s = 2 × each channel's median |expert action| (0.5 of the loss" in card
     assert meta["config"]["band_relative"] is True and meta["config"]["asinh_scale"] == 2.0
     # The loaded policy reads its observations as it was trained to.
     loaded = policies.load_policy(str(run))
     assert loaded.observer is not None and loaded.observer.estimated_pose and loaded.observer.gain == 0.25
+    inputs = lw.spec.task_of(imitate.ENV_ID)[0].obs_dim + 1
+    assert loaded.observer.vertex_steps and loaded.model.observation_space.shape == (inputs,)
     with pytest.raises(ValueError, match="estimated_pose = True: .* needs wheel_speed_filter"):
         imitate.imitate(estimated_pose=True)
+    with pytest.raises(ValueError, match="vertex_steps = True: .* needs wheel_speed_filter"):
+        imitate.imitate(vertex_steps=True)
+    with pytest.raises(ValueError, match="init_policy .* without the observer's vertex_steps"):
+        train.load_init_policy(str(run), imitate.ENV_ID)
     with pytest.raises(ValueError, match=r"expert must be one of \['mpc_oracle', 'mpc'\], .* got 'lqr'"):
         imitate.imitate(expert="lqr")
     assert imitate.expert_of("mpc_oracle:w_speed=15") == (True, {"w_speed": 15.0})
@@ -844,6 +852,47 @@ def test_a_wheel_speed_filter_of_gain_one_changes_nothing_and_bad_settings_are_r
 
     with pytest.raises(ValueError, match="action_mode"):
         policies.ObservationPredictor(0.25, gym.make("LatticeWeld/CornerTurn-v3"))
+
+
+def test_the_vertex_steps_feature_counts_the_control_steps_to_the_vertex():
+    # The MPC welds a v3 corner; after the observation's channels (as the predictor without
+    # the feature gives them) comes the arc from the estimated tip to the vertex, in control
+    # steps at v_ref: against the env's own progress (info, from the true state) on a
+    # noise-free robot, and in the space's bounds.
+    import gymnasium as gym
+    import latticeweld as lw
+
+    kwargs = {"num_envs": 2, "vectorization_mode": "vector_entry_point", "action_mode": "computed_torque"}
+    venv = gym.make_vec("LatticeWeld/CornerTurn-v3", v_ref=0.01, turn_offset=0.2, **kwargs)
+    with_feature = policies.ObservationPredictor(0.25, venv, estimated_pose=True, vertex_steps=True)
+    without = policies.ObservationPredictor(0.25, venv, estimated_pose=True)
+    space = with_feature.space(venv.single_observation_space)
+    assert space.shape == (venv.single_observation_space.shape[0] + 1,)
+    assert without.space(venv.single_observation_space) == venv.single_observation_space
+    assert (space.low[-1], space.high[-1]) == (-lw._core.VERTEX_STEPS_BOUND, lw._core.VERTEX_STEPS_BOUND)
+    mpc = lw.MpcPolicy(venv)
+    obs, _ = venv.reset(seed=3)
+    start, progress, errors, steps = np.ones(2, bool), np.zeros(2), [], []
+    for _ in range(600):
+        x = with_feature.features(obs, start)
+        np.testing.assert_array_equal(x[:, :-1], without.features(obs, start))
+        assert space.contains(x[0])
+        arc = 0.2 - progress
+        near = np.abs(arc / (0.01 * 0.1)) < lw._core.VERTEX_STEPS_BOUND - 1
+        errors += list((x[near, -1] * 0.01 * 0.1 - arc[near]) * 1e3)
+        steps.append(x[:, -1])
+        action, _ = mpc.predict(obs, episode_start=start)
+        with_feature.push(action)
+        without.push(action)
+        obs, _, terminated, truncated, info = venv.step(action)
+        progress, start = info["progress_m"], terminated | truncated
+        if start.any():  # the first corner welded (0.4 m of seam at 10 mm/s: about 400 steps)
+            assert info["progress_m"][start].min() > 0.39, info["progress_m"]
+            break
+    assert len(errors) > 80 and np.max(np.abs(errors)) < 0.1, np.max(np.abs(errors))
+    steps = np.array(steps)
+    # Before the vertex at the start, past it at the end.
+    assert steps[0].min() == lw._core.VERTEX_STEPS_BOUND and steps[-1].max() < 0
 
 
 def test_the_observation_predictor_moves_a_delayed_observation_to_now():

@@ -45,6 +45,7 @@ __all__ = [
     "BASE_OBS_DIM",
     "MAX_OBS_DIM",
     "ACT_DIM",
+    "VERTEX_STEPS_BOUND",
     "__version__",
 ]
 
@@ -80,6 +81,8 @@ WELD_TOLERANCES: list[tuple[str, float, str, str]]
 BASE_OBS_DIM: int
 MAX_OBS_DIM: int
 ACT_DIM: int
+#: The bound (control steps) the observation predictor's vertex-steps feature is clipped to.
+VERTEX_STEPS_BOUND: float
 __version__: str
 
 @final
@@ -357,7 +360,9 @@ class ObservationPredictor:
     filtered against the nominal model, the measurement delay predicted over (a Smith
     predictor), the weld-speed channel recomputed; for CornerTurn tasks in computed-torque
     action mode. ``rate_gain``: the filter's gain per control step (default: the MPC's);
-    ``estimated_pose``: the pose sensors' channels from the observer's EKF pose."""
+    ``estimated_pose``: the pose sensors' channels from the observer's EKF pose;
+    ``vertex_steps``: one more column, the control steps at v_ref the estimated tip is short of
+    the corner's vertex along the seam (negative past it, clipped to ±``VERTEX_STEPS_BOUND``)."""
 
     def __new__(
         cls,
@@ -365,10 +370,13 @@ class ObservationPredictor:
         num_envs: int,
         rate_gain: float | None = None,
         estimated_pose: bool = False,
+        vertex_steps: bool = False,
         **kwargs: Any,
     ) -> ObservationPredictor: ...
     @property
     def num_envs(self) -> int: ...
+    @property
+    def out_dim(self) -> int: ...
     def predict(
         self, obs: npt.NDArray[np.float32], episode_start: list[bool] | None = None
     ) -> npt.NDArray[np.float32]: ...

@@ -172,7 +172,7 @@ fn bad_input_is_refused_and_leaves_the_predictor_as_it_was() {
     let mut env = Env::new(c.clone()).unwrap();
     let (obs, _) = env.reset(Some(1)).unwrap();
     let d = env.obs_dim();
-    let mut batch = BatchPredictor::new(&c, 0.25, 2, false).unwrap();
+    let mut batch = BatchPredictor::new(ObservationPredictor::new(&c, 0.25).unwrap(), 2).unwrap();
     let two: Vec<f32> = obs[..d].iter().chain(&obs[..d]).copied().collect();
     let mut out = vec![0f32; 2 * d];
     let mut bad = two.clone();
@@ -237,10 +237,15 @@ fn restart_reads_a_new_episodes_first_observation_as_an_episode_start_does() {
     }
     let (fresh, _) = env.reset(Some(9)).unwrap();
     let pair = |a: &[f32], b: &[f32]| -> Vec<f32> { a.iter().chain(b).copied().collect() };
-    let mut split = BatchPredictor::new(&c, 0.25, 2, true).unwrap();
+    let one = ObservationPredictor::new(&c, 0.25)
+        .unwrap()
+        .with_estimated_pose(true)
+        .with_vertex_steps(true);
+    let e = one.out_dim();
+    let mut split = BatchPredictor::new(one, 2).unwrap();
     let mut started = split.clone();
-    let mut out = vec![0f32; 2 * d];
-    let mut reference = vec![0f32; 2 * d];
+    let mut out = vec![0f32; 2 * e];
+    let mut reference = vec![0f32; 2 * e];
     for t in 0..20 {
         let obs = pair(&stream[t], &stream[t]);
         split.predict(&obs, None, &mut out).unwrap();
@@ -253,8 +258,8 @@ fn restart_reads_a_new_episodes_first_observation_as_an_episode_start_does() {
     split
         .predict(&pair(&stream[20], &stream[20]), None, &mut out)
         .unwrap();
-    let ends_env1 = out[d..].to_vec();
-    let mut restarted = vec![0f32; 2 * d];
+    let ends_env1 = out[e..].to_vec();
+    let mut restarted = vec![0f32; 2 * e];
     split
         .restart(
             &pair(&fresh[..d], &stream[20]),
@@ -269,9 +274,11 @@ fn restart_reads_a_new_episodes_first_observation_as_an_episode_start_does() {
             &mut reference,
         )
         .unwrap();
-    assert_eq!(restarted[..d], reference[..d]);
-    assert_eq!(restarted[d..], stream[20][..]);
-    assert_eq!(ends_env1[..], reference[d..]);
+    assert_eq!(restarted[..e], reference[..e]);
+    // Env 1's row: its observation as given, then its features as last predicted.
+    assert_eq!(restarted[e..e + d], stream[20][..]);
+    assert_eq!(restarted[e + d..], ends_env1[d..]);
+    assert_eq!(ends_env1[..], reference[e..]);
     assert_eq!(format!("{split:?}"), format!("{started:?}"));
 
     let before = format!("{split:?}");
@@ -325,4 +332,55 @@ fn an_observer_refuses_a_delay_drawn_per_episode() {
     assert!(e.contains("measurement_delay_range"), "{e}");
     BatchMpc::new(MpcVariant::Oracle, MpcSettings::default(), &drawn, 2, 1).unwrap();
     ObservationPredictor::new(&config(1.0, &[]), 0.25).unwrap();
+}
+
+/// The vertex-steps feature from the EKF's pose against the env's own tip progress (its
+/// geometry from the true state): on a noise-free robot driven through the corner by the
+/// tuned controller, within 0.1 mm of arc wherever unclipped; the channels before it are the
+/// predictor's without it; it passes through zero once, at the vertex.
+#[test]
+fn the_vertex_steps_follow_the_tips_arc_to_the_vertex() {
+    use latticeweld_core::mpc::predictor::{vertex_steps, VERTEX_STEPS_BOUND};
+    let _ = vertex_steps; // the feature's definition, documented there
+    let c = config(0.0, &[]);
+    let mut env = Env::new(c.clone()).unwrap();
+    let mut tuned = AnalyticPolicy::new(Variant::Tuned, &c).unwrap();
+    let mut with = ObservationPredictor::new(&c, 0.25)
+        .unwrap()
+        .with_estimated_pose(true)
+        .with_vertex_steps(true);
+    let mut without = ObservationPredictor::new(&c, 0.25)
+        .unwrap()
+        .with_estimated_pose(true);
+    let d = env.obs_dim();
+    assert_eq!((with.out_dim(), without.out_dim()), (d + 1, d));
+    let step_arc = c.v_ref * c.control_dt;
+    let (mut obs, _) = env.reset(Some(2)).unwrap();
+    let mut progress = 0.0;
+    let (mut compared, mut worst, mut signs) = (0, 0.0f64, Vec::new());
+    for _ in 0..1200 {
+        let (mut a, mut b) = (vec![0f32; d + 1], vec![0f32; d]);
+        with.predict(&obs[..d], &mut a).unwrap();
+        without.predict(&obs[..d], &mut b).unwrap();
+        assert_eq!(a[..d], b[..]);
+        let truth = (c.turn_offset - progress) / step_arc;
+        if truth.abs() < VERTEX_STEPS_BOUND - 1.0 && progress > 0.0 {
+            worst = worst.max((a[d] as f64 - truth).abs() * step_arc);
+            compared += 1;
+        }
+        signs.push(a[d] > 0.0);
+        let action = tuned.act(&obs[..d]);
+        with.record(&action).unwrap();
+        without.record(&action).unwrap();
+        let r = env.step(&action).unwrap();
+        progress = r.info.progress;
+        if r.metrics.is_some() {
+            break;
+        }
+        obs = r.obs;
+    }
+    assert!(compared > 40, "only {compared} steps near the vertex");
+    assert!(worst < 1e-4, "arc error {:.3} mm", worst * 1e3);
+    assert!(signs[0] && !signs[signs.len() - 1]);
+    assert_eq!(signs.windows(2).filter(|w| w[0] != w[1]).count(), 1);
 }

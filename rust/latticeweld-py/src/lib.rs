@@ -129,6 +129,10 @@ fn add_tables(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("BASE_OBS_DIM", BASE_OBS_DIM)?;
     m.add("MAX_OBS_DIM", MAX_OBS_DIM)?;
     m.add("ACT_DIM", ACT_DIM)?;
+    m.add(
+        "VERTEX_STEPS_BOUND",
+        core::mpc::predictor::VERTEX_STEPS_BOUND,
+    )?;
     Ok(())
 }
 

@@ -8,6 +8,7 @@ use pyo3::types::PyDict;
 use core::env::weld::{self, WeldTolerance};
 use core::env::ACT_DIM;
 use core::mpc::predictor::BatchPredictor;
+use core::mpc::ObservationPredictor;
 use core::mpc::{BatchMpc, MpcSettings, MpcVariant, MPC_SETTINGS, RATE_FILTER_GAIN};
 use latticeweld_core as core;
 
@@ -170,7 +171,7 @@ pub struct PyObservationPredictor {
 
 impl PyObservationPredictor {
     /// `step` run on the batch's observations (checked to shape (N, obs_dim)) into a fresh
-    /// (N, obs_dim) array, outside the GIL.
+    /// (N, out_dim) array, outside the GIL.
     fn predicted<'py>(
         &mut self,
         py: Python<'py>,
@@ -179,7 +180,7 @@ impl PyObservationPredictor {
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let (n, d) = (self.predictor.predictors.len(), self.predictor.obs_dim());
         let o = crate::conversions::f32_matrix("observation", obs, n, d)?;
-        let out = PyArray2::<f32>::zeros(py, [n, d], false);
+        let out = PyArray2::<f32>::zeros(py, [n, self.predictor.out_dim()], false);
         {
             // SAFETY: freshly created, contiguous, unshared.
             let a = unsafe { out.as_slice_mut()? };
@@ -194,21 +195,34 @@ impl PyObservationPredictor {
 impl PyObservationPredictor {
     #[new]
     /// `rate_gain`: the wheel-speed filter's gain per control step (default: the MPC's);
-    /// `estimated_pose`: the pose sensors' channels from the observer's pose estimate.
-    #[pyo3(signature = (task, num_envs, rate_gain=None, estimated_pose=false, **kwargs))]
+    /// `estimated_pose`: the pose sensors' channels from the observer's pose estimate;
+    /// `vertex_steps`: one more column, the control steps at v_ref the estimated tip is short
+    /// of the corner's vertex.
+    #[pyo3(signature = (task, num_envs, rate_gain=None, estimated_pose=false, vertex_steps=false, **kwargs))]
     fn new(
         task: &str,
         num_envs: &Bound<'_, PyAny>,
         rate_gain: Option<f64>,
         estimated_pose: bool,
+        vertex_steps: bool,
         kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let (num_envs, _) = batch_args(num_envs, None)?;
         let cfg = config_from(task, kwargs)?;
         let rate_gain = rate_gain.unwrap_or(RATE_FILTER_GAIN);
+        let one = ObservationPredictor::new(&cfg, rate_gain)
+            .py()?
+            .with_estimated_pose(estimated_pose)
+            .with_vertex_steps(vertex_steps);
         Ok(Self {
-            predictor: BatchPredictor::new(&cfg, rate_gain, num_envs, estimated_pose).py()?,
+            predictor: BatchPredictor::new(one, num_envs).py()?,
         })
+    }
+
+    /// The prediction's columns: the observation's, then the features asked for.
+    #[getter]
+    fn out_dim(&self) -> usize {
+        self.predictor.out_dim()
     }
 
     #[getter]
@@ -216,8 +230,8 @@ impl PyObservationPredictor {
         self.predictor.predictors.len()
     }
 
-    /// The observations predicted to now, shape (N, obs_dim); an env flagged in
-    /// `episode_start` starts afresh.
+    /// The observations predicted to now, then the features asked for, shape (N, out_dim);
+    /// an env flagged in `episode_start` starts afresh.
     #[pyo3(signature = (obs, episode_start=None))]
     fn predict<'py>(
         &mut self,
@@ -231,7 +245,7 @@ impl PyObservationPredictor {
 
     /// A new episode's first observation for each env flagged in `rows` (shape (N,)): its
     /// predictor starts afresh on it; the other envs are untouched and their rows returned
-    /// as given. For a vector env that resets inside its step: the old episodes' last
+    /// as given (then their features as last predicted). For a vector env that resets inside its step: the old episodes' last
     /// observations go through `predict`, the new episodes' first through this.
     fn restart<'py>(
         &mut self,

@@ -10,6 +10,10 @@
 //! rear and heading channels) read the observer's EKF pose instead of the measurement: the
 //! channels the MPC itself plans from, filtered against the robot's commands.
 //!
+//! With [`ObservationPredictor::with_vertex_steps`] one feature follows the channels: the
+//! control steps at v_ref the EKF's tip is short of the corner's vertex along the seam
+//! ([`vertex_steps`]), the timing of the apex's slider reversal made explicit.
+//!
 //! It predicts from computed-torque actions (eq 25: the wheel accelerations are the
 //! commands), in CornerTurn tasks (the job's map is one corner).
 
@@ -35,6 +39,30 @@ pub struct ObservationPredictor {
     observer: Observer,
     /// Pose sensors from the EKF's pose rather than the measurement.
     estimated_pose: bool,
+    /// The vertex-steps feature after the channels.
+    vertex_steps: bool,
+    /// That feature at the last prediction (0 before the first).
+    last_vertex_steps: f32,
+}
+
+/// The bound the vertex-steps feature is clipped to, control steps (3 s at the 0.1 s period):
+/// far from the vertex only its side matters.
+pub const VERTEX_STEPS_BOUND: f64 = 30.0;
+
+/// Control steps at the episode's v_ref the tip of pose `z` is short of the corner's vertex,
+/// along the seam (negative past it), clipped to ±[`VERTEX_STEPS_BOUND`]. The tip is at
+/// P0 + (x_ts + l_torch) u(φ) (eq 20's x_tss); its arc is its projection on the seam.
+pub fn vertex_steps(c: &EnvConfig, layout: &Layout, z: &Z) -> f64 {
+    let (s, co) = z[zi::PHI].sin_cos();
+    let reach = z[zi::XTS] + c.nominal.l_torch;
+    let tip = [z[zi::PX] - reach * s, z[zi::PY] + reach * co];
+    let vertex = layout.corners.first().map_or(0.0, |k| k.vertex_arc);
+    let steps = (vertex - layout.progress(tip, vertex)) / (c.v_ref * c.control_dt);
+    if steps.is_finite() {
+        steps.clamp(-VERTEX_STEPS_BOUND, VERTEX_STEPS_BOUND)
+    } else {
+        0.0
+    }
 }
 
 impl ObservationPredictor {
@@ -60,6 +88,8 @@ impl ObservationPredictor {
             nominal,
             observer: Observer::new(rate_gain),
             estimated_pose: false,
+            vertex_steps: false,
+            last_vertex_steps: 0.0,
         })
     }
 
@@ -70,19 +100,41 @@ impl ObservationPredictor {
         self
     }
 
+    /// The [`vertex_steps`] feature after the observation's channels.
+    pub fn with_vertex_steps(mut self, on: bool) -> Self {
+        self.vertex_steps = on;
+        self
+    }
+
     pub fn obs_dim(&self) -> usize {
         self.config.obs_dim()
     }
 
-    pub fn reset(&mut self) {
-        self.observer.reset();
+    /// The prediction's length: the channels, then the features asked for.
+    pub fn out_dim(&self) -> usize {
+        self.obs_dim() + usize::from(self.vertex_steps)
     }
 
-    /// The observation predicted to now, into `out` (the observation's length).
+    pub fn reset(&mut self) {
+        self.observer.reset();
+        self.last_vertex_steps = 0.0;
+    }
+
+    /// `obs` as given, then the features as last predicted, into `out` (a row that did not
+    /// start afresh in [`BatchPredictor::restart`]).
+    fn unchanged(&self, obs: &[f32], out: &mut [f32]) {
+        out[..obs.len()].copy_from_slice(obs);
+        if self.vertex_steps {
+            out[obs.len()] = self.last_vertex_steps;
+        }
+    }
+
+    /// The observation predicted to now, then the features asked for, into `out`
+    /// ([`Self::out_dim`] long).
     pub fn predict(&mut self, obs: &[f32], out: &mut [f32]) -> Result<()> {
-        let d = self.obs_dim();
+        let (d, e) = (self.obs_dim(), self.out_dim());
         check_len("observation", obs.len(), d, &format!("{d} channels"))?;
-        check_len("out", out.len(), d, &format!("{d} channels"))?;
+        check_len("out", out.len(), e, &format!("{e} values"))?;
         check_finite_obs(obs)?;
         if !self.observer.started() {
             adopt_observed_job(&mut self.config, &mut self.layout, obs);
@@ -90,8 +142,13 @@ impl ObservationPredictor {
         let seen =
             self.observer
                 .observe(&self.config, &self.nominal, &self.model, &self.layout, obs);
+        let (out, features) = out.split_at_mut(d);
         out.copy_from_slice(obs);
         let c = &self.config;
+        if self.vertex_steps {
+            self.last_vertex_steps = vertex_steps(c, &self.layout, &seen.z) as f32;
+            features[0] = self.last_vertex_steps;
+        }
         let shift = |out: &mut [f32], i: usize, delta: f64| {
             if i < out.len() {
                 let ch = &CHANNELS[i];
@@ -174,16 +231,11 @@ pub struct BatchPredictor {
 }
 
 impl BatchPredictor {
-    pub fn new(
-        config: &EnvConfig,
-        rate_gain: f64,
-        num_envs: usize,
-        estimated_pose: bool,
-    ) -> Result<Self> {
+    /// `num_envs` copies of `predictor`.
+    pub fn new(predictor: ObservationPredictor, num_envs: usize) -> Result<Self> {
         crate::pool::check_num_envs(num_envs)?;
-        let p = ObservationPredictor::new(config, rate_gain)?.with_estimated_pose(estimated_pose);
         Ok(Self {
-            predictors: vec![p; num_envs],
+            predictors: vec![predictor; num_envs],
         })
     }
 
@@ -191,23 +243,32 @@ impl BatchPredictor {
         self.predictors[0].obs_dim()
     }
 
+    pub fn out_dim(&self) -> usize {
+        self.predictors[0].out_dim()
+    }
+
     /// The shapes of a batch's observations, output and per-env flags (named), and the
-    /// observations' finiteness, checked before any predictor changes; the observation size.
+    /// observations' finiteness, checked before any predictor changes; the observation's and
+    /// the output's row lengths.
     fn check_batch(
         &self,
         obs: &[f32],
         out: &[f32],
         flags: Option<(&str, &[bool])>,
-    ) -> Result<usize> {
-        let (n, d) = (self.predictors.len(), self.obs_dim());
-        let shape = format!("shape ({n}, {d})");
-        check_len("observation", obs.len(), n * d, &shape)?;
-        check_len("out", out.len(), n * d, &shape)?;
+    ) -> Result<(usize, usize)> {
+        let (n, d, e) = (self.predictors.len(), self.obs_dim(), self.out_dim());
+        check_len(
+            "observation",
+            obs.len(),
+            n * d,
+            &format!("shape ({n}, {d})"),
+        )?;
+        check_len("out", out.len(), n * e, &format!("shape ({n}, {e})"))?;
         if let Some((name, f)) = flags {
             check_len(name, f.len(), n, &format!("{n} flags"))?;
         }
         check_finite_obs(obs)?;
-        Ok(d)
+        Ok((d, e))
     }
 
     /// Predicted observations for a batch; an env flagged in `episode_start` starts afresh.
@@ -218,29 +279,31 @@ impl BatchPredictor {
         episode_start: Option<&[bool]>,
         out: &mut [f32],
     ) -> Result<()> {
-        let d = self.check_batch(obs, out, episode_start.map(|s| ("episode_start", s)))?;
+        let (d, e) = self.check_batch(obs, out, episode_start.map(|s| ("episode_start", s)))?;
         for (k, p) in self.predictors.iter_mut().enumerate() {
             if episode_start.is_some_and(|s| s[k]) {
                 p.reset();
             }
-            p.predict(&obs[k * d..(k + 1) * d], &mut out[k * d..(k + 1) * d])?;
+            p.predict(&obs[k * d..(k + 1) * d], &mut out[k * e..(k + 1) * e])?;
         }
         Ok(())
     }
 
     /// A new episode's first observation for each env flagged in `rows`: its predictor starts
     /// afresh on it. The other envs' predictors are untouched and their rows of `out` are
-    /// their observations as given. (A vector env that resets an env inside its step returns
+    /// their observations as given (then the features as last predicted). (A vector env that resets an env inside its step returns
     /// the last observation of the old episode and the first of the new one in one step: the
     /// first goes through [`Self::predict`], the second through this.) Every input is checked
     /// before any predictor changes.
     pub fn restart(&mut self, obs: &[f32], rows: &[bool], out: &mut [f32]) -> Result<()> {
-        let d = self.check_batch(obs, out, Some(("rows", rows)))?;
-        out.copy_from_slice(obs);
+        let (d, e) = self.check_batch(obs, out, Some(("rows", rows)))?;
         for (k, p) in self.predictors.iter_mut().enumerate() {
+            let (row, into) = (&obs[k * d..(k + 1) * d], &mut out[k * e..(k + 1) * e]);
             if rows[k] {
                 p.reset();
-                p.predict(&obs[k * d..(k + 1) * d], &mut out[k * d..(k + 1) * d])?;
+                p.predict(row, into)?;
+            } else {
+                p.unchanged(row, into);
             }
         }
         Ok(())
