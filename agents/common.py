@@ -119,7 +119,8 @@ def imitated_dir(name: str) -> Path:
 #: the validation episodes only (``validation_env_sets``); the policy a PPO fine-tuning starts
 #: from (``init_policy``: its actor, its observation statistics frozen, and its observation
 #: predictor); the observation predictor a run reads through (``wheel_speed_filter``, a gain,
-#: and ``estimated_pose``: the init_policy's, or the config's own; the run's meta records them).
+#: ``estimated_pose`` and ``vertex_steps``: the init_policy's, or the config's own; the run's
+#: meta records them).
 OWN_KEYS = (
     "eval_freq",
     "eval_episodes",
@@ -133,6 +134,7 @@ OWN_KEYS = (
     "init_policy",
     "wheel_speed_filter",
     "estimated_pose",
+    "vertex_steps",
 )
 
 #: Keys of an RL Zoo config section that are not the algorithm's keyword arguments.

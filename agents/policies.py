@@ -8,7 +8,7 @@ import json
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Literal, cast
+from typing import Any, Literal, NamedTuple, cast
 
 import numpy as np
 
@@ -219,6 +219,19 @@ class History:
         self._obs = self._act = None
 
 
+class ObserverSettings(NamedTuple):
+    """How a policy reads its observations through an :class:`ObservationPredictor`: the
+    wheel-speed filter's gain, the pose channels from the EKF (``estimated_pose``) and the
+    vertex-steps feature; a run's meta records them under these names."""
+
+    gain: float
+    estimated_pose: bool = False
+    vertex_steps: bool = False
+
+    def predictor(self, env: Any = IMITATION_ENV) -> ObservationPredictor:
+        return ObservationPredictor(self.gain, env, self.estimated_pose, self.vertex_steps)
+
+
 class ObservationPredictor:
     """The MPC's observer (docs/model.md §10) for a learned policy, through the core's
     :class:`latticeweld._core.ObservationPredictor`: each wheel's speed is predicted from the
@@ -255,6 +268,10 @@ class ObservationPredictor:
         self.vertex_steps = bool(vertex_steps)
         self._core: Any = None
         self.configure(env)
+
+    @property
+    def settings(self) -> ObserverSettings:
+        return ObserverSettings(self.gain, self.estimated_pose, self.vertex_steps)
 
     def space(self, observation_space: Any) -> Any:
         """The box of :meth:`features`: `observation_space`, then the features' bounds."""

@@ -65,7 +65,7 @@ from agents.common import (
     run_files,
     split_env_kwargs,
 )
-from agents.policies import algo_class, save_vecnormalize_json
+from agents.policies import ObserverSettings, algo_class, save_vecnormalize_json
 
 
 def make_concat_venv_class():
@@ -178,8 +178,6 @@ def make_timed_venv_class():
 def make_observed_venv_class():
     from stable_baselines3.common.vec_env import VecEnvWrapper
 
-    from agents.policies import ObservationPredictor
-
     class ObservedVecEnv(VecEnvWrapper):
         """A latticeweld VecEnv's observations read through an :class:`ObservationPredictor`
         (the MPC's observer), as a :class:`LearnedPolicy` with that predictor reads them when
@@ -187,9 +185,10 @@ def make_observed_venv_class():
         old episode's last observation (``terminal_observation``) and the new one's first are
         each read as the policy would read them."""
 
-        def __init__(self, venv, gain: float, estimated_pose: bool):
-            super().__init__(venv)
-            self.observer = ObservationPredictor(gain, venv, estimated_pose)
+        def __init__(self, venv, observer: ObserverSettings):
+            predictor = observer.predictor(venv)
+            super().__init__(venv, observation_space=predictor.space(venv.observation_space))
+            self.observer = predictor
 
         def reset(self):
             obs = self.venv.reset()
@@ -241,43 +240,40 @@ def load_init_policy(name: Any, env_id: str) -> Any:
         policy.meta.get("algo") != "ppo"
         or policy.history.depth
         or policy.meta["config"].get("ensemble", 1) != 1
-        or (policy.observer is not None and policy.observer.vertex_steps)
     ):
         raise ValueError(
-            f"invalid init_policy = {name!r}: valid policies are single PPO networks without a history "
-            "and without the observer's vertex_steps feature (the fine-tuning's env shows the "
-            "observation only)"
+            f"invalid init_policy = {name!r}: valid policies are single PPO networks without a history"
         )
     return policy
 
 
-def training_observer(cfg: dict[str, Any], init_policy: Any = None) -> tuple[float, bool] | None:
-    """The observation predictor a run reads through, as (wheel-speed filter gain, estimated
-    pose): the config's ``wheel_speed_filter`` and ``estimated_pose``, or the init_policy's
-    (a config may repeat those, not change them). None without either. Refused on a residual
-    env, where the predictor would be told the policy's action instead of the applied sum."""
-    gain, estimated = cfg.get("wheel_speed_filter"), cfg.get("estimated_pose")
-    if estimated is not None and not isinstance(estimated, bool):
-        raise ValueError(f"invalid estimated_pose = {estimated!r}: valid values are true and false")
+def training_observer(cfg: dict[str, Any], init_policy: Any = None) -> ObserverSettings | None:
+    """The observation predictor a run reads through: the config's ``wheel_speed_filter``,
+    ``estimated_pose`` and ``vertex_steps``, or the init_policy's (a config may repeat those,
+    not change them). None without either. Refused on a residual env, where the predictor
+    would be told the policy's action instead of the applied sum."""
+    gain = cfg.get("wheel_speed_filter")
+    flags = {name: cfg.get(name) for name in ("estimated_pose", "vertex_steps")}
+    for name, value in flags.items():
+        if value is not None and not isinstance(value, bool):
+            raise ValueError(f"invalid {name} = {value!r}: valid values are true and false")
     if gain is not None and (
         isinstance(gain, bool) or not isinstance(gain, (int, float)) or not 0 < gain <= 1
     ):
         raise ValueError(f"invalid wheel_speed_filter = {gain!r}: valid values are numbers in (0, 1]")
     if init_policy is not None:
-        own = init_policy.observer
-        theirs = None if own is None else (own.gain, own.estimated_pose)
-        for name, asked, value in (
-            ("wheel_speed_filter", gain, None if theirs is None else theirs[0]),
-            ("estimated_pose", estimated, None if theirs is None else theirs[1]),
-        ):
-            if asked is not None and asked != value:
+        theirs = None if init_policy.observer is None else init_policy.observer.settings
+        asked = {"wheel_speed_filter": gain, **flags}
+        for (name, value), own in zip(asked.items(), theirs or (None, None, None), strict=True):
+            if value is not None and value != own:
                 raise ValueError(
-                    f"invalid {name} = {asked!r}: the init_policy reads through {value!r}, as the run does"
+                    f"invalid {name} = {value!r}: the init_policy reads through {own!r}, as the run does"
                 )
         return theirs
     if gain is None:
-        if estimated:
-            raise ValueError("invalid estimated_pose = True: it needs a wheel_speed_filter")
+        for name, value in flags.items():
+            if value:
+                raise ValueError(f"invalid {name} = True: it needs a wheel_speed_filter")
         return None
     residual = (cfg.get("env_kwargs") or {}).get("residual", "none")
     if residual != "none":
@@ -285,7 +281,7 @@ def training_observer(cfg: dict[str, Any], init_policy: Any = None) -> tuple[flo
             f"invalid wheel_speed_filter = {gain!r} with residual = {residual!r}: the predictor "
             "would be told the policy's action, not the applied sum"
         )
-    return (float(gain), bool(estimated))
+    return ObserverSettings(float(gain), bool(flags["estimated_pose"]), bool(flags["vertex_steps"]))
 
 
 def warm_start_actor(model: Any, init: Any, log_std: float) -> None:
@@ -326,14 +322,13 @@ def make_selection_callback(
     env_id: str,
     scenario: dict,
     sets: Any = None,
-    observer: tuple[float, bool] | None = None,
+    observer: ObserverSettings | None = None,
 ):
     """Evaluates the policy every `eval_freq` steps on seeded validation episodes of the
     training distribution (`scenario`; each of `sets` on its share of the episodes:
     :func:`validation_blocks`) and saves the best checkpoint; the VecNormalize
     statistics are read from the training env at each evaluation (kept in sync). With
-    `observer` (gain, estimated pose) the policy reads its observations through it, as it
-    trains."""
+    `observer` the policy reads its observations through it, as it trains."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     from agents.evaluate import (
@@ -371,8 +366,9 @@ def make_selection_callback(
                 clip_obs=venv_norm.clip_obs,
                 epsilon=venv_norm.epsilon,
                 env_kwargs=env_kwargs,
-                wheel_speed_filter=None if observer is None else observer[0],
-                estimated_pose=observer is not None and observer[1],
+                wheel_speed_filter=None if observer is None else observer.gain,
+                estimated_pose=observer is not None and observer.estimated_pose,
+                vertex_steps=observer is not None and observer.vertex_steps,
             )
             rows = [
                 r
@@ -506,18 +502,18 @@ def training_envs(
     num_envs: int,
     kwargs: dict[str, Any],
     sets: Any = None,
-    observer: tuple[float, bool] | None = None,
+    observer: ObserverSettings | None = None,
 ) -> Any:
     """The training VecEnv: one batched env of `num_envs`, or with ``train_env_sets`` (a list
     of ``{share, env_kwargs}``: construction options such as ``control_dt`` for that share of
     the envs) the sets' batched envs side by side, the rest on the config's options first.
-    With `observer` (a wheel-speed filter gain, estimated pose) each batched env's
-    observations are read through an :class:`ObservationPredictor` configured for it."""
+    With `observer` each batched env's observations are read through an
+    :class:`ObservationPredictor` configured for it."""
     from latticeweld.sb3 import LatticeWeldVecEnv
 
     def batched(n: int, options: dict[str, Any]) -> Any:
         venv = LatticeWeldVecEnv(env_id, num_envs=n, **options)
-        return venv if observer is None else make_observed_venv_class()(venv, *observer)
+        return venv if observer is None else make_observed_venv_class()(venv, observer)
 
     if not sets:
         return batched(num_envs, kwargs)
@@ -589,8 +585,9 @@ def train(
     # The run acts as it trained: LearnedPolicy finds the predictor in its meta.
     cfg = {
         **cfg,
-        "wheel_speed_filter": None if observer is None else observer[0],
-        "estimated_pose": observer is not None and observer[1],
+        "wheel_speed_filter": None if observer is None else observer.gain,
+        "estimated_pose": observer is not None and observer.estimated_pose,
+        "vertex_steps": observer is not None and observer.vertex_steps,
     }
     timesteps = int(timesteps or cfg["n_timesteps"])
     out = Path(out or next_run_dir(Path("runs") / agent, algo, env_id))

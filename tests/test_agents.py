@@ -456,8 +456,16 @@ def test_the_measured_expert_labels_the_learners_states_told_its_actions(tmp_pat
         imitate.imitate(estimated_pose=True)
     with pytest.raises(ValueError, match="vertex_steps = True: .* needs wheel_speed_filter"):
         imitate.imitate(vertex_steps=True)
-    with pytest.raises(ValueError, match="init_policy .* without the observer's vertex_steps"):
-        train.load_init_policy(str(run), imitate.ENV_ID)
+    # A fine-tuning from it reads through the same predictor, the feature included.
+    init = train.load_init_policy(str(run), imitate.ENV_ID)
+    assert train.training_observer({}, init) == policies.ObserverSettings(0.25, True, True)
+    with pytest.raises(ValueError, match="vertex_steps = False: the init_policy reads through True"):
+        train.training_observer({"vertex_steps": False}, init)
+    observed = train.training_envs(
+        imitate.ENV_ID, 2, {"action_mode": "computed_torque"}, None, init.observer.settings
+    )
+    assert observed.observation_space == loaded.model.observation_space
+    assert observed.observation_space.contains(observed.reset()[0])
     with pytest.raises(ValueError, match=r"expert must be one of \['mpc_oracle', 'mpc'\], .* got 'lqr'"):
         imitate.imitate(expert="lqr")
     assert imitate.expert_of("mpc_oracle:w_speed=15") == (True, {"w_speed": 15.0})
@@ -1328,7 +1336,7 @@ def test_the_training_observation_is_the_one_the_policy_reads_when_it_acts():
     from latticeweld.sb3 import LatticeWeldVecEnv
 
     init = train.load_init_policy("dagger_mpc", "LatticeWeld/CornerTurn-v3")
-    observer = (init.observer.gain, init.observer.estimated_pose)
+    observer = init.observer.settings
     options = {
         "action_mode": "computed_torque",
         "max_episode_steps": 25,
@@ -1356,7 +1364,7 @@ def test_the_training_observation_is_the_one_the_policy_reads_when_it_acts():
         for i in range(3):
             if done[i]:
                 ended += 1
-                alone = policies.ObservationPredictor(init.observer.gain, twin, init.observer.estimated_pose)
+                alone = init.observer.settings.predictor(twin)
                 steps = [*episodes[i][1:], (infos_twin[i]["terminal_observation"], None)]
                 last = alone.features(episodes[i][0][0][None], np.ones(1, bool))
                 for (obs, _), (_, act) in zip(steps, episodes[i][1:] + [(None, action[i])], strict=True):
@@ -1500,6 +1508,11 @@ def test_a_run_reads_through_the_predictor_its_config_names(tmp_path):
             {"init_policy": None, "estimated_pose": True},
             r"estimated_pose = True: it needs a wheel_speed_filter",
         ),
+        (
+            {"init_policy": None, "vertex_steps": True},
+            r"vertex_steps = True: it needs a wheel_speed_filter",
+        ),
+        ({"vertex_steps": 1}, r"vertex_steps = 1: valid values are true and false"),
     ],
 )
 def test_a_runs_predictor_is_applied_exactly_or_refused(tmp_path, update, message):
