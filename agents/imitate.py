@@ -520,12 +520,13 @@ def imitate(
     t0 = time.perf_counter()
     venvs = rollout_envs(distribution, num_envs)
     experts = [lw.MpcPolicy(v, oracle=oracle, settings=expert_settings) for v in venvs]
-    # Member 0 has the run's seed (an ensemble of one is the single policy); member i > 0 its own.
+    # The learner's inputs: the observation, then the observer's features.
     inputs_space = venvs[0].single_observation_space
     if wheel_speed_filter is not None:
         inputs_space = ObservationPredictor(wheel_speed_filter, venvs[0], estimated_pose, vertex_steps).space(
             inputs_space
         )
+    # Member 0 has the run's seed (an ensemble of one is the single policy); member i > 0 its own.
     members = [
         _model(
             seed + MEMBER_SEED_STRIDE * i,

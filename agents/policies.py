@@ -246,7 +246,7 @@ class ObservationPredictor:
     from the EKF's pose estimate, as the MPC plans from it, instead of the measurement. With
     ``vertex_steps``, one feature follows the channels: the control steps at the episode's
     v_ref the EKF's torch tip is short of the corner's vertex along the seam (negative past
-    it, clipped to ±``VERTEX_STEPS_BOUND``), the timing of the apex's slider reversal made
+    it, clipped to ±``latticeweld._core.VERTEX_STEPS_BOUND``), the timing of the apex's slider reversal made
     explicit. What it needs is what a robot has: its encoders, its sensors, its job's map and
     its own commands.
 
