@@ -464,7 +464,7 @@ def imitate(
     import torch
 
     from agents.evaluate import evaluate, summarize
-    from agents.policies import Ensemble, History, LearnedPolicy, ObservationPredictor, member_file
+    from agents.policies import Ensemble, History, LearnedPolicy, ObserverSettings, member_file
     from agents.scenarios import VALIDATION_SEED_BASE
 
     if distribution not in DISTRIBUTIONS:
@@ -520,12 +520,15 @@ def imitate(
     t0 = time.perf_counter()
     venvs = rollout_envs(distribution, num_envs)
     experts = [lw.MpcPolicy(v, oracle=oracle, settings=expert_settings) for v in venvs]
+    observing = (
+        None
+        if wheel_speed_filter is None
+        else ObserverSettings(wheel_speed_filter, estimated_pose, vertex_steps)
+    )
     # The learner's inputs: the observation, then the observer's features.
     inputs_space = venvs[0].single_observation_space
-    if wheel_speed_filter is not None:
-        inputs_space = ObservationPredictor(wheel_speed_filter, venvs[0], estimated_pose, vertex_steps).space(
-            inputs_space
-        )
+    if observing is not None:
+        inputs_space = observing.predictor(venvs[0]).space(inputs_space)
     # Member 0 has the run's seed (an ensemble of one is the single policy); member i > 0 its own.
     members = [
         _model(
@@ -559,11 +562,7 @@ def imitate(
         beta = 0.5**k
         for j, (venv, teacher) in enumerate(zip(venvs, experts, strict=True)):
             memory = History(history, history_actions)
-            observer = (
-                None
-                if wheel_speed_filter is None
-                else ObservationPredictor(wheel_speed_filter, venv, estimated_pose, vertex_steps)
-            )
+            observer = None if observing is None else observing.predictor(venv)
             x, y = _rollout(
                 venv,
                 teacher,

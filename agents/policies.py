@@ -738,9 +738,7 @@ class HybridCellPolicy:
             # Past the channels the cell shares, what a CornerTurn episode of this config shows:
             # its turning offset, and a corner count and turning flag of 0.
             self._skill_tail = skill_env.reset(seed=0)[0][self._corner_dim : skill_task.obs_dim]
-            self._observer = ObservationPredictor(
-                observer.gain, skill_env, observer.estimated_pose, observer.vertex_steps
-            )
+            self._observer = observer.settings.predictor(skill_env)
 
     def bind(self, env: Any) -> HybridCellPolicy:
         return HybridCellPolicy(self.corner, self.straight_variant, env)

@@ -290,10 +290,7 @@ impl MpcPolicy {
 
     /// The reference along the seam at every cost sample, from the tip's present arc.
     fn reference(&self, s: &Situation<'_>, h: f64) -> Reference {
-        let z = &s.z;
-        let reach = z[model::zi::XTS] + self.model.l_torch;
-        let (sn, cs) = z[model::zi::PHI].sin_cos();
-        let tip = [z[0] - reach * sn, z[1] + reach * cs];
+        let tip = model::tip_of(&s.z, self.model.l_torch);
         let path = &s.layout.path;
         let s0 = path.progress(tip);
         let n = self.settings.horizon_blocks * SAMPLES_PER_BLOCK;

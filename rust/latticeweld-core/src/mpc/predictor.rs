@@ -21,7 +21,7 @@ use std::sync::Arc;
 
 use super::estimator::{prox_reading, rear_reading, seam_reading};
 use super::measured::adopt_observed_job;
-use super::model::{zi, ModelConstants, Z};
+use super::model::{tip_of, zi, ModelConstants, Z};
 use super::observer::Observer;
 use crate::env::observation::{ch, weld_speed_channel, CHANNELS};
 use crate::env::{ActionMode, EnvConfig, Layout, ACT_DIM};
@@ -50,12 +50,10 @@ pub struct ObservationPredictor {
 pub const VERTEX_STEPS_BOUND: f64 = 30.0;
 
 /// Control steps at the episode's v_ref the tip of pose `z` is short of the corner's vertex,
-/// along the seam (negative past it), clipped to ±[`VERTEX_STEPS_BOUND`]. The tip is at
-/// P0 + (x_ts + l_torch) u(φ) (eq 20's x_tss); its arc is its projection on the seam.
+/// along the seam (negative past it), clipped to ±[`VERTEX_STEPS_BOUND`]. The tip's arc is
+/// its projection on the seam ([`tip_of`]).
 pub fn vertex_steps(c: &EnvConfig, layout: &Layout, z: &Z) -> f64 {
-    let (s, co) = z[zi::PHI].sin_cos();
-    let reach = z[zi::XTS] + c.nominal.l_torch;
-    let tip = [z[zi::PX] - reach * s, z[zi::PY] + reach * co];
+    let tip = tip_of(z, c.nominal.l_torch);
     let vertex = layout.corners.first().map_or(0.0, |k| k.vertex_arc);
     let steps = (vertex - layout.progress(tip, vertex)) / (c.v_ref * c.control_dt);
     if steps.is_finite() {
@@ -291,10 +289,10 @@ impl BatchPredictor {
 
     /// A new episode's first observation for each env flagged in `rows`: its predictor starts
     /// afresh on it. The other envs' predictors are untouched and their rows of `out` are
-    /// their observations as given (then the features as last predicted). (A vector env that resets an env inside its step returns
-    /// the last observation of the old episode and the first of the new one in one step: the
-    /// first goes through [`Self::predict`], the second through this.) Every input is checked
-    /// before any predictor changes.
+    /// their observations as given, then their features as last predicted. (A vector env that
+    /// resets an env inside its step returns the last observation of the old episode and the
+    /// first of the new one in one step: the first goes through [`Self::predict`], the second
+    /// through this.) Every input is checked before any predictor changes.
     pub fn restart(&mut self, obs: &[f32], rows: &[bool], out: &mut [f32]) -> Result<()> {
         let (d, e) = self.check_batch(obs, out, Some(("rows", rows)))?;
         for (k, p) in self.predictors.iter_mut().enumerate() {
