@@ -30,9 +30,9 @@ case first, then the mean, over every case but ``--select-without``'s).
 
     python -m agents.imitate --seed 0 [--export]
 
-The shipped ``dagger_mpc`` is ``--seed 1 --distribution as_built_disturbed --history 0
---wheel-speed-filter 0.25 --estimated-pose --expert mpc --vertex-steps --asinh-scale 30
---select-without rolling`` (docs/benchmark.md).
+The shipped ``dagger_mpc`` is ``--seed 3 --distribution as_built_disturbed --history 0
+--wheel-speed-filter 0.25 --estimated-pose --expert mpc:w_speed=20 --vertex-steps
+--asinh-scale 30 --select-without rolling`` (docs/benchmark.md).
 """
 
 from __future__ import annotations
