@@ -197,10 +197,13 @@ HEADING_CHANNEL = OBS_CHANNEL_INDEX["heading"]
 APEX_HEADING, APEX_WINDOW = -0.5, 0.05
 #: The first seconds of an episode, where a rolling start (a cell's handover) leaves the
 #: speed band when a learned corner fails it (docs/benchmark.md): --start-weight weighs the
-#: states whose elapsed-time channel is under START_WINDOW_S more in each refit.
+#: states whose elapsed-time channel is under the start window (--start-window, default
+#: START_WINDOW_S) more in each refit.
 ELAPSED_CHANNEL = OBS_CHANNEL_INDEX["elapsed"]
 ELAPSED_SCALE_S = float(OBS_CHANNELS[ELAPSED_CHANNEL][3].split()[0])  # the channel's scale, "60 s"
 START_WINDOW_S = 2.0
+#: The longest start window, s: the elapsed-time channel's range.
+MAX_START_WINDOW_S = ELAPSED_SCALE_S
 #: The largest ``--action-noise`` (a standard deviation of the applied action, in the action's
 #: units): at 0.018 no weld of ``dagger_mpc`` outlives the start-up window (docs/benchmark.md,
 #: "Exploration the speed band survives"), so the bound leaves room and refuses nonsense.
@@ -298,17 +301,21 @@ def _model(seed: int, obs_space, history: int, history_actions: bool, activation
 
 
 def sample_weights(
-    x: np.ndarray, apex_weight: float, start_weight: float, band_relative: bool = False
+    x: np.ndarray,
+    apex_weight: float,
+    start_weight: float,
+    band_relative: bool = False,
+    start_window_s: float = START_WINDOW_S,
 ) -> np.ndarray | None:
     """Per-sample weights of a refit, mean 1: ``apex_weight`` for the states whose heading
     channel is within APEX_WINDOW of the apex's (APEX_HEADING), times ``start_weight`` for
-    the states within START_WINDOW_S of the episode's start (the elapsed-time channel), times,
+    the states within ``start_window_s`` of the episode's start (the elapsed-time channel), times,
     with ``band_relative``, 1 / v_ref² of the state's episode (the v_ref channel); None when
     every state weighs alike."""
     if apex_weight == 1.0 and start_weight == 1.0 and not band_relative:
         return None
     near = np.abs(x[:, HEADING_CHANNEL] - APEX_HEADING) < APEX_WINDOW
-    early = x[:, ELAPSED_CHANNEL] * ELAPSED_SCALE_S < START_WINDOW_S
+    early = x[:, ELAPSED_CHANNEL] * ELAPSED_SCALE_S < start_window_s
     w = np.where(near, apex_weight, 1.0) * np.where(early, start_weight, 1.0)
     if band_relative:
         # An error in a wheel-acceleration command gives the same weld-speed error at any
@@ -459,6 +466,7 @@ def imitate(
     asinh_mix: float = 1.0,
     select_without: tuple[str, ...] = (),
     vertex_steps: bool = False,
+    start_window_s: float = START_WINDOW_S,
 ) -> Path:
     import latticeweld as lw
     import torch
@@ -485,6 +493,15 @@ def imitate(
     if not start_weight >= 1.0:
         raise ValueError(
             f"invalid start_weight = {start_weight}: valid values are >= 1 (1: every state alike)"
+        )
+    if not 0.0 < start_window_s <= MAX_START_WINDOW_S:
+        raise ValueError(
+            f"invalid start_window_s = {start_window_s}: valid values are in (0, {MAX_START_WINDOW_S:g}] s"
+        )
+    if start_window_s != START_WINDOW_S and start_weight == 1.0:
+        raise ValueError(
+            f"invalid start_window_s = {start_window_s}: it sets the window start_weight weighs, "
+            "so it needs start_weight > 1"
         )
     if activation not in ACTIVATIONS:
         raise ValueError(f"invalid activation = {activation!r}: valid values are {list(ACTIVATIONS)}")
@@ -584,7 +601,7 @@ def imitate(
         # the fit to the aggregated data instead of restarting it from a large step.
         lr_start = max(LR_START * lr_decay**k, lr_end)
         inputs = _normalize(data_x, rms)
-        sample_weight = sample_weights(data_x, apex_weight, start_weight, band_relative)
+        sample_weight = sample_weights(data_x, apex_weight, start_weight, band_relative, start_window_s)
         # The members' mean loss (each fitted in its own order of the same data).
         fits = [
             _fit(
@@ -662,6 +679,7 @@ def imitate(
             "ensemble": ensemble,
             "apex_weight": apex_weight,
             "start_weight": start_weight,
+            "start_window_s": start_window_s,
             "action_noise": action_noise,
             "band_relative": band_relative,
             "asinh_scale": asinh_scale,
@@ -683,6 +701,7 @@ def imitate(
             + ("" if apex_weight == 1.0 else f" --apex-weight {apex_weight:g}")
             + ("" if activation == DEFAULT_ACTIVATION else f" --activation {activation}")
             + ("" if start_weight == 1.0 else f" --start-weight {start_weight:g}")
+            + ("" if start_window_s == START_WINDOW_S else f" --start-window {start_window_s:g}")
             + ("" if action_noise == 0.0 else f" --action-noise {action_noise:g}")
             + (" --band-relative" if band_relative else "")
             + ("" if asinh_scale is None else f" --asinh-scale {asinh_scale:g}")
@@ -948,8 +967,16 @@ def main(argv: list[str] | None = None) -> None:
         type=positive_float,
         default=1.0,
         metavar="W",
-        help=f"weigh the states of each episode's first {START_WINDOW_S:g} s (where a rolling start "
-        "leaves the speed band) W times the others in each refit (default 1)",
+        help="weigh the states of each episode's first seconds (--start-window; where a rolling "
+        "start leaves the speed band) W times the others in each refit (default 1)",
+    )
+    ap.add_argument(
+        "--start-window",
+        type=positive_float,
+        default=START_WINDOW_S,
+        metavar="S",
+        help=f"the start window --start-weight weighs, s of elapsed time (default {START_WINDOW_S:g}; "
+        f"at most {MAX_START_WINDOW_S:g})",
     )
     ap.add_argument(
         "--action-noise",
@@ -1045,6 +1072,7 @@ def main(argv: list[str] | None = None) -> None:
         apex_weight=a.apex_weight,
         activation=a.activation,
         start_weight=a.start_weight,
+        start_window_s=a.start_window,
         action_noise=a.action_noise,
         band_relative=a.band_relative,
         asinh_scale=a.asinh_scale,

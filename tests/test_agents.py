@@ -663,8 +663,16 @@ def test_start_weights_weigh_each_episodes_first_seconds_and_compose_with_the_ap
     both = imitate.sample_weights(x, 2.0, 3.0)
     assert both is not None and both.mean() == pytest.approx(1.0)
     np.testing.assert_allclose(both / both[3], [3.0, 3.0, 3.0, 1.0, 2.0, 6.0], rtol=1e-6)
+    # A shorter window: only the first state (elapsed 0) is inside 0.5 s.
+    first = imitate.sample_weights(x, 1.0, 3.0, start_window_s=0.5)
+    assert first is not None
+    np.testing.assert_allclose(first / first[3], [3.0, 1.0, 1.0, 1.0, 1.0, 1.0], rtol=1e-6)
     with pytest.raises(ValueError, match="start_weight = 0.5: valid values are >= 1"):
         imitate.imitate(start_weight=0.5)
+    with pytest.raises(ValueError, match=r"start_window_s = 0.0: valid values are in \(0, 60\] s"):
+        imitate.imitate(start_weight=2.0, start_window_s=0.0)
+    with pytest.raises(ValueError, match="start_window_s = 0.5: .* needs start_weight > 1"):
+        imitate.imitate(start_window_s=0.5)
 
 
 def test_band_relative_weights_count_an_action_error_against_its_episodes_speed_band():
