@@ -30,9 +30,10 @@ case first, then the mean, over every case but ``--select-without``'s).
 
     python -m agents.imitate --seed 0 [--export]
 
-The shipped ``dagger_mpc`` is ``--seed 3 --distribution as_built_disturbed --history 0
---wheel-speed-filter 0.25 --estimated-pose --expert mpc:w_speed=20 --vertex-steps
---asinh-scale 30 --select-without rolling`` (docs/benchmark.md).
+The shipped ``dagger_mpc`` (and ``dagger_rolling``, the same run) is ``--seed 3
+--distribution as_built_disturbed_handover --history 0 --wheel-speed-filter 0.25
+--estimated-pose --expert mpc:w_speed=20 --vertex-steps --asinh-scale 30``
+(docs/benchmark.md).
 """
 
 from __future__ import annotations

@@ -1322,8 +1322,9 @@ def _fine_tune_config(tmp_path, **latticeweld):
 
 
 def test_the_fine_tuning_configs_distribution_is_its_initial_policys():
-    # RL Zoo's YAML spells it out; it must be agents.imitate's as_built_disturbed, the one
-    # dagger_mpc was trained on, with the same shares of envs in the same sets.
+    # RL Zoo's YAML spells it out; it must be agents.imitate's as_built_disturbed, with the
+    # same shares of envs in the same sets: the draws dagger_mpc was trained on (its
+    # as_built_disturbed_handover adds a set of rolling starts).
     from agents import imitate
 
     cfg = common.load_config("ppo_from_dagger")
@@ -1333,7 +1334,8 @@ def test_the_fine_tuning_configs_distribution_is_its_initial_policys():
     configured = [(x["share"], x["env_kwargs"]) for x in cfg["train_env_sets"]]
     rest = 1.0 - sum(share for share, _ in configured)
     assert sorted(map(repr, [(round(rest, 6), {}), *configured])) == sorted(map(repr, sets))
-    assert policies.load_policy("dagger_mpc").meta["config"]["distribution"] == "as_built_disturbed"
+    trained_on = policies.load_policy("dagger_mpc").meta["config"]["distribution"]
+    assert imitate.DISTRIBUTIONS[trained_on][0] == options
 
 
 def test_the_training_observation_is_the_one_the_policy_reads_when_it_acts():

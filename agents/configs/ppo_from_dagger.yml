@@ -6,8 +6,9 @@
 # MPC's observer: filtered wheel speeds, the EKF pose, the delay predicted over) and normalised
 # with its statistics, frozen; the actor is held for the first 200,000 steps while the critic
 # learns the imitated policy's returns (critic_warmup_steps), so the first validations are
-# dagger_mpc's own. Trained (and its checkpoints selected) on dagger_mpc's own distribution,
-# agents.imitate's as_built_disturbed (a test checks they agree): weld speeds of 4-12 mm/s, the
+# dagger_mpc's own. Trained (and its checkpoints selected) on agents.imitate's
+# as_built_disturbed (a test checks they agree), dagger_mpc's draws without its set of rolling
+# starts: weld speeds of 4-12 mm/s, the
 # whole feasible turning-offset range, noise up to 1.0, mismatch, start spread, actuator lag and
 # counting encoders drawn per episode, and sets of envs with a one-period measurement delay (the
 # robot knows its delay, the predictor predicts over it), the magnet, and friction below and
