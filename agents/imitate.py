@@ -32,8 +32,8 @@ case first, then the mean, over every case but ``--select-without``'s).
 
 The shipped ``dagger_mpc`` (and ``dagger_rolling``, the same run) is ``--seed 3
 --distribution as_built_disturbed_handover --history 0 --wheel-speed-filter 0.25
---estimated-pose --expert mpc:w_speed=20 --vertex-steps --asinh-scale 30``
-(docs/benchmark.md).
+--estimated-pose --expert mpc:w_speed=20 --vertex-steps --asinh-scale 30 --start-weight 5
+--start-window 0.15`` (docs/benchmark.md).
 """
 
 from __future__ import annotations
