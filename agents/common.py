@@ -99,8 +99,8 @@ IMITATED: dict[str, Agent] = {
         "dagger_rolling",
         "ppo",
         2,
-        "the cell's learned corner skill, CornerTurn-v3: a run of dagger_mpc's recipe, which trains "
-        "on rolling starts (a cell's handover) in a rollout set of their own (now dagger_mpc's run)",
+        "the cell's learned corner skill, CornerTurn-v3: the same run as dagger_mpc, whose recipe "
+        "trains on rolling starts (a cell's handover) in a rollout set of their own",
     ),
 }
 

@@ -94,7 +94,6 @@ fn accelerations(k: &ModelConstants, a: &[f64]) -> (f64, f64, f64) {
     )
 }
 
-/// One sub-interval of length h under constant input (the forward model).
 /// The torch tip of pose `z`: P0 + (x_ts + l_torch) u(φ) (eq 20's x_tss).
 pub fn tip_of(z: &Z, l_torch: f64) -> Vec2 {
     let reach = z[zi::XTS] + l_torch;
@@ -102,6 +101,7 @@ pub fn tip_of(z: &Z, l_torch: f64) -> Vec2 {
     [z[zi::PX] - reach * s, z[zi::PY] + reach * c]
 }
 
+/// One sub-interval of length h under constant input (the forward model).
 pub fn advance(k: &ModelConstants, z: &Z, a: &[f64], h: f64) -> Z {
     let (alpha, beta, tau) = accelerations(k, a);
     let gamma = k.slider_gain * tau - k.slider_damping * z[zi::DXTS];
