@@ -76,6 +76,14 @@ AGENTS: dict[str, Agent] = {
             env_id="LatticeWeld/CornerTurn-v3",
         ),
         Agent(
+            "sac_from_dagger",
+            "sac",
+            2,
+            "SAC fine-tuning of dagger_mpc on its own distribution, through its observer, with a "
+            "prior at its actions, CornerTurn-v3",
+            env_id="LatticeWeld/CornerTurn-v3",
+        ),
+        Agent(
             "sac_residual_mpc",
             "sac",
             1,
@@ -112,12 +120,13 @@ def imitated_dir(name: str) -> Path:
 
 #: This project's own keys of a config (under ``latticeweld:``, which RL Zoo ignores): checkpoint
 #: selection, the residual's zero start and critic warm-up (the actor held fixed for that
-#: many steps), SAC's prior at the base (``action_prior_std``, train.regularise_toward_base),
+#: many steps), SAC's prior at the base or the init_policy's action (``action_prior_std``,
+#: train.regularise_toward_base),
 #: per-episode options of a share of the training envs only (a training aid such as a
 #: start-state curriculum; validation and the benchmark never see them), and construction
 #: options of sets of the training envs (``train_env_sets``: another control period) or of
-#: the validation episodes only (``validation_env_sets``); the policy a PPO fine-tuning starts
-#: from (``init_policy``: its actor, its observation statistics frozen, and its observation
+#: the validation episodes only (``validation_env_sets``); the policy a PPO or SAC fine-tuning
+#: starts from (``init_policy``: its actor, its observation statistics frozen, and its observation
 #: predictor); the observation predictor a run reads through (``wheel_speed_filter``, a gain,
 #: ``estimated_pose`` and ``vertex_steps``: the init_policy's, or the config's own; the run's
 #: meta records them).

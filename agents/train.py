@@ -9,7 +9,8 @@ residual_ppo (PPO on the env's ``residual="paper"`` option), residual_mpc (PPO o
 actor at its zero start while the critic learns), residual_tuned (the same on
 ``residual="tuned"``), ppo_dr_v3 (PPO from scratch on CornerTurn-v3's training distribution),
 sac_residual_mpc (SAC on residual_mpc's residual; the critic warm-up holds SAC's actor too),
-ppo_from_dagger (PPO fine-tuning of the imitated dagger_mpc: ``init_policy``).
+ppo_from_dagger (PPO fine-tuning of the imitated dagger_mpc: ``init_policy``), sac_from_dagger
+(the same with SAC, its prior at dagger_mpc's actions).
 Hyperparameters come from agents/configs/<agent>.yml, in RL Zoo's format (``rl_zoo3.train``
 reads the same file). Every ``eval_freq`` steps the current policy runs 100 seeded
 validation episodes of the training distribution (seeds disjoint from the benchmark's) on
@@ -21,8 +22,9 @@ best (acceptable-weld rate, completion, return) is the run's model
 ``train_env_sets`` gives shares of the training envs construction options of their own (a
 control period), ``validation_env_sets`` (the same form) shares of the validation episodes
 only, and ``action_prior_std`` measures SAC's soft objective against a prior at
-its residual's base (:func:`regularise_toward_base`). ``init_policy`` (an imitated agent's
-name or a run directory) starts a PPO agent as that policy: its actor network, its
+its residual's base, or with an ``init_policy`` at that policy's action
+(:func:`regularise_toward_base`). ``init_policy`` (an imitated agent's name or a run
+directory) starts a PPO or SAC agent as that policy (agents.warm_start): its actor network, its
 observation statistics (frozen), and its observation predictor, through which the training
 envs and the validation are read (:func:`make_observed_venv_class`); the critic is the new
 model's own, and ``critic_warmup_steps`` lets it learn the policy's returns first. The run directory is laid
@@ -66,6 +68,11 @@ from agents.common import (
     split_env_kwargs,
 )
 from agents.policies import ObserverSettings, algo_class, save_vecnormalize_json
+from agents.warm_start import (
+    init_policy_kwargs,
+    load_init_policy,
+    warm_start_actor,
+)
 
 
 def make_concat_venv_class():
@@ -215,38 +222,6 @@ def make_observed_venv_class():
     return ObservedVecEnv
 
 
-def load_init_policy(name: Any, env_id: str) -> Any:
-    """The policy a fine-tuning starts from (``init_policy``): an imitated agent's name
-    (``dagger_mpc``: its shipped run) or a run directory, loaded as a :class:`LearnedPolicy`.
-    It must be an SB3 PPO policy of `env_id`'s task with one network and no history."""
-    from agents.common import IMITATED, imitated_dir
-    from agents.policies import LearnedPolicy
-
-    if not isinstance(name, str) or not name:
-        raise ValueError(
-            f"invalid init_policy = {name!r}: valid values are {sorted(IMITATED)} or a run directory"
-        )
-    path = imitated_dir(name) if name in IMITATED else Path(name)
-    if not path.is_dir():
-        raise ValueError(
-            f"invalid init_policy = {name!r}: valid values are {sorted(IMITATED)} or a run directory "
-            f"({path} is not one)"
-        )
-    policy = LearnedPolicy(path)
-    own_env = policy.env_id or DEFAULT_ENV
-    if own_env != env_id:
-        raise ValueError(f"invalid init_policy = {name!r}: it acts on {own_env}, not on {env_id}")
-    if (
-        policy.meta.get("algo") != "ppo"
-        or policy.history.depth
-        or policy.meta["config"].get("ensemble", 1) != 1
-    ):
-        raise ValueError(
-            f"invalid init_policy = {name!r}: valid policies are single PPO networks without a history"
-        )
-    return policy
-
-
 def training_observer(cfg: dict[str, Any], init_policy: Any = None) -> ObserverSettings | None:
     """The observation predictor a run reads through: the config's ``wheel_speed_filter``,
     ``estimated_pose`` and ``vertex_steps``, or the init_policy's (a config may repeat those,
@@ -282,21 +257,6 @@ def training_observer(cfg: dict[str, Any], init_policy: Any = None) -> ObserverS
             "would be told the policy's action, not the applied sum"
         )
     return ObserverSettings(float(gain), bool(flags["estimated_pose"]), bool(flags["vertex_steps"]))
-
-
-def warm_start_actor(model: Any, init: Any, log_std: float) -> None:
-    """`model`'s actor (policy layers and action head) set to `init`'s, its log-std to
-    `log_std`; the critic stays `model`'s own (an imitated policy's is untrained)."""
-    import torch
-
-    src, dst = init.model.policy, model.policy
-    with torch.no_grad():
-        for a, b in (
-            (src.mlp_extractor.policy_net, dst.mlp_extractor.policy_net),
-            (src.action_net, dst.action_net),
-        ):
-            b.load_state_dict(a.state_dict())
-        dst.log_std.fill_(log_std)
 
 
 def validation_blocks(scenario: dict, episodes: int, sets: Any = None) -> list[tuple[dict, int, int]]:
@@ -437,22 +397,42 @@ def zero_init_actor(model: Any, log_std: float) -> None:
             model.policy.action_net.bias.zero_()
 
 
-def regularise_toward_base(model: Any, std: float) -> None:
-    """SAC's soft objective relative to a prior at the zero action, the residual agent's base:
-    its log-probability becomes log π(a) − log p(a), with p a Gaussian of standard deviation
-    `std` per action component at 0, so the actor's loss and the critic's soft target charge
-    ``ent_coef`` × KL(π ‖ p) instead of rewarding entropy alone: the critic learns the base's
-    returns from small actions only, and the prior charges the actions far from them. On
-    sac_residual_mpc it slows the actor's drift from its base but does not stop it
-    (docs/benchmark.md). Training only: acting, saving and loading are SB3's."""
+def regularise_toward_base(model: Any, std: float, base: Any = None) -> None:
+    """SAC's soft objective relative to a prior at the base's action: its log-probability
+    becomes log π(a) − log p(a), with p a Gaussian of standard deviation `std` per action
+    component centred at `base(obs)` (a function of the actor's input batch), or at the zero
+    action, a residual agent's base, without one. The actor's loss and the critic's soft
+    target then charge ``ent_coef`` × KL(π ‖ p) instead of rewarding entropy alone: the critic
+    learns the base's returns from actions near it, and the prior charges the actions far
+    from them. On sac_residual_mpc it slows the actor's drift from its base but does not stop
+    it (docs/benchmark.md). Training only: acting, saving and loading are SB3's."""
     actor = model.policy.actor
     log_prob_of = actor.action_log_prob
 
     def action_log_prob(obs: Any) -> Any:
         actions, log_prob = log_prob_of(obs)
-        return actions, log_prob + (actions**2).sum(dim=1) / (2.0 * std**2)
+        offset = actions if base is None else actions - base(obs)
+        return actions, log_prob + (offset**2).sum(dim=1) / (2.0 * std**2)
 
     actor.action_log_prob = action_log_prob
+
+
+def frozen_actor(model: Any) -> Any:
+    """The deterministic action of a copy of `model`'s SAC actor as it is now, its parameters
+    frozen: the prior's centre for a fine-tuning (the actor as its init_policy)."""
+    import torch
+
+    frozen = model.policy.make_actor()
+    frozen.load_state_dict(model.policy.actor.state_dict())
+    frozen.set_training_mode(False)
+    for p in frozen.parameters():
+        p.requires_grad_(False)
+
+    def act(obs: Any) -> Any:
+        with torch.no_grad():
+            return frozen(obs, deterministic=True)
+
+    return act
 
 
 def make_critic_warmup_callback(steps: int):
@@ -578,8 +558,6 @@ def train(
             raise ValueError(f"invalid action_prior_std = {prior_std}: only SAC agents have one (got {algo})")
     init_policy = None
     if cfg.get("init_policy") is not None:
-        if algo != "ppo":
-            raise ValueError(f"invalid init_policy: only PPO agents start from one (got {algo})")
         init_policy = load_init_policy(cfg["init_policy"], env_id)
     observer = training_observer(cfg, init_policy)
     # The run acts as it trained: LearnedPolicy finds the predictor in its meta.
@@ -642,15 +620,17 @@ def train(
             frozen: Any = FrozenRunningMeanStd(init_policy.obs_mean, init_policy.obs_var)
             venv.obs_rms = frozen
         # The network is the initial policy's; the config may set only what it does not fix.
-        fixed = dict(init_policy.model.policy_kwargs)
-        asked = dict(kwargs.get("policy_kwargs") or {})
-        clash = sorted(k for k in asked if k in fixed and asked[k] != fixed[k])
-        if clash:
-            theirs = ", ".join(f"{k}: {fixed[k]!r}" for k in clash)
-            raise ValueError(f"invalid policy_kwargs {clash}: the init_policy's are {{{theirs}}}")
-        kwargs["policy_kwargs"] = {**fixed, **asked}
+        kwargs["policy_kwargs"] = init_policy_kwargs(init_policy, algo, kwargs.get("policy_kwargs") or {})
+    policy: Any = cfg.get("policy", "MlpPolicy")
+    if init_policy is not None and algo == "sac":
+        if policy != "MlpPolicy":
+            raise ValueError(f"invalid policy = {policy!r}: a SAC fine-tuning's valid value is 'MlpPolicy'")
+        from agents.clipped_mean_sac import ClippedMeanSACPolicy
+
+        # MlpPolicy with a mean head the init policy's actor copies into (warm_start_actor).
+        policy = ClippedMeanSACPolicy
     model = algo_class(algo)(
-        cfg.get("policy", "MlpPolicy"),
+        policy,
         venv,
         seed=seed,
         device="cpu",
@@ -670,7 +650,8 @@ def train(
     if cfg.get("zero_init_actor"):
         zero_init_actor(model, log_std_init)
     if prior_std is not None:
-        regularise_toward_base(model, float(prior_std))
+        # A fine-tuning's prior is centred at its initial policy, a residual's at its base.
+        regularise_toward_base(model, float(prior_std), None if init_policy is None else frozen_actor(model))
     selection = make_selection_callback(
         venv,
         interface,

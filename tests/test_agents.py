@@ -1160,6 +1160,31 @@ def test_sacs_prior_at_the_base_charges_the_squared_action_in_its_log_probabilit
     assert bool((relative >= plain).all())
 
 
+def test_sacs_prior_at_a_base_action_charges_the_distance_from_it():
+    # A fine-tuning's prior is centred at its initial actor's action: the same sampled action,
+    # its log-probability raised by |a − base(obs)|² / (2 std²), and not at all at the base.
+    import gymnasium as gym
+    import torch
+    from stable_baselines3 import SAC
+
+    model = SAC("MlpPolicy", gym.make("LatticeWeld/CornerTurn-v3"), device="cpu", seed=0)
+    obs = torch.as_tensor(np.random.default_rng(0).normal(size=(8, 16)), dtype=torch.float32)
+    torch.manual_seed(3)
+    plain_actions, plain = model.actor.action_log_prob(obs)
+    base = train.frozen_actor(model)
+    train.regularise_toward_base(model, 0.05, base)
+    torch.manual_seed(3)
+    actions, relative = model.actor.action_log_prob(obs)
+    torch.testing.assert_close(actions, plain_actions)
+    centre = model.actor(obs, deterministic=True).detach()
+    torch.testing.assert_close(base(obs), centre)
+    torch.testing.assert_close(relative, plain + ((actions - centre) ** 2).sum(dim=1) / (2 * 0.05**2))
+    # The base stays the actor as it was: a changed actor is measured against the old one.
+    with torch.no_grad():
+        model.actor.mu.bias.add_(0.1)
+    torch.testing.assert_close(base(obs), centre)
+
+
 @pytest.mark.parametrize(("value", "agent"), [(0.0, "sac_residual_mpc"), (0.1, "residual_mpc")])
 def test_a_bad_action_prior_is_refused_by_name(tmp_path, value, agent):
     # A prior needs a positive width, and only SAC has one.
@@ -1321,13 +1346,14 @@ def _fine_tune_config(tmp_path, **latticeweld):
     return path
 
 
-def test_the_fine_tuning_configs_distribution_is_its_initial_policys():
+@pytest.mark.parametrize("agent", ["ppo_from_dagger", "sac_from_dagger"])
+def test_the_fine_tuning_configs_distribution_is_its_initial_policys(agent):
     # RL Zoo's YAML spells it out; it must be agents.imitate's as_built_disturbed, with the
     # same shares of envs in the same sets: the draws dagger_mpc was trained on (its
     # as_built_disturbed_handover adds a set of rolling starts).
     from agents import imitate
 
-    cfg = common.load_config("ppo_from_dagger")
+    cfg = common.load_config(agent)
     options, sets = imitate.DISTRIBUTIONS["as_built_disturbed"]
     drawn = {k: tuple(v) if isinstance(v, list) else v for k, v in cfg["env_kwargs"].items()}
     assert drawn == {"action_mode": "computed_torque", **options}
@@ -1437,6 +1463,88 @@ def test_a_fine_tuning_refuses_a_network_other_than_its_initial_policys(tmp_path
         ValueError, match=r"policy_kwargs \['net_arch'\]: the init_policy's are \{net_arch: \[256, 256\]\}"
     ):
         train.train("ppo_from_dagger", timesteps=256, out=tmp_path / "run", progress_bar=False, config=path)
+
+
+def test_a_sac_actor_warm_started_from_a_ppo_policy_acts_as_it_does():
+    # SAC squashes its mean through tanh; the clipped-mean actor undoes that inside the box,
+    # so dagger_mpc's layers copied in give its actions, the clipped ones at ±1 included.
+    import gymnasium as gym
+    import torch
+    from stable_baselines3 import SAC
+
+    from agents import warm_start
+    from agents.clipped_mean_sac import ClippedMeanSACPolicy
+
+    init = warm_start.load_init_policy("dagger_mpc", common.IMITATION_ENV)
+    kwargs = warm_start.init_policy_kwargs(init, "sac", {"log_std_init": -6.2})
+
+    class Spaces(gym.Env):  # the spaces as the init policy reads and acts (its observer's)
+        observation_space = init.model.observation_space
+        action_space = init.model.action_space
+
+    model = SAC(ClippedMeanSACPolicy, Spaces(), device="cpu", seed=0, policy_kwargs=kwargs)
+    warm_start.warm_start_actor(model, init, -6.2)
+    z = np.random.default_rng(1).normal(scale=2.0, size=(512, init.model.observation_space.shape[0]))
+    z = z.astype(np.float32)
+    src = init.model.policy
+    with torch.no_grad():
+        expected = src.action_net(src.mlp_extractor.policy_net(torch.as_tensor(z))).clamp(-1, 1).numpy()
+    acted = model.predict(z, deterministic=True)[0]
+    assert np.abs(expected).max() == 1.0  # the batch reaches the clip
+    np.testing.assert_allclose(acted, expected, atol=2e-6)
+    std = model.actor.get_action_dist_params(torch.as_tensor(z))[1].exp()
+    torch.testing.assert_close(std, torch.full_like(std, np.exp(-6.2)))
+
+
+def _sac_fine_tune_config(tmp_path, **latticeweld):
+    import yaml
+
+    config = yaml.safe_load((common.CONFIGS / "sac_from_dagger.yml").read_text())
+    env_id = common.agent_env("sac_from_dagger")
+    config[env_id].update(n_envs=10)  # one env per 0.1 share
+    config["latticeweld"][env_id].update(latticeweld)
+    path = tmp_path / "sac_from_dagger.yml"
+    path.write_text(yaml.safe_dump(config))
+    return path
+
+
+def test_a_sac_fine_tuning_starts_as_its_initial_policy_and_acts_through_its_observer(tmp_path):
+    # Held by the critic warm-up, the selected SAC checkpoint is dagger_mpc: on the same seeded
+    # episodes (the robot as built, its delay predicted over) it ends each weld as dagger_mpc
+    # does, with the same quality to 2%: the squash's float32 rounding (the actions agree to
+    # 2e-6, the test above) is all that differs, and the closed loop carries it.
+    path = _sac_fine_tune_config(tmp_path, eval_freq=1280, eval_episodes=10, critic_warmup_steps=100_000)
+    out = train.train(
+        "sac_from_dagger", timesteps=2560, out=tmp_path / "run", progress_bar=False, config=path
+    )
+    tuned, shipped = policies.load_policy(str(out)), policies.load_policy("dagger_mpc")
+    assert tuned.meta["algo"] == "sac" and tuned.observer is not None and tuned.observer.estimated_pose
+    rows = [evaluate.evaluate(p, "realistic", 3, common.IMITATION_ENV) for p in (tuned, shipped)]
+    assert [r["termination_reason"] for r in rows[0]] == [r["termination_reason"] for r in rows[1]]
+    for a, b in zip(*rows, strict=True):
+        for key in ("seam_rms_mm", "vertex_seam_max_mm", "speed_rmse_mm_s", "duration_s"):
+            assert a[key] == pytest.approx(b[key], rel=0.02), key
+
+
+@pytest.mark.parametrize(
+    ("section", "message"),
+    [
+        ({"policy": "CnnPolicy"}, r"policy = 'CnnPolicy': a SAC fine-tuning's valid value is 'MlpPolicy'"),
+        (
+            {"policy_kwargs": {"log_std_init": -6.2, "net_arch": {"pi": [64, 64], "qf": [64, 64]}}},
+            r"net_arch = .*: the actor's layers are the init_policy's, \{pi: \[256, 256\]\}",
+        ),
+    ],
+)
+def test_a_sac_fine_tuning_refuses_another_network(tmp_path, section, message):
+    import yaml
+
+    path = _sac_fine_tune_config(tmp_path)
+    config = yaml.safe_load(path.read_text())
+    config[common.IMITATION_ENV].update(section)
+    path.write_text(yaml.safe_dump(config))
+    with pytest.raises(ValueError, match=message):
+        train.train("sac_from_dagger", timesteps=256, out=tmp_path / "run", progress_bar=False, config=path)
 
 
 def _exploration_noise_module():
