@@ -55,8 +55,7 @@ def init_policy_kwargs(init: Any, algo: str, asked: dict[str, Any]) -> dict[str,
     layers = list(fixed.pop("net_arch"))
     asked = dict(asked)
     if algo == "sac":
-        arch = asked.pop("net_arch", None)
-        arch = {"pi": layers, "qf": layers} if arch is None else arch
+        arch = asked.pop("net_arch", {})
         if not isinstance(arch, dict) or list(arch.get("pi", layers)) != layers:
             raise ValueError(
                 f"invalid policy_kwargs net_arch = {arch!r}: the actor's layers are the init_policy's, "

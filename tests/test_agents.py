@@ -1334,14 +1334,21 @@ def test_validation_covers_each_training_env_set_on_its_share_of_the_seeds():
     assert train.validation_blocks(scenario, 100) == [(scenario, 100, 0)]
 
 
-def _fine_tune_config(tmp_path, **latticeweld):
+#: A short run's section of each fine-tuning config: one env per 0.1 share of its env sets.
+_SHORT_RUN = {
+    "ppo_from_dagger": {"n_envs": 10, "n_steps": 128, "batch_size": 640},
+    "sac_from_dagger": {"n_envs": 10},
+}
+
+
+def _fine_tune_config(tmp_path, agent="ppo_from_dagger", **latticeweld):
     import yaml
 
-    config = yaml.safe_load((common.CONFIGS / "ppo_from_dagger.yml").read_text())
-    env_id = common.agent_env("ppo_from_dagger")
-    config[env_id].update(n_envs=10, n_steps=128, batch_size=640)  # one env per 0.1 share
+    config = yaml.safe_load((common.CONFIGS / f"{agent}.yml").read_text())
+    env_id = common.agent_env(agent)
+    config[env_id].update(_SHORT_RUN[agent])
     config["latticeweld"][env_id].update(latticeweld)
-    path = tmp_path / "ppo_from_dagger.yml"
+    path = tmp_path / f"{agent}.yml"
     path.write_text(yaml.safe_dump(config))
     return path
 
@@ -1496,24 +1503,14 @@ def test_a_sac_actor_warm_started_from_a_ppo_policy_acts_as_it_does():
     torch.testing.assert_close(std, torch.full_like(std, np.exp(-6.2)))
 
 
-def _sac_fine_tune_config(tmp_path, **latticeweld):
-    import yaml
-
-    config = yaml.safe_load((common.CONFIGS / "sac_from_dagger.yml").read_text())
-    env_id = common.agent_env("sac_from_dagger")
-    config[env_id].update(n_envs=10)  # one env per 0.1 share
-    config["latticeweld"][env_id].update(latticeweld)
-    path = tmp_path / "sac_from_dagger.yml"
-    path.write_text(yaml.safe_dump(config))
-    return path
-
-
 def test_a_sac_fine_tuning_starts_as_its_initial_policy_and_acts_through_its_observer(tmp_path):
     # Held by the critic warm-up, the selected SAC checkpoint is dagger_mpc: on the same seeded
     # episodes (the robot as built, its delay predicted over) it ends each weld as dagger_mpc
     # does, with the same quality to 2%: the squash's float32 rounding (the actions agree to
     # 2e-6, the test above) is all that differs, and the closed loop carries it.
-    path = _sac_fine_tune_config(tmp_path, eval_freq=1280, eval_episodes=10, critic_warmup_steps=100_000)
+    path = _fine_tune_config(
+        tmp_path, "sac_from_dagger", eval_freq=1280, eval_episodes=10, critic_warmup_steps=100_000
+    )
     out = train.train(
         "sac_from_dagger", timesteps=2560, out=tmp_path / "run", progress_bar=False, config=path
     )
@@ -1539,7 +1536,7 @@ def test_a_sac_fine_tuning_starts_as_its_initial_policy_and_acts_through_its_obs
 def test_a_sac_fine_tuning_refuses_another_network(tmp_path, section, message):
     import yaml
 
-    path = _sac_fine_tune_config(tmp_path)
+    path = _fine_tune_config(tmp_path, "sac_from_dagger")
     config = yaml.safe_load(path.read_text())
     config[common.IMITATION_ENV].update(section)
     path.write_text(yaml.safe_dump(config))
