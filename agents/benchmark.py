@@ -516,6 +516,81 @@ def acceptable_table(summaries: list[Path], stat: str = "acceptable_rate", aggre
     return "\n".join(markdown.table(["scenario", *policies], rows))
 
 
+#: The residual target's apex statistics (≥ 10% below the base's in every scenario) and the
+#: statistics none of which may be more than RESIDUAL_SLACK worse than the base's. The return
+#: is left out: a CornerTurn-v3 policy's reward is not the analytic controllers' v2 reward.
+RESIDUAL_APEX = ("vertex_seam_max_mm", "apex_seam_max_mm")
+RESIDUAL_GAIN = 0.10
+RESIDUAL_SLACK = 0.05
+#: A share within float rounding of a threshold is at it (0.9 / 1 - 1 is -0.0999...98).
+ROUNDING = 1e-9
+RESIDUAL_KEPT = (
+    "acceptable_rate",
+    "completion_rate",
+    "seam_rms_mm",
+    "seam_max_settled_mm",
+    "speed_rmse_mm_s",
+    "speed_max_err_settled_mm_s",
+    "p0_drift_max_mm",
+    "energy_j",
+)
+
+
+def worsening(stat: str, mine: float, base: float) -> float:
+    """How much worse `mine` is than `base` on `stat`: a share of the base's value (negative:
+    better); for a rate, the points it is below the base's rate."""
+    if STAT_BY_NAME[stat].higher_is_better:
+        return base - mine
+    return (mine - base) / abs(base) if base else (0.0 if mine == base else float("inf"))
+
+
+def against_table(summaries: list[Path], base: str) -> str:
+    """Each policy of benchmark summary.csv files against `base`, scenario by scenario, as the
+    residual target reads: the apex statistics' change (target: ≤ -RESIDUAL_GAIN) and every
+    RESIDUAL_KEPT statistic worse by more than RESIDUAL_SLACK."""
+    rows_by: dict[tuple[str, str], dict[str, str]] = {}
+    for path in summaries:
+        with open(path) as f:
+            for r in csv.DictReader(f):
+                rows_by[(r["policy"], r["scenario"])] = r
+    scenarios = list(dict.fromkeys(s for _, s in rows_by))
+    policies = [p for p in dict.fromkeys(p for p, _ in rows_by) if p != base]
+    if not any(p == base for p, _ in rows_by):
+        raise ValueError(f"invalid base = {base!r}: no row of it in {[str(p) for p in summaries]}")
+    out = []
+    for policy in policies:
+        table, met = [], 0
+        for scenario in scenarios:
+            mine, ref = rows_by.get((policy, scenario)), rows_by.get((base, scenario))
+            if mine is None or ref is None:
+                continue
+            apex = [worsening(k, float(mine[k]), float(ref[k])) for k in RESIDUAL_APEX]
+            worse = {k: worsening(k, float(mine[k]), float(ref[k])) for k in RESIDUAL_KEPT}
+            over = [
+                f"{STAT_BY_NAME[k].header} {_worse_text(k, w)}"
+                for k, w in worse.items()
+                if w > RESIDUAL_SLACK + ROUNDING
+            ]
+            ok = all(a <= -RESIDUAL_GAIN + ROUNDING for a in apex) and not over
+            met += ok
+            table.append(
+                [scenario, *(f"{100 * a:+.0f}%" for a in apex), "; ".join(over) or "—", "yes" if ok else "no"]
+            )
+        header = [
+            "scenario",
+            *(f"{STAT_BY_NAME[k].header} vs {base}" for k in RESIDUAL_APEX),
+            f"worse than {base} by > {RESIDUAL_SLACK:.0%}",
+            "target met",
+        ]
+        out += [f"### {policy} against {base}: target met in {met} of {len(table)} scenarios", ""]
+        out += [*markdown.table(header, table), ""]
+    return "\n".join(out).rstrip() + "\n"
+
+
+def _worse_text(stat: str, w: float) -> str:
+    return f"{100 * w:.0f} points lower" if STAT_BY_NAME[stat].higher_is_better else f"+{100 * w:.0f}%"
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(
         prog="python -m agents.benchmark",
@@ -573,11 +648,22 @@ def main(argv: list[str] | None = None) -> None:
         help="with --table: add each run's worst case and mean over its scenarios "
         f"but {', '.join(AGGREGATE_EXCLUDES)}",
     )
+    ap.add_argument(
+        "--against",
+        metavar="BASE",
+        help="with --table: each policy against BASE scenario by scenario, as the residual target "
+        f"reads (apex ≥ {RESIDUAL_GAIN:.0%} lower, no other statistic > {RESIDUAL_SLACK:.0%} worse)",
+    )
     add_jobs_argument(ap)
     distributed.add_arguments(ap)
     args = ap.parse_args(argv)
+    if args.against is not None and not args.table:
+        ap.error("--against needs --table")
     if args.jobs > 1 and args.ray is not None:
         ap.error("--jobs and --ray are exclusive: Ray places the work itself")
+    if args.table and args.against is not None:
+        print(against_table(args.table, args.against))
+        return
     if args.table:
         print(acceptable_table(args.table, args.stat, args.aggregate))
         return

@@ -42,7 +42,7 @@ import argparse
 import json
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from latticeweld import markdown
@@ -50,7 +50,14 @@ from latticeweld.spec import OBS_CHANNEL_INDEX, OBS_CHANNELS
 
 from agents.cli_args import non_negative_int, positive_float, positive_int, run_command, unit_interval
 from agents.common import IMITATED, IMITATION_ENV, imitated_dir, next_run_dir, run_files
-from agents.policies import normalize_observation, save_vecnormalize_json
+from agents.policies import (
+    RESIDUAL_BASES,
+    check_residual,
+    compose_residual,
+    normalize_observation,
+    residual_target,
+    save_vecnormalize_json,
+)
 from agents.scenarios import AS_BUILT_RANGES, GENERALISATION, SCENARIOS, TRAINING_COMMON
 
 ENV_ID = IMITATION_ENV
@@ -245,25 +252,37 @@ def _rollout(
     rng: np.random.Generator,
     seed: int,
     action_noise: float = 0.0,
+    base=None,
+    residual_scale: float = 1.0,
 ):
     """The inputs (observation, filtered, and its History) of the states the mixed policy
     visits, and the expert's action in each. With ``action_noise`` > 0 the applied action is
     the mixed policy's plus N(0, action_noise²) per component, clipped to the action space
     (DART, Laskey et al. 2017): the rollouts visit the states just off the policy's path, and
-    each is labelled with the expert's clean action there."""
+    each is labelled with the expert's clean action there. With a ``base`` controller the
+    learner is a residual on it: it applies clip(base + residual_scale × its action), and
+    each state is labelled with the learned action that applies the expert's
+    (agents.policies.residual_target)."""
     memory.reset()
     obs, _ = venv.reset(seed=seed)
     start = np.ones(venv.num_envs, bool)
     xs, ys = [], []
     for _ in range(steps):
         expert_action, _ = expert.predict(obs, episode_start=start)
+        base_action = None if base is None else base.predict(obs, episode_start=start)[0]
         seen = obs if observer is None else observer.features(obs, start)
         x = memory.features(seen, start)
         xs.append(x.copy())
-        ys.append(expert_action.copy())
+        ys.append(
+            expert_action.copy()
+            if base_action is None
+            else residual_target(base_action, expert_action, residual_scale)
+        )
         action = expert_action
         if learner is not None:
             own = learner(x)
+            if base_action is not None:
+                own = compose_residual(base_action, own, residual_scale)
             use_expert = rng.random(venv.num_envs) < beta
             action = np.where(use_expert[:, None], expert_action, own).astype(np.float32)
         if action_noise > 0.0:
@@ -468,6 +487,8 @@ def imitate(
     select_without: tuple[str, ...] = (),
     vertex_steps: bool = False,
     start_window_s: float = START_WINDOW_S,
+    residual: str | None = None,
+    residual_scale: float = 1.0,
 ) -> Path:
     import latticeweld as lw
     import torch
@@ -530,6 +551,12 @@ def imitate(
         )
     if not 0 < lr_decay <= 1:
         raise ValueError(f"invalid lr_decay = {lr_decay}: valid values are in (0, 1]")
+    check_residual(residual, residual_scale)
+    if residual is None and residual_scale != 1.0:
+        raise ValueError(
+            f"invalid residual_scale = {residual_scale}: it scales the correction of a residual, "
+            "so it needs residual"
+        )
     train_options, sets = DISTRIBUTIONS[distribution]
     validation = {**VALIDATION, "distribution": train_options}
     torch.manual_seed(seed)
@@ -538,6 +565,7 @@ def imitate(
     t0 = time.perf_counter()
     venvs = rollout_envs(distribution, num_envs)
     experts = [lw.MpcPolicy(v, oracle=oracle, settings=expert_settings) for v in venvs]
+    bases = [None if residual is None else lw.AnalyticPolicy(cast(Any, residual), v) for v in venvs]
     observing = (
         None
         if wheel_speed_filter is None
@@ -578,7 +606,7 @@ def imitate(
                 return np.clip(action, -1.0, 1.0).astype(np.float32)
 
         beta = 0.5**k
-        for j, (venv, teacher) in enumerate(zip(venvs, experts, strict=True)):
+        for j, (venv, teacher, base) in enumerate(zip(venvs, experts, bases, strict=True)):
             memory = History(history, history_actions)
             observer = None if observing is None else observing.predictor(venv)
             x, y = _rollout(
@@ -592,6 +620,8 @@ def imitate(
                 rng,
                 seed * 1000 + 100 * j + k,
                 action_noise,
+                base,
+                residual_scale,
             )
             xs.append(x)
             ys.append(y)
@@ -620,6 +650,8 @@ def imitate(
             wheel_speed_filter=wheel_speed_filter,
             estimated_pose=estimated_pose,
             vertex_steps=vertex_steps,
+            residual=residual,
+            residual_scale=residual_scale,
         )
         rates = {
             name: summarize(
@@ -652,7 +684,7 @@ def imitate(
             _save_stats(rms, params / "vecnormalize.json")
     wall = time.perf_counter() - t0
     meta = {
-        "agent": "dagger_mpc",
+        "agent": "dagger_mpc" if residual is None else f"dagger_residual_{residual}",
         "algo": "ppo",
         "env_id": ENV_ID,
         "seed": seed,
@@ -686,6 +718,8 @@ def imitate(
             "asinh_scale": asinh_scale,
             "asinh_mix": asinh_mix,
             "select_without": list(select_without),
+            "residual": residual,
+            "residual_scale": residual_scale,
             "normalize": {},
         },
         "command": (
@@ -708,12 +742,14 @@ def imitate(
             + ("" if asinh_scale is None else f" --asinh-scale {asinh_scale:g}")
             + ("" if asinh_mix == 1.0 else f" --asinh-mix {asinh_mix:g}")
             + ("" if not select_without else " --select-without " + " ".join(select_without))
+            + ("" if residual is None else f" --residual {residual}")
+            + ("" if residual_scale == 1.0 else f" --residual-scale {residual_scale:g}")
         ),
         "machine": "x86_64, 2 cores",
     }
     (params / "meta.json").write_text(json.dumps(meta, indent=1, default=str))
     print(
-        f"dagger_mpc seed {seed}: {rounds} rounds in {wall:.0f} s; selected round {best[1]} "
+        f"{meta['agent']} seed {seed}: {rounds} rounds in {wall:.0f} s; selected round {best[1]} "
         f"(validation acceptable rate{' without ' + ', '.join(select_without) if select_without else ''}: "
         f"worst case {best[0][0]:.0%}, mean {best[0][1]:.0%}); saved to {out}"
     )
@@ -831,6 +867,13 @@ def card_text(meta: dict[str, Any]) -> str:
                 else "."
             )
             if (scale := meta["config"].get("asinh_scale")) is not None
+            else ""
+        )
+        + (
+            f" The policy is a residual on the `{base_controller}` controller: it applies clip(base + "
+            f"{meta['config'].get('residual_scale', 1.0):g} × its action), fitted to the action that "
+            "applies the expert's."
+            if (base_controller := meta["config"].get("residual")) is not None
             else ""
         ),
         "",
@@ -1020,6 +1063,21 @@ def main(argv: list[str] | None = None) -> None:
         f"validated and logged; one or more of {list(VALIDATION)}; default: none)",
     )
     ap.add_argument(
+        "--residual",
+        choices=RESIDUAL_BASES,
+        default=None,
+        help="learn a residual on this analytic controller: the policy applies clip(base + "
+        "residual_scale x its action), and is fitted to the action that applies the expert's "
+        "(default: none, the policy acts alone)",
+    )
+    ap.add_argument(
+        "--residual-scale",
+        type=positive_float,
+        default=1.0,
+        metavar="K",
+        help="the residual's scale K in (0, 2] (default 1; needs --residual)",
+    )
+    ap.add_argument(
         "--activation",
         choices=ACTIVATIONS,
         default=DEFAULT_ACTIVATION,
@@ -1080,6 +1138,8 @@ def main(argv: list[str] | None = None) -> None:
         asinh_mix=a.asinh_mix,
         select_without=tuple(a.select_without),
         vertex_steps=a.vertex_steps,
+        residual=a.residual,
+        residual_scale=a.residual_scale,
     )
 
 

@@ -35,6 +35,39 @@ CORNER_SKILL_ENV = DEFAULT_ENV
 ANALYTIC = ("paper", "tuned", "tuned_band", "mpc", "mpc_oracle")
 #: Policies that read the true state: never a fair competitor.
 ORACLES = ("mpc_oracle",)
+#: The analytic controllers a learned policy can correct (its ``residual``): the action is
+#: clip(base + residual_scale × learned), as the env's ``residual`` option composes it, but
+#: the base runs in the policy, so that the policy's observer is told the applied action.
+RESIDUAL_BASES = ("paper", "tuned", "tuned_band")
+#: ``residual_scale``'s valid range: the env option's (0, 2].
+MAX_RESIDUAL_SCALE = 2.0
+
+
+def check_residual(residual: str | None, residual_scale: float) -> None:
+    """Refuses a residual base that is not an analytic controller, or a scale outside (0, 2]."""
+    if residual is not None and residual not in RESIDUAL_BASES:
+        raise ValueError(
+            f"invalid residual = {residual!r}: valid values are None or one of {list(RESIDUAL_BASES)}"
+        )
+    scale_ok = isinstance(residual_scale, (int, float)) and not isinstance(residual_scale, bool)
+    if not (scale_ok and 0.0 < residual_scale <= MAX_RESIDUAL_SCALE):
+        raise ValueError(
+            f"invalid residual_scale = {residual_scale!r}: valid range is (0, {MAX_RESIDUAL_SCALE:g}]"
+        )
+
+
+def compose_residual(base: np.ndarray, learned: np.ndarray, scale: float) -> np.ndarray:
+    """The applied action of a residual policy: clip(base + scale × learned, -1, 1), the
+    learned action clipped to [-1, 1] first, as the env's actuation composes a residual."""
+    a = np.clip(np.asarray(learned, np.float64), -1.0, 1.0)
+    return np.clip(np.asarray(base, np.float64) + scale * a, -1.0, 1.0).astype(np.float32)
+
+
+def residual_target(base: np.ndarray, expert: np.ndarray, scale: float) -> np.ndarray:
+    """The learned action that makes a residual policy apply `expert` on top of `base`:
+    (expert - base) / scale, clipped to the action box (exact wherever it is inside it)."""
+    gap = (np.asarray(expert, np.float64) - np.asarray(base, np.float64)) / scale
+    return np.clip(gap, -1.0, 1.0).astype(np.float32)
 
 
 def parse_mpc(name: str) -> tuple[bool, dict[str, float]] | None:
@@ -442,6 +475,11 @@ class LearnedPolicy:
     :class:`Ensemble` of the zip and the K − 1 members ``<EnvName>/member_<i>.zip``.
     ``env_kwargs`` are the options fixed at construction the policy was trained with (action
     mode, residual): an evaluation builds its env with them, on top of the scenario's options.
+
+    A run with ``residual`` (one of :data:`RESIDUAL_BASES`, in its meta's config) corrects
+    that analytic controller: it applies clip(base + ``residual_scale`` × network action),
+    the base acting on the raw observation (:meth:`bind` configures it for the env), and its
+    History and observer are told that applied action.
     """
 
     def __init__(
@@ -459,6 +497,8 @@ class LearnedPolicy:
         wheel_speed_filter: float | None = None,
         estimated_pose: bool = False,
         vertex_steps: bool = False,
+        residual: str | None = None,
+        residual_scale: float = 1.0,
     ):
         self.obs_mean: np.ndarray | None = None
         self.obs_var: np.ndarray | None = None
@@ -474,6 +514,7 @@ class LearnedPolicy:
         )
         if model is not None:
             self.model, self.env_kwargs, self.meta = model, dict(env_kwargs or {}), {}
+            self._set_residual(residual, residual_scale, IMITATION_ENV)
             if obs_rms is not None:
                 self.obs_mean, self.obs_var = np.asarray(obs_rms.mean), np.asarray(obs_rms.var)
             return
@@ -497,6 +538,10 @@ class LearnedPolicy:
         estimated = bool(config.get("estimated_pose", False))
         vertex = bool(config.get("vertex_steps", False))
         self.observer = None if gain is None else ObservationPredictor(float(gain), env_id, estimated, vertex)
+        try:
+            self._set_residual(config.get("residual"), float(config.get("residual_scale", 1.0)), env_id)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"invalid run {model_dir}: {exc}") from None
         size = config.get("ensemble", 1)
         if isinstance(size, bool) or not isinstance(size, int) or size < 1:
             raise ValueError(f"invalid run {model_dir}: its ensemble must be an integer >= 1, got {size!r}")
@@ -509,6 +554,19 @@ class LearnedPolicy:
                 raise ValueError(f"invalid model file {file}: cannot be loaded ({exc})") from None
         self.model = members[0] if size == 1 else Ensemble(members)
         self._load_normalization(params, meta)
+
+    def _set_residual(self, residual: str | None, scale: float, env_id: str) -> None:
+        import latticeweld as lw
+
+        check_residual(residual, scale)
+        self.residual, self.residual_scale = residual, float(scale)
+        self.base = (
+            None
+            if residual is None
+            else lw.AnalyticPolicy(
+                cast(Literal["paper", "tuned", "tuned_band"], residual), env_id, **self.env_kwargs
+            )
+        )
 
     def _load_normalization(self, params: Path, meta: dict[str, Any]) -> None:
         """The observation statistics the policy was trained with: the JSON, else SB3's
@@ -548,13 +606,14 @@ class LearnedPolicy:
         deterministic: bool = False,
     ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
         obs = np.asarray(observation, np.float32)
-        stateful = self.observer is not None or self.history.depth > 0
+        stateful = self.observer is not None or self.history.depth > 0 or self.base is not None
         if stateful and obs.ndim == 1:  # one env's observation: a batch of one
             start = None if episode_start is None else np.asarray(episode_start, bool).reshape(1)
             action, state = self.predict(obs[None], state, start, deterministic)
             return action[0], state
         if stateful and obs.ndim != 2:
             raise ValueError(f"a policy with memory acts on (obs_dim,) or (n, obs_dim), got {obs.shape}")
+        base = None if self.base is None else self.base.predict(obs, episode_start=episode_start)[0]
         if self.observer is not None:
             obs = self.observer.features(obs, episode_start)
         if self.history.depth:
@@ -570,6 +629,8 @@ class LearnedPolicy:
             action = np.clip(action, -1.0, 1.0).astype(np.float32)
         else:
             action = self.deterministic_action(x)
+        if base is not None:
+            action = compose_residual(base, action, self.residual_scale)
         self.history.push(obs, action)
         if self.observer is not None:
             self.observer.push(action)
@@ -609,12 +670,17 @@ class LearnedPolicy:
         return self._network_of[1]
 
     def bind(self, env: Any) -> LearnedPolicy:
-        """Configures the observation predictor (if any) for `env`'s period, limits, delay and lag."""
+        """Configures the observation predictor (if any) for `env`'s period, limits, delay and
+        lag, and the residual's base (if any) for its action mode, limits and job settings."""
         if self.observer is not None:
             self.observer.configure(env)
+        if self.base is not None:
+            self.base = self.base.bind(env)
         return self
 
     def reset(self) -> None:
+        if self.base is not None:
+            self.base.reset()
         self.history.reset()
         if self.observer is not None:
             self.observer.reset()
@@ -714,6 +780,13 @@ class HybridCellPolicy:
         observer = getattr(corner, "observer", None)
         if observer is not None and corner.history.depth:
             raise ValueError("invalid corner skill: one with a History cannot act in the cell")
+        base = getattr(corner, "residual", None)
+        if base is not None:
+            raise ValueError(
+                f"invalid corner skill: one that corrects the {base!r} controller (residual = "
+                f"{base!r}) would need that controller's corner state in the cell; valid skills "
+                "act alone (residual None)"
+            )
         residual = self.env_kwargs.get("residual", "none")
         if residual not in ("none", None):
             raise ValueError(

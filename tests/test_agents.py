@@ -474,6 +474,165 @@ def test_the_measured_expert_labels_the_learners_states_told_its_actions(tmp_pat
         imitate.imitate(expert="mpc:w_speed=-1", rounds=1, num_envs=2, steps=5, epochs=1, val_episodes=1)
 
 
+def test_residual_composition_and_its_target_invert_each_other_inside_the_action_box():
+    base = np.float32([[0.2, -0.9, 0.0], [0.95, 0.0, -0.5]])
+    expert = np.float32([[0.3, -0.7, 0.1], [-0.2, 0.4, 1.0]])
+    target = policies.residual_target(base, expert, 0.5)
+    np.testing.assert_allclose(target, [[0.2, 0.4, 0.2], [-1.0, 0.8, 1.0]], atol=1e-6)  # -2.3 clipped
+    applied = policies.compose_residual(base, target, 0.5)
+    # Exact where the gap fits the scale; the clipped row's first channel gets as near as it can.
+    np.testing.assert_allclose(applied, [[0.3, -0.7, 0.1], [0.45, 0.4, 0.0]], atol=1e-6)
+    # The learned action is clipped to [-1, 1] first, then the sum to the action box.
+    np.testing.assert_allclose(
+        policies.compose_residual(base, np.float32([[5, 5, 5]] * 2), 0.5),
+        [[0.7, -0.4, 0.5], [1.0, 0.5, 0.0]],
+        atol=1e-6,
+    )
+    for residual, scale, match in (
+        ("mpc", 1.0, "invalid residual = 'mpc'"),
+        ("tuned", 0.0, r"residual_scale = 0.0: valid range is \(0, 2\]"),
+        ("tuned", 2.5, "residual_scale = 2.5"),
+        ("tuned", True, "residual_scale = True"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            policies.check_residual(residual, scale)
+
+
+def test_the_policys_tuned_base_acts_as_the_envs_residual_prior_on_the_training_distribution():
+    """A residual run's base runs in the policy: on the same seeded episodes, drawn per
+    episode as in training, it applies what the env's own ``residual="tuned"`` prior applies."""
+    import latticeweld as lw
+    from gymnasium.vector import AutoresetMode
+
+    from agents import imitate
+
+    options, sets = imitate.DISTRIBUTIONS["as_built_disturbed_handover"]
+    kwargs = {
+        "num_envs": 4,
+        "num_threads": 1,
+        "task": "corner_turn_v3",
+        "autoreset_mode": AutoresetMode.SAME_STEP,
+        **imitate.INTERFACE,
+        **options,
+        **sets[1][1],
+    }
+    with_prior = lw.CornerTurnVectorEnv(residual="tuned", **kwargs)
+    plain = lw.CornerTurnVectorEnv(**kwargs)
+    base = lw.AnalyticPolicy("tuned", plain)
+    a, _ = with_prior.reset(seed=7)
+    b, _ = plain.reset(seed=7)
+    start = np.ones(4, bool)
+    ends = 0
+    for _ in range(700):
+        a, *_ = with_prior.step(np.zeros((4, 3), np.float32))
+        b, _, te, tr, _ = plain.step(base.predict(b, episode_start=start)[0])
+        np.testing.assert_array_equal(a, b)
+        start = te | tr
+        ends += int(start.sum())
+    assert ends > 0  # the episodes ended and restarted on new draws
+
+
+def test_a_residual_learner_applies_its_base_plus_its_scaled_action_labelled_with_the_gap(tmp_path):
+    import latticeweld as lw
+
+    from agents import imitate
+    from agents.policies import History
+
+    class Recording:  # the env, recording every action it is stepped with
+        def __init__(self, env):
+            self.env, self.applied = env, []
+            self.num_envs = env.num_envs
+
+        def reset(self, **kw):
+            return self.env.reset(**kw)
+
+        def step(self, action):
+            self.applied.append(np.array(action))
+            return self.env.step(action)
+
+    own = np.float32([0.02, -0.01, 0.3])
+    env = _delayed_imitation_venv()
+    recording = Recording(env)
+    rng = np.random.default_rng(0)
+    _, labels = imitate._rollout(
+        recording,
+        lw.MpcPolicy(env),
+        lambda x: np.tile(own, (len(x), 1)),
+        History(0, True),
+        None,
+        0.0,
+        30,
+        rng,
+        5,
+        base=lw.AnalyticPolicy("tuned", env),
+        residual_scale=0.5,
+    )
+    applied = np.stack(recording.applied)
+    # The same episodes replayed with those actions: a fresh tuned controller's action at each
+    # state, and a fresh measured MPC's (told the applied actions).
+    replay, tuned = _delayed_imitation_venv(), lw.AnalyticPolicy("tuned", _delayed_imitation_venv())
+    obs, _ = replay.reset(seed=5)
+    start = np.ones(2, bool)
+    bases = []
+    for action in applied:
+        bases.append(tuned.predict(obs, episode_start=start)[0])
+        obs, _, te, tr, _ = replay.step(action)
+        start = te | tr
+    base = np.stack(bases)
+    np.testing.assert_array_equal(
+        applied, policies.compose_residual(base, np.broadcast_to(own, base.shape), 0.5)
+    )
+    experts = _replayed_labels(applied, told=True)
+    np.testing.assert_array_equal(labels, policies.residual_target(base.reshape(-1, 3), experts, 0.5))
+    assert np.abs(labels).max() > 0.0
+
+    run = imitate.imitate(
+        seed=0,
+        rounds=1,
+        num_envs=2,
+        steps=5,
+        epochs=1,
+        val_episodes=1,
+        out=tmp_path / "r_1",
+        residual="tuned",
+        residual_scale=0.5,
+    )
+    meta = json.loads((common.run_files(run)[1] / "meta.json").read_text())
+    assert meta["agent"] == "dagger_residual_tuned"
+    assert (meta["config"]["residual"], meta["config"]["residual_scale"]) == ("tuned", 0.5)
+    assert meta["command"].endswith(" --residual tuned --residual-scale 0.5")
+    assert (
+        "a residual on the `tuned` controller: it applies clip(base + 0.5 × its action)"
+        in (run / "README.md").read_text()
+    )
+    # The loaded run applies its base plus half its network's action, its base bound to the env.
+    loaded = policies.load_policy(str(run))
+    assert (loaded.residual, loaded.residual_scale) == ("tuned", 0.5)
+    venv = lw.CornerTurnVectorEnv(
+        num_envs=2, task="corner_turn_v3", turn_offset=0.2, v_ref=0.01, **imitate.INTERFACE
+    )
+    loaded.bind(venv)
+    tuned = lw.AnalyticPolicy("tuned", venv)
+    obs, _ = venv.reset(seed=3)
+    start = np.ones(2, bool)
+    for _ in range(40):
+        action, _ = loaded.predict(obs, episode_start=start, deterministic=True)
+        expected = policies.compose_residual(
+            tuned.predict(obs, episode_start=start)[0], loaded.deterministic_action(obs), 0.5
+        )
+        np.testing.assert_array_equal(action, expected)
+        obs, _, te, tr, _ = venv.step(action)
+        start = te | tr
+    with pytest.raises(ValueError, match="invalid corner skill: one that corrects the 'tuned' controller"):
+        policies.HybridCellPolicy(loaded)
+    with pytest.raises(ValueError, match="invalid residual = 'mpc'"):
+        imitate.imitate(residual="mpc")
+    with pytest.raises(ValueError, match="residual_scale = 0.5: .* needs residual"):
+        imitate.imitate(residual_scale=0.5)
+    with pytest.raises(SystemExit):
+        imitate.main(["--residual", "mpc"])
+
+
 def test_rollout_action_noise_perturbs_the_applied_action_and_keeps_the_experts_labels():
     import latticeweld as lw
 
@@ -1083,6 +1242,41 @@ def test_benchmark_tables_put_runs_side_by_side(tmp_path):
         "| worst case (without rolling_start) | 50% | 60% |",
         "| mean (without rolling_start) | 75% | 80% |",
     ]
+
+
+def test_the_against_table_reads_the_residual_target_scenario_by_scenario(tmp_path):
+    stats = [*benchmark.RESIDUAL_APEX, *benchmark.RESIDUAL_KEPT]
+    base = dict.fromkeys(stats, 1.0) | {"acceptable_rate": 0.3, "completion_rate": 1.0}
+
+    def row(policy, scenario, **changed):
+        values = base | changed
+        return ",".join([scenario, policy, *(str(values[k]) for k in stats)])
+
+    lines = [
+        "scenario,policy," + ",".join(stats),
+        row("tuned", "nominal"),
+        row("tuned", "magnet"),
+        row("tuned", "friction"),
+        # nominal: both apex statistics 10% lower, the rest as good: met.
+        row("res", "nominal", vertex_seam_max_mm=0.9, apex_seam_max_mm=0.9, energy_j=1.05),
+        # magnet: the energy 6% higher and the rate 1 point lower: only the energy fails it.
+        row(
+            "res", "magnet", vertex_seam_max_mm=0.5, apex_seam_max_mm=0.5, energy_j=1.06, acceptable_rate=0.29
+        ),
+        # friction: the apex seam max only 5% lower.
+        row("res", "friction", vertex_seam_max_mm=0.5, apex_seam_max_mm=0.95),
+    ]
+    (tmp_path / "s.csv").write_text("\n".join(lines) + "\n")
+    table = benchmark.against_table([tmp_path / "s.csv"], "tuned").splitlines()
+    assert table[0] == "### res against tuned: target met in 1 of 3 scenarios"
+    assert table[4] == "| nominal | -10% | -10% | — | yes |"
+    assert table[5] == "| magnet | -50% | -50% | energy (J) +6% | no |"
+    assert table[6] == "| friction | -50% | -5% | — | no |"
+    assert benchmark.worsening("acceptable_rate", 0.2, 0.3) == pytest.approx(0.1)  # points
+    with pytest.raises(ValueError, match="invalid base = 'mpc': no row of it"):
+        benchmark.against_table([tmp_path / "s.csv"], "mpc")
+    with pytest.raises(SystemExit):
+        benchmark.main(["--against", "tuned"])
 
 
 def test_a_racing_policy_does_not_flatten_the_time_series_panel():
