@@ -57,6 +57,7 @@ from agents.policies import (
     normalize_observation,
     residual_target,
     save_vecnormalize_json,
+    with_base_action,
 )
 from agents.scenarios import AS_BUILT_RANGES, GENERALISATION, SCENARIOS, TRAINING_COMMON
 
@@ -260,9 +261,9 @@ def _rollout(
     the mixed policy's plus N(0, action_noise²) per component, clipped to the action space
     (DART, Laskey et al. 2017): the rollouts visit the states just off the policy's path, and
     each is labelled with the expert's clean action there. With a ``base`` controller the
-    learner is a residual on it: it applies clip(base + residual_scale × its action), and
-    each state is labelled with the learned action that applies the expert's
-    (agents.policies.residual_target)."""
+    learner is a residual on it: it reads the base's action after its other inputs, applies
+    clip(base + residual_scale × its action), and each state is labelled with the learned
+    action that applies the expert's (agents.policies.residual_target)."""
     memory.reset()
     obs, _ = venv.reset(seed=seed)
     start = np.ones(venv.num_envs, bool)
@@ -272,6 +273,8 @@ def _rollout(
         base_action = None if base is None else base.predict(obs, episode_start=start)[0]
         seen = obs if observer is None else observer.features(obs, start)
         x = memory.features(seen, start)
+        if base_action is not None:
+            x = np.hstack([x, base_action])
         xs.append(x.copy())
         ys.append(
             expert_action.copy()
@@ -300,8 +303,16 @@ def _rollout(
     return np.concatenate(xs), np.concatenate(ys)
 
 
-def _model(seed: int, obs_space, history: int, history_actions: bool, activation: str = DEFAULT_ACTIVATION):
-    """An SB3 PPO model whose policy takes the observation and its History."""
+def _model(
+    seed: int,
+    obs_space,
+    history: int,
+    history_actions: bool,
+    activation: str = DEFAULT_ACTIVATION,
+    residual: bool = False,
+):
+    """An SB3 PPO model whose policy takes the observation and its History (and, for a
+    residual, the base's action after them)."""
     import gymnasium as gym
     import torch
     from stable_baselines3 import PPO
@@ -311,6 +322,8 @@ def _model(seed: int, obs_space, history: int, history_actions: bool, activation
     low = np.concatenate([obs_space.low] * (history + 1) + [act.low] * past_actions)
     high = np.concatenate([obs_space.high] * (history + 1) + [act.high] * past_actions)
     inputs = gym.spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
+    if residual:
+        inputs = with_base_action(inputs)
 
     class Shell(gym.Env):  # the spaces only: the model is fitted by regression, never stepped
         observation_space, action_space = inputs, act
@@ -583,6 +596,7 @@ def imitate(
             history,
             history_actions,
             activation,
+            residual is not None,
         )
         for i in range(ensemble)
     ]
@@ -870,9 +884,10 @@ def card_text(meta: dict[str, Any]) -> str:
             else ""
         )
         + (
-            f" The policy is a residual on the `{base_controller}` controller: it applies clip(base + "
-            f"{meta['config'].get('residual_scale', 1.0):g} × its action), fitted to the action that "
-            "applies the expert's."
+            f" The policy is a residual on the `{base_controller}` controller: it reads the base's "
+            f"action after its other inputs, applies clip(base + "
+            f"{meta['config'].get('residual_scale', 1.0):g} × its action), and is fitted to the action "
+            "that applies the expert's."
             if (base_controller := meta["config"].get("residual")) is not None
             else ""
         ),

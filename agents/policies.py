@@ -63,6 +63,17 @@ def compose_residual(base: np.ndarray, learned: np.ndarray, scale: float) -> np.
     return np.clip(np.asarray(base, np.float64) + scale * a, -1.0, 1.0).astype(np.float32)
 
 
+def with_base_action(space: Any) -> Any:
+    """A residual policy's input space: its other inputs, then the base's action in [-1, 1]^3
+    (residual policy learning feeds the base's action to the residual, Silver et al. 2018:
+    the base's internal state, its phase and integrators, is not in the observation)."""
+    import gymnasium as gym
+
+    low = np.concatenate([space.low, -np.ones(3, np.float32)])
+    high = np.concatenate([space.high, np.ones(3, np.float32)])
+    return gym.spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
+
+
 def residual_target(base: np.ndarray, expert: np.ndarray, scale: float) -> np.ndarray:
     """The learned action that makes a residual policy apply `expert` on top of `base`:
     (expert - base) / scale, clipped to the action box (exact wherever it is inside it)."""
@@ -477,9 +488,10 @@ class LearnedPolicy:
     mode, residual): an evaluation builds its env with them, on top of the scenario's options.
 
     A run with ``residual`` (one of :data:`RESIDUAL_BASES`, in its meta's config) corrects
-    that analytic controller: it applies clip(base + ``residual_scale`` × network action),
-    the base acting on the raw observation (:meth:`bind` configures it for the env), and its
-    History and observer are told that applied action.
+    that analytic controller: the base acts on the raw observation (:meth:`bind` configures
+    it for the env), the network reads the base's action after its other inputs
+    (:func:`with_base_action`), the policy applies clip(base + ``residual_scale`` × network
+    action), and its History and observer are told that applied action.
     """
 
     def __init__(
@@ -622,6 +634,8 @@ class LearnedPolicy:
             x = self.history.features(obs, episode_start)
         else:
             x = obs
+        if base is not None:  # a residual reads its base's action after its other inputs
+            x = np.hstack([x, base])
         if not deterministic or x.ndim != 2:
             action, state = self.model.predict(
                 self.normalize(x), state, episode_start, deterministic=deterministic

@@ -554,7 +554,7 @@ def test_a_residual_learner_applies_its_base_plus_its_scaled_action_labelled_wit
     env = _delayed_imitation_venv()
     recording = Recording(env)
     rng = np.random.default_rng(0)
-    _, labels = imitate._rollout(
+    inputs, labels = imitate._rollout(
         recording,
         lw.MpcPolicy(env),
         lambda x: np.tile(own, (len(x), 1)),
@@ -585,6 +585,7 @@ def test_a_residual_learner_applies_its_base_plus_its_scaled_action_labelled_wit
     experts = _replayed_labels(applied, told=True)
     np.testing.assert_array_equal(labels, policies.residual_target(base.reshape(-1, 3), experts, 0.5))
     assert np.abs(labels).max() > 0.0
+    np.testing.assert_array_equal(inputs[:, -3:], base.reshape(-1, 3))  # the base's action, read last
 
     run = imitate.imitate(
         seed=0,
@@ -602,9 +603,9 @@ def test_a_residual_learner_applies_its_base_plus_its_scaled_action_labelled_wit
     assert (meta["config"]["residual"], meta["config"]["residual_scale"]) == ("tuned", 0.5)
     assert meta["command"].endswith(" --residual tuned --residual-scale 0.5")
     assert (
-        "a residual on the `tuned` controller: it applies clip(base + 0.5 × its action)"
-        in (run / "README.md").read_text()
-    )
+        "a residual on the `tuned` controller: it reads the base's action after its other inputs, "
+        "applies clip(base + 0.5 × its action)"
+    ) in (run / "README.md").read_text()
     # The loaded run applies its base plus half its network's action, its base bound to the env.
     loaded = policies.load_policy(str(run))
     assert (loaded.residual, loaded.residual_scale) == ("tuned", 0.5)
@@ -617,9 +618,10 @@ def test_a_residual_learner_applies_its_base_plus_its_scaled_action_labelled_wit
     start = np.ones(2, bool)
     for _ in range(40):
         action, _ = loaded.predict(obs, episode_start=start, deterministic=True)
-        expected = policies.compose_residual(
-            tuned.predict(obs, episode_start=start)[0], loaded.deterministic_action(obs), 0.5
-        )
+        base = tuned.predict(obs, episode_start=start)[0]
+        # The network reads the base's action after the observation.
+        net = loaded.deterministic_action(np.hstack([obs, base]))
+        expected = policies.compose_residual(base, net, 0.5)
         np.testing.assert_array_equal(action, expected)
         obs, _, te, tr, _ = venv.step(action)
         start = te | tr
