@@ -238,6 +238,15 @@ class _Obs:
         self.count = float(len(data))
 
 
+def _unclipped_base_action(rms: _Obs) -> None:
+    """A residual's base-action inputs (the last three) normalised to a scale at which the
+    whole action box fits inside the clip: the base's rare large actions, which the residual
+    has to undo (the tuned controller's at the apex), lie beyond CLIP_OBS of their own
+    standard deviations, and clipped there the learner could not see them."""
+    rms.mean[-3:] = 0.0
+    rms.var[-3:] = (1.0 / CLIP_OBS) ** 2 - OBS_EPSILON  # |a| <= 1 maps inside (-CLIP_OBS, CLIP_OBS)
+
+
 def _normalize(obs: np.ndarray, rms: _Obs) -> np.ndarray:
     return normalize_observation(obs, rms.mean, rms.var, CLIP_OBS, OBS_EPSILON)
 
@@ -642,6 +651,8 @@ def imitate(
         data_x, data_y = np.concatenate(xs), np.concatenate(ys)
         if rms is None:
             rms = _Obs(data_x)
+            if residual is not None:
+                _unclipped_base_action(rms)
         # Round k's refit starts at LR_START * lr_decay**k (not below lr_end): later rounds refine
         # the fit to the aggregated data instead of restarting it from a large step.
         lr_start = max(LR_START * lr_decay**k, lr_end)

@@ -609,6 +609,10 @@ def test_a_residual_learner_applies_its_base_plus_its_scaled_action_labelled_wit
     # The loaded run applies its base plus half its network's action, its base bound to the env.
     loaded = policies.load_policy(str(run))
     assert (loaded.residual, loaded.residual_scale) == ("tuned", 0.5)
+    # The base's whole action box reaches the network inside the normalisation's clip.
+    probe = np.zeros((1, loaded.model.observation_space.shape[0]), np.float32)
+    probe[0, -3:] = [1.0, -1.0, 0.3]
+    np.testing.assert_allclose(loaded.normalize(probe)[0, -3:], [10.0, -10.0, 3.0], rtol=1e-6)
     venv = lw.CornerTurnVectorEnv(
         num_envs=2, task="corner_turn_v3", turn_offset=0.2, v_ref=0.01, **imitate.INTERFACE
     )
