@@ -18,7 +18,8 @@ from agents.common import DEFAULT_ENV
 def load_init_policy(name: Any, env_id: str) -> Any:
     """The policy a fine-tuning starts from (``init_policy``): an imitated agent's name
     (``dagger_mpc``: its shipped run) or a run directory, loaded as a :class:`LearnedPolicy`.
-    It must be an SB3 PPO policy of `env_id`'s task with one network and no history."""
+    It must be an SB3 PPO policy of `env_id`'s task with one network, no history and no
+    residual base."""
     from agents.common import IMITATED, imitated_dir
     from agents.policies import LearnedPolicy
 
@@ -43,6 +44,11 @@ def load_init_policy(name: Any, env_id: str) -> Any:
     ):
         raise ValueError(
             f"invalid init_policy = {name!r}: valid policies are single PPO networks without a history"
+        )
+    if policy.residual is not None:
+        raise ValueError(
+            f"invalid init_policy = {name!r}: it corrects the {policy.residual!r} controller (residual), "
+            "which a fine-tuning's network alone does not; valid policies act alone"
         )
     return policy
 

@@ -631,6 +631,8 @@ def test_a_residual_learner_applies_its_base_plus_its_scaled_action_labelled_wit
         start = te | tr
     with pytest.raises(ValueError, match="invalid corner skill: one that corrects the 'tuned' controller"):
         policies.HybridCellPolicy(loaded)
+    with pytest.raises(ValueError, match="invalid init_policy = .*: it corrects the 'tuned' controller"):
+        train.load_init_policy(str(run), imitate.ENV_ID)
     with pytest.raises(ValueError, match="invalid residual = 'mpc'"):
         imitate.imitate(residual="mpc")
     with pytest.raises(ValueError, match="residual_scale = 0.5: .* needs residual"):
