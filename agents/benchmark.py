@@ -652,7 +652,8 @@ def main(argv: list[str] | None = None) -> None:
         "--against",
         metavar="BASE",
         help="with --table: each policy against BASE scenario by scenario, as the residual target "
-        f"reads (apex ≥ {RESIDUAL_GAIN:.0%} lower, no other statistic > {RESIDUAL_SLACK:.0%} worse)",
+        f"reads (apex ≥ {100 * RESIDUAL_GAIN:.0f}%% lower, "
+        f"no other statistic > {100 * RESIDUAL_SLACK:.0f}%% worse)",
     )
     add_jobs_argument(ap)
     distributed.add_arguments(ap)
