@@ -379,6 +379,21 @@ def _delayed_imitation_venv():
     )
 
 
+class _Recording:
+    """An env that records every action it is stepped with."""
+
+    def __init__(self, env):
+        self.env, self.applied = env, []
+        self.num_envs = env.num_envs
+
+    def reset(self, **kw):
+        return self.env.reset(**kw)
+
+    def step(self, action):
+        self.applied.append(np.array(action))
+        return self.env.step(action)
+
+
 def _replayed_labels(actions, told: bool) -> np.ndarray:
     """Seed 5's episodes replayed with `actions` applied: a fresh measured MPC labels each
     state, told the applied actions or not."""
@@ -538,21 +553,9 @@ def test_a_residual_learner_applies_its_base_plus_its_scaled_action_labelled_wit
     from agents import imitate
     from agents.policies import History
 
-    class Recording:  # the env, recording every action it is stepped with
-        def __init__(self, env):
-            self.env, self.applied = env, []
-            self.num_envs = env.num_envs
-
-        def reset(self, **kw):
-            return self.env.reset(**kw)
-
-        def step(self, action):
-            self.applied.append(np.array(action))
-            return self.env.step(action)
-
     own = np.float32([0.02, -0.01, 0.3])
     env = _delayed_imitation_venv()
-    recording = Recording(env)
+    recording = _Recording(env)
     rng = np.random.default_rng(0)
     inputs, labels = imitate._rollout(
         recording,
@@ -647,18 +650,6 @@ def test_rollout_action_noise_perturbs_the_applied_action_and_keeps_the_experts_
     from agents import imitate
     from agents.policies import History
 
-    class Recording:  # the env, recording every action it is stepped with
-        def __init__(self, env):
-            self.env, self.applied = env, []
-            self.num_envs = env.num_envs
-
-        def reset(self, **kw):
-            return self.env.reset(**kw)
-
-        def step(self, action):
-            self.applied.append(np.array(action))
-            return self.env.step(action)
-
     own = np.float32([0.02, 0.01, 0.0])
 
     def learner(x):
@@ -666,7 +657,7 @@ def test_rollout_action_noise_perturbs_the_applied_action_and_keeps_the_experts_
 
     def rollout(noise: float):
         env = _delayed_imitation_venv()
-        recording = Recording(env)
+        recording = _Recording(env)
         rng = np.random.default_rng(0)
         _, labels = imitate._rollout(
             recording, lw.MpcPolicy(env), learner, History(0, True), None, 0.0, 40, rng, 5, noise
