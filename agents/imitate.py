@@ -943,6 +943,61 @@ def report(runs: list[Path]) -> str:
     return "\n".join(head + rows)
 
 
+def revalidate(run: Path, episodes: int) -> dict[str, float]:
+    """A finished run's acceptable-weld rate per validation case, on ``episodes`` validation
+    episodes per case: the training's validation (seeds 20000+ and the run's own training
+    distribution), so at the run's own ``--val-episodes`` it is its selected round's, and at
+    more episodes a superset of those seeds."""
+    from agents.evaluate import evaluate, summarize
+    from agents.policies import load_policy
+    from agents.scenarios import VALIDATION_SEED_BASE
+
+    meta = json.loads((run_files(Path(run))[1] / "meta.json").read_text())
+    # JSON stores the drawn ranges as lists; the envs take them as pairs.
+    train_options = {
+        k: tuple(v) if isinstance(v, list) else v for k, v in meta["config"]["train_options"].items()
+    }
+    cases = {**VALIDATION, "distribution": train_options}
+    policy = load_policy(str(run))
+    return {
+        name: summarize(evaluate(policy, options, episodes, ENV_ID, seed_base=VALIDATION_SEED_BASE))[
+            "acceptable_rate"
+        ]
+        for name, options in cases.items()
+        if name in meta["selected_validation"]
+    }
+
+
+def validation_table(runs: list[Path], episodes: int) -> str:
+    """A markdown table of finished runs re-validated on ``episodes`` episodes per case
+    (:func:`revalidate`), best first by the rounds' selection rule: the worst case, then the
+    mean, over the cases but each run's ``--select-without``. It ranks runs whose selected
+    rounds tie on the training's validation."""
+    scored = []
+    for run in runs:
+        meta = json.loads((run_files(Path(run))[1] / "meta.json").read_text())
+        rates = revalidate(run, episodes)
+        kept = [r for name, r in rates.items() if name not in meta["config"].get("select_without", [])]
+        scored.append(((min(kept), float(np.mean(kept))), str(run), meta, rates))
+    scored.sort(key=lambda s: s[0], reverse=True)
+    cases = [c for c in VALIDATION if any(c in s[3] for s in scored)]
+    rows = [
+        [
+            run,
+            meta["seed"],
+            meta["selected_round"],
+            *(f"{100 * rates[c]:.0f}" if c in rates else "—" for c in cases),
+            f"{100 * worst:.1f}",
+            f"{100 * mean:.2f}",
+        ]
+        for (worst, mean), run, meta, rates in scored
+    ]
+    head = ["run", "seed", "selected round", *cases, "worst case (%)", "mean (%)"]
+    return f"{episodes} validation episodes per case (seeds 20000+), best first:\n\n" + "\n".join(
+        markdown.table(head, rows)
+    )
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m agents.imitate", description=__doc__.split("\n\n")[0])
     ap.add_argument("--seed", type=non_negative_int, default=0, help="training seed (default 0)")
@@ -1127,9 +1182,20 @@ def main(argv: list[str] | None = None) -> None:
     )
     ap.add_argument("--card", type=Path, metavar="RUN", help="only write the model card of a run")
     ap.add_argument("--report", type=Path, nargs="+", metavar="RUN", help="only print a table of runs")
+    ap.add_argument(
+        "--validate",
+        type=Path,
+        nargs="+",
+        metavar="RUN",
+        help="only re-validate finished runs on --val-episodes episodes per case and rank them by the "
+        "rounds' selection rule (to choose between runs whose selected rounds tie)",
+    )
     a = ap.parse_args(argv)
     if a.report:
         print(report(a.report))
+        return
+    if a.validate:
+        print(validation_table(a.validate, a.val_episodes))
         return
     if a.card:
         print(write_card(a.card))

@@ -698,6 +698,34 @@ def test_imitation_writes_a_loadable_run_that_is_evaluated_on_its_own_task(tmp_p
     assert policies.policy_env(policy, "LatticeWeld/CornerTurn-v2") == "LatticeWeld/CornerTurn-v3"
     rows = evaluate.evaluate(policy, "nominal", 2)
     assert len(rows) == 2 and all(r["completed"] == r["acceptable_weld"] for r in rows)
+    # Re-validated at the training's episode count, the run gives its selected round's rates.
+    assert imitate.revalidate(run, 2) == {c: meta["selected_validation"][c] for c in imitate.VALIDATION}
+
+
+def test_a_re_validation_ranks_runs_by_the_rounds_selection_rule(tmp_path, monkeypatch):
+    from agents import imitate
+
+    def fake_run(name, seed, select_without):
+        params = tmp_path / name / "LatticeWeld-CornerTurn-v3"
+        params.mkdir(parents=True)
+        (tmp_path / name / "LatticeWeld-CornerTurn-v3.zip").touch()
+        meta = {"seed": seed, "selected_round": 3, "config": {"select_without": select_without}}
+        (params / "meta.json").write_text(json.dumps(meta))
+        return tmp_path / name
+
+    cases = list(imitate.VALIDATION)
+    rates = {  # a: worst 0.9; b: worst 0.5 in rolling, which it leaves out (then 0.95); c: ties a's worst
+        "a": dict.fromkeys(cases, 0.9),
+        "b": {**dict.fromkeys(cases, 0.95), "rolling": 0.5},
+        "c": {**dict.fromkeys(cases, 1.0), "noise": 0.9},
+    }
+    monkeypatch.setattr(imitate, "revalidate", lambda run, episodes: rates[run.name])
+    runs = [fake_run("a", 0, []), fake_run("b", 1, ["rolling"]), fake_run("c", 2, [])]
+    lines = imitate.validation_table(runs, 100).splitlines()
+    assert lines[0].startswith("100 validation episodes per case")
+    order = [line.split(" | ")[1] for line in lines[4:]]  # the seed column, best first
+    assert order == ["1", "2", "0"]  # b (95.0), then c before a on the mean at the same worst case
+    assert lines[4].endswith("| 50 | 95.0 | 95.00 |")  # b's rolling shown, left out of its score
 
 
 def test_an_ensemble_acts_with_its_members_mean_or_one_members_sample():
