@@ -30,10 +30,12 @@ case first, then the mean, over every case but ``--select-without``'s).
 
     python -m agents.imitate --seed 0 [--export]
 
-The shipped ``dagger_mpc`` (and ``dagger_rolling``, the same run) is ``--seed 3
+The shipped ``dagger_mpc`` (and ``dagger_rolling``, the same run) is ``--seed 3 --rounds 16
 --distribution as_built_disturbed_handover --history 0 --wheel-speed-filter 0.25
 --estimated-pose --expert mpc:w_speed=20 --vertex-steps --asinh-scale 30 --start-weight 5
---start-window 0.15`` (docs/benchmark.md).
+--start-window 0.15`` (docs/benchmark.md). ``--validate RUN...`` re-validates finished runs on
+``--val-episodes`` episodes per case and ranks them by the same rule, to choose between runs
+whose selected rounds tie.
 """
 
 from __future__ import annotations
