@@ -955,6 +955,11 @@ def revalidate(run: Path, episodes: int) -> dict[str, float]:
     from agents.scenarios import VALIDATION_SEED_BASE
 
     meta = json.loads((run_files(Path(run))[1] / "meta.json").read_text())
+    if "train_options" not in meta["config"]:
+        raise ValueError(
+            f"invalid run = {str(run)!r}: its meta.json has no train_options (a run of an older "
+            "agents.imitate), so its training distribution cannot be validated"
+        )
     # JSON stores the drawn ranges as lists; the envs take them as pairs.
     train_options = {
         k: tuple(v) if isinstance(v, list) else v for k, v in meta["config"]["train_options"].items()

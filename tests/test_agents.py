@@ -726,6 +726,9 @@ def test_a_re_validation_ranks_runs_by_the_rounds_selection_rule(tmp_path, monke
     order = [line.split(" | ")[1] for line in lines[4:]]  # the seed column, best first
     assert order == ["1", "2", "0"]  # b (95.0), then c before a on the mean at the same worst case
     assert lines[4].endswith("| 50 | 95.0 | 95.00 |")  # b's rolling shown, left out of its score
+    monkeypatch.undo()
+    with pytest.raises(ValueError, match="invalid run = .*: its meta.json has no train_options"):
+        imitate.revalidate(runs[0], 1)
 
 
 def test_an_ensemble_acts_with_its_members_mean_or_one_members_sample():
