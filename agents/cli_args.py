@@ -16,14 +16,19 @@ from typing import Any
 TRACEBACK_VARIABLE = "LATTICEWELD_TRACEBACK"
 
 
+#: The errors of a path the user gave that cannot be read (a run, a summary, a config).
+PATH_ERRORS = (FileNotFoundError, IsADirectoryError, NotADirectoryError, PermissionError)
+
+
 def run_command(main: Callable[[], None], prog: str) -> None:
     """Runs a command's `main`. A ``ValueError`` (the project's error for a refused value: it
-    names the parameter and its valid range, from the env, a config or a policy) ends it with
+    names the parameter and its valid range, from the env, a config or a policy) or a path
+    that cannot be read (:data:`PATH_ERRORS`: a missing run, summary or config) ends it with
     ``<prog>: error: <message>`` and exit status 2, as a bad argument does, not a traceback;
     with :data:`TRACEBACK_VARIABLE` set it is raised as it is."""
     try:
         main()
-    except ValueError as exc:
+    except (ValueError, *PATH_ERRORS) as exc:
         if os.environ.get(TRACEBACK_VARIABLE):
             raise
         print(f"{prog}: error: {exc}", file=sys.stderr)

@@ -125,3 +125,20 @@ def test_a_value_refused_after_parsing_ends_the_command_with_its_message(args, m
     # With LATTICEWELD_TRACEBACK set, the ValueError is raised as it is.
     out = agent(*args, cwd=tmp_path, env={"LATTICEWELD_TRACEBACK": "1"})
     assert out.returncode == 1 and "Traceback" in out.stderr and f"ValueError: {message}" in out.stderr
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (("benchmark", "--table", "nowhere.csv"), "[Errno 2] No such file or directory: 'nowhere.csv'"),
+        (("evaluate", "--policy", "missing_run", "--episodes", "1"), "no trained model at missing_run"),
+        (("imitate", "--report", "missing_run"), "[Errno 2] No such file or directory"),
+    ],
+)  # fmt: skip
+def test_a_path_that_cannot_be_read_ends_the_command_with_its_message(args, message, tmp_path):
+    # A missing run or summary: exit status 2 and one line naming the path, no traceback.
+    out = agent(*args, cwd=tmp_path)
+    assert out.returncode == 2, out.stderr
+    lines = out.stderr.splitlines()
+    assert any(line.startswith(f"python -m agents.{args[0]}: error: {message}") for line in lines), out.stderr
+    assert "Traceback" not in out.stderr
