@@ -517,9 +517,7 @@ def imitate(
     import latticeweld as lw
     import torch
 
-    from agents.evaluate import evaluate, summarize
     from agents.policies import Ensemble, History, LearnedPolicy, ObserverSettings, member_file
-    from agents.scenarios import VALIDATION_SEED_BASE
 
     if distribution not in DISTRIBUTIONS:
         raise ValueError(f"distribution must be one of {sorted(DISTRIBUTIONS)}, got {distribution!r}")
@@ -680,16 +678,8 @@ def imitate(
             residual=residual,
             residual_scale=residual_scale,
         )
-        rates = {
-            name: summarize(
-                evaluate(predictor, options, val_episodes, ENV_ID, seed_base=VALIDATION_SEED_BASE)
-            )["acceptable_rate"]
-            for name, options in validation.items()
-        }
-        # Selection: the worst case first, then the mean over the validation cases (but
-        # select_without's, validated and logged all the same).
-        kept = [r for name, r in rates.items() if name not in select_without]
-        score = (min(kept), float(np.mean(kept)))
+        rates = validation_rates(predictor, validation, val_episodes)
+        score = selection_score(rates, select_without)
         log.append(
             {
                 "round": k,
@@ -945,14 +935,33 @@ def report(runs: list[Path]) -> str:
     return "\n".join(head + rows)
 
 
+def validation_rates(policy: Any, cases: dict[str, dict[str, Any]], episodes: int) -> dict[str, float]:
+    """The acceptable-weld rate per validation case on its first ``episodes`` validation
+    episodes (seeds 20000+)."""
+    from agents.evaluate import evaluate, summarize
+    from agents.scenarios import VALIDATION_SEED_BASE
+
+    return {
+        name: summarize(evaluate(policy, options, episodes, ENV_ID, seed_base=VALIDATION_SEED_BASE))[
+            "acceptable_rate"
+        ]
+        for name, options in cases.items()
+    }
+
+
+def selection_score(rates: dict[str, float], select_without: Any = ()) -> tuple[float, float]:
+    """The rounds' selection rule: the worst case first, then the mean, over the validation
+    cases but ``select_without``'s (validated and logged all the same)."""
+    kept = [r for name, r in rates.items() if name not in select_without]
+    return min(kept), float(np.mean(kept))
+
+
 def revalidate(run: Path, episodes: int) -> dict[str, float]:
     """A finished run's acceptable-weld rate per validation case, on ``episodes`` validation
     episodes per case: the training's validation (seeds 20000+ and the run's own training
     distribution), so at the run's own ``--val-episodes`` it is its selected round's, and at
     more episodes a superset of those seeds."""
-    from agents.evaluate import evaluate, summarize
     from agents.policies import load_policy
-    from agents.scenarios import VALIDATION_SEED_BASE
 
     meta = json.loads((run_files(Path(run))[1] / "meta.json").read_text())
     if "train_options" not in meta["config"]:
@@ -965,14 +974,8 @@ def revalidate(run: Path, episodes: int) -> dict[str, float]:
         k: tuple(v) if isinstance(v, list) else v for k, v in meta["config"]["train_options"].items()
     }
     cases = {**VALIDATION, "distribution": train_options}
-    policy = load_policy(str(run))
-    return {
-        name: summarize(evaluate(policy, options, episodes, ENV_ID, seed_base=VALIDATION_SEED_BASE))[
-            "acceptable_rate"
-        ]
-        for name, options in cases.items()
-        if name in meta["selected_validation"]
-    }
+    validated = {name: options for name, options in cases.items() if name in meta["selected_validation"]}
+    return validation_rates(load_policy(str(run)), validated, episodes)
 
 
 def validation_table(runs: list[Path], episodes: int) -> str:
@@ -984,8 +987,8 @@ def validation_table(runs: list[Path], episodes: int) -> str:
     for run in runs:
         meta = json.loads((run_files(Path(run))[1] / "meta.json").read_text())
         rates = revalidate(run, episodes)
-        kept = [r for name, r in rates.items() if name not in meta["config"].get("select_without", [])]
-        scored.append(((min(kept), float(np.mean(kept))), str(run), meta, rates))
+        score = selection_score(rates, meta["config"].get("select_without", []))
+        scored.append((score, str(run), meta, rates))
     scored.sort(key=lambda s: s[0], reverse=True)
     cases = [c for c in VALIDATION if any(c in s[3] for s in scored)]
     rows = [

@@ -103,42 +103,33 @@ def test_a_missing_agents_dependency_names_the_extra(tmp_path):
 
 
 @pytest.mark.parametrize(
-    ("args", "message"),
+    ("args", "error", "message"),
     [
         (
             ("evaluate", "--policy", "mpc", "--env", "LatticeWeld/CornerTurn-v3", "--episodes", "2",
              "--options", '{"measurement_delay_range": [1, 1]}'),
-            "invalid measurement_delay_range = (1, 1)",
+            "ValueError", "invalid measurement_delay_range = (1, 1)",
         ),
-        (("evaluate", "--policy", "tuned", "--episodes", "2", "--options", '{"noise": -1}'), "invalid noise"),
+        (("evaluate", "--policy", "tuned", "--episodes", "2", "--options", '{"noise": -1}'), "ValueError",
+         "invalid noise"),
+        # A path that cannot be read: a missing summary or run.
+        (("benchmark", "--table", "nowhere.csv"), "FileNotFoundError",
+         "[Errno 2] No such file or directory: 'nowhere.csv'"),
+        (("evaluate", "--policy", "missing_run", "--episodes", "1"), "FileNotFoundError",
+         "no trained model at missing_run"),
+        (("imitate", "--report", "missing_run"), "FileNotFoundError", "[Errno 2] No such file or directory"),
     ],
 )  # fmt: skip
-def test_a_value_refused_after_parsing_ends_the_command_with_its_message(args, message, tmp_path):
-    # An env option is checked where the env is built, past argparse: the same exit status 2
-    # and one line naming the option and its valid range, no traceback; and nothing written.
+def test_a_value_refused_after_parsing_ends_the_command_with_its_message(args, error, message, tmp_path):
+    # An env option is checked where the env is built, past argparse, and a path is read there:
+    # the same exit status 2 and one line naming the option and its valid range (or the path),
+    # no traceback; and nothing written.
     out = agent(*args, cwd=tmp_path)
     assert out.returncode == 2, out.stderr
     lines = out.stderr.splitlines()
     assert any(line.startswith(f"python -m agents.{args[0]}: error: {message}") for line in lines), out.stderr
     assert "Traceback" not in out.stderr
     assert list(tmp_path.iterdir()) == []
-    # With LATTICEWELD_TRACEBACK set, the ValueError is raised as it is.
+    # With LATTICEWELD_TRACEBACK set, the error is raised as it is.
     out = agent(*args, cwd=tmp_path, env={"LATTICEWELD_TRACEBACK": "1"})
-    assert out.returncode == 1 and "Traceback" in out.stderr and f"ValueError: {message}" in out.stderr
-
-
-@pytest.mark.parametrize(
-    ("args", "message"),
-    [
-        (("benchmark", "--table", "nowhere.csv"), "[Errno 2] No such file or directory: 'nowhere.csv'"),
-        (("evaluate", "--policy", "missing_run", "--episodes", "1"), "no trained model at missing_run"),
-        (("imitate", "--report", "missing_run"), "[Errno 2] No such file or directory"),
-    ],
-)  # fmt: skip
-def test_a_path_that_cannot_be_read_ends_the_command_with_its_message(args, message, tmp_path):
-    # A missing run or summary: exit status 2 and one line naming the path, no traceback.
-    out = agent(*args, cwd=tmp_path)
-    assert out.returncode == 2, out.stderr
-    lines = out.stderr.splitlines()
-    assert any(line.startswith(f"python -m agents.{args[0]}: error: {message}") for line in lines), out.stderr
-    assert "Traceback" not in out.stderr
+    assert out.returncode == 1 and "Traceback" in out.stderr and f"{error}: {message}" in out.stderr
